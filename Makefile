@@ -1,0 +1,35 @@
+# The two commands of the README, `make demo` and `make test`, each set everything up first:
+# a local virtual environment (.venv) with every distribution of the repository installed
+# editable. Re-running is cheap: the environment is rebuilt only when a pyproject changes.
+
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+DISTS  := framework $(sort $(dir $(wildcard arenas/pyproject.toml plugins/*/pyproject.toml)))
+STAMP  := $(VENV)/.installed
+
+.PHONY: setup test demo bench docs clean
+
+$(STAMP): pyproject.toml $(wildcard framework/pyproject.toml arenas/pyproject.toml plugins/*/pyproject.toml)
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade "pip>=25.1"
+	$(PY) -m pip install --quiet --group dev $(foreach d,$(DISTS),-e ./$(d))
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+test: setup
+	$(PY) -m pytest -q
+
+demo: setup
+	$(VENV)/bin/ethogram plugins
+	$(VENV)/bin/ethogram validate docs/examples/*.toml
+
+bench: setup
+	$(PY) -m ethogram.bench
+
+docs: setup
+	$(VENV)/bin/mkdocs build --strict
+
+clean:
+	rm -rf $(VENV) site

@@ -1,0 +1,67 @@
+"""The Arbiter contract: who controls the actuators this cycle, and who was suppressed.
+
+A controller hands its arbiter, every cycle, two lists aligned with the behaviors it was bound
+to: which behaviors are *active* and what each active one *proposes* (a command or ``None``).
+The arbiter answers with a :class:`~ethogram.types.Decision`. Arbiters should return cached
+``Decision`` objects so that a control cycle allocates nothing.
+"""
+
+from __future__ import annotations
+
+import abc
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+
+from ethogram.types import Command, Decision
+
+if TYPE_CHECKING:
+    from ethogram.behavior import Behavior
+    from ethogram.learner import Learner
+
+__all__ = ["Arbiter"]
+
+
+class Arbiter(abc.ABC):
+    """Base class of every arbiter.
+
+    Class attributes a subclass sets:
+        name: the registry name.
+    """
+
+    name: ClassVar[str]
+    #: whether :meth:`select` looks at ``proposals``; when ``False`` the controller computes
+    #: only the winner's command (hierarchies choose before anyone proposes)
+    uses_proposals: ClassVar[bool] = True
+
+    def bind(self, behaviors: Mapping[str, Behavior]) -> None:
+        """Learn the controller's behaviors, in the order of the lists ``select`` will get.
+
+        Raise :class:`ValueError` naming the offending parameter when the arbiter's parameters
+        name behaviors that are not there; specs turn it into an error at the right key.
+        """
+        self.behaviors = dict(behaviors)
+        self.order = tuple(self.behaviors)
+
+    def learners(self) -> Mapping[str, Learner]:
+        """Learners owned by the arbiter (e.g. one per task of a hierarchy), by name."""
+        return {}
+
+    def reset(self, rng: np.random.Generator) -> None:  # noqa: B027 - optional hook
+        """Forget per-trial state."""
+
+    @abc.abstractmethod
+    def select(
+        self,
+        observation: Mapping[str, Any],
+        active: Sequence[bool],
+        proposals: Sequence[Command | None],
+    ) -> Decision:
+        """Choose the behavior in control.
+
+        Args:
+            observation: the robot's current readings.
+            active: per bound behavior, whether it is activated and applicable.
+            proposals: per bound behavior, its command, or ``None`` (inactive or no output).
+        """

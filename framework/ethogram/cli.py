@@ -1,0 +1,132 @@
+"""The ``ethogram`` command line.
+
+Every user error (:class:`~ethogram.errors.UserError`) ends the command with one line on
+stderr, ``error: ...``, and exit status 2 — never a traceback. Anything else is a bug and
+keeps its traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+
+from ethogram.errors import UserError
+
+__all__ = ["main", "build_parser", "COMMANDS"]
+
+#: subcommand name -> (help, function adding arguments, function running it)
+COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None],
+                          Callable[[argparse.Namespace], int]]] = {}
+
+
+def command(name: str, help: str, arguments: Callable[[argparse.ArgumentParser], None]):
+    """Register a subcommand (used by the kernel's own command modules)."""
+
+    def decorate(run: Callable[[argparse.Namespace], int]):
+        COMMANDS[name] = (help, arguments, run)
+        return run
+
+    return decorate
+
+
+def _plugins_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print plain data instead of a table")
+
+
+@command("plugins", "list installed plugins and the components they provide", _plugins_args)
+def _plugins(args: argparse.Namespace) -> int:
+    from ethogram.plugins import get_plugin_manager
+
+    infos = get_plugin_manager().plugin_infos()
+    if args.json:
+        print(json.dumps([i.as_dict() for i in infos], indent=2))
+        return 0
+    rows = [("plugin", "distribution", "version", "status", "components")]
+    for info in infos:
+        comps = "; ".join(f"{kind}: {', '.join(names)}" for kind, names in info.components.items())
+        status = info.status if info.status != "broken" else f"broken: {info.error}"
+        rows.append((info.name, info.distribution or "-", info.version or "-", status,
+                     comps or "-"))
+    widths = [max(len(r[i]) for r in rows) for i in range(4)]
+    for row in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(row[:4], widths)) + "  " + row[4])
+    return 0
+
+
+def _validate_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("files", nargs="+", metavar="FILE", help="robot or experiment spec (TOML)")
+
+
+@command("validate", "check robot and experiment specs without running them", _validate_args)
+def _validate(args: argparse.Namespace) -> int:
+    from ethogram.plugins import get_plugin_manager
+    from ethogram.spec import ExperimentSpec, load_spec
+
+    pm = get_plugin_manager()
+    for path in args.files:
+        spec = load_spec(path, pm)
+        if isinstance(spec, ExperimentSpec):
+            spec.validate(pm)
+            robots = sum(g.count for g in spec.robots.values())
+            print(f"{path}: ok (experiment {spec.name!r}: scene {spec.scene.type!r}, "
+                  f"{robots} robots, {spec.trials} trials x {len(spec.seeds)} seeds)")
+        else:
+            controller = spec.build(pm)
+            print(f"{path}: ok (robot {spec.name!r}: {len(controller.behaviors)} behaviors, "
+                  f"arbiter {spec.arbiter.type!r}, {len(controller.learners())} learners)")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    _load_command_modules()
+    parser = argparse.ArgumentParser(
+        prog="ethogram", description="Behavior-based robots: compose, run, learn, compare.")
+    parser.add_argument("--version", action="version", version=f"ethogram {_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (help_text, arguments, _run) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        arguments(p)
+    return parser
+
+
+def _load_command_modules() -> None:
+    """Import the kernel modules that define further subcommands (if present)."""
+    import importlib
+
+    for module in ("ethogram.runner.commands",):
+        try:
+            importlib.import_module(module)
+        except ModuleNotFoundError as exc:
+            if exc.name is None or not module.startswith(exc.name):
+                raise
+
+
+def _version() -> str:
+    import importlib.metadata
+
+    try:
+        return importlib.metadata.version("ethogram")
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        return COMMANDS[args.command][2](args)
+    except UserError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

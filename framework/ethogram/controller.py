@@ -1,0 +1,234 @@
+"""A robot's controller: behaviors + arbiter + learners at decision points.
+
+``act(observation) -> Command`` runs one control cycle:
+
+1. decision points due *before* arbitration (``when = "cycle"`` always, ``when = "idle"`` when
+   none of the learner's options is running) ask their learner, and the option chosen is
+   activated for its preset time (:attr:`Behavior.duration`);
+2. each behavior is *active* if its activation condition holds (an alternative behavior also
+   needs a running activation) and, if the arbiter looks at proposals, proposes a command;
+3. the arbiter decides who controls; the winner's command is returned (stop if nobody);
+4. the trace entry is updated in place: behavior in use, its symbol, kind, the decision, the
+   active behaviors, and the learner choices of this cycle;
+5. decision points due *after* arbitration (``when = "maintenance"``: control has just passed
+   to a maintenance behavior, Michaud & Mataric 1998, §2.3) ask their learner; every learner
+   then observes the trace entry.
+
+Nothing in a cycle allocates except the trace's tuple of active behaviors and the rare
+learner choice. A controller never imports a scene: it can drive a real robot as well.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import attrs
+import numpy as np
+
+from ethogram.arbiter import Arbiter
+from ethogram.behavior import Behavior
+from ethogram.learner import Learner
+from ethogram.types import OBSERVE, BehaviorKind, Command, LearnerChoice, TraceEntry
+
+__all__ = ["Controller", "DecisionPoint", "WHEN"]
+
+#: When a decision point asks its learner.
+WHEN = ("maintenance", "idle", "cycle")
+
+_STOP = Command(0.0, 0.0)
+_FOREVER = 1 << 62
+
+
+@attrs.define(eq=False)
+class DecisionPoint:
+    """A learner asked to choose among behaviors at given moments."""
+
+    name: str
+    learner: Learner
+    #: behavior names (alternative behaviors to activate) and/or :data:`OBSERVE`
+    options: tuple[str, ...]
+    when: str = "maintenance"
+
+    def __attrs_post_init__(self) -> None:
+        if self.when not in WHEN:
+            raise ValueError(f"when: {self.when!r} is not one of {', '.join(WHEN)}")
+
+
+class Controller:
+    """Behaviors, an arbiter and decision points for one robot.
+
+    Args:
+        behaviors: behavior instances by name (the order is the order the arbiter sees).
+        arbiter: the arbiter; it is bound to ``behaviors`` here.
+        decision_points: learners and when they choose.
+        control_period: seconds per control cycle (timed activations are counted with it).
+        name: the robot's name, for traces and errors.
+    """
+
+    def __init__(
+        self,
+        behaviors: Mapping[str, Behavior],
+        arbiter: Arbiter,
+        decision_points: Sequence[DecisionPoint] = (),
+        *,
+        control_period: float = 0.1,
+        name: str = "robot",
+    ) -> None:
+        if control_period <= 0:
+            raise ValueError(f"control_period must be positive, got {control_period}")
+        self.name = name
+        self.behaviors = dict(behaviors)
+        self.arbiter = arbiter
+        self.decision_points = tuple(decision_points)
+        self.control_period = float(control_period)
+        self._names = tuple(self.behaviors)
+        self._list = [self.behaviors[n] for n in self._names]
+        self._index = {n: i for i, n in enumerate(self._names)}
+        self._alternative = [b.kind is BehaviorKind.ALTERNATIVE for b in self._list]
+        self._maintenance = {n for n, b in self.behaviors.items()
+                             if b.kind is BehaviorKind.MAINTENANCE}
+        arbiter.bind(self.behaviors)
+        for dp in self.decision_points:
+            for option in dp.options:
+                if option != OBSERVE and option not in self._index:
+                    raise ValueError(f"{dp.name}.options: {option!r} is not a behavior of "
+                                     f"{name} (behaviors: {', '.join(self._names)})")
+            dp.learner.bind(dp.options)
+        self._timers = [0] * len(self._list)
+        self._active = [False] * len(self._list)
+        self._proposals: list[Command | None] = [None] * len(self._list)
+        self._uses_proposals = arbiter.uses_proposals
+        self._previous: str | None = None
+        self._rng = np.random.default_rng()
+        self.trace = TraceEntry()
+        self.cycle = 0
+
+    # --- runs and trials ----------------------------------------------------------------------
+
+    def learners(self) -> dict[str, Learner]:
+        """Every learner of this robot: decision points' and the arbiter's, by name."""
+        found = {dp.name: dp.learner for dp in self.decision_points}
+        found.update(self.arbiter.learners())
+        return found
+
+    def reset(self, seed: int | np.random.Generator | None = None) -> None:
+        """Start a run: all randomness below comes from ``seed``; learners start afresh."""
+        self._rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+        for learner, rng in zip(self.learners().values(),
+                                self._rng.spawn(len(self.learners())), strict=True):
+            learner.reset(rng)
+        self.begin_trial(-1)
+
+    def begin_trial(self, trial: int) -> None:
+        """Start trial ``trial``: behaviors and arbiter forget, learners are told."""
+        rngs = self._rng.spawn(len(self._list) + 1)
+        for behavior, rng in zip(self._list, rngs, strict=False):
+            behavior.reset(rng)
+        self.arbiter.reset(rngs[-1])
+        self._timers = [0] * len(self._list)
+        self._previous = None
+        self.cycle = 0
+        self.trace = TraceEntry()
+        if trial >= 0:
+            for learner in self.learners().values():
+                learner.begin_trial(trial)
+
+    def end_trial(self, outcome: Mapping[str, float]) -> None:
+        """The trial ended with ``outcome``; every learner is told."""
+        for learner in self.learners().values():
+            learner.end_trial(outcome)
+
+    def feedback(self, reward: float = 0.0, *, failure: bool = False) -> None:
+        """A reward (or failure) for the decision-point learners' last choices."""
+        for dp in self.decision_points:
+            dp.learner.feedback(reward, failure=failure)
+
+    def activate(self, behavior: str, seconds: float | None = None) -> None:
+        """Activate alternative ``behavior`` for ``seconds`` (default: its own duration)."""
+        i = self._index[behavior]
+        if seconds is None:
+            seconds = self._list[i].duration
+        self._timers[i] = _FOREVER if seconds is None else max(1, round(seconds / self.control_period))
+
+    def running(self, behavior: str) -> bool:
+        """Whether ``behavior``'s activation is running."""
+        return self._timers[self._index[behavior]] > 0
+
+    # --- the control cycle --------------------------------------------------------------------
+
+    def act(self, observation: Mapping[str, Any]) -> Command:
+        """One control cycle: the command for the actuators."""
+        choices: tuple[LearnerChoice, ...] = ()
+        for dp in self.decision_points:
+            if dp.when == "cycle" or (dp.when == "idle" and not self._any_running(dp)):
+                choices += (self._ask(dp, observation),)
+
+        behaviors = self._list
+        active = self._active
+        proposals = self._proposals
+        timers = self._timers
+        uses = self._uses_proposals
+        for i, behavior in enumerate(behaviors):
+            on = (timers[i] > 0 or not self._alternative[i]) and behavior.applicable(observation)
+            active[i] = on
+            proposals[i] = behavior.command(observation) if (on and uses) else None
+        decision = self.arbiter.select(observation, active, proposals)
+        winner = decision.winner
+        if winner is None:
+            command = None
+            behavior = None
+        else:
+            i = self._index[winner]
+            behavior = behaviors[i]
+            command = proposals[i] if uses else behavior.command(observation)
+        for i in range(len(timers)):
+            if timers[i] > 0:
+                timers[i] -= 1
+
+        trace = self.trace
+        trace.cycle = self.cycle
+        trace.behavior = winner
+        trace.symbol = behavior.trace_symbol(observation) if behavior is not None else ""
+        trace.kind = behavior.kind if behavior is not None else None
+        trace.decision = decision
+        trace.active = tuple(n for n, on in zip(self._names, active, strict=True) if on)
+        if winner in self._maintenance and self._previous != winner:
+            for dp in self.decision_points:
+                if dp.when == "maintenance":
+                    choices += (self._ask(dp, observation),)
+        trace.choices = choices
+        self._previous = winner
+        for dp in self.decision_points:
+            dp.learner.observe(trace)
+        self.cycle += 1
+        return _STOP if command is None else command
+
+    def _any_running(self, dp: DecisionPoint) -> bool:
+        return any(self._timers[self._index[o]] > 0 for o in dp.options if o != OBSERVE)
+
+    def _ask(self, dp: DecisionPoint, observation: Mapping[str, Any]) -> LearnerChoice:
+        learner = dp.learner
+        option = learner.choose(observation)
+        if option not in dp.options:
+            raise ValueError(f"learner {dp.name!r} chose {option!r}, not one of its options "
+                             f"{dp.options}")
+        if option != OBSERVE:
+            self.activate(option)
+        return LearnerChoice(dp.name, option, learner.last_criterion, learner.last_values)
+
+    # --- learned state ------------------------------------------------------------------------
+
+    def state_dict(self) -> dict[str, Any]:
+        """Every learner's state, by learner name (plain data)."""
+        return {name: learner.state_dict() for name, learner in self.learners().items()}
+
+    def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        """Restore what :meth:`state_dict` returned."""
+        learners = self.learners()
+        unknown = set(state) - set(learners)
+        if unknown:
+            raise ValueError(f"state for unknown learners {sorted(unknown)} "
+                             f"(this robot has {sorted(learners)})")
+        for name, value in state.items():
+            learners[name].load_state_dict(value)

@@ -1,0 +1,243 @@
+"""Hierarchical task arbitration (Davesne & Barret 1999, §2).
+
+A tree of tasks (P1's *agents*). Each task has a fixed, designer-given list of choices, each a
+lower task or a basic behavior, and a binary constraint. Every control cycle the root task
+chooses a child, which chooses a child, recursively, down to exactly one behavior, which is
+executed (P1 §2.1: "the first call each step is for the master agent").
+
+A task chooses by a rule or by a learner:
+
+* ``rule = "priority"`` (default): the first choice, in the listed order, whose behavior is
+  applicable (a sub-task always is);
+* ``learner = {type = "...", ...}``: any registered :class:`~ethogram.learner.Learner`, bound to
+  the task's choices. A learner keeps its choice as long as it likes (P1's
+  execute-while-the-perceptive-state-is-unchanged is the perceptive graph's business).
+
+Constraints are conjunctions of observation literals in P1's notation: ``"!bump"`` holds when
+``observation["bump"]`` is false, ``"fwl"`` when ``observation["fwl"]`` is true. After each
+cycle the tasks that were on the path are checked against the new observation. **Blame**
+(P1 §2.3): the deepest task on the path whose constraint fails blames its own decision
+(``learner.feedback(failure=True)``); the tasks above it fail *because of* it and blame
+nobody. The blamed task of the last cycle is in :attr:`Hierarchy.blamed`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, ClassVar
+
+import attrs
+import numpy as np
+
+from ethogram.arbiter import Arbiter
+from ethogram.learner import Learner
+from ethogram.types import Command, Decision
+
+__all__ = ["Hierarchy", "Task", "Literal"]
+
+
+@attrs.frozen
+class Literal:
+    """One literal of a constraint: ``key`` must be truthy (or falsy when ``negated``)."""
+
+    key: str
+    negated: bool = False
+
+    @classmethod
+    def parse(cls, text: str) -> Literal:
+        text = text.strip()
+        negated = text.startswith("!")
+        key = text[1:].strip() if negated else text
+        if not key:
+            raise ValueError(f"empty literal {text!r}")
+        return cls(key, negated)
+
+    def holds(self, observation: Mapping[str, Any]) -> bool:
+        try:
+            value = observation[self.key]
+        except KeyError:
+            raise KeyError(
+                f"constraint literal {self!s} needs observation key {self.key!r}, which the "
+                f"scene does not provide (keys: {', '.join(sorted(observation))})"
+            ) from None
+        return not bool(value) if self.negated else bool(value)
+
+    def __str__(self) -> str:
+        return ("!" if self.negated else "") + self.key
+
+
+@attrs.define(eq=False)
+class Task:
+    """One task (agent) of the hierarchy."""
+
+    name: str
+    choices: tuple[str, ...]
+    constraint: tuple[Literal, ...] = ()
+    learner: Learner | None = None
+    #: indices of ``choices`` that are behaviors, with the behavior object (priority rule)
+    _behaviors: dict[int, Any] = attrs.field(factory=dict)
+    _children: tuple[Any, ...] = ()
+
+    def satisfied(self, observation: Mapping[str, Any]) -> bool:
+        for literal in self.constraint:
+            if not literal.holds(observation):
+                return False
+        return True
+
+
+@attrs.define
+class Hierarchy(Arbiter):
+    """A tree of tasks choosing recursively down to one behavior.
+
+    Args:
+        root: the name of the master task.
+        tasks: ``{name: {choices = [...], constraint = [...], learner = {...}}}``; a learner
+            table is a component reference (``type`` plus parameters).
+    """
+
+    name: ClassVar[str] = "hierarchy"
+    uses_proposals: ClassVar[bool] = False
+
+    root: str
+    tasks: dict[str, Any]
+
+    #: the task blamed for a failure at the start of the last cycle, or ``None``
+    blamed: str | None = attrs.field(init=False, default=None)
+    _tasks: dict[str, Task] = attrs.field(init=False, factory=dict)
+    _path: list[Task] = attrs.field(init=False, factory=list)
+    _cache: dict[tuple[str, ...], Decision] = attrs.field(init=False, factory=dict)
+
+    @classmethod
+    def conformance_case(cls):
+        """An arbiter, behaviors and observations for :func:`ethogram.testing.check_arbiter`."""
+        from ethogram.learners import RandomChoice
+        from ethogram.testing import _dummy_behaviors
+
+        tasks = {"top": {"choices": ["low", "c"], "constraint": ["!bump"]},
+                 "low": {"choices": ["a", "b"], "constraint": ["!bump"],
+                         "learner": RandomChoice()}}
+        return cls(root="top", tasks=tasks), _dummy_behaviors(), [{"bump": False}, {"bump": True}]
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any], create: Callable[..., Any]) -> Hierarchy:
+        """Build from spec parameters; ``create(kind, table, key)`` resolves learner tables."""
+        params = dict(params)
+        tasks = params.get("tasks")
+        if isinstance(tasks, Mapping):
+            resolved = {}
+            for tname, table in tasks.items():
+                if isinstance(table, Mapping) and isinstance(table.get("learner"), Mapping):
+                    table = dict(table)
+                    table["learner"] = create("learner", table["learner"], f"tasks.{tname}.learner")
+                resolved[tname] = table
+            params["tasks"] = resolved
+        return cls(**params)
+
+    def bind(self, behaviors: Mapping[str, Any]) -> None:
+        super().bind(behaviors)
+        if not isinstance(self.tasks, Mapping) or not self.tasks:
+            raise ValueError("tasks: give at least one task table")
+        if self.root not in self.tasks:
+            raise ValueError(f"root: {self.root!r} is not one of the tasks ({', '.join(self.tasks)})")
+        built: dict[str, Task] = {}
+        for tname, table in self.tasks.items():
+            if tname in behaviors:
+                raise ValueError(f"tasks.{tname}: a behavior has the same name; rename the task")
+            if not isinstance(table, Mapping):
+                raise ValueError(f"tasks.{tname}: expected a table with 'choices'")
+            unknown = set(table) - {"choices", "constraint", "learner"}
+            if unknown:
+                raise ValueError(f"tasks.{tname}.{sorted(unknown)[0]}: unknown key; "
+                                 f"a task takes choices, constraint, learner")
+            choices = table.get("choices")
+            if not choices or not all(isinstance(c, str) for c in choices):
+                raise ValueError(f"tasks.{tname}.choices: give a non-empty list of names")
+            for c in choices:
+                if c not in behaviors and c not in self.tasks:
+                    raise ValueError(f"tasks.{tname}.choices: {c!r} is neither a behavior nor a "
+                                     f"task (behaviors: {', '.join(behaviors)})")
+            try:
+                constraint = tuple(Literal.parse(x) for x in table.get("constraint", ()))
+            except (ValueError, AttributeError) as exc:
+                raise ValueError(f"tasks.{tname}.constraint: {exc}") from None
+            learner = table.get("learner")
+            if learner is not None and not isinstance(learner, Learner):
+                raise ValueError(f"tasks.{tname}.learner: expected a learner component")
+            built[tname] = Task(tname, tuple(choices), constraint, learner)
+        for task in built.values():
+            task._children = tuple(built.get(c, behaviors.get(c)) for c in task.choices)
+            task._behaviors = {i: behaviors[c] for i, c in enumerate(task.choices) if c in behaviors}
+            if task.learner is not None:
+                task.learner.bind(task.choices)
+        self._check_acyclic(built)
+        self._tasks = built
+        self._cache = {}
+
+    def _check_acyclic(self, tasks: Mapping[str, Task]) -> None:
+        state: dict[str, int] = {}
+
+        def visit(name: str, trail: tuple[str, ...]) -> None:
+            if state.get(name) == 2:
+                return
+            if state.get(name) == 1:
+                raise ValueError(f"tasks: cycle {' -> '.join(trail + (name,))}")
+            state[name] = 1
+            for c in tasks[name].choices:
+                if c in tasks:
+                    visit(c, trail + (name,))
+            state[name] = 2
+
+        for name in tasks:
+            visit(name, ())
+
+    def learners(self) -> Mapping[str, Learner]:
+        return {n: t.learner for n, t in self._tasks.items() if t.learner is not None}
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self._path = []
+        self.blamed = None
+
+    def select(
+        self,
+        observation: Mapping[str, Any],
+        active: Sequence[bool],
+        proposals: Sequence[Command | None],
+    ) -> Decision:
+        self.blamed = self._blame(observation)
+        previous = self._path
+        path: list[Task] = []
+        task = self._tasks[self.root]
+        while True:
+            path.append(task)
+            index = self._choose(task, observation)
+            child = task._children[index]
+            if not isinstance(child, Task):
+                break
+            task = child
+        for old in previous:
+            if old not in path and old.learner is not None:
+                old.learner.release()
+        self._path = path
+        key = tuple(t.name for t in path) + (task.choices[index],)
+        decision = self._cache.get(key)
+        if decision is None:
+            decision = self._cache[key] = Decision(key[-1], (), key[:-1])
+        return decision
+
+    def _choose(self, task: Task, observation: Mapping[str, Any]) -> int:
+        if task.learner is not None:
+            option = task.learner.choose(observation)
+            return task.choices.index(option)
+        for i, child in enumerate(task._children):
+            behavior = task._behaviors.get(i)
+            if behavior is None or behavior.applicable(observation):
+                return i
+        return len(task.choices) - 1
+
+    def _blame(self, observation: Mapping[str, Any]) -> str | None:
+        for task in reversed(self._path):
+            if not task.satisfied(observation):
+                if task.learner is not None:
+                    task.learner.feedback(failure=True)
+                return task.name
+        return None

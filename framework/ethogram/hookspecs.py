@@ -1,0 +1,109 @@
+"""Every hook a plugin can implement, in one module.
+
+Two families:
+
+* **registration hooks** (``ethogram_register_*``) hand the plugin a typed
+  :class:`~ethogram.registry.Registry` to add components to. They are called once per plugin
+  manager, lazily, the first time a registry of that kind is needed. A plugin that raises in
+  one is reported as broken and the components it added are withdrawn.
+* **run-time hooks** let observer plugins (recorders, metrics) see runs and trials start and
+  end. Their return values are ignored; an exception in one aborts the run (it is a bug).
+
+A plugin implements a hook by decorating a function of the same name with
+:data:`ethogram.hookimpl`; it may implement any subset.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
+import pluggy
+
+if TYPE_CHECKING:
+    from ethogram.registry import Registry
+
+__all__ = ["hookspec", "hookimpl", "PROJECT"]
+
+#: pluggy project name; also the prefix of every hook
+PROJECT = "ethogram"
+
+hookspec = pluggy.HookspecMarker(PROJECT)
+#: The marker plugins decorate their hook implementations with.
+hookimpl = pluggy.HookimplMarker(PROJECT)
+
+
+# --- registration -----------------------------------------------------------------------------
+
+
+@hookspec
+def ethogram_register_behaviors(registry: Registry) -> None:
+    """Add :class:`~ethogram.behavior.Behavior` subclasses.
+
+    Args:
+        registry: call ``registry.add(cls)``; the name is ``cls.name`` unless ``name=`` is given.
+    """
+
+
+@hookspec
+def ethogram_register_sensors(registry: Registry) -> None:
+    """Add :class:`~ethogram.sensor.Sensor` subclasses (``registry.add(cls)``)."""
+
+
+@hookspec
+def ethogram_register_arbiters(registry: Registry) -> None:
+    """Add :class:`~ethogram.arbiter.Arbiter` subclasses (``registry.add(cls)``)."""
+
+
+@hookspec
+def ethogram_register_learners(registry: Registry) -> None:
+    """Add :class:`~ethogram.learner.Learner` subclasses (``registry.add(cls)``)."""
+
+
+@hookspec
+def ethogram_register_bodies(registry: Registry) -> None:
+    """Add :class:`~ethogram.body.Body` subclasses (``registry.add(cls)``)."""
+
+
+@hookspec
+def ethogram_register_scenes(registry: Registry) -> None:
+    """Add scene factories: callables taking keyword parameters and returning a Gymnasium
+    ``Env`` or a PettingZoo ``ParallelEnv`` (``registry.add(factory, name="foraging")``).
+    """
+
+
+@hookspec
+def ethogram_register_arenas(registry: Registry) -> None:
+    """Add arena layouts: paths of arena TOML files (``registry.add(path, name="pen-multi")``)."""
+
+
+@hookspec
+def ethogram_register_robots(registry: Registry) -> None:
+    """Add robot specs: paths of robot TOML files (``registry.add(path, name="r1-wanderer")``)."""
+
+
+# --- run time ---------------------------------------------------------------------------------
+
+
+@hookspec
+def ethogram_run_start(run: Mapping[str, Any]) -> None:
+    """A run starts.
+
+    Args:
+        run: the run's metadata (spec, resolved parameters, seeds, plugins, output directory).
+    """
+
+
+@hookspec
+def ethogram_trial_start(run: Mapping[str, Any], trial: int, seed: int) -> None:
+    """Trial ``trial`` (counting from 0) of the run starts with ``seed``."""
+
+
+@hookspec
+def ethogram_trial_end(run: Mapping[str, Any], trial: int, metrics: Mapping[str, Any]) -> None:
+    """Trial ``trial`` ended with ``metrics`` (already flushed to the run directory)."""
+
+
+@hookspec
+def ethogram_run_end(run: Mapping[str, Any], summary: Mapping[str, Any]) -> None:
+    """The run ended (completed or interrupted) with ``summary``."""

@@ -1,0 +1,86 @@
+"""The Learner contract: a decision-point protocol.
+
+A learner is asked to *choose* among named options at decision points, is told what happened
+(``observe`` every control cycle, ``feedback`` with rewards or failures), and is told when a
+trial ends. Its whole state is plain data (``state_dict``) so that it can be checkpointed to
+JSON or npz without pickle and restored exactly.
+
+Where the decision points are is the composer's business, not the learner's: a controller can
+ask at every cycle, when a maintenance behavior takes control (Michaud & Mataric 1998, §2.3),
+when no alternative behavior is running, or a task of a hierarchy asks for its next child
+(Davesne & Barret 1999, §2).
+"""
+
+from __future__ import annotations
+
+import abc
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ethogram.types import TraceEntry
+
+__all__ = ["Learner"]
+
+
+class Learner(abc.ABC):
+    """Base class of every learner.
+
+    Class attributes a subclass sets:
+        name: the registry name.
+
+    After every :meth:`choose`, ``last_criterion`` names the rule that chose (e.g. ``"TM"``,
+    ``"greedy"``) and ``last_values`` holds numbers worth tracing, as ``(label, value)`` pairs.
+    """
+
+    name: ClassVar[str]
+    last_criterion: str = ""
+    last_values: tuple[tuple[str, float], ...] = ()
+
+    def bind(self, options: Sequence[str]) -> None:
+        """Learn the options this learner chooses among (behavior or task names)."""
+        self.options = tuple(options)
+
+    def reset(self, rng: np.random.Generator) -> None:  # noqa: B027 - optional hook
+        """Take the generator all of the learner's randomness comes from (once per run)."""
+
+    def begin_trial(self, trial: int) -> None:  # noqa: B027 - optional hook
+        """A trial starts; ``trial`` counts from 0 over the whole run."""
+
+    @abc.abstractmethod
+    def choose(self, observation: Mapping[str, Any]) -> str:
+        """Return one of the bound options for the situation ``observation``."""
+
+    def release(self) -> None:  # noqa: B027 - optional hook
+        """The decision point lost control (e.g. the task above chose another child).
+
+        The next :meth:`choose` starts afresh: what happens in between was not caused by this
+        learner's last choice.
+        """
+
+    def observe(self, entry: TraceEntry) -> None:  # noqa: B027 - optional hook
+        """See the controller's trace entry of the cycle just decided (reused object: copy it)."""
+
+    def feedback(self, reward: float = 0.0, *, failure: bool = False) -> None:  # noqa: B027
+        """A reward for the last choice, or a failure signal blamed on it."""
+
+    def end_trial(self, outcome: Mapping[str, float]) -> None:  # noqa: B027 - optional hook
+        """The trial ended with ``outcome`` (e.g. ``{"success": 1.0, "cycles": 812}``)."""
+
+    @abc.abstractmethod
+    def state_dict(self) -> dict[str, Any]:
+        """The learned state as plain data: dicts, lists, str, int, float, bool, None, arrays."""
+
+    @abc.abstractmethod
+    def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        """Restore exactly what :meth:`state_dict` returned."""
+
+    def describe(self) -> str:
+        """A human-readable account of what was learned."""
+        return f"{type(self).__name__}"
+
+    @classmethod
+    def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
+        """Observations the conformance checks feed the learner (override for real inputs)."""
+        return [{}]

@@ -1,0 +1,212 @@
+"""Component parameters: what a component takes, and checking a spec's values against it.
+
+A component's parameters are the ``__init__`` arguments of its class (for attrs classes, the
+fields with ``init=True``, by alias), with their annotated types. Specs are checked against
+them *before* the component is built, so that a typo or a wrong type is reported at its key
+with the fix, not as a ``TypeError`` from deep inside a plugin.
+"""
+
+from __future__ import annotations
+
+import inspect
+import types
+import typing
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import attrs
+
+from ethogram.errors import SpecError, suggest
+
+__all__ = ["Parameter", "parameters", "check_params", "describe_type"]
+
+_MISSING = object()
+
+
+@attrs.frozen
+class Parameter:
+    """One parameter of a component."""
+
+    name: str
+    annotation: Any = Any
+    default: Any = _MISSING
+
+    @property
+    def required(self) -> bool:
+        return self.default is _MISSING
+
+
+def _hints(obj: Any) -> dict[str, Any]:
+    try:
+        return typing.get_type_hints(obj)
+    except Exception:  # unresolvable forward references: check nothing rather than fail
+        return {}
+
+
+def parameters(component: Any) -> dict[str, Parameter]:
+    """The parameters of a component class or factory function, by name."""
+    if isinstance(component, type) and attrs.has(component):
+        hints = _hints(component)
+        found = {}
+        for field in attrs.fields(component):
+            if not field.init:
+                continue
+            if field.default is attrs.NOTHING:
+                default = _MISSING
+            elif isinstance(field.default, attrs.Factory):  # type: ignore[arg-type]
+                default = None
+            else:
+                default = field.default
+            found[field.alias] = Parameter(field.alias, hints.get(field.name, Any), default)
+        return found
+    target = component.__init__ if isinstance(component, type) else component
+    try:
+        signature = inspect.signature(target)
+    except (TypeError, ValueError):
+        return {}
+    hints = _hints(target)
+    found = {}
+    for p in signature.parameters.values():
+        if p.name == "self" or p.kind in (p.VAR_POSITIONAL,):
+            continue
+        if p.kind is p.VAR_KEYWORD:
+            found["**"] = Parameter("**")
+            continue
+        default = _MISSING if p.default is inspect.Parameter.empty else p.default
+        found[p.name] = Parameter(p.name, hints.get(p.name, Any), default)
+    return found
+
+
+def describe_type(annotation: Any) -> str:
+    """A short human name for a type annotation (``float``, ``list of str``...)."""
+    origin = typing.get_origin(annotation)
+    args = typing.get_args(annotation)
+    if annotation is Any:
+        return "anything"
+    if origin in (typing.Union, types.UnionType):
+        names = [describe_type(a) for a in args if a is not type(None)]
+        text = " or ".join(names)
+        return f"{text} (or omit it)" if type(None) in args else text
+    if origin is typing.Literal:
+        return "one of " + ", ".join(repr(a) for a in args)
+    if origin in (list, tuple, typing.Sequence, set, frozenset) or origin is not None and \
+            getattr(origin, "__name__", "") in ("Sequence",):
+        inner = describe_type(args[0]) if args else "anything"
+        return f"a list of {inner}"
+    if origin in (dict, Mapping) or getattr(origin, "__name__", "") == "Mapping":
+        inner = describe_type(args[1]) if len(args) == 2 else "anything"
+        return f"a table of {inner}"
+    if annotation is float:
+        return "a number"
+    if annotation is int:
+        return "an integer"
+    if annotation is bool:
+        return "true or false"
+    if annotation is str:
+        return "a string"
+    if annotation is Path:
+        return "a path (string)"
+    return getattr(annotation, "__name__", str(annotation))
+
+
+def conforms(value: Any, annotation: Any) -> bool:
+    """Whether a TOML value fits ``annotation``; unknown annotations accept anything."""
+    if annotation is Any or annotation is object:
+        return True
+    origin = typing.get_origin(annotation)
+    args = typing.get_args(annotation)
+    if origin in (typing.Union, types.UnionType):
+        return any(conforms(value, a) for a in args)
+    if annotation is type(None):
+        return value is None
+    if origin is typing.Literal:
+        return value in args
+    if annotation is bool:
+        return isinstance(value, bool)
+    if annotation is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if annotation is float:
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    if annotation is str:
+        return isinstance(value, str)
+    if annotation is Path:
+        return isinstance(value, str | Path)
+    name = getattr(origin, "__name__", "")
+    if origin in (list, tuple, set, frozenset) or name in ("Sequence", "Collection", "Iterable"):
+        if not isinstance(value, list | tuple):
+            return False
+        if origin is tuple and len(args) >= 1 and args[-1] is not Ellipsis:
+            return len(value) == len(args) and all(conforms(v, a) for v, a in zip(value, args))
+        return not args or all(conforms(v, args[0]) for v in value)
+    if origin in (dict,) or name == "Mapping":
+        if not isinstance(value, Mapping):
+            return False
+        return len(args) != 2 or all(conforms(v, args[1]) for v in value.values())
+    if isinstance(annotation, type):
+        return isinstance(value, annotation) or (annotation is float and isinstance(value, int))
+    return True
+
+
+def check_params(
+    kind: str,
+    type_name: str,
+    component: Any,
+    params: Mapping[str, Any],
+    *,
+    file: object,
+    key: str,
+) -> None:
+    """Raise :class:`SpecError` at the right key if ``params`` do not fit ``component``."""
+    declared = parameters(component)
+    open_ended = "**" in declared
+    for name, value in params.items():
+        where = f"{key}.{name}" if key else name
+        p = declared.get(name)
+        if p is None:
+            if open_ended:
+                continue
+            known = sorted(n for n in declared if n != "**")
+            close = suggest(name, known)
+            fix = f"did you mean {close!r}? " if close else ""
+            fix += f"{kind} {type_name!r} takes: {', '.join(known) or 'no parameters'}"
+            raise SpecError(file, where, f"unknown parameter of {kind} {type_name!r}", fix)
+        if not conforms(value, p.annotation):
+            raise SpecError(
+                file, where,
+                f"expected {describe_type(p.annotation)}, got {type(value).__name__} {value!r}",
+                f"write {name} = <{describe_type(p.annotation)}>",
+            )
+    for name, p in declared.items():
+        if name != "**" and p.required and name not in params:
+            raise SpecError(
+                file, f"{key}.{name}" if key else name,
+                f"missing required parameter of {kind} {type_name!r}",
+                f"add {name} = <{describe_type(p.annotation)}>",
+            )
+
+
+def build(
+    kind: str,
+    type_name: str,
+    component: Callable[..., Any],
+    params: Mapping[str, Any],
+    *,
+    file: object,
+    key: str,
+    create: Callable[..., Any] | None = None,
+) -> Any:
+    """Check ``params`` and build the component; construction errors become SpecErrors."""
+    from_params = getattr(component, "from_params", None)
+    if from_params is None:
+        check_params(kind, type_name, component, params, file=file, key=key)
+    try:
+        if from_params is not None:
+            check_params(kind, type_name, component, params, file=file, key=key)
+            return from_params(params, create)
+        return component(**params)
+    except SpecError:
+        raise
+    except (TypeError, ValueError) as exc:
+        raise SpecError(file, key, f"{kind} {type_name!r} rejected its parameters: {exc}",
+                        "see the component's documentation for valid values") from None

@@ -1,0 +1,397 @@
+"""Robot and experiment specs: TOML files that name components and give their parameters.
+
+A **robot spec** composes one robot from installed components::
+
+    [robot]
+    name = "pioneer-forager"
+    control_period = 0.1            # seconds per control cycle
+
+    [body]                          # optional: the body it is meant for
+    type = "pioneer"
+
+    [behaviors.avoidance]           # instance name; `type` defaults to it
+    type = "avoidance"
+    distance = 0.4                  # parameters of the component
+
+    [arbiter]
+    type = "subsumption"
+    layers = ["avoidance", "searching_block"]
+
+    [learners.history]              # a decision point
+    type = "behavior_history"
+    options = ["observe", "follow_side", "rest"]
+    when = "maintenance"
+
+An **experiment spec** names a scene, the robots, trials and seeds::
+
+    [experiment]
+    name = "forage"
+    trials = 60
+    seeds = [0, 1, 2]               # or "0:10"
+
+    [scene]
+    type = "foraging"
+    arena = "pen-multi"
+
+    [robots.pioneer]
+    spec = "pioneer-forager"        # a registered robot spec, or a path relative to this file
+    count = 1
+
+Every error names the file, the dotted key and the fix (:class:`~ethogram.errors.SpecError`).
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import attrs
+
+from ethogram.controller import WHEN, Controller, DecisionPoint
+from ethogram.errors import SpecError, UnknownComponentError, UserError, suggest
+from ethogram.params import build
+
+if TYPE_CHECKING:
+    from ethogram.plugins import PluginManager
+
+__all__ = [
+    "ComponentRef",
+    "RobotSpec",
+    "RobotGroup",
+    "ExperimentSpec",
+    "load_toml",
+    "load_spec",
+    "parse_seeds",
+]
+
+ROBOT_KEYS = ("robot", "body", "behaviors", "arbiter", "learners")
+EXPERIMENT_KEYS = ("experiment", "scene", "robots", "schedule", "record")
+
+
+def load_toml(path: str | Path) -> dict[str, Any]:
+    """Read a TOML file; a syntax error becomes a SpecError with line and column."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SpecError(path, "", "no such file", "check the path") from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
+        raise SpecError(path, "", f"cannot read: {exc}", "give a UTF-8 TOML file") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SpecError(path, "", f"malformed TOML: {exc}",
+                        "fix the syntax at that line (see https://toml.io)") from None
+
+
+def _table(data: Mapping[str, Any], key: str, file: object, *, required: bool = False) -> dict:
+    value = data.get(key.rsplit(".", 1)[-1], None)
+    if value is None:
+        if required:
+            raise SpecError(file, key, "missing table", f"add a [{key}] table")
+        return {}
+    if not isinstance(value, Mapping):
+        raise SpecError(file, key, f"expected a table, got {type(value).__name__} {value!r}",
+                        f"write it as [{key}]")
+    return dict(value)
+
+
+def _unknown_keys(data: Mapping[str, Any], allowed: tuple[str, ...], file: object,
+                  prefix: str = "") -> None:
+    for key in data:
+        if key not in allowed:
+            close = suggest(key, allowed)
+            fix = f"did you mean {close!r}? " if close else ""
+            raise SpecError(file, f"{prefix}{key}", "unknown key",
+                            fix + f"allowed here: {', '.join(allowed)}")
+
+
+@attrs.frozen
+class ComponentRef:
+    """A reference to a registered component: its type name and parameters, and where it was."""
+
+    type: str
+    params: Mapping[str, Any]
+    key: str
+    file: str | None = None
+
+    @classmethod
+    def from_table(cls, table: Any, key: str, file: object, default_type: str | None = None
+                   ) -> ComponentRef:
+        if isinstance(table, str):
+            return cls(table, {}, key, None if file is None else str(file))
+        if not isinstance(table, Mapping):
+            raise SpecError(file, key, f"expected a table or a name, got {table!r}",
+                            f'write {key} = {{ type = "<name>" }}')
+        params = dict(table)
+        type_name = params.pop("type", default_type)
+        if type_name is None:
+            raise SpecError(file, f"{key}.type", "missing component type",
+                            'add type = "<registered name>"')
+        if not isinstance(type_name, str):
+            raise SpecError(file, f"{key}.type", f"expected a string, got {type_name!r}",
+                            'write type = "<registered name>"')
+        return cls(type_name, params, key, None if file is None else str(file))
+
+    def resolve(self, pm: PluginManager, kind: str) -> Any:
+        """The registered component, or a SpecError at ``<key>.type`` with suggestions."""
+        try:
+            return pm.registry(kind).get(self.type)
+        except UnknownComponentError as exc:
+            raise SpecError(self.file, f"{self.key}.type", exc.message) from None
+        except UserError as exc:
+            raise SpecError(self.file, f"{self.key}.type", str(exc)) from None
+
+    def build(self, pm: PluginManager, kind: str) -> Any:
+        """Resolve and instantiate with the parameters checked."""
+        component = self.resolve(pm, kind)
+
+        def create(sub_kind: str, table: Any, sub_key: str) -> Any:
+            ref = ComponentRef.from_table(table, f"{self.key}.{sub_key}", self.file)
+            return ref.build(pm, sub_kind)
+
+        return build(kind, self.type, component, self.params, file=self.file, key=self.key,
+                     create=create)
+
+
+_KEYED = re.compile(r"^([A-Za-z_][\w.\-]*): (.*)$", re.S)
+
+
+def _spec_error_from(exc: Exception, file: object, key: str) -> SpecError:
+    """Turn ``ValueError('layers: ...')`` into a SpecError at ``<key>.layers``."""
+    text = str(exc)
+    match = _KEYED.match(text)
+    if match:
+        return SpecError(file, f"{key}.{match.group(1)}", match.group(2))
+    return SpecError(file, key, text)
+
+
+@attrs.frozen
+class RobotSpec:
+    """A parsed robot spec; :meth:`build` makes its :class:`Controller`."""
+
+    name: str
+    behaviors: Mapping[str, ComponentRef]
+    arbiter: ComponentRef
+    learners: Mapping[str, tuple[ComponentRef, tuple[str, ...], str]]
+    body: ComponentRef | None = None
+    control_period: float = 0.1
+    description: str = ""
+    file: str | None = None
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> RobotSpec:
+        return cls.from_dict(load_toml(path), file=path)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], file: object = None) -> RobotSpec:
+        _unknown_keys(data, ROBOT_KEYS, file)
+        robot = _table(data, "robot", file)
+        _unknown_keys(robot, ("name", "description", "control_period"), file, "robot.")
+        name = robot.get("name", Path(str(file)).stem if file else "robot")
+        period = robot.get("control_period", 0.1)
+        if isinstance(period, bool) or not isinstance(period, int | float) or period <= 0:
+            raise SpecError(file, "robot.control_period",
+                            f"expected a positive number of seconds, got {period!r}",
+                            "write control_period = 0.1")
+        body = None
+        if "body" in data:
+            body = ComponentRef.from_table(data["body"], "body", file)
+        behaviors_table = _table(data, "behaviors", file, required=True)
+        if not behaviors_table:
+            raise SpecError(file, "behaviors", "no behaviors",
+                            "add at least one [behaviors.<name>] table")
+        behaviors = {
+            bname: ComponentRef.from_table(table if table else {}, f"behaviors.{bname}", file,
+                                           default_type=bname)
+            for bname, table in behaviors_table.items()
+        }
+        arbiter = ComponentRef.from_table(_table(data, "arbiter", file, required=True),
+                                          "arbiter", file)
+        learners = {}
+        for lname, table in _table(data, "learners", file).items():
+            key = f"learners.{lname}"
+            if not isinstance(table, Mapping):
+                raise SpecError(file, key, f"expected a table, got {table!r}",
+                                f"write it as [{key}]")
+            table = dict(table)
+            options = table.pop("options", None)
+            if (not isinstance(options, list) or not options
+                    or not all(isinstance(o, str) for o in options)):
+                raise SpecError(file, f"{key}.options",
+                                "missing or not a list of behavior names",
+                                'write options = ["observe", "<alternative behavior>", ...]')
+            when = table.pop("when", "maintenance")
+            if when not in WHEN:
+                raise SpecError(file, f"{key}.when", f"{when!r} is not a decision moment",
+                                f"use one of: {', '.join(WHEN)}")
+            ref = ComponentRef.from_table(table, key, file, default_type=lname)
+            learners[lname] = (ref, tuple(options), when)
+        return cls(
+            name=str(name), behaviors=behaviors, arbiter=arbiter, learners=learners, body=body,
+            control_period=float(period), description=str(robot.get("description", "")),
+            file=None if file is None else str(file),
+        )
+
+    def build(self, pm: PluginManager, name: str | None = None) -> Controller:
+        """A new controller with freshly built components (the spec is validated on the way)."""
+        if self.body is not None:
+            self.body.resolve(pm, "body")
+        behaviors = {n: ref.build(pm, "behavior") for n, ref in self.behaviors.items()}
+        arbiter = self.arbiter.build(pm, "arbiter")
+        points = []
+        for lname, (ref, options, when) in self.learners.items():
+            points.append(DecisionPoint(lname, ref.build(pm, "learner"), options, when))
+        try:
+            return Controller(behaviors, arbiter, points, control_period=self.control_period,
+                              name=name or self.name)
+        except ValueError as exc:
+            text = str(exc)
+            for lname in self.learners:
+                if text.startswith(f"{lname}."):
+                    raise _spec_error_from(exc, self.file, "learners") from None
+            raise _spec_error_from(exc, self.file, "arbiter") from None
+
+    def build_body(self, pm: PluginManager) -> Any:
+        """The body this robot is meant for, or ``None``."""
+        return None if self.body is None else self.body.build(pm, "body")
+
+
+@attrs.frozen
+class RobotGroup:
+    """``count`` robots with the same spec."""
+
+    name: str
+    spec: RobotSpec
+    count: int = 1
+
+
+def parse_seeds(value: Any, file: object = None, key: str = "experiment.seeds") -> list[int]:
+    """Seeds from ``[0, 1, 2]``, ``7``, or a range ``"0:10"`` (half-open, like Python)."""
+    if isinstance(value, bool):
+        value = None
+    if isinstance(value, int):
+        return [value]
+    if isinstance(value, list) and value and all(
+            isinstance(v, int) and not isinstance(v, bool) for v in value):
+        return list(value)
+    if isinstance(value, str):
+        match = re.fullmatch(r"\s*(-?\d+)\s*:\s*(-?\d+)\s*", value)
+        if match and int(match.group(1)) < int(match.group(2)):
+            return list(range(int(match.group(1)), int(match.group(2))))
+    raise SpecError(file, key, f"cannot read seeds from {value!r}",
+                    'write a list of integers ([0, 1, 2]) or a range ("0:10")')
+
+
+@attrs.frozen
+class ExperimentSpec:
+    """A parsed experiment spec."""
+
+    name: str
+    scene: ComponentRef
+    robots: Mapping[str, RobotGroup]
+    trials: int = 1
+    seeds: tuple[int, ...] = (0,)
+    max_cycles: int | None = None
+    schedule: tuple[Mapping[str, Any], ...] = ()
+    record: Mapping[str, Any] = attrs.field(factory=dict)
+    raw: Mapping[str, Any] = attrs.field(factory=dict)
+    file: str | None = None
+
+    @classmethod
+    def from_toml(cls, path: str | Path, pm: PluginManager) -> ExperimentSpec:
+        return cls.from_dict(load_toml(path), pm, file=path)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], pm: PluginManager, file: object = None
+                  ) -> ExperimentSpec:
+        _unknown_keys(data, EXPERIMENT_KEYS, file)
+        exp = _table(data, "experiment", file, required=True)
+        _unknown_keys(exp, ("name", "description", "trials", "seeds", "max_cycles"),
+                      file, "experiment.")
+        trials = exp.get("trials", 1)
+        if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+            raise SpecError(file, "experiment.trials",
+                            f"expected a positive integer, got {trials!r}", "write trials = 60")
+        max_cycles = exp.get("max_cycles")
+        if max_cycles is not None and (isinstance(max_cycles, bool)
+                                       or not isinstance(max_cycles, int) or max_cycles < 1):
+            raise SpecError(file, "experiment.max_cycles",
+                            f"expected a positive integer, got {max_cycles!r}",
+                            "write max_cycles = 3000")
+        seeds = parse_seeds(exp.get("seeds", [0]), file)
+        scene = ComponentRef.from_table(_table(data, "scene", file, required=True), "scene", file)
+        scene.resolve(pm, "scene")
+        robots = {}
+        base = Path(str(file)).parent if file is not None else Path.cwd()
+        for gname, table in _table(data, "robots", file).items():
+            key = f"robots.{gname}"
+            if not isinstance(table, Mapping):
+                raise SpecError(file, key, f"expected a table, got {table!r}",
+                                f"write it as [{key}]")
+            _unknown_keys(table, ("spec", "count"), file, f"{key}.")
+            count = table.get("count", 1)
+            if isinstance(count, bool) or not isinstance(count, int) or count < 0:
+                raise SpecError(file, f"{key}.count",
+                                f"expected a non-negative integer, got {count!r}",
+                                "write count = 1")
+            ref = table.get("spec")
+            if not isinstance(ref, str):
+                raise SpecError(file, f"{key}.spec", "missing robot spec",
+                                'write spec = "<registered robot>" or a path to a robot TOML')
+            robots[gname] = RobotGroup(gname, resolve_robot(ref, pm, base, file, f"{key}.spec"),
+                                       count)
+        schedule = data.get("schedule", [])
+        if not isinstance(schedule, list) or not all(isinstance(s, Mapping) for s in schedule):
+            raise SpecError(file, "schedule", "expected an array of tables",
+                            "write each change as [[schedule]] with trial = N and what changes")
+        record = _table(data, "record", file)
+        return cls(
+            name=str(exp.get("name", Path(str(file)).stem if file else "experiment")),
+            scene=scene, robots=robots, trials=trials, seeds=tuple(seeds),
+            max_cycles=max_cycles, schedule=tuple(dict(s) for s in schedule), record=record,
+            raw=dict(data), file=None if file is None else str(file),
+        )
+
+    def validate(self, pm: PluginManager) -> None:
+        """Build every robot once, and check the scene's parameters, without running."""
+        from ethogram.params import check_params
+
+        check_params("scene", self.scene.type, self.scene.resolve(pm, "scene"),
+                     self.scene.params, file=self.file, key="scene")
+        for group in self.robots.values():
+            group.spec.build(pm)
+
+
+def resolve_robot(ref: str, pm: PluginManager, base: Path, file: object, key: str) -> RobotSpec:
+    """A robot spec by registered name, or by path (relative to ``base``)."""
+    if ref in pm.robots:
+        return RobotSpec.from_toml(pm.robots.get(ref))
+    path = Path(ref)
+    if not path.is_absolute():
+        path = base / path
+    if ref.endswith(".toml") or path.is_file():
+        if not path.is_file():
+            raise SpecError(file, key, f"robot spec file {ref!r} not found",
+                            "give a path relative to this file")
+        return RobotSpec.from_toml(path)
+    try:
+        pm.robots.get(ref)
+    except UnknownComponentError as exc:
+        raise SpecError(file, key, exc.message, "or give a path to a robot TOML file") from None
+    raise AssertionError("unreachable")
+
+
+def load_spec(path: str | Path, pm: PluginManager) -> RobotSpec | ExperimentSpec:
+    """A robot or experiment spec, told apart by its tables."""
+    data = load_toml(path)
+    if "experiment" in data:
+        return ExperimentSpec.from_dict(data, pm, file=path)
+    if "behaviors" in data or "robot" in data:
+        return RobotSpec.from_dict(data, file=path)
+    raise SpecError(path, "", "neither a robot spec nor an experiment spec",
+                    "a robot spec has [behaviors.*] tables, an experiment spec an [experiment] "
+                    "table")

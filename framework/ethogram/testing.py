@@ -1,0 +1,308 @@
+"""Conformance checks every component author runs on their component.
+
+Each ``check_*`` function raises :class:`~ethogram.errors.ConformanceError` (an
+``AssertionError``) with a message that says which rule of the contract is broken. They are
+plain functions, so they work under any test runner; :mod:`ethogram.pytest_plugin` adds
+fixtures, and the project's own suite runs :func:`check_registered` over every installed
+component, one test id per component.
+
+Components are built with their defaults, so a component with required parameters provides
+``conformance_params()`` (a classmethod returning a dict). Behaviors and learners are fed
+``example_observations(rng)``; a sensor is read from ``conformance_robot()`` when it has one.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import gymnasium
+import numpy as np
+
+from ethogram.arbiter import Arbiter
+from ethogram.behavior import Behavior
+from ethogram.body import Body
+from ethogram.errors import ConformanceError
+from ethogram.learner import Learner
+from ethogram.sensor import Sensor
+from ethogram.types import OBSERVE, BehaviorKind, Command, Decision, TraceEntry
+
+__all__ = [
+    "check_behavior",
+    "check_sensor",
+    "check_arbiter",
+    "check_learner",
+    "check_body",
+    "check_plain_data",
+    "check_registered",
+    "build_default",
+]
+
+
+def _fail(component: object, rule: str) -> ConformanceError:
+    name = getattr(component, "name", type(component).__name__)
+    return ConformanceError(f"{name}: {rule}")
+
+
+def build_default(cls: type) -> Any:
+    """An instance with default parameters (plus ``conformance_params()`` if defined)."""
+    params = cls.conformance_params() if hasattr(cls, "conformance_params") else {}
+    return cls(**params)
+
+
+def check_behavior(cls: type[Behavior], seed: int = 0) -> None:
+    """Name, symbol and kind are declared; commands are finite and deterministic per seed."""
+    if not (isinstance(cls.symbol, str) and len(cls.symbol) == 1):
+        raise _fail(cls, f"symbol must be one character, got {cls.symbol!r}")
+    if not isinstance(cls.kind, BehaviorKind):
+        raise _fail(cls, f"kind must be a BehaviorKind, got {cls.kind!r}")
+    observations = cls.example_observations(np.random.default_rng(seed))
+    if not observations:
+        raise _fail(cls, "example_observations() returned no observation")
+
+    def run() -> list[Any]:
+        behavior = build_default(cls)
+        behavior.reset(np.random.default_rng(seed))
+        out = []
+        for obs in observations:
+            on = behavior.applicable(obs)
+            if not isinstance(on, bool | np.bool_):
+                raise _fail(cls, f"applicable() must return a bool, got {on!r}")
+            command = behavior.command(obs)
+            if command is not None:
+                if not isinstance(command, Command):
+                    raise _fail(cls, f"command() must return a Command or None, got {command!r}")
+                if not all(math.isfinite(v) for v in command):
+                    raise _fail(cls, f"command() returned a non-finite command {command!r}")
+            symbol = behavior.trace_symbol(obs)
+            if not (isinstance(symbol, str) and len(symbol) == 1):
+                raise _fail(cls, f"trace_symbol() must return one character, got {symbol!r}")
+            out.append((bool(on), command, symbol))
+        return out
+
+    if run() != run():
+        raise _fail(cls, "two runs from the same seed gave different commands")
+    duration = build_default(cls).duration
+    if cls.kind is BehaviorKind.ALTERNATIVE and duration is not None and duration <= 0:
+        raise _fail(cls, f"duration must be positive seconds or None, got {duration!r}")
+
+
+def check_sensor(cls: type[Sensor], robot: Any = None, seed: int = 0) -> None:
+    """``space`` is a Space returned as the same object; readings (if a robot is given) fit it."""
+    sensor = build_default(cls)
+    space = sensor.space
+    if not isinstance(space, gymnasium.spaces.Space):
+        raise _fail(cls, f"space must be a gymnasium Space, got {space!r}")
+    if sensor.space is not space:
+        raise _fail(cls, "space must return the same object on every call")
+    if robot is None and hasattr(cls, "conformance_robot"):
+        robot = cls.conformance_robot()
+    if robot is not None:
+        sensor.reset(np.random.default_rng(seed))
+        reading = sensor.read(robot)
+        if not space.contains(reading):
+            raise _fail(cls, f"reading {reading!r} is not in its space {space}")
+
+
+def check_body(cls: type[Body]) -> None:
+    """Positive geometry; sensors are Sensors; spaces are well formed."""
+    body = build_default(cls)
+    for attr in ("radius", "wheel_base", "max_wheel_speed"):
+        value = getattr(body, attr, None)
+        if not isinstance(value, int | float) or not value > 0:
+            raise _fail(cls, f"{attr} must be a positive number (SI units), got {value!r}")
+    sensors = body.sensors()
+    if not isinstance(sensors, Mapping):
+        raise _fail(cls, "sensors() must return a mapping of observation key -> Sensor")
+    for key, sensor in sensors.items():
+        if not isinstance(sensor, Sensor):
+            raise _fail(cls, f"sensor {key!r} is not an ethogram.Sensor: {sensor!r}")
+    if list(body.sensors()) != list(sensors):
+        raise _fail(cls, "sensors() must return the same keys on every call")
+    space = body.action_space
+    if not isinstance(space, gymnasium.spaces.Box) or space.shape != (2,):
+        raise _fail(cls, f"action_space must be a Box of shape (2,), got {space!r}")
+    if not isinstance(body.observation_space, gymnasium.spaces.Dict):
+        raise _fail(cls, "observation_space must be a gymnasium Dict")
+
+
+def check_arbiter(arbiter: Arbiter, behaviors: Mapping[str, Behavior],
+                  observations: Sequence[Mapping[str, Any]] = ({},), seed: int = 0) -> None:
+    """``select`` returns a Decision naming a bound behavior (or nobody) for every pattern."""
+    arbiter.bind(behaviors)
+    arbiter.reset(np.random.default_rng(seed))
+    names = list(behaviors)
+    rng = np.random.default_rng(seed)
+    for obs in observations:
+        for _ in range(32):
+            active = [bool(x) for x in rng.integers(0, 2, len(names))]
+            proposals = [Command(0.1, 0.1) if on and rng.random() < 0.8 else None
+                         for on in active]
+            decision = arbiter.select(obs, active, proposals)
+            if not isinstance(decision, Decision):
+                raise _fail(arbiter, f"select() must return a Decision, got {decision!r}")
+            if decision.winner is not None and decision.winner not in behaviors:
+                raise _fail(arbiter, f"winner {decision.winner!r} is not a bound behavior")
+            if arbiter.uses_proposals and decision.winner is not None:
+                if proposals[names.index(decision.winner)] is None:
+                    raise _fail(arbiter, f"winner {decision.winner!r} had no proposal")
+            if arbiter.uses_proposals and decision.winner is None and any(
+                    p is not None for p in proposals):
+                # legal (everything inhibited) but then every proposer must be accounted for
+                lost = {s.behavior for s in decision.suppressed}
+                missing = [n for n, p in zip(names, proposals) if p is not None and n not in lost]
+                if missing:
+                    raise _fail(arbiter, f"no winner, yet {missing} proposed and were not "
+                                         f"recorded as suppressed")
+
+
+def check_plain_data(value: Any, where: str = "state") -> None:
+    """``value`` is JSON-able plain data (numpy arrays allowed, as for npz), nothing pickled."""
+    if value is None or isinstance(value, bool | int | float | str):
+        return
+    if isinstance(value, np.ndarray):
+        if value.dtype == object:
+            raise ConformanceError(f"{where}: object arrays are not plain data")
+        return
+    if isinstance(value, list | tuple):
+        for i, v in enumerate(value):
+            check_plain_data(v, f"{where}[{i}]")
+        return
+    if isinstance(value, dict):
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise ConformanceError(f"{where}: key {k!r} is not a string")
+            check_plain_data(v, f"{where}.{k}")
+        return
+    raise ConformanceError(f"{where}: {type(value).__name__} {value!r} is not plain data")
+
+
+def _normalise(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return {"__array__": value.tolist(), "dtype": str(value.dtype)}
+    if isinstance(value, dict):
+        return {k: _normalise(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_normalise(v) for v in value]
+    return value
+
+
+def _drive(learner: Learner, options: Sequence[str], observations: Sequence[Mapping[str, Any]],
+           seed: int, trials: int, steps: int) -> list[str]:
+    rng = np.random.default_rng(seed + 1)
+    chosen = []
+    entry = TraceEntry()
+    for trial in range(trials):
+        learner.begin_trial(trial)
+        for step in range(steps):
+            obs = observations[(trial * steps + step) % len(observations)]
+            option = learner.choose(obs)
+            if option not in options:
+                raise _fail(learner, f"choose() returned {option!r}, not one of {options}")
+            chosen.append(option)
+            entry.cycle = step
+            entry.behavior = option
+            entry.symbol = option[:1].upper()
+            learner.observe(entry)
+            learner.feedback(float(rng.normal()), failure=bool(rng.random() < 0.05))
+        learner.end_trial({"success": float(trial % 2), "cycles": float(steps)})
+    return chosen
+
+
+def check_learner(
+    factory: Callable[[], Learner],
+    options: Sequence[str] = (OBSERVE, "a", "b"),
+    observations: Sequence[Mapping[str, Any]] | None = None,
+    *,
+    seed: int = 0,
+    trials: int = 4,
+    steps: int = 50,
+) -> None:
+    """Same seed, same choices; ``state_dict`` is plain data and round-trips exactly.
+
+    The round trip is checked three ways: through JSON (the checkpoint format), by loading into
+    a fresh learner and comparing its ``state_dict``, and by continuing both the original and
+    the restored learner on the same inputs and comparing their choices.
+    """
+    probe = factory()
+    if observations is None:
+        observations = type(probe).example_observations(np.random.default_rng(seed))
+
+    def fresh() -> Learner:
+        learner = factory()
+        learner.bind(tuple(options))
+        learner.reset(np.random.default_rng(seed))
+        return learner
+
+    a, b = fresh(), fresh()
+    if _drive(a, options, observations, seed, trials, steps) != _drive(
+            b, options, observations, seed, trials, steps):
+        raise _fail(a, "two learners reset with the same seed chose differently")
+    state = a.state_dict()
+    check_plain_data(state, f"{a.name}.state_dict()")
+    if not any(isinstance(v, np.ndarray) for v in _walk(state)):
+        state = json.loads(json.dumps(state))
+    restored = fresh()
+    restored.load_state_dict(state)
+    if _normalise(restored.state_dict()) != _normalise(a.state_dict()):
+        raise _fail(a, "load_state_dict(state_dict()) does not give back the same state")
+    if _drive(a, options, observations, seed + 7, 2, steps) != _drive(
+            restored, options, observations, seed + 7, 2, steps):
+        raise _fail(a, "a restored learner does not behave like the original")
+    text = a.describe()
+    if not isinstance(text, str) or not text:
+        raise _fail(a, "describe() must return a non-empty string")
+
+
+def _walk(value: Any):
+    yield value
+    if isinstance(value, dict):
+        for v in value.values():
+            yield from _walk(v)
+    elif isinstance(value, list | tuple):
+        for v in value:
+            yield from _walk(v)
+
+
+def check_registered(pm: Any, kind: str, name: str) -> None:
+    """Run the conformance check of ``kind`` on the registered component ``name``."""
+    component = pm.registry(kind).get(name)
+    if kind == "behavior":
+        check_behavior(component)
+    elif kind == "sensor":
+        check_sensor(component)
+    elif kind == "body":
+        check_body(component)
+    elif kind == "learner":
+        options = getattr(component, "conformance_options", None)
+        options = options() if callable(options) else (OBSERVE, "a", "b")
+        check_learner(lambda: build_default(component), options)
+    elif kind == "arbiter":
+        if hasattr(component, "conformance_case"):
+            arbiter, behaviors, observations = component.conformance_case()
+        else:
+            arbiter, behaviors, observations = build_default(component), _dummy_behaviors(), [{}]
+        check_arbiter(arbiter, behaviors, observations)
+    elif kind in ("arena", "robot"):
+        if not component.is_file():
+            raise ConformanceError(f"{kind} {name}: {component} is not a file")
+    elif kind == "scene":
+        if not callable(component):
+            raise ConformanceError(f"scene {name}: not callable")
+    else:
+        raise ValueError(f"unknown kind {kind!r}")
+
+
+class _Dummy(Behavior):
+    name = "dummy"
+    symbol = "X"
+    kind = BehaviorKind.TASK
+
+    def command(self, observation):
+        return Command(0.0, 0.0)
+
+
+def _dummy_behaviors() -> dict[str, Behavior]:
+    return {n: _Dummy() for n in ("a", "b", "c")}
