@@ -16,6 +16,7 @@ A plugin implements a hook by decorating a function of the same name with
 from __future__ import annotations
 
 from collections.abc import Mapping
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import pluggy
@@ -102,6 +103,23 @@ def ethogram_trial_start(run: Mapping[str, Any], trial: int, seed: int) -> None:
 @hookspec
 def ethogram_trial_end(run: Mapping[str, Any], trial: int, metrics: Mapping[str, Any]) -> None:
     """Trial ``trial`` ended with ``metrics`` (already flushed to the run directory)."""
+
+
+@hookspec
+def ethogram_figures(run_dir: Path, out_dir: Path, metadata: Mapping[str, Any]) -> list[Path] | None:
+    """Draw this plugin's figures for a finished (or interrupted) run.
+
+    Called by ``ethogram plot RUN_DIR`` for every plugin; a plugin draws only what it
+    recognises in the run (e.g. its learner's checkpoints) and returns ``None`` otherwise.
+
+    Args:
+        run_dir: the run directory (metadata, per-trial metrics, checkpoints, event log).
+        out_dir: where to write PNG files.
+        metadata: the run's metadata as stored in the run directory.
+
+    Returns:
+        The paths of the files written, or ``None``.
+    """
 
 
 @hookspec

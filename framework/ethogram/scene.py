@@ -18,9 +18,12 @@ conventions:
 * **Trials.** One trial is one episode: ``reset(seed=...)`` then ``step`` until every agent is
   terminated or truncated.
 * **Seeding** only through ``reset(seed=)``; the same seed gives bit-identical episodes.
-* **Rendering.** ``render_mode="rgb_array"`` returns frames; a scene that can label robots
-  with the behavior in control reads ``infos``-independent labels set through
-  ``set_labels({agent: text})``.
+* **Rendering.** ``render_mode="rgb_array"`` returns frames. A scene that can label robots
+  with the behavior in control implements ``set_labels({agent: text})``.
+* **Replay.** A scene that supports ``ethogram replay`` implements ``snapshot() -> dict``
+  (plain data: every body's pose and whatever else drawing needs, small enough to record
+  every cycle) and ``render_snapshot(snapshot, labels=None) -> np.ndarray`` (an RGB frame of
+  that snapshot, without touching the simulation).
 """
 
 from __future__ import annotations
