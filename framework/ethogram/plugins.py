@@ -25,7 +25,6 @@ from __future__ import annotations
 import importlib.metadata
 import os
 import sys
-import traceback
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -143,6 +142,7 @@ class PluginManager(pluggy.PluginManager):
         info = PluginInfo(name, distribution, version, builtin=builtin)
         self.infos[name] = info
         try:
+            _check_hook_names(plugin)
             self.register(plugin, name=name)
         except Exception as exc:  # pluggy.PluginValidationError, ValueError (duplicate name)
             self._mark_broken(name, exc)
@@ -182,7 +182,7 @@ class PluginManager(pluggy.PluginManager):
     def _mark_broken(self, name: str, exc: BaseException) -> None:
         info = self.infos[name]
         info.status = "broken"
-        info.error = "".join(traceback.format_exception_only(type(exc), exc)).strip()
+        info.error = f"{type(exc).__name__}: {exc}"
         if self.get_plugin(name) is not None:
             self.unregister(name=name)
         if self.strict:
@@ -271,6 +271,22 @@ class PluginManager(pluggy.PluginManager):
         """Every plugin known, built-ins first, with the components each contributes."""
         self.registry("behavior")  # fills PluginInfo.components
         return sorted(self.infos.values(), key=lambda i: (not i.builtin, i.name))
+
+
+def _check_hook_names(plugin: object) -> None:
+    """Refuse ``ethogram_*`` hook implementations that match no hook spec (typos)."""
+    from ethogram.errors import suggest
+
+    known = [n for n in dir(hookspecs) if n.startswith("ethogram_")]
+    for attr in dir(plugin):
+        if not attr.startswith("ethogram_") or attr in known:
+            continue
+        function = getattr(plugin, attr, None)
+        if getattr(function, hookspecs.PROJECT + "_impl", None) is None:
+            continue
+        close = suggest(attr, known)
+        hint = f"; did you mean {close!r}?" if close else ""
+        raise UserError(f"unknown hook {attr!r}{hint}")
 
 
 def _env_list(environ: Mapping[str, str], key: str) -> list[str] | None:

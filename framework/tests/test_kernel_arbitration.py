@@ -1,0 +1,174 @@
+"""Subsumption edges and hierarchical task arbitration (with P1's blame rule)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import numpy as np
+import pytest
+
+from ethogram import Command, Hierarchy, Learner, Subsumption
+from ethogram.testing import check_arbiter
+
+from .conftest import Avoid, Forward, Rest, Seek, Wiggle
+
+GO = Command(0.2, 0.2)
+
+
+def bound(arbiter, names=("avoid", "rest", "seek", "forward", "wiggle")):
+    classes = {"avoid": Avoid, "rest": Rest, "seek": Seek, "forward": Forward, "wiggle": Wiggle}
+    arbiter.bind({n: classes[n]() for n in names})
+    return arbiter
+
+
+def select(arbiter, outputs: Mapping[str, bool], active: Mapping[str, bool] | None = None):
+    names = arbiter.order
+    act = [bool((active or outputs).get(n, False)) for n in names]
+    props = [GO if outputs.get(n) else None for n in names]
+    return arbiter.select({}, act, props)
+
+
+def test_plain_priority_without_edges():
+    arb = bound(Subsumption(layers=["avoid", "rest", "seek", "forward", "wiggle"]))
+    d = select(arb, {"seek": True, "forward": True, "wiggle": True})
+    assert d.winner == "seek"
+    assert {(s.behavior, s.by, s.how) for s in d.suppressed} == {
+        ("forward", "seek", "suppressed"), ("wiggle", "seek", "suppressed")}
+
+
+def test_p2_designer_bias_is_the_layer_order():
+    """Follow-side may subsume the task behaviors; Turn-randomly may not (P2 sec. 3)."""
+    layers = ["avoid", "rest", "seek", "wiggle", "forward"]  # wiggle plays Turn-randomly
+    arb = bound(Subsumption(layers=layers))
+    # Searching sees the block: Turn-randomly does not take over.
+    assert select(arb, {"seek": True, "wiggle": True, "forward": True}).winner == "seek"
+    # Searching has no output: Turn-randomly turns the robot instead of Velocity-control.
+    assert select(arb, {"wiggle": True, "forward": True}).winner == "wiggle"
+
+
+def test_explicit_suppression_edges_only():
+    arb = bound(Subsumption(layers=["avoid", "rest", "seek", "forward", "wiggle"],
+                            suppress={"avoid": ["seek"]}))
+    d = select(arb, {"avoid": True, "seek": True, "forward": True})
+    assert d.winner == "avoid"
+    assert ("seek", "avoid", "suppressed") in {(s.behavior, s.by, s.how) for s in d.suppressed}
+    assert ("forward", "avoid", "priority") in {(s.behavior, s.by, s.how) for s in d.suppressed}
+
+
+def test_inhibition_blocks_even_without_output():
+    arb = bound(Subsumption(layers=["avoid", "rest", "seek", "forward", "wiggle"],
+                            inhibit={"rest": ["forward"]}))
+    d = select(arb, {"forward": True}, active={"forward": True, "rest": True})
+    assert d.winner is None
+    assert [(s.behavior, s.by, s.how) for s in d.suppressed] == [("forward", "rest", "inhibited")]
+
+
+def test_decisions_are_cached_objects():
+    arb = bound(Subsumption(layers=["avoid", "rest", "seek", "forward", "wiggle"]))
+    assert select(arb, {"forward": True}) is select(arb, {"forward": True})
+
+
+@pytest.mark.parametrize("params, message", [
+    ({"layers": ["avoid", "seek"]}, "layers: behaviors rest, forward, wiggle are in no layer"),
+    ({"layers": ["avoid", "rest", "seek", "forward", "wiggle", "fly"]}, "layers: 'fly' is not"),
+    ({"layers": ["avoid", "rest", "seek", "forward", "wiggle", "avoid"]}, "appears twice"),
+    ({"layers": ["avoid", "rest", "seek", "forward", "wiggle"], "inhibit": {"x": ["seek"]}},
+     "inhibit.x: not a behavior"),
+])
+def test_bad_wiring_is_reported_at_its_key(params, message):
+    with pytest.raises(ValueError, match=message):
+        bound(Subsumption(**params))
+
+
+def test_subsumption_conformance():
+    check_arbiter(*Subsumption.conformance_case())
+
+
+class Scripted(Learner):
+    """Chooses from a script; records failures and releases."""
+
+    name: ClassVar[str] = "scripted"
+
+    def __init__(self, script):
+        self.script = list(script)
+        self.failures = 0
+        self.releases = 0
+
+    def choose(self, observation: Mapping[str, Any]) -> str:
+        return self.script.pop(0) if len(self.script) > 1 else self.script[0]
+
+    def feedback(self, reward=0.0, *, failure=False):
+        self.failures += failure
+
+    def release(self):
+        self.releases += 1
+
+    def state_dict(self):
+        return {}
+
+    def load_state_dict(self, state):
+        pass
+
+
+def make_hierarchy(top_script, low_script):
+    top, low = Scripted(top_script), Scripted(low_script)
+    h = Hierarchy(root="A0", tasks={
+        "A0": {"choices": ["A1", "forward"], "constraint": ["!bump", "!blk"], "learner": top},
+        "A1": {"choices": ["seek", "wiggle"], "constraint": ["!bump", "fwl"], "learner": low},
+    })
+    h.bind({"forward": Forward(), "seek": Seek(), "wiggle": Wiggle()})
+    h.reset(np.random.default_rng(0))
+    return h, top, low
+
+
+OK = {"bump": False, "blk": False, "fwl": True}
+
+
+def test_hierarchy_descends_to_one_behavior():
+    h, top, low = make_hierarchy(["A1"], ["wiggle"])
+    d = h.select(OK, [], [])
+    assert d.winner == "wiggle"
+    assert d.path == ("A0", "A1")
+
+
+def test_blame_goes_to_the_deepest_failing_task():
+    """P1 sec. 2.3: A0 fails because A1 failed; only A1 blames its decision."""
+    h, top, low = make_hierarchy(["A1"], ["seek"])
+    h.select(OK, [], [])
+    h.select({**OK, "bump": True}, [], [])
+    assert h.blamed == "A1"
+    assert (top.failures, low.failures) == (0, 1)
+
+
+def test_a_task_blames_itself_when_lower_tasks_met_their_constraints():
+    h, top, low = make_hierarchy(["A1"], ["seek"])
+    h.select(OK, [], [])
+    h.select({**OK, "blk": True}, [], [])
+    assert h.blamed == "A0"
+    assert (top.failures, low.failures) == (1, 0)
+
+
+def test_switching_away_releases_the_lower_task():
+    h, top, low = make_hierarchy(["A1", "forward"], ["seek"])
+    h.select(OK, [], [])
+    assert h.select(OK, [], []).winner == "forward"
+    assert low.releases == 1
+
+
+def test_missing_observation_key_is_named():
+    h, _, _ = make_hierarchy(["A1"], ["seek"])
+    h.select(OK, [], [])
+    with pytest.raises(KeyError, match="needs observation key 'fwl'"):
+        h.select({"bump": False, "blk": False}, [], [])
+
+
+def test_hierarchy_rejects_cycles_and_unknown_choices():
+    with pytest.raises(ValueError, match="cycle A0 -> A1 -> A0"):
+        Hierarchy(root="A0", tasks={"A0": {"choices": ["A1"]}, "A1": {"choices": ["A0"]}}).bind({})
+    with pytest.raises(ValueError, match="tasks.A0.choices: 'fly' is neither"):
+        Hierarchy(root="A0", tasks={"A0": {"choices": ["fly"]}}).bind({"forward": Forward()})
+
+
+def test_hierarchy_conformance():
+    check_arbiter(*Hierarchy.conformance_case())

@@ -1,0 +1,100 @@
+"""The control cycle: activation, timed alternatives, decision points, trace, state."""
+
+from __future__ import annotations
+
+import pytest
+
+from ethogram import OBSERVE, BehaviorKind, Command, Controller, DecisionPoint, Subsumption
+from ethogram.learners import RandomChoice
+
+from .conftest import Avoid, Forward, Rest, Seek, Wiggle
+
+
+def make(when="maintenance", options=(OBSERVE, "rest", "wiggle"), seed=0):
+    behaviors = {"avoid": Avoid(), "rest": Rest(), "seek": Seek(), "wiggle": Wiggle(),
+                 "forward": Forward()}
+    c = Controller(behaviors, Subsumption(layers=list(behaviors)),
+                   [DecisionPoint("pick", RandomChoice(), options, when)], control_period=0.1)
+    c.reset(seed)
+    return c
+
+
+def test_task_behavior_drives_when_nothing_else_wants_control():
+    c = make()
+    assert c.act({"near": 1.0}) == Command(0.2, 0.2)
+    assert (c.trace.behavior, c.trace.symbol, c.trace.kind) == ("forward", "S", BehaviorKind.TASK)
+    assert c.trace.active == ("seek", "forward")
+
+
+def test_maintenance_takes_over_and_opens_a_decision_point():
+    c = make()
+    c.act({"near": 1.0})
+    c.act({"near": 0.1})
+    assert c.trace.behavior == "avoid"
+    assert [ch.learner for ch in c.trace.choices] == ["pick"]
+    c.act({"near": 0.1})
+    assert c.trace.choices == ()  # still in avoidance: no new decision
+
+
+def test_alternative_runs_for_its_preset_time():
+    c = make(when="cycle", options=("rest",))
+    ran = []
+    for _ in range(8):
+        c.act({"near": 1.0})
+        ran.append(c.trace.behavior)
+    # chosen every cycle, so rest keeps control; check the timer itself with activate()
+    assert set(ran) == {"rest"}
+    c = make(options=("rest",))
+    c.activate("rest")  # 0.5 s at 0.1 s per cycle = 5 cycles
+    ran = []
+    for _ in range(7):
+        c.act({"near": 1.0})
+        ran.append(c.trace.behavior)
+    assert ran == ["rest"] * 5 + ["forward"] * 2
+
+
+def test_idle_decision_point_asks_only_when_nothing_runs():
+    c = make(when="idle", options=("rest",))
+    asked = 0
+    for _ in range(12):
+        c.act({"near": 1.0})
+        asked += len(c.trace.choices)
+    assert asked == 3  # cycles 0, 5 and 10: rest runs for 5 cycles after each
+
+
+def test_same_seed_same_choices():
+    def run(seed):
+        c = make(seed=seed)
+        out = []
+        for i in range(200):
+            c.act({"near": 0.1 if i % 7 == 0 else 1.0})
+            out.append(c.trace.behavior)
+        return out
+
+    assert run(3) == run(3)
+    assert run(3) != run(4)
+
+
+def test_state_dict_round_trip():
+    c = make()
+    for i in range(50):
+        c.act({"near": 0.1 if i % 5 == 0 else 1.0})
+    state = c.state_dict()
+    d = make(seed=99)
+    d.load_state_dict(state)
+    assert d.state_dict() == state
+    with pytest.raises(ValueError, match="unknown learners"):
+        d.load_state_dict({"nobody": {}})
+
+
+def test_options_must_be_behaviors():
+    with pytest.raises(ValueError, match="pick.options: 'fly' is not a behavior"):
+        make(options=(OBSERVE, "fly"))
+
+
+def test_stop_when_nobody_has_output():
+    behaviors = {"seek": Seek()}
+    c = Controller(behaviors, Subsumption(layers=["seek"]))
+    c.reset(0)
+    assert c.act({}) == Command(0.0, 0.0)
+    assert c.trace.behavior is None and c.trace.symbol == ""
