@@ -78,6 +78,10 @@ def parameters(component: Any) -> dict[str, Parameter]:
     return found
 
 
+_PLURAL = {"a number": "numbers", "an integer": "integers", "a string": "strings",
+           "true or false": "booleans", "a path (string)": "paths"}
+
+
 def describe_type(annotation: Any) -> str:
     """A short human name for a type annotation (``float``, ``list of str``...)."""
     origin = typing.get_origin(annotation)
@@ -93,10 +97,10 @@ def describe_type(annotation: Any) -> str:
     if origin in (list, tuple, typing.Sequence, set, frozenset) or origin is not None and \
             getattr(origin, "__name__", "") in ("Sequence",):
         inner = describe_type(args[0]) if args else "anything"
-        return f"a list of {inner}"
+        return f"a list of {_PLURAL.get(inner, inner)}"
     if origin in (dict, Mapping) or getattr(origin, "__name__", "") == "Mapping":
         inner = describe_type(args[1]) if len(args) == 2 else "anything"
-        return f"a table of {inner}"
+        return f"a table of {_PLURAL.get(inner, inner)}"
     if annotation is float:
         return "a number"
     if annotation is int:

@@ -42,7 +42,7 @@ class Subsumption(Arbiter):
 
     name: ClassVar[str] = "subsumption"
 
-    layers: list[str] = attrs.field(factory=list)
+    layers: list[str]
     suppress: dict[str, list[str]] | None = None
     inhibit: dict[str, list[str]] = attrs.field(factory=dict)
 
