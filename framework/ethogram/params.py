@@ -170,7 +170,7 @@ def check_params(
         if p is None:
             if open_ended:
                 continue
-            known = sorted(n for n in declared if n != "**")
+            known = [n for n in declared if n != "**"]
             close = suggest(name, known)
             fix = f"did you mean {close!r}? " if close else ""
             fix += f"{kind} {type_name!r} takes: {', '.join(known) or 'no parameters'}"

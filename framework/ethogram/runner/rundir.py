@@ -1,0 +1,171 @@
+"""The run directory: what a run leaves on disk, written so that a crash loses nothing.
+
+Layout (every file plain data; JSON lines are one object per line)::
+
+    metadata.json        spec, resolved parameters, seeds, plugins and versions (no clock)
+    metrics.jsonl        one line per trial, appended and fsync'ed as the trial ends
+    events.jsonl         the event log: scene events, learner choices, schedule changes
+    timing.jsonl         wall-clock seconds per trial (the only non-deterministic file)
+    resume.json          where to continue: next trial, file lengths, learner and RNG state
+    checkpoints/         periodic learner-state checkpoints, seed-<s>-trial-<k>.json
+    snapshots/           per-cycle scene snapshots of recorded trials, seed-<s>/trial-<k>.jsonl
+
+**Why it survives SIGKILL.** Appends are flushed and ``fsync``'ed before ``resume.json`` is
+replaced (temp file + ``os.replace``, atomic on POSIX). ``resume.json`` records the byte length
+of every append-only file at the end of the last completed trial; resuming truncates the files
+back to those lengths, so a trial that was half written (or fully written but not yet
+checkpointed) disappears and is run again from the same state, giving the same bytes.
+
+Arrays in learner state are stored in JSON as ``{"__ndarray__": [...], "dtype": ..., "shape":
+...}``: exact for integer and floating dtypes (Python's float repr round-trips), no pickle.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ethogram.errors import UserError
+
+__all__ = [
+    "METADATA",
+    "METRICS",
+    "EVENTS",
+    "TIMING",
+    "RESUME",
+    "APPEND_FILES",
+    "to_plain",
+    "from_plain",
+    "dumps",
+    "write_atomic",
+    "append_lines",
+    "read_jsonl",
+    "read_metadata",
+    "file_lengths",
+    "truncate_to",
+]
+
+METADATA = "metadata.json"
+METRICS = "metrics.jsonl"
+EVENTS = "events.jsonl"
+TIMING = "timing.jsonl"
+RESUME = "resume.json"
+#: the append-only files whose lengths a resume point records
+APPEND_FILES = (METRICS, EVENTS, TIMING)
+
+_ARRAY = "__ndarray__"
+
+
+def to_plain(value: Any) -> Any:
+    """``value`` as JSON-ready data: numpy arrays tagged, numpy scalars and tuples converted."""
+    if isinstance(value, Mapping):
+        return {str(k): to_plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [to_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind not in "biuf":
+            raise TypeError(f"cannot store an array of dtype {value.dtype} as plain data")
+        return {_ARRAY: value.tolist(), "dtype": value.dtype.str, "shape": list(value.shape)}
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def from_plain(value: Any) -> Any:
+    """Undo :func:`to_plain` (tagged arrays become arrays again)."""
+    if isinstance(value, dict):
+        if _ARRAY in value and set(value) == {_ARRAY, "dtype", "shape"}:
+            return np.array(value[_ARRAY], dtype=np.dtype(value["dtype"])).reshape(value["shape"])
+        return {k: from_plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [from_plain(v) for v in value]
+    return value
+
+
+def dumps(value: Any, *, indent: int | None = None) -> str:
+    """Deterministic JSON (sorted keys) of plain data; NaN and infinity are refused."""
+    return json.dumps(to_plain(value), sort_keys=True, indent=indent, allow_nan=False,
+                      separators=(",", ":") if indent is None else None)
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` so that a reader sees the old file or the new, never half."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def append_lines(path: Path, lines: list[str]) -> None:
+    """Append lines and make them durable (flush + fsync) before returning."""
+    if not lines:
+        return
+    with open(path, "a", encoding="utf-8") as f:
+        f.write("".join(line + "\n" for line in lines))
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def read_jsonl(path: Path) -> Iterator[dict[str, Any]]:
+    """The objects of a JSON-lines file (a missing file has none)."""
+    if not path.is_file():
+        return
+    with open(path, encoding="utf-8") as f:
+        for number, line in enumerate(f, 1):
+            if line.strip():
+                try:
+                    yield json.loads(line)
+                except json.JSONDecodeError:
+                    raise UserError(f"{path}:{number}: not a JSON line (truncated by a crash?); "
+                                    f"resume the run with 'ethogram run ... --resume'") from None
+
+
+def read_metadata(run_dir: str | Path) -> dict[str, Any]:
+    """The metadata of a run directory, or a UserError saying it is not one."""
+    run_dir = Path(run_dir)
+    path = run_dir / METADATA
+    if not path.is_file():
+        raise UserError(f"{run_dir}: not a run directory (no {METADATA}); "
+                        f"give a directory written by 'ethogram run'")
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def file_lengths(run_dir: Path) -> dict[str, int]:
+    """Current byte length of each append-only file."""
+    return {name: (run_dir / name).stat().st_size if (run_dir / name).exists() else 0
+            for name in APPEND_FILES}
+
+
+def truncate_to(run_dir: Path, lengths: Mapping[str, int]) -> None:
+    """Cut each append-only file back to the length a resume point recorded."""
+    for name in APPEND_FILES:
+        path = run_dir / name
+        length = int(lengths.get(name, 0))
+        if not path.exists():
+            if length:
+                raise UserError(f"{path}: missing, but the resume point expects {length} bytes; "
+                                f"the run directory is damaged, start a new run")
+            path.touch()
+            continue
+        if path.stat().st_size < length:
+            raise UserError(f"{path}: shorter than the resume point expects; the run directory "
+                            f"is damaged, start a new run")
+        with open(path, "r+b") as f:
+            f.truncate(length)
+            f.flush()
+            os.fsync(f.fileno())
