@@ -1,0 +1,416 @@
+"""Running an experiment: trials of a scene driven by controllers, written to a run directory.
+
+The loop joins a scene and controllers only through the conventions of :mod:`ethogram.scene`:
+a PettingZoo ``ParallelEnv`` (recognised by ``possible_agents``) gets a dict of commands, one
+per live agent; a Gymnasium ``Env`` is driven by the run's single robot, agent
+``<group>_0``. Each cycle every live robot's controller acts on its observation, the scene
+steps, and each controller gets its reward as :meth:`Controller.feedback` (``failure=True``
+when the scene reports a ``"failure"`` event). One trial is one episode, cut at
+``experiment.max_cycles`` if the scene has not ended it.
+
+Per trial the runner writes one metrics line (``seed``, ``trial``, ``trial_seed``, ``cycles``,
+``sim_time`` = cycles x control period, ``robots``, ``reward`` and ``reward.<group>`` summed
+over the group's robots, ``events.<name>`` counted over all robots), the trial's event log,
+its wall-clock time, then checkpoints (see :mod:`ethogram.runner.rundir` for why this order
+makes SIGKILL harmless). Each controller's ``end_trial`` gets its own outcome: ``cycles``,
+``reward``, ``terminated``, ``truncated`` (0/1) and its ``events.<name>`` counts.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import attrs
+
+from ethogram.controller import Controller
+from ethogram.errors import SpecError, UserError
+from ethogram.params import parameters
+from ethogram.runner import rundir
+from ethogram.runner.metadata import build_metadata
+from ethogram.runner.schedule import Conditions, Record, Schedule, parse_record, parse_schedule
+from ethogram.runner.seeding import generator_state, restore_generator, robot_generator, trial_seed
+from ethogram.spec import ExperimentSpec, RobotSpec
+
+if TYPE_CHECKING:
+    from ethogram.plugins import PluginManager
+
+__all__ = ["RunResult", "Runner", "run_experiment", "make_scene", "is_parallel"]
+
+
+@attrs.define
+class RunResult:
+    """What a finished (or interrupted) run did."""
+
+    run_dir: Path
+    seeds: list[int]
+    trials: int
+    #: trials completed over all seeds, including those of an earlier, interrupted session
+    completed: int
+    #: ``"completed"`` or ``"interrupted"``
+    status: str
+    wall_time: float = 0.0
+    sim_time: float = 0.0
+
+
+def is_parallel(env: Any) -> bool:
+    """Whether ``env`` is a PettingZoo ParallelEnv (rather than a Gymnasium Env)."""
+    return hasattr(env, "possible_agents")
+
+
+def scene_kwargs(spec: ExperimentSpec, factory: Any, conditions: Conditions) -> dict[str, Any]:
+    """The keyword arguments the scene factory is called with for ``conditions``."""
+    declared = parameters(factory)
+    kwargs = dict(conditions.scene)
+    if "robots" in declared or "**" in declared:
+        kwargs["robots"] = {g: list(bn) for g, bn in conditions.robots_arg().items()}
+    if spec.max_cycles is not None and "max_cycles" in declared and "max_cycles" not in kwargs:
+        kwargs["max_cycles"] = spec.max_cycles
+    return kwargs
+
+
+def make_scene(scene_type: str, factory: Callable[..., Any], kwargs: Mapping[str, Any],
+               file: object = None, key: str = "scene", render_mode: str | None = None) -> Any:
+    """Call the scene factory; its complaints become a SpecError at ``key``."""
+    call = dict(kwargs)
+    if "robots" in call:
+        call["robots"] = {g: tuple(v) for g, v in call["robots"].items()}
+    if render_mode is not None:
+        call["render_mode"] = render_mode
+    try:
+        return factory(**call)
+    except (TypeError, ValueError, KeyError) as exc:
+        raise SpecError(file, key, f"scene {scene_type!r} rejected its parameters: {exc}",
+                        "see the scene's documentation for valid values") from None
+
+
+@attrs.define(eq=False)
+class _Robot:
+    agent: str
+    group: str
+    spec: RobotSpec
+    #: the trial whose conditions gave ``spec`` (to rebuild it on resume)
+    built_at: int
+    controller: Controller
+    generator: Any
+
+
+class Runner:
+    """Runs an experiment spec into a run directory; resumable.
+
+    Args:
+        spec: the parsed experiment spec (with any ``--set`` overrides applied).
+        pm: the plugin manager the components come from.
+        run_dir: the output directory.
+        seeds: override the spec's seeds.
+        trials: override the spec's number of trials.
+        overrides: the ``--set`` overrides applied to ``spec`` (recorded in the metadata).
+        progress: called after every trial with ``(done, total, sim_seconds, wall_seconds)``.
+    """
+
+    def __init__(self, spec: ExperimentSpec, pm: PluginManager, run_dir: str | Path, *,
+                 seeds: Sequence[int] | None = None, trials: int | None = None,
+                 overrides: Mapping[str, Any] | None = None,
+                 progress: Callable[[int, int, float, float], None] | None = None) -> None:
+        if trials is not None:
+            if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+                raise UserError(f"--trials: expected a positive integer, got {trials!r}")
+            spec = attrs.evolve(spec, trials=trials)
+        if seeds is not None:
+            if not seeds:
+                raise UserError("--seeds: no seeds given; write e.g. --seeds 0:10")
+            spec = attrs.evolve(spec, seeds=tuple(seeds))
+        for seed in spec.seeds:
+            trial_seed(seed, 0)  # rejects negative seeds with a clear error
+        if not spec.robots:
+            raise SpecError(spec.file, "robots", "no robots",
+                            "add a [robots.<group>] table with spec and count")
+        self.spec = spec
+        self.pm = pm
+        self.run_dir = Path(run_dir)
+        self.schedule: Schedule = parse_schedule(spec, pm)
+        self.record: Record = parse_record(spec)
+        for group in spec.robots.values():
+            group.spec.build(pm)
+        self.factory = spec.scene.resolve(pm, "scene")
+        self.progress = progress
+        self.metadata = build_metadata(spec, pm, self.schedule, self.record, list(spec.seeds),
+                                       spec.trials, overrides or {})
+
+    @property
+    def total(self) -> int:
+        return len(self.spec.seeds) * self.spec.trials
+
+    # --- the run directory --------------------------------------------------------------------
+
+    def _prepare(self, resume: bool) -> dict[str, Any]:
+        """Create (or check and rewind, when resuming) the run directory; the resume point."""
+        d = self.run_dir
+        meta_text = rundir.dumps(self.metadata, indent=2) + "\n"
+        if resume:
+            if not (d / rundir.METADATA).is_file():
+                raise UserError(f"--resume: {d} is not a run directory (no {rundir.METADATA}); "
+                                f"give the --out of the interrupted run")
+            stored = json.loads((d / rundir.METADATA).read_text(encoding="utf-8"))
+            mine = json.loads(meta_text)
+            for key in sorted(set(stored) | set(mine)):
+                if stored.get(key) != mine.get(key):
+                    raise UserError(f"--resume: {d} was made with a different {key!r} than "
+                                    f"this command gives; resume with the same spec, --seeds, "
+                                    f"--trials and --set, or start a new run with another --out")
+            point = {"seed_index": 0, "next_trial": 0, "lengths": {}, "robots": {}}
+            if (d / rundir.RESUME).is_file():
+                point = json.loads((d / rundir.RESUME).read_text(encoding="utf-8"))
+            rundir.truncate_to(d, point["lengths"])
+            return point
+        if d.exists() and any(d.iterdir()):
+            raise UserError(f"--out: {d} exists and is not empty; continue it with --resume or "
+                            f"choose another --out")
+        d.mkdir(parents=True, exist_ok=True)
+        rundir.write_atomic(d / rundir.METADATA, meta_text)
+        for name in rundir.APPEND_FILES:
+            (d / name).touch()
+        return {"seed_index": 0, "next_trial": 0, "lengths": rundir.file_lengths(d), "robots": {}}
+
+    # --- controllers --------------------------------------------------------------------------
+
+    def _build_robot(self, seed: int, agent: str, group: str, spec: RobotSpec,
+                     built_at: int) -> _Robot:
+        controller = spec.build(self.pm, name=agent)
+        generator = robot_generator(seed, agent)
+        controller.reset(generator)
+        return _Robot(agent, group, spec, built_at, controller, generator)
+
+    def _robots_for(self, seed: int, trial: int, conditions: Conditions,
+                    robots: dict[str, _Robot]) -> list[_Robot]:
+        """The robots of ``trial``, built when new (or when their group changed spec)."""
+        out = []
+        for group, (spec, count) in conditions.groups.items():
+            for i in range(count):
+                agent = f"{group}_{i}"
+                robot = robots.get(agent)
+                if robot is None or robot.spec != spec:
+                    robot = robots[agent] = self._build_robot(seed, agent, group, spec, trial)
+                out.append(robot)
+        return out
+
+    def _restore(self, seed: int, saved: Mapping[str, Any]) -> dict[str, _Robot]:
+        robots = {}
+        for agent, data in saved.items():
+            spec = self.schedule.at(int(data["built_at"])).groups[data["group"]][0]
+            robot = self._build_robot(seed, agent, data["group"], spec, int(data["built_at"]))
+            try:
+                robot.controller.load_state_dict(rundir.from_plain(data["state"]))
+            except (KeyError, ValueError, TypeError) as exc:
+                raise UserError(f"--resume: cannot restore {agent}'s learners from "
+                                f"{self.run_dir / rundir.RESUME}: {exc}") from None
+            restore_generator(robot.generator, data["rng"])
+            robots[agent] = robot
+        return robots
+
+    # --- running ------------------------------------------------------------------------------
+
+    def run(self, *, resume: bool = False) -> RunResult:
+        """Run every remaining trial of every seed; returns when done or interrupted."""
+        point = self._prepare(resume)
+        d = self.run_dir
+        run_info = {**self.metadata, "run_dir": str(d), "resumed": resume}
+        hook = self.pm.hook
+        hook.ethogram_run_start(run=run_info)
+        seeds = list(self.spec.seeds)
+        trials = self.spec.trials
+        done = point["seed_index"] * trials + point["next_trial"]
+        status = "interrupted"
+        started = time.perf_counter()
+        sim_total = 0.0
+        try:
+            for si in range(point["seed_index"], len(seeds)):
+                seed = seeds[si]
+                first = point["next_trial"] if si == point["seed_index"] else 0
+                robots = self._restore(seed, point["robots"]) if first > 0 else {}
+                env = None
+                env_kwargs: dict[str, Any] | None = None
+                for trial in range(first, trials):
+                    conditions = self.schedule.at(trial)
+                    kwargs = scene_kwargs(self.spec, self.factory, conditions)
+                    if kwargs != env_kwargs:
+                        if env is not None:
+                            env.close()
+                        env = make_scene(self.spec.scene.type, self.factory, kwargs,
+                                         self.spec.file)
+                        env_kwargs = kwargs
+                    active = self._robots_for(seed, trial, conditions, robots)
+                    t0 = time.perf_counter()
+                    hook.ethogram_trial_start(run=run_info, trial=trial,
+                                              seed=trial_seed(seed, trial))
+                    metrics, log, snapshots = self._trial(env, env_kwargs, seed, trial, active)
+                    for change in self.schedule.changes_at(trial):
+                        log.insert(0, {"seed": seed, "trial": trial, "schedule": change.describe()})
+                    wall = time.perf_counter() - t0
+                    self._commit(seed, si, trial, metrics, log, snapshots, wall, robots)
+                    hook.ethogram_trial_end(run=run_info, trial=trial, metrics=metrics)
+                    done += 1
+                    sim_total += metrics["sim_time"]
+                    if self.progress is not None:
+                        self.progress(done, self.total, sim_total,
+                                      time.perf_counter() - started)
+                if env is not None:
+                    env.close()
+            status = "completed"
+        finally:
+            result = RunResult(d, seeds, trials, done, status,
+                               time.perf_counter() - started, sim_total)
+            hook.ethogram_run_end(run=run_info, summary=attrs.asdict(result, recurse=False)
+                                  | {"run_dir": str(d)})
+        return result
+
+    def _trial(self, env: Any, env_kwargs: Mapping[str, Any], seed: int, trial: int,
+               active: list[_Robot]) -> tuple[dict[str, Any], list[dict], list[str] | None]:
+        ts = trial_seed(seed, trial)
+        by_agent = {r.agent: r for r in active}
+        for robot in active:
+            robot.controller.begin_trial(trial)
+        record = self.record.records(trial)
+        every = self.record.snapshot_every
+        log_events = self.record.events
+        snapshots: list[str] | None = None
+        if record:
+            if not (hasattr(env, "snapshot") and hasattr(env, "render_snapshot")):
+                raise SpecError(self.spec.file, "record.snapshots",
+                                f"scene {self.spec.scene.type!r} cannot record trials (it has no "
+                                f"snapshot() and render_snapshot())",
+                                'set snapshots = "none" for this scene')
+            snapshots = [rundir.dumps({"scene": self.spec.scene.type, "kwargs": env_kwargs,
+                                       "seed": seed, "trial": trial, "trial_seed": ts,
+                                       "agents": list(by_agent)})]
+        rewards = dict.fromkeys(by_agent, 0.0)
+        events: dict[str, dict[str, int]] = {a: {} for a in by_agent}
+        ended = {a: (0, 0) for a in by_agent}
+        log: list[dict[str, Any]] = []
+        parallel = is_parallel(env)
+        if parallel:
+            obs, _infos = env.reset(seed=ts)
+            unknown = [a for a in env.agents if a not in by_agent]
+            if unknown:
+                raise UserError(f"scene {self.spec.scene.type!r} made agents {unknown} that the "
+                                f"experiment has no robots for (robots: {sorted(by_agent)}); "
+                                f"the scene must name agents <group>_<i>")
+        else:
+            if len(active) != 1:
+                raise SpecError(self.spec.file, "robots",
+                                f"scene {self.spec.scene.type!r} is a single-robot Gymnasium env, "
+                                f"but trial {trial} has {len(active)} robots",
+                                "give exactly one robot (count = 1)")
+            single = active[0].agent
+            ob, _info = env.reset(seed=ts)
+            obs = {single: ob}
+        if snapshots is not None:
+            snapshots.append(rundir.dumps({"cycle": 0, "snapshot": env.snapshot(), "labels": {}}))
+        limit = self.spec.max_cycles
+        cycle = 0
+        live = list(env.agents) if parallel else [single]
+        while live and (limit is None or cycle < limit):
+            actions = {}
+            for agent in live:
+                controller = by_agent[agent].controller
+                actions[agent] = controller.act(obs[agent])
+                if log_events and controller.trace.choices:
+                    for choice in controller.trace.choices:
+                        log.append({"seed": seed, "trial": trial, "cycle": cycle, "agent": agent,
+                                    "learner": choice.learner, "option": choice.option,
+                                    "criterion": choice.criterion})
+            if parallel:
+                obs, rew, term, trunc, infos = env.step(actions)
+            else:
+                ob, r, te, tr, info = env.step(actions[single])
+                obs, rew, term, trunc, infos = ({single: ob}, {single: r}, {single: te},
+                                                {single: tr}, {single: info})
+            cycle += 1
+            for agent in live:
+                reward = float(rew.get(agent, 0.0))
+                rewards[agent] += reward
+                happened = (infos.get(agent) or {}).get("events", ())
+                counts = events[agent]
+                for name in happened:
+                    counts[name] = counts.get(name, 0) + 1
+                    if log_events:
+                        log.append({"seed": seed, "trial": trial, "cycle": cycle, "agent": agent,
+                                    "event": name})
+                by_agent[agent].controller.feedback(reward, failure="failure" in happened)
+                if term.get(agent) or trunc.get(agent):
+                    ended[agent] = (int(bool(term.get(agent))), int(bool(trunc.get(agent))))
+            if snapshots is not None and cycle % every == 0:
+                labels = {a: by_agent[a].controller.trace.behavior for a in live}
+                snapshots.append(rundir.dumps({"cycle": cycle, "snapshot": env.snapshot(),
+                                               "labels": labels}))
+            if parallel:
+                live = list(env.agents)
+            elif term[single] or trunc[single]:
+                live = []
+        period = min(r.controller.control_period for r in active) if active else 0.0
+        metrics: dict[str, Any] = {"seed": seed, "trial": trial, "trial_seed": ts,
+                                   "cycles": cycle, "sim_time": round(cycle * period, 9),
+                                   "robots": len(active), "reward": sum(rewards.values())}
+        for robot in active:
+            key = f"reward.{robot.group}"
+            metrics[key] = metrics.get(key, 0.0) + rewards[robot.agent]
+        totals: dict[str, int] = {}
+        for counts in events.values():
+            for name, n in counts.items():
+                totals[name] = totals.get(name, 0) + n
+        for name in sorted(totals):
+            metrics[f"events.{name}"] = totals[name]
+        for robot in active:
+            te, tr = ended[robot.agent]
+            outcome = {"cycles": float(cycle), "reward": rewards[robot.agent],
+                       "terminated": float(te), "truncated": float(tr),
+                       **{f"events.{n}": float(c) for n, c in events[robot.agent].items()}}
+            robot.controller.end_trial(outcome)
+        return metrics, log, snapshots
+
+    def _commit(self, seed: int, seed_index: int, trial: int, metrics: Mapping[str, Any],
+                log: list[dict], snapshots: list[str] | None, wall: float,
+                robots: Mapping[str, _Robot]) -> None:
+        """Make the trial durable, then move the resume point past it."""
+        d = self.run_dir
+        if snapshots is not None:
+            rundir.write_atomic(d / "snapshots" / f"seed-{seed}" / f"trial-{trial}.jsonl",
+                                "\n".join(snapshots) + "\n")
+        rundir.append_lines(d / rundir.EVENTS, [rundir.dumps(e) for e in log])
+        rundir.append_lines(d / rundir.TIMING, [rundir.dumps(
+            {"seed": seed, "trial": trial, "wall_time": round(wall, 6)})])
+        rundir.append_lines(d / rundir.METRICS, [rundir.dumps(metrics)])
+        last = trial == self.spec.trials - 1
+        states = {a: r.controller.state_dict() for a, r in robots.items()}
+        if (trial + 1) % self.record.checkpoint_every == 0 or last:
+            rundir.write_atomic(d / "checkpoints" / f"seed-{seed}-trial-{trial}.json",
+                                rundir.dumps({"seed": seed, "trial": trial, "learners": states})
+                                + "\n")
+        if last:
+            point = {"seed_index": seed_index + 1, "next_trial": 0, "robots": {}}
+        else:
+            point = {"seed_index": seed_index, "next_trial": trial + 1, "robots": {
+                a: {"group": r.group, "built_at": r.built_at, "state": states[a],
+                    "rng": generator_state(r.generator)} for a, r in robots.items()}}
+        point["lengths"] = rundir.file_lengths(d)
+        rundir.write_atomic(d / rundir.RESUME, rundir.dumps(point) + "\n")
+
+
+def run_experiment(spec: ExperimentSpec, pm: PluginManager, run_dir: str | Path, *,
+                   resume: bool = False, seeds: Sequence[int] | None = None,
+                   trials: int | None = None, overrides: Mapping[str, Any] | None = None,
+                   progress: Callable[[int, int, float, float], None] | None = None
+                   ) -> RunResult:
+    """Run ``spec`` into ``run_dir`` (see :class:`Runner`)."""
+    runner = Runner(spec, pm, run_dir, seeds=seeds, trials=trials, overrides=overrides,
+                    progress=progress)
+    return runner.run(resume=resume)
+
+
+def remove_run(run_dir: Path) -> None:
+    """Delete a run directory (used by sweeps that restart a cell from scratch)."""
+    shutil.rmtree(run_dir, ignore_errors=True)
