@@ -94,11 +94,25 @@ class Controller:
                 if option != OBSERVE and option not in self._index:
                     raise ValueError(f"{dp.name}.options: {option!r} is not a behavior of "
                                      f"{name} (behaviors: {', '.join(self._names)})")
+                if option != OBSERVE and not self._alternative[self._index[option]]:
+                    raise ValueError(f"{dp.name}.options: {option!r} is a "
+                                     f"{self.behaviors[option].kind} behavior; a learner "
+                                     f"activates alternative behaviors only (or {OBSERVE!r})")
             dp.learner.bind(dp.options)
         self._timers = [0] * len(self._list)
-        self._active = [False] * len(self._list)
+        #: the symbol of behaviors that do not compute it per situation (saves a call a cycle)
+        self._symbols = [b.symbol if type(b).trace_symbol is Behavior.trace_symbol else None
+                         for b in self._list]
+        self._timed = tuple(i for i, alt in enumerate(self._alternative) if alt)
+        self._before = tuple(dp for dp in self.decision_points if dp.when in ("cycle", "idle"))
+        self._after = tuple(dp for dp in self.decision_points if dp.when == "maintenance")
+        self._observers = tuple(dp.learner for dp in self.decision_points)
+        self._active_names: dict[int, tuple[str, ...]] = {}
+        self._table = tuple((i, 1 << i, b, alt) for i, (b, alt)
+                            in enumerate(zip(self._list, self._alternative, strict=True)))
         self._proposals: list[Command | None] = [None] * len(self._list)
         self._uses_proposals = arbiter.uses_proposals
+        self._masked = getattr(arbiter, "select_masked", None)
         self._previous: str | None = None
         self._rng = np.random.default_rng()
         self.trace = TraceEntry()
@@ -160,49 +174,69 @@ class Controller:
     def act(self, observation: Mapping[str, Any]) -> Command:
         """One control cycle: the command for the actuators."""
         choices: tuple[LearnerChoice, ...] = ()
-        for dp in self.decision_points:
-            if dp.when == "cycle" or (dp.when == "idle" and not self._any_running(dp)):
+        for dp in self._before:
+            if dp.when == "cycle" or not self._any_running(dp):
                 choices += (self._ask(dp, observation),)
 
-        behaviors = self._list
-        active = self._active
         proposals = self._proposals
         timers = self._timers
         uses = self._uses_proposals
-        for i, behavior in enumerate(behaviors):
-            on = (timers[i] > 0 or not self._alternative[i]) and behavior.applicable(observation)
-            active[i] = on
-            proposals[i] = behavior.command(observation) if (on and uses) else None
-        decision = self.arbiter.select(observation, active, proposals)
+        mask = 0
+        pmask = 0
+        for i, bit, behavior, alternative in self._table:
+            if (not alternative or timers[i] > 0) and behavior.applicable(observation):
+                mask |= bit
+                if uses:
+                    proposal = proposals[i] = behavior.command(observation)
+                    if proposal is not None:
+                        pmask |= bit
+        # proposals[i] is meaningful only where bit i of pmask is set
+        if self._masked is not None:
+            decision = self._masked(observation, mask, pmask, self._lists)
+        else:
+            active, listed = self._lists(mask, pmask)
+            decision = self.arbiter.select(observation, active, listed)
         winner = decision.winner
+        trace = self.trace
         if winner is None:
             command = None
-            behavior = None
+            trace.symbol = ""
+            trace.kind = None
         else:
             i = self._index[winner]
-            behavior = behaviors[i]
+            behavior = self._list[i]
             command = proposals[i] if uses else behavior.command(observation)
-        for i in range(len(timers)):
+            symbol = self._symbols[i]
+            trace.symbol = symbol if symbol is not None else behavior.trace_symbol(observation)
+            trace.kind = behavior.kind
+        for i in self._timed:
             if timers[i] > 0:
                 timers[i] -= 1
 
-        trace = self.trace
         trace.cycle = self.cycle
         trace.behavior = winner
-        trace.symbol = behavior.trace_symbol(observation) if behavior is not None else ""
-        trace.kind = behavior.kind if behavior is not None else None
         trace.decision = decision
-        trace.active = tuple(n for n, on in zip(self._names, active, strict=True) if on)
-        if winner in self._maintenance and self._previous != winner:
-            for dp in self.decision_points:
-                if dp.when == "maintenance":
-                    choices += (self._ask(dp, observation),)
+        names = self._active_names.get(mask)
+        if names is None:
+            names = self._active_names[mask] = tuple(
+                n for i, n in enumerate(self._names) if mask >> i & 1)
+        trace.active = names
+        if self._after and winner in self._maintenance and self._previous != winner:
+            for dp in self._after:
+                choices += (self._ask(dp, observation),)
         trace.choices = choices
         self._previous = winner
-        for dp in self.decision_points:
-            dp.learner.observe(trace)
+        for learner in self._observers:
+            learner.observe(trace)
         self.cycle += 1
         return _STOP if command is None else command
+
+    def _lists(self, mask: int, pmask: int) -> tuple[list[bool], list[Command | None]]:
+        """The arbiter's ``active`` and ``proposals`` lists for the bit masks of this cycle."""
+        n = len(self._list)
+        active = [bool(mask >> i & 1) for i in range(n)]
+        proposals = [self._proposals[i] if pmask >> i & 1 else None for i in range(n)]
+        return active, proposals
 
     def _any_running(self, dp: DecisionPoint) -> bool:
         return any(self._timers[self._index[o]] > 0 for o in dp.options if o != OBSERVE)

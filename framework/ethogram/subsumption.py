@@ -18,7 +18,7 @@ are computed once per such pattern and cached: a control cycle allocates nothing
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, ClassVar
 
 import attrs
@@ -50,6 +50,7 @@ class Subsumption(Arbiter):
     _suppressors: list[tuple[int, ...]] = attrs.field(init=False, factory=list)
     _inhibitors: list[tuple[int, ...]] = attrs.field(init=False, factory=list)
     _cache: dict[int, Decision] = attrs.field(init=False, factory=dict)
+    _masked_cache: dict[int, Decision] = attrs.field(init=False, factory=dict)
 
     @classmethod
     def conformance_case(cls):
@@ -98,6 +99,7 @@ class Subsumption(Arbiter):
             self._suppressors = edges(self.suppress, "suppress")
         self._inhibitors = edges(self.inhibit, "inhibit")
         self._cache = {}
+        self._masked_cache = {}
 
     def select(
         self,
@@ -116,6 +118,23 @@ class Subsumption(Arbiter):
         decision = self._cache.get(key)
         if decision is None:
             decision = self._cache[key] = self._decide(active, proposals)
+        return decision
+
+    def select_masked(
+        self,
+        observation: Mapping[str, Any],
+        active_mask: int,
+        proposal_mask: int,
+        lists: Callable[[int, int], tuple[list[bool], list[Command | None]]],
+    ) -> Decision:
+        """:meth:`select` for a caller that has bit masks of the active behaviors and of those
+        with a proposal (bit ``i`` for behavior ``i``) and builds the lists only when asked:
+        the controller's allocation-free fast path.
+        """
+        key = active_mask | (proposal_mask << len(self.order))
+        decision = self._masked_cache.get(key)
+        if decision is None:
+            decision = self._masked_cache[key] = self._decide(*lists(active_mask, proposal_mask))
         return decision
 
     def _decide(self, active: Sequence[bool], proposals: Sequence[Command | None]) -> Decision:

@@ -92,6 +92,12 @@ def test_options_must_be_behaviors():
         make(options=(OBSERVE, "fly"))
 
 
+def test_options_must_be_alternative_behaviors():
+    with pytest.raises(ValueError, match="pick.options: 'forward' is a task behavior; a learner "
+                                         "activates alternative behaviors only"):
+        make(options=(OBSERVE, "forward"))
+
+
 def test_stop_when_nobody_has_output():
     behaviors = {"seek": Seek()}
     c = Controller(behaviors, Subsumption(layers=["seek"]))
