@@ -165,7 +165,9 @@ class ConflictDetector:
             if mark is not None and mark < len(self._switches):
                 self._cycles += 1
                 if self._cycles >= self.repeats and self._pending is None:
-                    self._pending = self._culprit(set(self._switches[mark:]), observation)
+                    # the contexts of the cycle: the one in control at the first entry, and every later one
+                    taking_part = set(self._switches[max(mark - 1, 0):])
+                    self._pending = self._culprit(taking_part, observation)
                     self._waited = 0
                     self.conflicts += 1
                     self._forget()
