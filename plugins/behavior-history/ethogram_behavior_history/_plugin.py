@@ -1,0 +1,13 @@
+"""Hook implementations of the behavior-history plugin: registration only; the learner and
+the figures are imported inside the hooks."""
+
+from __future__ import annotations
+
+from ethogram import hookimpl
+
+
+@hookimpl
+def ethogram_register_learners(registry):
+    from ethogram_behavior_history._learner import BehaviorHistory
+
+    registry.add(BehaviorHistory)
