@@ -21,6 +21,8 @@ Readings outside ``[low, high]`` of a grid fall into the outer intervals: the si
 bounded (P1 §2.1) but sensor noise can overshoot the nominal bound by a little.
 
 Plain Python on purpose: with 3 or 4 inputs, a numpy call costs more than the arithmetic.
+Readings are converted with ``float()`` first: a Gymnasium scene hands out 0-d arrays, and
+bisecting a 0-d array costs 20 times more than bisecting its float (measured: 2.9 us vs 0.17).
 """
 
 from __future__ import annotations
@@ -163,7 +165,7 @@ class Area:
             x = observation[key]
             if index is not None:
                 x = x[index]
-            j = j * self._radix[d] + bisect.bisect_right(self.interior[d], x)
+            j = j * self._radix[d] + bisect.bisect_right(self.interior[d], float(x))
             d += 1
         return j
 

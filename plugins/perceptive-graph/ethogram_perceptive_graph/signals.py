@@ -80,7 +80,7 @@ class WallKept:
 
     def update(self, observation: Mapping[str, Any]) -> bool:
         """Advance one learning step; True while the wall is kept (the signal is 1)."""
-        if observation[self.key] < self.distance:
+        if float(observation[self.key]) < self.distance:
             self._run += 1
         else:
             self._run = 0
@@ -187,7 +187,7 @@ class ConflictDetector:
         if self.goal_context in contexts:  # P1 §3.3: "while context 1 is running ..."
             return self.goal_context
         # P1 §3.3: "punish the left wall-following if the right side is nearer an obstacle"
-        if observation["d_right"] > observation["d_left"]:
+        if float(observation["d_right"]) > float(observation["d_left"]):
             return self.left_context
         return self.right_context
 

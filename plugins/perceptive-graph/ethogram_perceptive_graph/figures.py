@@ -1,0 +1,127 @@
+"""Figures in the manner of P1: Fig. 8 (failure-free steps per trial), Fig. 9 (against nodes),
+and a drawing of one agent's perceptive graph for people without Graphviz.
+
+Matplotlib is imported inside each function (headless ``Agg`` backend), so importing this
+module costs nothing.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from ethogram_perceptive_graph.graph import P_ERR, PerceptiveGraph
+
+__all__ = ["plot_learning_curves", "plot_steps_vs_nodes", "draw_graph"]
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_learning_curves(attempts: Sequence[Sequence[Mapping[str, Any]]], path: str | Path, *,
+                         agent: str, criterion: int) -> Path:
+    """P1 Fig. 8: consecutive learning steps without failure, per trial, one line per attempt.
+
+    Args:
+        attempts: per attempt, its trials (each with ``steps``).
+        path: the PNG to write.
+        agent: the trained agent's name, for the title.
+        criterion: the success criterion (drawn as a dashed line).
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4), dpi=120)
+    for i, trials in enumerate(attempts):
+        ax.plot(range(1, len(trials) + 1), [max(t["steps"], 1) for t in trials], lw=1,
+                marker=".", ms=3, label=f"attempt {i + 1}" if len(attempts) <= 10 else None)
+    ax.axhline(criterion, color="k", ls="--", lw=0.8, label=f"success: {criterion:,} steps")
+    ax.set_yscale("log")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("consecutive learning steps without failure")
+    ax.set_title(f"{agent}: failure-free steps per trial (cf. P1 Fig. 8)")
+    ax.legend(fontsize=6, ncol=2)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def plot_steps_vs_nodes(attempts: Sequence[Sequence[Mapping[str, Any]]], path: str | Path, *,
+                        agent: str, max_nodes: int | None = None) -> Path:
+    """P1 Fig. 9: failure-free steps of each trial against the graph's node count at its end."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4), dpi=120)
+    for i, trials in enumerate(attempts):
+        ax.scatter([t["nodes"] for t in trials], [max(t["steps"], 1) for t in trials], s=8,
+                   label=f"attempt {i + 1}" if len(attempts) <= 10 else None)
+    if max_nodes is not None:
+        ax.axvline(max_nodes, color="k", ls=":", lw=0.8, label=f"maximum: {max_nodes} nodes")
+    ax.set_yscale("log")
+    ax.set_xlabel("nodes in the perceptive graph")
+    ax.set_ylabel("consecutive learning steps without failure")
+    ax.set_title(f"{agent}: trial length against graph size (cf. P1 Fig. 9)")
+    ax.legend(fontsize=6, ncol=2)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def draw_graph(graph: PerceptiveGraph, path: str | Path, *, choices: Sequence[str],
+               title: str = "", label: Any = None) -> Path:
+    """Draw a (small) perceptive graph: states in a column, choices beside, P_err at the end.
+
+    Green = quality 1, red = quality 0; solid arrows are experienced transitions.
+    """
+    plt = _pyplot()
+    n = graph.n_choices
+    states = len(graph.states)
+    fig, ax = plt.subplots(figsize=(8, max(2.5, 0.9 * states + 1)), dpi=110)
+    pos_p = {p: (0.0, -p) for p in range(states)}
+    pos_b = {p * n + k: (1.2 + 1.1 * k, -p - 0.25 * (k - (n - 1) / 2)) for p in range(states)
+             for k in range(n)}
+    perr = (1.6 + 1.1 * n, -(states - 1) / 2)
+
+    def colour(q: int) -> str:
+        return "#2e7d32" if q else "#c62828"
+
+    for b, successors in enumerate(graph.b_successors):
+        x0, y0 = pos_b[b]
+        for s in successors:
+            x1, y1 = perr if s == P_ERR else pos_p[s]
+            ax.annotate("", (x1, y1), (x0, y0),
+                        arrowprops={"arrowstyle": "->", "color": "#555", "lw": 0.8,
+                                    "connectionstyle": "arc3,rad=0.25"})
+    for p, (x, y) in pos_p.items():
+        text = label(graph.states[p]) if label else str(graph.states[p])
+        ax.text(x, y, f"{text}\nq={'+' if graph.p_quality[p] else '-'}", ha="center",
+                va="center", fontsize=7, bbox={"boxstyle": "round", "fc": "white",
+                                               "ec": colour(graph.p_quality[p])})
+    for b, (x, y) in pos_b.items():
+        x0, y0 = pos_p[b // n]
+        ax.plot([x0 + 0.45, x], [y0, y], ls=":", color="#999", lw=0.6)
+        ax.text(x, y, f"{choices[b % n]}\nq={'+' if graph.b_quality[b] else '-'}",
+                ha="center", va="center", fontsize=6,
+                bbox={"boxstyle": "square", "fc": "white", "ec": colour(graph.b_quality[b])})
+    ax.text(*perr, "P_err\nq=-", ha="center", va="center", fontsize=8,
+            bbox={"boxstyle": "round4", "fc": "#ffebee", "ec": "#c62828"})
+    ax.set_xlim(-0.8, perr[0] + 0.8)
+    ax.set_ylim(-states + 0.3, 0.8)
+    ax.axis("off")
+    if title:
+        ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
