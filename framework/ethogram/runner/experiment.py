@@ -32,7 +32,14 @@ from ethogram.errors import SpecError, UserError
 from ethogram.params import parameters
 from ethogram.runner import rundir
 from ethogram.runner.metadata import build_metadata
-from ethogram.runner.schedule import Conditions, Record, Schedule, parse_record, parse_schedule
+from ethogram.runner.schedule import (
+    Conditions,
+    Record,
+    Schedule,
+    check_scene,
+    parse_record,
+    parse_schedule,
+)
 from ethogram.runner.seeding import generator_state, restore_generator, robot_generator, trial_seed
 from ethogram.spec import ExperimentSpec, RobotSpec
 
@@ -132,6 +139,7 @@ class Runner:
         self.spec = spec
         self.pm = pm
         self.run_dir = Path(run_dir)
+        check_scene(spec, pm)
         self.schedule: Schedule = parse_schedule(spec, pm)
         self.record: Record = parse_record(spec)
         for group in spec.robots.values():

@@ -43,7 +43,8 @@ from ethogram.spec import ExperimentSpec, RobotSpec, resolve_robot
 if TYPE_CHECKING:
     from ethogram.plugins import PluginManager
 
-__all__ = ["Conditions", "Change", "Schedule", "Record", "parse_schedule", "parse_record"]
+__all__ = ["check_scene", "Conditions", "Change", "Schedule", "Record", "parse_schedule",
+           "parse_record"]
 
 SCHEDULE_KEYS = ("trial", "scene", "robots", "note")
 RECORD_KEYS = ("snapshots", "snapshot_every", "checkpoint_every", "events")
@@ -193,6 +194,17 @@ def parse_schedule(spec: ExperimentSpec, pm: PluginManager) -> Schedule:
         note = entry.get("note", "")
         changes.append(Change(trial, dict(scene), robots, str(note)))
     return Schedule(base, tuple(changes))
+
+
+def check_scene(spec: ExperimentSpec, pm: PluginManager) -> None:
+    """The spec's scene parameters fit the scene factory (``robots`` is the runner's)."""
+    factory = spec.scene.resolve(pm, "scene")
+    if "robots" in spec.scene.params:
+        raise SpecError(spec.file, "scene.robots", "robots are not a scene parameter here",
+                        "give [robots.<group>] tables; the runner passes them to the scene")
+    check_params("scene", spec.scene.type, factory,
+                 {**spec.scene.params, **_robots_placeholder(factory)}, file=spec.file,
+                 key="scene")
 
 
 def _trial_of(entry: Mapping[str, Any]) -> int:

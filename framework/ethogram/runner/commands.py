@@ -1,0 +1,351 @@
+"""The experiment subcommands of ``ethogram``: run, sweep, plot, replay, compare.
+
+Each command is a thin layer over the library functions of :mod:`ethogram.runner`; every
+mistake a user can make ends in a :class:`~ethogram.errors.UserError`, which the CLI prints as
+one line with exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ethogram.cli import command
+from ethogram.errors import UserError
+
+if TYPE_CHECKING:
+    from ethogram.plugins import PluginManager
+
+__all__ = ["PM_FACTORY", "parse_seed_arg", "plugin_manager"]
+
+#: builds the plugin manager the commands use (``None``: the installed plugins); tests and
+#: embedding applications set a picklable factory (e.g. :class:`~ethogram.runner.sweep.PluginFile`)
+PM_FACTORY: Callable[[], PluginManager] | None = None
+
+#: metrics printed first in summaries, when present
+MAIN_METRICS = ("reward", "cycles")
+MAX_COLUMNS = 6
+
+
+def plugin_manager() -> PluginManager:
+    if PM_FACTORY is not None:
+        return PM_FACTORY()
+    from ethogram.plugins import get_plugin_manager
+
+    return get_plugin_manager()
+
+
+def parse_seed_arg(text: str) -> list[int]:
+    """``--seeds``: ``0:10`` (half-open range), ``0,1,2`` or ``7``."""
+    text = text.strip()
+    match = re.fullmatch(r"(\d+)\s*:\s*(\d+)", text)
+    if match:
+        start, stop = int(match.group(1)), int(match.group(2))
+        if start < stop:
+            return list(range(start, stop))
+    elif re.fullmatch(r"\d+(\s*,\s*\d+)*", text):
+        seeds = [int(s) for s in text.split(",")]
+        if len(set(seeds)) == len(seeds):
+            return seeds
+    raise UserError(f"--seeds {text!r}: write a range like 0:10 (seeds 0 to 9), a list like "
+                    f"0,1,2 or one seed; seeds are distinct non-negative integers")
+
+
+def _positive(name: str, value: int | None) -> int | None:
+    if value is not None and value < 1:
+        raise UserError(f"{name}: expected a positive integer, got {value}")
+    return value
+
+
+def _default_out(kind: str, name: str) -> Path:
+    return Path("runs") / f"{kind}{name}-{time.strftime('%Y%m%d-%H%M%S')}"
+
+
+def _load(args: argparse.Namespace, pm: PluginManager):
+    from ethogram.spec import ExperimentSpec
+
+    if not str(args.spec).endswith(".toml") and not Path(args.spec).is_file():
+        raise UserError(f"{args.spec}: no such spec file; give an experiment spec (TOML)")
+    return ExperimentSpec.from_toml(args.spec, pm)
+
+
+def _sets(args: argparse.Namespace) -> list[tuple[str, list[Any]]]:
+    from ethogram.runner.overrides import parse_set
+
+    return [parse_set(text) for text in args.set or ()]
+
+
+def _summary_columns(rows: Sequence[dict[str, Any]], first: Sequence[str]) -> list[str]:
+    metrics = {k for r in rows for k in r if not k.endswith(".std") and k not in first
+               and k not in ("runs", "robots", "sim_time") and isinstance(r[k], float)}
+    ordered = [m for m in MAIN_METRICS if m in metrics]
+    ordered += sorted(m for m in metrics if m.startswith("events.") and m not in ordered)
+    ordered += sorted(m for m in metrics if m not in ordered and not m.startswith("reward."))
+    return [*first, "runs", *ordered[:MAX_COLUMNS]]
+
+
+def _common(p: argparse.ArgumentParser, *, resume: bool = False) -> None:
+    p.add_argument("spec", metavar="SPEC.toml", help="experiment spec")
+    p.add_argument("--seeds", type=parse_seed_arg, metavar="SEEDS",
+                   help="seeds instead of the spec's: 0:10, 0,1,2 or 7")
+    p.add_argument("--trials", type=int, metavar="N", help="trials per seed instead of the spec's")
+    p.add_argument("--out", type=Path, metavar="DIR",
+                   help="output directory (default: runs/<name>-<date-time>)")
+    p.add_argument("--set", action="append", metavar="PATH=VALUE",
+                   help="set a spec key, e.g. learners.pick.explore=0.1 (repeatable)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--list-paths", action="store_true",
+                   help="print the paths --set accepts for this spec and exit")
+
+
+def _list_paths(spec, pm) -> int:
+    from ethogram.runner.overrides import valid_paths
+
+    for path in valid_paths(spec, pm):
+        print(path)
+    return 0
+
+
+# --- run --------------------------------------------------------------------------------------
+
+
+def _run_args(p: argparse.ArgumentParser) -> None:
+    _common(p)
+    p.add_argument("--resume", action="store_true",
+                   help="continue the interrupted run in --out (no trial lost or run twice)")
+
+
+@command("run", "run an experiment: trials x seeds, into a resumable run directory", _run_args)
+def _run(args: argparse.Namespace) -> int:
+    from ethogram.runner.experiment import Runner
+    from ethogram.runner.overrides import apply_overrides
+    from ethogram.runner.progress import Progress
+    from ethogram.runner.sweep import format_table, summarise
+
+    pm = plugin_manager()
+    spec = _load(args, pm)
+    if args.list_paths:
+        return _list_paths(spec, pm)
+    overrides = {}
+    for path, values in _sets(args):
+        if len(values) != 1:
+            raise UserError(f"--set {path}: 'run' takes one value per path, got {len(values)}; "
+                            f"use 'ethogram sweep' for a grid")
+        overrides[path] = values[0]
+    spec = apply_overrides(spec, overrides, pm)
+    if args.resume and args.out is None:
+        raise UserError("--resume needs --out DIR: the directory of the run to continue")
+    out = args.out or _default_out("", spec.name)
+    runner = Runner(spec, pm, out, seeds=args.seeds, trials=_positive("--trials", args.trials),
+                    overrides=overrides)
+    with Progress(spec.name, enabled=False if args.quiet else None) as progress:
+        runner.progress = progress
+        result = runner.run(resume=args.resume)
+    from ethogram.runner import rundir
+
+    rows = list(rundir.read_jsonl(out / rundir.METRICS))
+    print(f"{spec.name}: {result.completed} of {runner.total} trials "
+          f"({len(result.seeds)} seeds x {result.trials}) {result.status} in {out}")
+    if rows:
+        first = summarise(rows, [], first=True)[0]
+        last = summarise(rows, [])[0]
+        first["window"], last["window"] = "first trials", "last trials"
+        print(format_table([first, last], _summary_columns([last], ["window"])))
+    print(f"plots: ethogram plot {out}")
+    return 0
+
+
+# --- sweep ------------------------------------------------------------------------------------
+
+
+def _pool_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--jobs", type=int, default=None, metavar="N",
+                   help="parallel runs (default: one per CPU)")
+    p.add_argument("--backend", default="local", metavar="NAME",
+                   help="local (process pool, default) or ray")
+
+
+def _sweep_args(p: argparse.ArgumentParser) -> None:
+    _common(p)
+    _pool_args(p)
+
+
+def _write_sweep_info(out: Path, name: str, spec_file: str, by: list[str], jobs: list) -> None:
+    import attrs
+
+    from ethogram.runner import rundir
+    from ethogram.runner.plot import SWEEP_FILE
+
+    out.mkdir(parents=True, exist_ok=True)
+    rundir.write_atomic(out / SWEEP_FILE, rundir.dumps(
+        {"name": name, "spec_file": spec_file, "by": by,
+         "jobs": [attrs.asdict(j) for j in jobs]}, indent=2) + "\n")
+
+
+def _execute(jobs: list, args: argparse.Namespace, pm: PluginManager, name: str) -> None:
+    from ethogram.runner.progress import Progress
+    from ethogram.runner.sweep import BACKENDS, run_jobs
+
+    if args.backend not in BACKENDS:
+        raise UserError(f"--backend: unknown backend {args.backend!r}; choose one of "
+                        f"{', '.join(BACKENDS)}")
+    workers = _positive("--jobs", args.jobs) or os.cpu_count() or 1
+    with Progress(f"{name} runs", enabled=False if args.quiet else None) as progress:
+        run_jobs(jobs, PM_FACTORY, workers=workers, backend=args.backend, pm=pm,
+                 progress=progress)
+
+
+@command("sweep", "run a grid of --set values x seeds on a process pool or Ray", _sweep_args)
+def _sweep(args: argparse.Namespace) -> int:
+    from ethogram.runner.overrides import apply_overrides
+    from ethogram.runner.sweep import format_table, gather, grid, make_jobs, summarise, write_csv
+
+    pm = plugin_manager()
+    spec = _load(args, pm)
+    if args.list_paths:
+        return _list_paths(spec, pm)
+    sets = _sets(args)
+    cells = grid(sets)
+    for cell in cells:  # every cell is checked before anything runs
+        apply_overrides(spec, cell, pm)
+    seeds = args.seeds or list(spec.seeds)
+    out = args.out or _default_out("sweep-", spec.name)
+    jobs = make_jobs(args.spec, cells, seeds, out, _positive("--trials", args.trials))
+    by = [p for p, _v in sets]
+    _write_sweep_info(out, spec.name, str(args.spec), by, jobs)
+    _execute(jobs, args, pm, spec.name)
+    rows = gather(jobs)
+    write_csv(out / "results.csv", rows, [*by, "seed", "trial"])
+    summary = summarise(rows, by)
+    write_csv(out / "summary.csv", summary, [*by, "runs"])
+    print(f"{spec.name}: {len(cells)} cells x {len(seeds)} seeds = {len(jobs)} runs in {out}")
+    print("mean ± std over seeds of the mean over each run's last trials:")
+    print(format_table(summary, _summary_columns(summary, by)))
+    print(f"results: {out / 'results.csv'}; plots: ethogram plot {out}")
+    return 0
+
+
+# --- plot -------------------------------------------------------------------------------------
+
+
+def _plot_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("run_dir", type=Path, metavar="RUN_DIR", help="a run, sweep or compare directory")
+    p.add_argument("--out", type=Path, metavar="DIR", help="where to write (default RUN_DIR/figures)")
+
+
+@command("plot", "draw a run's learning curves and the plugins' figures (PNG)", _plot_args)
+def _plot(args: argparse.Namespace) -> int:
+    from ethogram.runner.plot import plot_run
+
+    if not args.run_dir.is_dir():
+        raise UserError(f"{args.run_dir}: no such directory; give a directory written by "
+                        f"'ethogram run', 'sweep' or 'compare'")
+    written = plot_run(args.run_dir, args.out, plugin_manager())
+    for path in written:
+        print(path)
+    return 0
+
+
+# --- replay -----------------------------------------------------------------------------------
+
+
+def _replay_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("run_dir", type=Path, metavar="RUN_DIR")
+    p.add_argument("--trial", type=int, required=True, metavar="K", help="the trial to replay")
+    p.add_argument("--seed", type=int, metavar="S", help="whose trial (default: the first seed)")
+    p.add_argument("--out", type=Path, required=True, metavar="FILE",
+                   help="FILE.gif, FILE.mp4, or FILE.png for one frame")
+    p.add_argument("--fps", type=float, metavar="F", help="frames per second (default: real time)")
+    p.add_argument("--frame", type=int, metavar="I", help="with .png: which frame (default middle)")
+
+
+@command("replay", "re-render a recorded trial, with the behavior in control on each robot",
+         _replay_args)
+def _replay(args: argparse.Namespace) -> int:
+    from ethogram.runner.replay import replay
+
+    out = replay(args.run_dir, args.trial, args.out, seed=args.seed, fps=args.fps,
+                 frame=args.frame, pm=plugin_manager())
+    print(out)
+    return 0
+
+
+# --- compare ----------------------------------------------------------------------------------
+
+
+def _compare_args(p: argparse.ArgumentParser) -> None:
+    _common(p)
+    _pool_args(p)
+    p.add_argument("--point", metavar="NAME", help="decision point: <learner> or <group>.<learner>")
+    p.add_argument("--learners", metavar="A,B", help="compare only these (none = no learning)")
+    p.add_argument("--metric", default="reward", metavar="NAME",
+                   help="the metric ranked by (default reward; e.g. events.delivered)")
+    p.add_argument("--minimize", action="store_true", help="lower --metric is better")
+
+
+@command("compare", "run every installed learner (and no learning) on the same seeds, ranked",
+         _compare_args)
+def _compare(args: argparse.Namespace) -> int:
+    from ethogram.runner.compare import candidates, compare_jobs, find_point
+    from ethogram.runner.overrides import apply_overrides
+    from ethogram.runner.plot import plot_sweep
+    from ethogram.runner.sweep import format_table, gather, summarise, write_csv
+
+    pm = plugin_manager()
+    spec = _load(args, pm)
+    if args.list_paths:
+        return _list_paths(spec, pm)
+    overrides = {}
+    for path, values in _sets(args):
+        if len(values) != 1:
+            raise UserError(f"--set {path}: 'compare' takes one value per path")
+        overrides[path] = values[0]
+    spec = apply_overrides(spec, overrides, pm)
+    group, point = find_point(spec, args.point)
+    only = [s.strip() for s in args.learners.split(",")] if args.learners else None
+    learners, rejected = candidates(spec, pm, group, point, only)
+    if not learners:
+        raise UserError("no learner can serve decision point "
+                        f"{group}.{point}: " + "; ".join(f"{k}: {v}" for k, v in rejected.items()))
+    seeds = args.seeds or list(spec.seeds)
+    out = args.out or _default_out("compare-", spec.name)
+    jobs = compare_jobs(args.spec, spec, learners, group, point, seeds, out,
+                        _positive("--trials", args.trials), overrides)
+    _write_sweep_info(out, spec.name, str(args.spec), ["learner"], jobs)
+    _execute(jobs, args, pm, spec.name)
+    rows = gather(jobs)
+    summary = summarise(rows, ["learner"])
+    if not any(args.metric in s for s in summary):
+        names = sorted({k for s in summary for k in s if not k.endswith(".std")} - {"learner",
+                                                                                   "runs"})
+        raise UserError(f"--metric {args.metric}: not a metric of these runs; metrics: "
+                        f"{', '.join(names)}")
+    sign = 1.0 if args.minimize else -1.0
+    summary.sort(key=lambda s: (sign * s[args.metric], s["learner"]))
+    for rank, s in enumerate(summary, 1):
+        s["rank"] = rank
+    write_csv(out / "results.csv", rows, ["learner", "seed", "trial"])
+    write_csv(out / "compare.csv", summary, ["rank", "learner", "runs"])
+    columns = _summary_columns(summary, ["rank", "learner"])
+    columns.remove(args.metric) if args.metric in columns else None
+    columns.insert(3, args.metric)
+    print(f"{spec.name}: decision point {group}.{point}, {len(learners)} learners x "
+          f"{len(seeds)} seeds, ranked by {args.metric} "
+          f"({'lower' if args.minimize else 'higher'} is better, mean over the last trials):")
+    print(format_table(summary, columns))
+    for name, why in sorted(rejected.items()):
+        print(f"skipped {name}: cannot serve {group}.{point} ({why})")
+    try:
+        figures = plot_sweep(out)
+    except UserError as exc:
+        print(f"no plot: {exc}")
+    else:
+        chosen = [f for f in figures if f.stem.endswith(re.sub(r"[^\w-]", "_", args.metric))]
+        print(f"plot: {(chosen or figures)[0] if figures else 'none'}")
+    print(f"results: {out / 'compare.csv'}")
+    return 0

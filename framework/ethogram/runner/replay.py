@@ -1,0 +1,147 @@
+"""``ethogram replay``: a recorded trial re-rendered from its log, as a GIF, MP4 or PNG frame.
+
+Replay does not re-simulate: it rebuilds the scene with the recorded parameters and asks it to
+draw each recorded snapshot (``render_snapshot(snapshot, labels)``, see :mod:`ethogram.scene`),
+the label of each robot being the behavior that had control in that cycle. So a replay is
+exact even if the scene's physics changed since, and costs only the drawing.
+
+Record trials with ``[record] snapshots = [0, 59]`` (or ``"all"``) in the experiment spec.
+GIFs are written with imageio (``pip install 'ethogram[replay]'``); MP4 needs an ffmpeg
+plugin for imageio (``imageio-ffmpeg`` or ``av``) and says so when it is missing.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ethogram.errors import UnknownComponentError, UserError
+from ethogram.runner import rundir
+from ethogram.runner.experiment import make_scene
+
+if TYPE_CHECKING:
+    from ethogram.plugins import PluginManager
+
+__all__ = ["snapshot_file", "render_frames", "replay", "FORMATS"]
+
+FORMATS = (".gif", ".mp4", ".png")
+MAX_FPS = 50.0
+
+
+def snapshot_file(run_dir: Path, seed: int, trial: int) -> Path:
+    """Where the snapshots of ``trial`` of the run of ``seed`` are."""
+    return run_dir / "snapshots" / f"seed-{seed}" / f"trial-{trial}.jsonl"
+
+
+def _recorded(run_dir: Path, seed: int) -> list[int]:
+    folder = run_dir / "snapshots" / f"seed-{seed}"
+    return sorted(int(p.stem.split("-")[1]) for p in folder.glob("trial-*.jsonl"))
+
+
+def render_frames(run_dir: str | Path, trial: int, *, seed: int | None = None,
+                  pm: PluginManager | None = None) -> tuple[list[np.ndarray], float]:
+    """The frames of a recorded trial and the simulated seconds between two frames."""
+    run_dir = Path(run_dir)
+    metadata = rundir.read_metadata(run_dir)
+    seeds = metadata["seeds"]
+    if seed is None:
+        seed = seeds[0]
+    elif seed not in seeds:
+        raise UserError(f"--seed {seed}: the run has seeds {seeds}")
+    path = snapshot_file(run_dir, seed, trial)
+    if not path.is_file():
+        recorded = _recorded(run_dir, seed)
+        which = f"recorded trials of seed {seed}: {recorded}" if recorded else \
+            "no trial was recorded"
+        raise UserError(f"--trial {trial}: no snapshots of trial {trial} in {run_dir} ({which}); "
+                        f"add [record] snapshots = [{trial}] (or \"all\") to the spec and run again")
+    with open(path, encoding="utf-8") as f:
+        header = json.loads(f.readline())
+        lines = [json.loads(line) for line in f if line.strip()]
+    if pm is None:
+        from ethogram.plugins import get_plugin_manager
+
+        pm = get_plugin_manager()
+    try:
+        factory = pm.scenes.get(header["scene"])
+    except UnknownComponentError as exc:
+        raise UserError(f"replay needs the scene that recorded the run: {exc}") from None
+    kwargs = header["kwargs"]
+    try:
+        env = make_scene(header["scene"], factory, kwargs, render_mode="rgb_array")
+    except UserError:
+        env = make_scene(header["scene"], factory, kwargs)
+    env.reset(seed=header["trial_seed"])
+    frames = []
+    for line in lines:
+        frame = np.asarray(env.render_snapshot(line["snapshot"], labels=line["labels"] or None))
+        if frame.ndim != 3 or frame.shape[2] not in (3, 4):
+            raise UserError(f"scene {header['scene']!r}: render_snapshot returned an array of "
+                            f"shape {frame.shape}, not an RGB image")
+        frames.append(frame.astype(np.uint8, copy=False))
+    env.close()
+    if not frames:
+        raise UserError(f"{path}: no snapshot recorded")
+    period = min(g["control_period"] for g in metadata["resolved"]["robots"].values())
+    step = (lines[1]["cycle"] - lines[0]["cycle"]) if len(lines) > 1 else 1
+    return frames, period * step
+
+
+def replay(run_dir: str | Path, trial: int, out: str | Path, *, seed: int | None = None,
+           fps: float | None = None, frame: int | None = None,
+           pm: PluginManager | None = None) -> Path:
+    """Write a recorded trial to ``out`` (``.gif``, ``.mp4``, or one ``.png`` frame)."""
+    out = Path(out)
+    suffix = out.suffix.lower()
+    if suffix not in FORMATS:
+        raise UserError(f"--out {out}: cannot write {suffix or 'files without a suffix'}; "
+                        f"give a file ending in {', '.join(FORMATS)}")
+    if fps is not None and not fps > 0:
+        raise UserError(f"--fps: expected a positive number, got {fps}")
+    try:
+        import imageio.v3 as iio
+    except ImportError:
+        raise UserError("replay needs imageio, which is not installed; "
+                        "pip install 'ethogram[replay]'") from None
+    if suffix == ".mp4" and not (_has("imageio_ffmpeg") or _has("av")):
+        raise UserError("writing .mp4 needs an ffmpeg plugin for imageio, and none is installed; "
+                        "pip install imageio-ffmpeg, or write a .gif")
+    frames, seconds = render_frames(run_dir, trial, seed=seed, pm=pm)
+    if fps is None:
+        fps = min(MAX_FPS, 1.0 / seconds) if seconds > 0 else 10.0
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if suffix == ".png":
+        index = len(frames) // 2 if frame is None else frame
+        if not -len(frames) <= index < len(frames):
+            raise UserError(f"--frame {index}: the trial has {len(frames)} frames")
+        iio.imwrite(out, frames[index])
+    elif suffix == ".gif":
+        shapes = {f.shape for f in frames}
+        if len(shapes) > 1:
+            raise UserError(f"the scene drew frames of different sizes {sorted(shapes)}")
+        iio.imwrite(out, np.stack(frames), duration=1000.0 / fps, loop=0)
+    else:
+        _write_mp4(out, frames, fps)
+    return out
+
+
+def _has(module: str) -> bool:
+    return importlib.util.find_spec(module) is not None
+
+
+def _write_mp4(out: Path, frames: list[np.ndarray], fps: float) -> None:
+    stack: Any = np.stack([f[..., :3] for f in frames])
+    # even sizes: the usual H.264 pixel format needs them
+    stack = stack[:, : stack.shape[1] // 2 * 2, : stack.shape[2] // 2 * 2]
+    if _has("av"):
+        import imageio.v3 as iio
+
+        iio.imwrite(out, stack, fps=fps, codec="libx264", plugin="pyav")
+    else:
+        import imageio.v2 as iio2
+
+        iio2.mimwrite(out, list(stack), fps=fps)
