@@ -1,0 +1,328 @@
+"""Reproduce Davesne & Barret's experiment (P1 §3.2-3.3): ``python -m
+ethogram_perceptive_graph.reproduce --attempts 10``.
+
+The two-stage protocol, per attempt (one seed each):
+
+1. **stage 1** - A2 and A2' (avoid obstacles, ``!BUMP``) from free space; then A1 and A1'
+   (follow the wall on the left / right, ``!BUMP & FWL`` / ``!BUMP & FWR``) from a pose near a
+   wall, each using the A2 / A2' just trained (loaded from its saved state, and still learning);
+   a training period succeeds after ``criterion`` consecutive learning steps without a failure
+   (P1: 500,000);
+2. **stage 2** - A0 (``!BUMP & !BLK``) over "go to the goal", A1 and A1', from the start pose
+   of the goal arena; it succeeds at the first trial that reaches the goal without a failure.
+
+One learning step is one control cycle (one basic behavior for one physics step). A trial
+ends at the first failure - any constraint broken on the active path, blamed by the
+hierarchy - and the robot is placed again (free space, near a wall, or the start pose); the
+learners keep their graphs. Written to ``--out``: ``results.json`` (every trial of every
+attempt), ``results.md`` (the table), and ``fig8_<agent>.png`` / ``fig9_<agent>.png``.
+
+Rejected: driving it through the kernel's experiment runner. The runner never shows the
+controller the observation that ends an episode, so the hierarchy could not blame a bump that
+terminates it (see the plugin README), and it has no place for the per-step FWL / FWR / BLK
+signals.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import attrs
+import numpy as np
+
+from ethogram_perceptive_graph.learner import PerceptiveGraphLearner
+from ethogram_perceptive_graph.signals import ConflictDetector, P1Signals, context_of
+
+__all__ = ["Stage", "STAGES", "build_controller", "train", "run_attempt", "main",
+           "PAPER_CRITERION", "PAPER"]
+
+#: P1 §3.2: "A training period is considered successful when 500000 consecutive learning
+#: steps are done without a failure"
+PAPER_CRITERION = 500_000
+#: P1 §3.3, the numbers to compare with
+PAPER = {
+    "a2": "10/10 successes after 32 to 56 trials; nodes near the 257 maximum",
+    "a1": "20 to 25 trials",
+    "a0": "about 300 trials to reach the goal without a failure",
+}
+#: the maximal node count of a lower agent (P1 §3.3: 64 + 3 x 64 + 1)
+MAX_LOWER_NODES = 257
+ROBOT = "khepera-goal-seeker"
+
+
+@attrs.frozen
+class Stage:
+    """One training period: which agent is the root, where the robot starts."""
+
+    agent: str
+    arena: str
+    start: str | None
+    #: agents whose learned state comes from earlier stages
+    uses: tuple[str, ...] = ()
+    #: the period succeeds at the first trial that reaches the goal (stage 2)
+    goal: bool = False
+
+
+STAGES: dict[str, Stage] = {
+    "a2": Stage("a2", "khepera-free", "free"),
+    "a2_prime": Stage("a2_prime", "khepera-free", "free"),
+    "a1": Stage("a1", "khepera-free", "wall_left", ("a2",)),
+    "a1_prime": Stage("a1_prime", "khepera-free", "wall_right", ("a2_prime",)),
+    "a0": Stage("a0", "khepera-goal", None, ("a1", "a1_prime", "a2", "a2_prime"), goal=True),
+}
+
+
+def _subtree(tasks: Mapping[str, Any], root: str) -> list[str]:
+    seen, todo = [], [root]
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.append(name)
+        todo += [c for c in tasks[name]["choices"] if c in tasks]
+    return seen
+
+
+def build_controller(pm: Any, root: str, robot: str = ROBOT) -> Any:
+    """A controller of the Fig. 6 robot spec cut to the sub-hierarchy under ``root``."""
+    from ethogram.spec import RobotSpec, load_toml
+
+    path = pm.registry("robot").get(robot)
+    data = load_toml(path)
+    tasks = data["arbiter"]["tasks"]
+    if root not in tasks:
+        raise ValueError(f"{root!r} is not a task of robot {robot!r} ({', '.join(tasks)})")
+    keep = _subtree(tasks, root)
+    data["arbiter"] = dict(data["arbiter"], root=root,
+                           tasks={n: t for n, t in tasks.items() if n in keep})
+    return RobotSpec.from_dict(data, file=path).build(pm)
+
+
+def make_env(stage: Stage, seed: int) -> Any:
+    """The navigation scene for a stage (wheel commands; no time limit, no truncation)."""
+    from ethogram_navigation import NavigationEnv
+
+    return NavigationEnv(arena=stage.arena, start=stage.start, max_steps=None)
+
+
+def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials: int,
+          max_steps: int, rng: np.random.Generator, progress: bool = False
+          ) -> list[dict[str, Any]]:
+    """Trials until success (or ``max_trials``); one record per trial.
+
+    Each record: ``trial``, ``steps`` (consecutive learning steps without failure),
+    ``outcome`` (``failure``, ``success``, ``goal`` or ``timeout``), ``blamed`` (the agent
+    the hierarchy blamed), ``nodes`` (the trained agent's node count at the end of the trial).
+    """
+    hierarchy = controller.arbiter
+    learners = controller.learners()
+    agent = learners[stage.agent]
+    signals = P1Signals()
+    if stage.goal:
+        signals.blk = ConflictDetector(agent, goal_context="go_to_goal", left_context="a1",
+                                       right_context="a1_prime")
+    records = []
+    act = controller.act
+    step = env.step
+    for trial in range(max_trials):
+        obs, _info = env.reset(seed=int(rng.integers(2**31)))
+        controller.begin_trial(trial)
+        signals.reset()
+        context = None
+        steps = 0
+        outcome = "timeout"
+        limit = max_steps if stage.goal else criterion
+        while True:
+            signals(obs, context)
+            command = act(obs)
+            if hierarchy.blamed is not None:
+                outcome = "failure"
+                break
+            if steps >= limit:
+                outcome = "timeout" if stage.goal else "success"
+                break
+            obs, _r, terminated, truncated, info = step(command)
+            steps += 1
+            context = context_of(controller.trace.decision)
+            if terminated and "goal" in info.get("events", ()):
+                outcome = "goal"
+                break
+        records.append({"trial": trial + 1, "steps": steps, "outcome": outcome,
+                        "blamed": hierarchy.blamed, "nodes": len(agent.graph)})
+        if progress:
+            print(f"  {stage.agent} trial {trial + 1}: {steps} steps, {outcome}"
+                  f"{' (' + hierarchy.blamed + ')' if hierarchy.blamed else ''}, "
+                  f"{len(agent.graph)} nodes", file=sys.stderr, flush=True)
+        if outcome in ("success", "goal"):
+            break
+    return records
+
+
+def run_attempt(seed: int, stages: Sequence[str], *, criterion: int, max_trials: int,
+                a0_max_trials: int, a0_max_steps: int, progress: bool = False
+                ) -> dict[str, Any]:
+    """One attempt of the protocol: every stage in order, each from the previous' learners."""
+    from ethogram import get_plugin_manager
+
+    pm = get_plugin_manager()
+    rng = np.random.default_rng(seed)
+    learned: dict[str, Any] = {}
+    out: dict[str, Any] = {"seed": seed, "stages": {}}
+    for name in stages:
+        stage = STAGES[name]
+        controller = build_controller(pm, stage.agent)
+        controller.reset(rng.spawn(1)[0])
+        state = {a: learned[a] for a in stage.uses if a in learned}
+        if state:
+            controller.load_state_dict(state)
+        env = make_env(stage, seed)
+        started = time.perf_counter()
+        records = train(controller, env, stage, criterion=criterion,
+                        max_trials=a0_max_trials if stage.goal else max_trials,
+                        max_steps=a0_max_steps, rng=rng, progress=progress)
+        wall = time.perf_counter() - started
+        env.close()
+        for agent_name, learner in controller.learners().items():
+            learned[agent_name] = learner.state_dict()
+        agents = {n: lr.summary() for n, lr in controller.learners().items()
+                  if isinstance(lr, PerceptiveGraphLearner)}
+        total = sum(r["steps"] for r in records)
+        out["stages"][name] = {
+            "trials": records,
+            "success": records[-1]["outcome"] in ("success", "goal"),
+            "trials_to_success": len(records),
+            "steps": total,
+            "wall_time": wall,
+            "steps_per_second": total / wall if wall > 0 else 0.0,
+            "agents": agents,
+            "blamed": _count(r["blamed"] for r in records),
+        }
+    return out
+
+
+def _count(values) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for v in values:
+        if v is not None:
+            out[v] = out.get(v, 0) + 1
+    return out
+
+
+def _table(results: Sequence[Mapping[str, Any]], stages: Sequence[str], criterion: int) -> str:
+    lines = ["| agent | successes | trials to success (min-median-max) | final nodes "
+             "(min-max) | losing choices (median) | blamed on (total) | steps/s | paper |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name in stages:
+        runs = [r["stages"][name] for r in results if name in r["stages"]]
+        if not runs:
+            continue
+        wins = [r for r in runs if r["success"]]
+        trials = sorted(r["trials_to_success"] for r in wins)
+        nodes = [r["agents"][name]["nodes"] for r in runs]
+        losing = [r["agents"][name]["losing_choice_nodes"] for r in runs]
+        blamed: dict[str, int] = {}
+        for r in runs:
+            for k, v in r["blamed"].items():
+                blamed[k] = blamed.get(k, 0) + v
+        rate = statistics.median(r["steps_per_second"] for r in runs)
+        span = (f"{trials[0]}-{statistics.median(trials):g}-{trials[-1]}" if trials else "-")
+        paper = PAPER.get(name.removesuffix("_prime"), "")
+        lines.append(f"| {name} | {len(wins)}/{len(runs)} | {span} | {min(nodes)}-{max(nodes)} "
+                     f"| {statistics.median(losing):g} | "
+                     f"{', '.join(f'{k} {v}' for k, v in sorted(blamed.items()))} | "
+                     f"{rate:,.0f} | {paper} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_report(results: Sequence[Mapping[str, Any]], stages: Sequence[str], out: Path,
+                 criterion: int, command: str) -> list[Path]:
+    """results.json, results.md and the Fig. 8 / Fig. 9 style plots."""
+    from ethogram_perceptive_graph.figures import plot_learning_curves, plot_steps_vs_nodes
+
+    out.mkdir(parents=True, exist_ok=True)
+    written = [out / "results.json"]
+    written[0].write_text(json.dumps({"criterion": criterion, "command": command,
+                                      "attempts": list(results)}, indent=1) + "\n")
+    figures = []
+    for name in stages:
+        attempts = [r["stages"][name]["trials"] for r in results if name in r["stages"]]
+        if not attempts:
+            continue
+        stage = STAGES[name]
+        limit = criterion if not stage.goal else max(t["steps"] for a in attempts for t in a)
+        figures.append(plot_learning_curves(attempts, out / f"fig8_{name}.png", agent=name,
+                                            criterion=limit))
+        figures.append(plot_steps_vs_nodes(attempts, out / f"fig9_{name}.png", agent=name,
+                                           max_nodes=None if stage.goal else MAX_LOWER_NODES))
+    md = out / "results.md"
+    md.write_text(
+        "# P1 reproduction: results\n\n"
+        f"Command: `{command}`\n\n"
+        f"{len(results)} attempts (seeds {', '.join(str(r['seed']) for r in results)}); "
+        f"stage-1 criterion: {criterion:,} consecutive learning steps without failure; "
+        "stage 2: the first trial that reaches the goal without failure.\n\n"
+        + _table(results, stages, criterion) + "\n"
+        + "".join(f"![{p.stem}]({p.name})\n\n" for p in figures))
+    return [*written, md, *figures]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m ethogram_perceptive_graph.reproduce",
+                                     description=__doc__.split("\n\n")[0])
+    parser.add_argument("--attempts", type=int, default=10, help="learning attempts (seeds)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first attempt")
+    parser.add_argument("--criterion", type=int, default=PAPER_CRITERION,
+                        help="stage-1 success: consecutive learning steps without failure")
+    parser.add_argument("--max-trials", type=int, default=400,
+                        help="stage-1 trials before an attempt is declared failed")
+    parser.add_argument("--a0-max-trials", type=int, default=1500)
+    parser.add_argument("--a0-max-steps", type=int, default=30_000,
+                        help="a stage-2 trial that has not reached the goal by then times out")
+    parser.add_argument("--stages", default=",".join(STAGES),
+                        help=f"comma-separated, in order (default: {','.join(STAGES)})")
+    parser.add_argument("--jobs", type=int, default=1, help="attempts run in parallel")
+    parser.add_argument("--out", type=Path, default=Path("docs/reproductions/perceptive-graph"))
+    parser.add_argument("--progress", action="store_true", help="one line per trial on stderr")
+    args = parser.parse_args(argv)
+    stages = [s.strip() for s in args.stages.split(",") if s.strip()]
+    unknown = [s for s in stages if s not in STAGES]
+    if unknown:
+        parser.error(f"--stages: unknown stage {unknown[0]!r}; stages: {', '.join(STAGES)}")
+    seeds = list(range(args.seed, args.seed + args.attempts))
+    kwargs = {"criterion": args.criterion, "max_trials": args.max_trials,
+              "a0_max_trials": args.a0_max_trials, "a0_max_steps": args.a0_max_steps,
+              "progress": args.progress}
+    if args.jobs > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(args.jobs) as pool:
+            results = list(pool.map(_attempt, [(s, stages, kwargs) for s in seeds]))
+    else:
+        results = [_attempt((s, stages, kwargs)) for s in seeds]
+    command = "python -m ethogram_perceptive_graph.reproduce " + " ".join(
+        sys.argv[1:] if argv is None else argv)
+    for path in write_report(results, stages, args.out, args.criterion, command.strip()):
+        print(path)
+    return 0
+
+
+def _attempt(job: tuple[int, Sequence[str], Mapping[str, Any]]) -> dict[str, Any]:
+    seed, stages, kwargs = job
+    started = time.perf_counter()
+    result = run_attempt(seed, stages, **kwargs)
+    print(f"attempt seed {seed}: " + ", ".join(
+        f"{n} {s['trials_to_success']} trials{'' if s['success'] else ' (no success)'}"
+        for n, s in result["stages"].items()) + f" ({time.perf_counter() - started:.0f} s)",
+        file=sys.stderr, flush=True)
+    return result
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
