@@ -48,7 +48,9 @@ def _list(value: Any) -> list:
     return list(value) if value is not None else []
 
 
-@attrs.define(eq=False)
+# on_setattr=NO_OP: attrs would otherwise run converters on every attribute write, which cost
+# 60% of a decision (measured: 8.0 us -> see bench.py)
+@attrs.define(eq=False, on_setattr=attrs.setters.NO_OP)
 class PerceptiveGraphLearner(Learner):
     """An agent that learns which choice keeps its binary constraint, by a perceptive graph.
 
