@@ -69,6 +69,8 @@ def _default_out(kind: str, name: str) -> Path:
 def _load(args: argparse.Namespace, pm: PluginManager):
     from ethogram.spec import ExperimentSpec
 
+    if isinstance(args.seeds, str):
+        args.seeds = parse_seed_arg(args.seeds)
     if not str(args.spec).endswith(".toml") and not Path(args.spec).is_file():
         raise UserError(f"{args.spec}: no such spec file; give an experiment spec (TOML)")
     return ExperimentSpec.from_toml(args.spec, pm)
@@ -91,7 +93,7 @@ def _summary_columns(rows: Sequence[dict[str, Any]], first: Sequence[str]) -> li
 
 def _common(p: argparse.ArgumentParser, *, resume: bool = False) -> None:
     p.add_argument("spec", metavar="SPEC.toml", help="experiment spec")
-    p.add_argument("--seeds", type=parse_seed_arg, metavar="SEEDS",
+    p.add_argument("--seeds", metavar="SEEDS",
                    help="seeds instead of the spec's: 0:10, 0,1,2 or 7")
     p.add_argument("--trials", type=int, metavar="N", help="trials per seed instead of the spec's")
     p.add_argument("--out", type=Path, metavar="DIR",

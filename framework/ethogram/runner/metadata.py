@@ -54,11 +54,12 @@ def _plain(value: Any) -> Any:
     return repr(value)
 
 
-def _with_defaults(ref: ComponentRef, pm: PluginManager, kind: str) -> dict[str, Any]:
+def _with_defaults(ref: ComponentRef, pm: PluginManager, kind: str,
+                   skip: tuple[str, ...] = ()) -> dict[str, Any]:
     component = ref.resolve(pm, kind)
     out: dict[str, Any] = {"type": ref.type}
     for name, p in parameters(component).items():
-        if name != "**" and not p.required:
+        if name != "**" and not p.required and name not in skip:
             out[name] = _plain(p.default)
     out.update(_plain(ref.params))
     return out
@@ -77,7 +78,8 @@ def resolved_parameters(spec: ExperimentSpec, pm: PluginManager) -> dict[str, An
             "learners": {n: {**_with_defaults(r, pm, "learner"), "options": list(o), "when": w}
                          for n, (r, o, w) in rs.learners.items()},
         }
-    return {"scene": _with_defaults(spec.scene, pm, "scene"), "robots": robots}
+    scene = _with_defaults(spec.scene, pm, "scene", skip=("robots", "render_mode"))
+    return {"scene": scene, "robots": robots}
 
 
 def build_metadata(spec: ExperimentSpec, pm: PluginManager, schedule: Schedule, record: Record,

@@ -109,7 +109,7 @@ def plot_run(run_dir: str | Path, out_dir: str | Path | None = None,
     changes = [c["trial"] for c in metadata.get("schedule", [])]
     written = [plot_curves({"": rows}, m, out / _file_name(m),
                            title=f"{metadata.get('name', '')}: {m}", changes=changes)
-               for m in curve_metrics(rows, skip=[*by, "sim_time"])]
+               for m in curve_metrics(rows, skip=["sim_time"])]
     if pm is None:
         from ethogram.plugins import get_plugin_manager
 

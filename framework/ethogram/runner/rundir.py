@@ -12,7 +12,8 @@ Layout (every file plain data; JSON lines are one object per line)::
 
 **Why it survives SIGKILL.** Appends are flushed and ``fsync``'ed before ``resume.json`` is
 replaced (temp file + ``os.replace``, atomic on POSIX). ``resume.json`` records the byte length
-of every append-only file at the end of the last completed trial; resuming truncates the files
+of every append-only file at the end of the last completed trial (the line count of the
+timing file, whose byte length depends on the clock); resuming truncates the files
 back to those lengths, so a trial that was half written (or fully written but not yet
 checkpointed) disappears and is run again from the same state, giving the same bytes.
 
@@ -58,6 +59,9 @@ TIMING = "timing.jsonl"
 RESUME = "resume.json"
 #: the append-only files whose lengths a resume point records
 APPEND_FILES = (METRICS, EVENTS, TIMING)
+#: of which these are kept deterministic: their byte lengths are recorded; the timing file's
+#: line count is recorded instead (its byte length depends on the clock)
+_BY_LINES = (TIMING,)
 
 _ARRAY = "__ndarray__"
 
@@ -146,9 +150,17 @@ def read_metadata(run_dir: str | Path) -> dict[str, Any]:
 
 
 def file_lengths(run_dir: Path) -> dict[str, int]:
-    """Current byte length of each append-only file."""
-    return {name: (run_dir / name).stat().st_size if (run_dir / name).exists() else 0
-            for name in APPEND_FILES}
+    """Current length of each append-only file: bytes, or lines for the timing file."""
+    lengths = {}
+    for name in APPEND_FILES:
+        path = run_dir / name
+        if not path.exists():
+            lengths[name] = 0
+        elif name in _BY_LINES:
+            lengths[name] = path.read_bytes().count(b"\n")
+        else:
+            lengths[name] = path.stat().st_size
+    return lengths
 
 
 def truncate_to(run_dir: Path, lengths: Mapping[str, int]) -> None:
@@ -162,7 +174,16 @@ def truncate_to(run_dir: Path, lengths: Mapping[str, int]) -> None:
                                 f"the run directory is damaged, start a new run")
             path.touch()
             continue
-        if path.stat().st_size < length:
+        if name in _BY_LINES:
+            data = path.read_bytes()
+            cut = 0
+            for _ in range(length):
+                cut = data.index(b"\n", cut) + 1 if data.count(b"\n", cut) else len(data) + 1
+            if cut > len(data):
+                raise UserError(f"{path}: fewer lines than the resume point expects; the run "
+                                f"directory is damaged, start a new run")
+            length = cut
+        elif path.stat().st_size < length:
             raise UserError(f"{path}: shorter than the resume point expects; the run directory "
                             f"is damaged, start a new run")
         with open(path, "r+b") as f:

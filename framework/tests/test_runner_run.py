@@ -1,0 +1,333 @@
+"""``ethogram run``: the run directory, seeding, determinism, schedules, hooks, resumption."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ethogram import hookimpl
+from ethogram.cli import main
+from ethogram.errors import SpecError, UserError
+from ethogram.runner import commands, rundir, run_experiment, trial_seed
+from ethogram.runner.sweep import PluginFile
+from ethogram.spec import ExperimentSpec
+
+TOY_FILE = Path(__file__).with_name("test_runner_toy.py")
+
+
+def _load_toy():
+    name = "ethogram_runner_toy"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, TOY_FILE)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return sys.modules[name]
+
+
+toy = _load_toy()
+RESULT_FILES = (rundir.METADATA, rundir.METRICS, rundir.EVENTS, rundir.RESUME)
+
+
+@pytest.fixture
+def pm(ethogram_pm):
+    ethogram_pm.add_plugin(toy.PLUGIN, "toy", distribution="toy-tests", version="1.0")
+    return ethogram_pm
+
+
+@pytest.fixture
+def cli(monkeypatch):
+    """Run the real CLI in this process, with the toy plugin; returns (status, out, err)."""
+    monkeypatch.setattr(commands, "PM_FACTORY",
+                        PluginFile((str(TOY_FILE),), load_entrypoints=False))
+
+    def run(*argv, capsys=None):
+        return main([str(a) for a in argv])
+
+    return run
+
+
+def load(path, pm):
+    return ExperimentSpec.from_toml(path, pm)
+
+
+def result_files(run_dir: Path) -> dict[str, bytes]:
+    files = {name: (run_dir / name).read_bytes() for name in RESULT_FILES}
+    for sub in ("checkpoints", "snapshots"):
+        for path in sorted((run_dir / sub).rglob("*.json*")):
+            files[str(path.relative_to(run_dir))] = path.read_bytes()
+    return files
+
+
+def test_run_writes_metadata_metrics_events_and_checkpoints(tmp_path, pm):
+    spec_file = toy.write_specs(tmp_path, trials=4, extra="[record]\ncheckpoint_every = 2\n")
+    result = run_experiment(load(spec_file, pm), pm, tmp_path / "run")
+    run = tmp_path / "run"
+    assert result.status == "completed" and result.completed == 8
+    meta = json.loads((run / rundir.METADATA).read_text())
+    assert meta["seeds"] == [0, 1] and meta["trials"] == 4
+    toy_info = next(p for p in meta["plugins"] if p["name"] == "toy")
+    assert toy_info["version"] == "1.0" and "toy_line" in toy_info["components"]["scene"]
+    assert meta["resolved"]["scene"] == {"type": "toy_line", "length": 4.0, "goal": 3.0,
+                                         "max_cycles": 60}
+    assert meta["resolved"]["robots"]["walker"]["behaviors"]["forward"]["jitter"] == 0.3
+    rows = list(rundir.read_jsonl(run / rundir.METRICS))
+    assert [(r["seed"], r["trial"]) for r in rows] == [(s, t) for s in (0, 1) for t in range(4)]
+    for r in rows:
+        assert r["cycles"] == 60 and r["robots"] == 2  # truncated by the scene (max_cycles)
+        assert r["trial_seed"] == trial_seed(r["seed"], r["trial"])
+        assert r["reward"] == r["events.delivered"] == r["reward.walker"]
+    events = list(rundir.read_jsonl(run / rundir.EVENTS))
+    delivered = sum(1 for e in events if e.get("event") == "delivered")
+    assert delivered == sum(r["events.delivered"] for r in rows) > 0
+    choices = [e for e in events if "learner" in e]
+    assert choices and {e["option"] for e in choices} <= {"observe", "dash", "wait"}
+    assert sorted(p.name for p in (run / "checkpoints").iterdir()) == [
+        "seed-0-trial-1.json", "seed-0-trial-3.json", "seed-1-trial-1.json", "seed-1-trial-3.json"]
+    checkpoint = json.loads((run / "checkpoints" / "seed-0-trial-3.json").read_text())
+    counts = checkpoint["learners"]["walker_0"]["pick"]["counts"]
+    assert sum(counts.values()) == sum(1 for e in choices if e["seed"] == 0
+                                       and e["agent"] == "walker_0")
+    assert len(list(rundir.read_jsonl(run / rundir.TIMING))) == 8
+
+
+def test_trial_seeds_follow_the_documented_seed_sequence():
+    expected = np.random.SeedSequence(7, spawn_key=(0, 3)).generate_state(1, np.uint32)[0]
+    assert trial_seed(7, 3) == int(expected)
+    assert len({trial_seed(s, t) for s in range(5) for t in range(20)}) == 100
+    with pytest.raises(UserError, match="non-negative"):
+        trial_seed(-1, 0)
+
+
+def test_single_agent_gymnasium_scene_runs_as_group_0(tmp_path, pm):
+    toy.write_specs(tmp_path)
+    run = tmp_path / "run"
+    run_experiment(load(tmp_path / "corridor.toml", pm), pm, run)
+    rows = list(rundir.read_jsonl(run / rundir.METRICS))
+    assert len(rows) == 4 and all(r["events.goal"] == 1 for r in rows)
+    # terminated at the goal: reward 1 - 0.01 per earlier step
+    for r in rows:
+        assert r["cycles"] < 80
+        assert r["reward"] == pytest.approx(1.0 - 0.01 * (r["cycles"] - 1))
+
+
+def test_single_agent_scene_refuses_several_robots(tmp_path, pm):
+    toy.write_specs(tmp_path)
+    path = tmp_path / "corridor.toml"
+    path.write_text(path.read_text().replace("count = 1", "count = 2"))
+    with pytest.raises(SpecError, match="single-robot Gymnasium env.*2 robots"):
+        run_experiment(load(path, pm), pm, tmp_path / "run")
+
+
+def test_same_seed_same_files_other_seed_other_results(tmp_path, pm):
+    spec_file = toy.write_specs(tmp_path, trials=3, extra="[record]\nsnapshots = [1]\n")
+    spec = load(spec_file, pm)
+    run_experiment(spec, pm, tmp_path / "a")
+    run_experiment(spec, pm, tmp_path / "b")
+    assert result_files(tmp_path / "a") == result_files(tmp_path / "b")
+    run_experiment(spec, pm, tmp_path / "c", seeds=[5, 6])
+    assert (tmp_path / "c" / rundir.METRICS).read_bytes() != \
+        (tmp_path / "a" / rundir.METRICS).read_bytes()
+
+
+def test_run_hooks_see_every_trial(tmp_path, pm):
+    calls = []
+
+    class Observer:
+        @hookimpl
+        def ethogram_run_start(self, run):
+            calls.append(("start", run["name"]))
+
+        @hookimpl
+        def ethogram_trial_start(self, run, trial, seed):
+            calls.append(("trial", trial, seed))
+
+        @hookimpl
+        def ethogram_trial_end(self, run, trial, metrics):
+            calls.append(("end", trial, metrics["cycles"]))
+
+        @hookimpl
+        def ethogram_run_end(self, run, summary):
+            calls.append(("done", summary["status"], summary["completed"]))
+
+    pm.add_plugin(Observer(), "observer")
+    run_experiment(load(toy.write_specs(tmp_path, trials=2), pm), pm, tmp_path / "r", seeds=[4])
+    assert calls == [("start", "toy"), ("trial", 0, trial_seed(4, 0)), ("end", 0, 60),
+                     ("trial", 1, trial_seed(4, 1)), ("end", 1, 60), ("done", "completed", 2)]
+
+
+SCHEDULE = """
+[[schedule]]
+trial = 3
+robots.walker = { count = 1 }
+note = "one walker leaves"
+
+[[schedule]]
+trial = 1
+scene = { goal = 1.0 }
+
+[[schedule]]
+trial = 4
+robots.helper = { spec = "walker.toml", count = 2 }
+"""
+
+
+def test_schedule_changes_scene_and_robots_mid_run(tmp_path, pm):
+    spec_file = toy.write_specs(tmp_path, trials=6, extra=SCHEDULE)
+    run = tmp_path / "run"
+    run_experiment(load(spec_file, pm), pm, run, seeds=[0])
+    rows = list(rundir.read_jsonl(run / rundir.METRICS))
+    assert [r["robots"] for r in rows] == [2, 2, 2, 1, 3, 3]
+    assert "reward.helper" in rows[4] and "reward.helper" not in rows[3]
+    # a nearer goal (trial 1 on) means more deliveries per robot than at goal 3.0
+    assert rows[1]["events.delivered"] > rows[0]["events.delivered"]
+    logged = [e["schedule"] for e in rundir.read_jsonl(run / rundir.EVENTS) if "schedule" in e]
+    assert [c["trial"] for c in logged] == [1, 3, 4]
+    assert logged[1]["note"] == "one walker leaves"
+    meta = json.loads((run / rundir.METADATA).read_text())
+    assert [c["trial"] for c in meta["schedule"]] == [1, 3, 4]
+
+
+@pytest.mark.parametrize(("entry", "message"), [
+    ("trial = 9", r"schedule\[0\]\.trial: trial 9 is outside the run \(trials 0\.\.5\)"),
+    ("trial = 2\nscnee = { goal = 1.0 }", r"schedule\[0\]\.scnee: unknown key; did you mean 'scene'"),
+    ("trial = 2\nscene = { gaol = 1.0 }",
+     r"schedule\[0\]\.scene\.gaol: unknown parameter of scene 'toy_line'; did you mean 'goal'"),
+    ("trial = 2\nscene = { type = \"toy_corridor\" }", "cannot change the scene type"),
+    ("trial = 2\nrobots.walkr = { count = 1 }",
+     r"no robot group 'walkr'; did you mean 'walker'\?.*a new group needs spec"),
+    ("trial = 2\nrobots.walker = { count = -1 }", "expected a non-negative integer"),
+    ("trial = \"two\"", "expected a trial number"),
+])
+def test_bad_schedules_are_reported_at_their_key(tmp_path, pm, entry, message):
+    spec_file = toy.write_specs(tmp_path, trials=6, extra=f"[[schedule]]\n{entry}\n")
+    with pytest.raises(SpecError, match=message):
+        run_experiment(load(spec_file, pm), pm, tmp_path / "run")
+
+
+def test_two_schedule_entries_for_one_trial_are_refused(tmp_path, pm):
+    extra = "[[schedule]]\ntrial = 2\n[[schedule]]\ntrial = 2\n"
+    with pytest.raises(SpecError, match="trial 2 already has a schedule entry"):
+        run_experiment(load(toy.write_specs(tmp_path, extra=extra), pm), pm, tmp_path / "r")
+
+
+@pytest.mark.parametrize(("record", "message"), [
+    ("snapshot = [1]", "record.snapshot: unknown key; did you mean 'snapshots'"),
+    ("snapshots = [99]", "outside the run"),
+    ("snapshots = \"some\"", "cannot read 'some'"),
+    ("checkpoint_every = 0", "expected a positive integer"),
+])
+def test_bad_record_tables_are_reported(tmp_path, pm, record, message):
+    spec_file = toy.write_specs(tmp_path, extra=f"[record]\n{record}\n")
+    with pytest.raises(SpecError, match=message):
+        run_experiment(load(spec_file, pm), pm, tmp_path / "run")
+
+
+def test_state_round_trips_exactly_through_plain_json():
+    state = {"q": np.arange(6, dtype=np.float32).reshape(2, 3) / 3, "n": np.int64(4),
+             "t": (1, 2), "i": np.array([1, 2], dtype=np.int16)}
+    back = rundir.from_plain(json.loads(rundir.dumps(state)))
+    assert back["q"].dtype == np.float32 and np.array_equal(back["q"], state["q"])
+    assert back["i"].dtype == np.int16 and back["n"] == 4 and back["t"] == [1, 2]
+
+
+# --- resuming ---------------------------------------------------------------------------------
+
+
+class Interrupt(Exception):
+    pass
+
+
+def test_resume_after_an_interruption_gives_the_uninterrupted_files(tmp_path, pm):
+    spec_file = toy.write_specs(tmp_path, trials=5, extra=SCHEDULE + "[record]\nsnapshots = [4]\n")
+    spec = load(spec_file, pm)
+    run_experiment(spec, pm, tmp_path / "whole")
+
+    def stop_after_7(done, total, sim, wall):
+        if done == 7:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        run_experiment(spec, pm, tmp_path / "cut", progress=stop_after_7)
+    assert len(list(rundir.read_jsonl(tmp_path / "cut" / rundir.METRICS))) == 7
+    # a crash between the metrics append and the resume point leaves a half-written line
+    with open(tmp_path / "cut" / rundir.METRICS, "a") as f:
+        f.write('{"seed": 1, "trial": 2, "cyc')
+    result = run_experiment(spec, pm, tmp_path / "cut", resume=True)
+    assert result.completed == 10
+    assert result_files(tmp_path / "cut") == result_files(tmp_path / "whole")
+
+
+def test_resume_refuses_a_different_spec_and_a_missing_run(tmp_path, pm):
+    spec_file = toy.write_specs(tmp_path, trials=2)
+    run_experiment(load(spec_file, pm), pm, tmp_path / "r")
+    with pytest.raises(UserError, match="different 'trials'"):
+        run_experiment(load(spec_file, pm), pm, tmp_path / "r", resume=True, trials=3)
+    with pytest.raises(UserError, match="not a run directory"):
+        run_experiment(load(spec_file, pm), pm, tmp_path / "nothing", resume=True)
+    with pytest.raises(UserError, match="exists and is not empty; continue it with --resume"):
+        run_experiment(load(spec_file, pm), pm, tmp_path / "r")
+
+
+KILLED_RUN = """
+import sys
+from ethogram.runner import commands
+from ethogram.runner.sweep import PluginFile
+commands.PM_FACTORY = PluginFile((sys.argv[1],), load_entrypoints=False)
+from ethogram.cli import main
+sys.exit(main(["run", sys.argv[2], "--out", sys.argv[3], "--quiet"]))
+"""
+
+
+def test_a_run_killed_with_sigkill_resumes_losslessly(tmp_path, cli):
+    spec_file = toy.write_specs(tmp_path, trials=150, extra="[record]\ncheckpoint_every = 25\n")
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-c", KILLED_RUN, str(TOY_FILE), str(spec_file),
+                             str(killed)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    metrics = killed / rundir.METRICS
+    deadline = time.monotonic() + 30
+    try:
+        while time.monotonic() < deadline and proc.poll() is None:
+            if metrics.exists() and metrics.read_bytes().count(b"\n") >= 40:
+                os.kill(proc.pid, signal.SIGKILL)
+                break
+            time.sleep(0.002)
+    finally:
+        if proc.poll() is None and time.monotonic() >= deadline:
+            proc.kill()
+        _, err = proc.communicate(timeout=30)
+    assert proc.returncode == -signal.SIGKILL, err.decode()
+    done = metrics.read_bytes().count(b"\n")
+    assert 40 <= done < 300
+    assert cli("run", spec_file, "--out", killed, "--resume", "--quiet") == 0
+    assert cli("run", spec_file, "--out", tmp_path / "whole", "--quiet") == 0
+    assert result_files(killed) == result_files(tmp_path / "whole")
+    trials = [(r["seed"], r["trial"]) for r in rundir.read_jsonl(killed / rundir.METRICS)]
+    assert trials == [(s, t) for s in (0, 1) for t in range(150)]
+    assert len(list(rundir.read_jsonl(killed / rundir.TIMING))) == 300
+
+
+def test_run_cli_prints_a_summary_and_bad_input_is_one_line(tmp_path, cli, capsys):
+    spec_file = toy.write_specs(tmp_path, trials=3)
+    assert cli("run", spec_file, "--out", tmp_path / "r", "--seeds", "2:4", "--quiet") == 0
+    out = capsys.readouterr().out
+    assert "6 of 6 trials (2 seeds x 3) completed" in out and "events.delivered" in out
+    for argv, message in [
+        (("run", spec_file, "--seeds", "4:2"), "--seeds '4:2': write a range"),
+        (("run", spec_file, "--trials", "0"), "--trials: expected a positive integer"),
+        (("run", spec_file, "--resume"), "--resume needs --out DIR"),
+        (("run", tmp_path / "missing.toml"), "no such file"),
+        (("run", spec_file, "--set", "learner.explore=1,2"), "use 'ethogram sweep' for a grid"),
+    ]:
+        assert cli(*argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and message in err, err
