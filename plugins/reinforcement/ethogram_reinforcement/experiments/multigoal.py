@@ -1,0 +1,216 @@
+"""Multiple goal tasks: monolithic against modular Q, the merging strategies, the hybrid (P3 §4).
+
+Two measurements:
+
+* **learning curves** on the food-and-water grid (Fig. 3) with Bernoulli goal activations:
+  reward per step, in windows, for the monolithic Q over (position, activations), modular Q
+  with nearest neighbour, greatest mass and LANN, and the hybrid — each learning online with
+  the paper's exploration (policy with probability p = 0.9). ``goals`` adds goals to the two
+  of Fig. 3, which makes the monolithic table 2^n times the world.
+* **merging on a cluster of small goals**: goal modules are learned by random exploration on
+  the ``cluster`` layout (one goal worth 1 on the left, three worth 0.7 on the right), then
+  each strategy's greedy policy runs the conjunctive task (all goals active, no new
+  activations) from every free cell; the measure is its discounted return as a fraction of
+  the optimal one (value iteration on the true grid).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ethogram_reinforcement.envs.multigoal import MultiGoalGridEnv
+from ethogram_reinforcement.experiments._common import figure, markdown_table, mean_ci, save, write
+from ethogram_reinforcement.modular import HybridQ, ModularQ
+from ethogram_reinforcement.qlearning import MonolithicQ
+
+__all__ = ["LEARNERS", "make_learner", "learning_curves", "cluster", "run"]
+
+LEARNERS = ("monolithic", "nearest_neighbour", "greatest_mass", "lann", "hybrid")
+LABELS = {"monolithic": "monolithic Q", "nearest_neighbour": "modular, nearest neighbour",
+          "greatest_mass": "modular, greatest mass", "lann": "modular, LANN",
+          "hybrid": "hybrid (NN + monolithic)"}
+GAMMA = 0.9
+
+
+def make_learner(kind: str, env: MultiGoalGridEnv, **params: Any):
+    """A learner of ``kind`` for ``env``'s goals, bound to its four moves."""
+    goals = list(env.goal_names)
+    rewards = [f"reward_{g}" for g in goals]
+    params.setdefault("gamma", GAMMA)
+    if kind == "monolithic":
+        learner = MonolithicQ(goals=goals, **params)
+    elif kind == "hybrid":
+        learner = HybridQ(goals=goals, goal_rewards=rewards, **params)
+    else:
+        learner = ModularQ(goals=goals, goal_rewards=rewards, merge=kind, **params)
+    learner.bind(("north", "east", "south", "west"))
+    return learner
+
+
+def observation(env: MultiGoalGridEnv, obs: dict[str, Any], shares: list[float]) -> dict:
+    """What the learner sees: position, each goal's activation and last reward."""
+    out = {"state": int(obs["position"])}
+    for name, on, r in zip(env.goal_names, obs["active"], shares):
+        out[name] = int(on)
+        out[f"reward_{name}"] = r
+    return out
+
+
+def learning_curves(seeds: int = 5, steps: int = 40_000, window: int = 2_000, goals: int = 2,
+                    learners: tuple[str, ...] = LEARNERS, activation_prob: float = 0.05
+                    ) -> dict[str, np.ndarray]:
+    """Reward per step in windows of ``window`` steps, per learner: (seeds, windows)."""
+    curves = {}
+    for kind in learners:
+        curve = np.zeros((seeds, steps // window))
+        for seed in range(seeds):
+            env = MultiGoalGridEnv(layout="food_water", extra_goals=goals - 2,
+                                   activation_prob=activation_prob, max_steps=steps)
+            learner = make_learner(kind, env)
+            learner.reset(np.random.default_rng([seed, 11]))
+            obs, info = env.reset(seed=seed)
+            shares = info["goal_rewards"]
+            for t in range(steps):
+                action = ("north", "east", "south", "west").index(
+                    learner.choose(observation(env, obs, shares)))
+                obs, reward, _term, _trunc, info = env.step(action)
+                shares = info["goal_rewards"]
+                learner.feedback(reward)
+                curve[seed, t // window] += reward
+        curves[kind] = curve / window
+    return curves
+
+
+def cluster(seeds: int = 5, train_steps: int = 30_000,
+            learners: tuple[str, ...] = ("nearest_neighbour", "greatest_mass", "lann")
+            ) -> dict[str, Any]:
+    """Fraction of the optimal conjunctive return, per merging strategy, from every cell."""
+    probe = MultiGoalGridEnv(layout="cluster", width=12, height=7)
+    optimal = probe.conjunctive_values(GAMMA)
+    everything = tuple(1 for _ in probe.goal_names)
+    cells = [p for p in range(probe.width * probe.height)
+             if not any(p in c for c in probe.goal_cells)]
+    out = {k: np.zeros((seeds, len(cells))) for k in learners}
+    start = probe.start
+    first_moves = {k: [] for k in learners}
+    for seed in range(seeds):
+        # learn the goal modules by random exploration (off-policy Q, shared by all strategies)
+        env = MultiGoalGridEnv(layout="cluster", width=12, height=7, start=None,
+                               activation_prob=0.1, initial_active="random",
+                               max_steps=train_steps)
+        teacher = make_learner("nearest_neighbour", env, p=0.0)
+        teacher.reset(np.random.default_rng([seed, 13]))
+        obs, info = env.reset(seed=seed)
+        shares = info["goal_rewards"]
+        for _t in range(train_steps):
+            action = ("north", "east", "south", "west").index(
+                teacher.choose(observation(env, obs, shares)))
+            obs, reward, _term, _trunc, info = env.step(action)
+            shares = info["goal_rewards"]
+        teacher.release()
+        state = teacher.state_dict()
+        for kind in learners:
+            learner = make_learner(kind, env, p=1.0, alpha=1e-12)
+            learner.reset(np.random.default_rng([seed, 17]))
+            learner.load_state_dict(state)
+            for j, cell in enumerate(cells):
+                ret = _conjunctive(learner, cell)
+                out[kind][seed, j] = ret / optimal[(cell, everything)]
+                if cell == start:
+                    first_moves[kind].append(ret / optimal[(cell, everything)])
+    return {"fraction": out, "at_start": first_moves, "cells": len(cells)}
+
+
+def _conjunctive(learner, cell: int, cap: int = 200) -> float:
+    env = MultiGoalGridEnv(layout="cluster", width=12, height=7, start=_xy(cell, 12),
+                           activation_prob=0.0, initial_active="all", terminate_when_done=True,
+                           max_steps=cap)
+    obs, info = env.reset(seed=0)
+    shares = info["goal_rewards"]
+    total, discount = 0.0, 1.0
+    learner.release()
+    while True:
+        action = ("north", "east", "south", "west").index(
+            learner.choose(observation(env, obs, shares)))
+        obs, reward, term, trunc, info = env.step(action)
+        shares = info["goal_rewards"]
+        total += discount * reward
+        discount *= GAMMA
+        if term or trunc:
+            break
+    learner.release()
+    return total
+
+
+def _xy(pos: int, width: int) -> list[int]:
+    return [pos % width, pos // width]
+
+
+def run(seeds: int = 5, steps: int = 40_000, window: int = 2_000, out: Path | None = None
+        ) -> dict[str, Any]:
+    """Both measurements, with the table and figures when ``out`` is given."""
+    curves2 = learning_curves(seeds, steps, window, goals=2)
+    curves4 = learning_curves(seeds, steps, window, goals=4)
+    merging = cluster(seeds)
+    result = {"curves2": curves2, "curves4": curves4, "cluster": merging, "window": window}
+    if out is not None:
+        _report(result, out, seeds, steps)
+    return result
+
+
+def _report(result, out: Path, seeds: int, steps: int) -> None:
+    window = result["window"]
+    fig, axes = figure(1, 2)
+    for ax, key, n in ((axes[0, 0], "curves2", 2), (axes[0, 1], "curves4", 4)):
+        for kind, curve in result[key].items():
+            m, h = mean_ci(curve)
+            x = (np.arange(len(m)) + 0.5) * window
+            ax.plot(x, m, label=LABELS[kind])
+            ax.fill_between(x, m - h, m + h, alpha=0.15)
+        ax.set(xlabel="step", ylabel=f"reward per step (windows of {window})",
+               title=f"Multi-goal grid, {n} goals, {seeds} seeds (mean, 95% CI)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    save(fig, out, "multigoal_learning.png")
+
+    merging = result["cluster"]
+    fig, axes = figure(1, 1)
+    kinds = list(merging["fraction"])
+    data = [merging["fraction"][k].ravel() for k in kinds]
+    axes[0, 0].boxplot(data, tick_labels=[LABELS[k].replace("modular, ", "") for k in kinds])
+    axes[0, 0].set(ylabel="conjunctive return / optimal",
+                   title=f"Cluster of small goals: every start cell, {seeds} seeds")
+    axes[0, 0].grid(alpha=0.3)
+    save(fig, out, "multigoal_cluster.png")
+
+    rows = []
+    for key, n in (("curves2", 2), ("curves4", 4)):
+        for kind, curve in result[key].items():
+            early = curve[:, : max(1, curve.shape[1] // 10)].mean()
+            rows.append([n, LABELS[kind], float(curve[:, 0].mean()), float(early),
+                         float(curve[:, -3:].mean()), float(curve[:, -3:].std())])
+    text = (f"# Multiple goal tasks (P3 §4)\n\n"
+            f"Command: `python -m ethogram_reinforcement.experiments multigoal --seeds {seeds} "
+            f"--steps {steps}`\n\n"
+            f"## Learning curves (food and water grid, Fig. 3; Bernoulli activation p = 0.05)\n\n"
+            f"Reward per step; 'first window' = the first {window} steps, 'early' = the first "
+            f"tenth of the run, 'final' = the last three windows (mean and sd over seeds and "
+            f"windows).\n\n")
+    text += markdown_table(["goals", "learner", "first window", "early", "final", "final sd"],
+                           rows)
+    text += ("\n## Merging strategies on a cluster of small goals (12 x 7 grid, gamma = 0.9)\n\n"
+             "Conjunctive task (every goal active, no new activations) from every free cell, "
+             "with the same learned goal modules for every strategy; return as a fraction of "
+             "the optimal return. 'at start' = from the layout's start cell, between the big "
+             "goal and the cluster, where the strategies disagree.\n\n")
+    mrows = []
+    for k in kinds:
+        frac = merging["fraction"][k]
+        mrows.append([LABELS[k], float(frac.mean()), float(np.median(frac)),
+                      float((frac > 0.999).mean()), float(np.mean(merging["at_start"][k]))])
+    text += markdown_table(["strategy", "mean fraction", "median", "optimal starts",
+                            "at start"], mrows)
+    write(out, "multigoal.md", text)
