@@ -1,0 +1,300 @@
+"""Packing the world into flat arrays for the compiled kernels, and the two ray-cast paths.
+
+:class:`GeometryBuilder` turns the pymunk shapes into the arrays :mod:`._kernels` reads;
+:class:`SensorPlan` lays out, once per reset, every ray of every robot's range sensors and
+every camera, so that :meth:`World.observe <ethogram_world2d.World.observe>` is two compiled
+calls and a loop that slices the results into per-robot dicts.
+
+:func:`batched_sweep` and :func:`reference_sweep` cast the same rays through the kernel and
+through one pymunk ``segment_query_first`` per ray; the benchmark and the tests compare them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import attrs
+import numpy as np
+
+from ethogram_world2d.sensors import RAW_MODEL, BlobCamera, RangeSensor
+
+if TYPE_CHECKING:
+    from ethogram_world2d.world import World
+
+__all__ = ["GeometryBuilder", "Geometry", "SensorPlan", "counter_clockwise", "batched_sweep",
+           "reference_sweep"]
+
+
+def counter_clockwise(points: Sequence[Sequence[float]]) -> tuple[tuple[float, float], ...]:
+    """The polygon's vertices, counter-clockwise (the kernel's outward normals need it)."""
+    pts = [(float(x), float(y)) for x, y in points]
+    signed = sum(pts[i - 1][0] * pts[i][1] - pts[i][0] * pts[i - 1][1] for i in range(len(pts)))
+    return tuple(reversed(pts)) if signed < 0 else tuple(pts)
+
+
+@attrs.define
+class Geometry:
+    """The world's shapes as kernel arrays (see :mod:`._kernels` for the layout)."""
+
+    poly_body: np.ndarray
+    poly_start: np.ndarray
+    poly_local: np.ndarray
+    wverts: np.ndarray
+    circ_body: np.ndarray
+    circ_local: np.ndarray
+
+
+@attrs.define
+class GeometryBuilder:
+    """Collects polygons and circles, then :meth:`build` makes the arrays."""
+
+    polys: list[tuple[int, tuple[tuple[float, float], ...]]] = attrs.field(factory=list)
+    circles: list[tuple[int, tuple[float, float, float]]] = attrs.field(factory=list)
+
+    def polygon(self, owner: int, vertices: Sequence[Sequence[float]]) -> None:
+        """A convex polygon of body slot ``owner`` (body frame) or static (-1, arena frame)."""
+        self.polys.append((owner, counter_clockwise(vertices)))
+
+    def circle(self, owner: int, xyr: tuple[float, float, float]) -> None:
+        """A circle ``(x, y, r)`` of body slot ``owner`` (offset in the body frame) or static."""
+        self.circles.append((owner, xyr))
+
+    def build(self, n_bodies: int) -> Geometry:
+        starts = [0]
+        local: list[tuple[float, float]] = []
+        for _owner, verts in self.polys:
+            local.extend(verts)
+            starts.append(len(local))
+        return Geometry(
+            poly_body=np.array([o for o, _ in self.polys], dtype=np.int64),
+            poly_start=np.array(starts, dtype=np.int64),
+            poly_local=np.array(local, dtype=np.float64).reshape(-1, 2),
+            wverts=np.zeros((len(local), 2)),
+            circ_body=np.array([o for o, _ in self.circles], dtype=np.int64),
+            circ_local=np.array([c for _, c in self.circles], dtype=np.float64).reshape(-1, 3),
+        )
+
+
+# observation entry kinds
+_RAYS, _CAMERA, _RAW, _READ = 0, 1, 2, 3
+
+
+@attrs.define
+class SensorPlan:
+    """Where each robot's batched readings live in the kernels' output arrays."""
+
+    ray_robot: np.ndarray
+    ray_local: np.ndarray
+    ray_range: np.ndarray
+    rd_first: np.ndarray
+    rd_count: np.ndarray
+    rd_sensor: np.ndarray
+    rd_index: np.ndarray
+    s_model: np.ndarray
+    s_params: np.ndarray
+    s_key: np.ndarray
+    cam_robot: np.ndarray
+    cam_mount: np.ndarray
+    cam_fov: np.ndarray
+    cam_range: np.ndarray
+    cam_noise: np.ndarray
+    cam_dnoise: np.ndarray
+    cam_key: np.ndarray
+    cam_miss: np.ndarray
+    cam_row: np.ndarray
+    cam_off: np.ndarray
+    tgt_body: np.ndarray
+    tgt_xy: np.ndarray
+    tgt_r: np.ndarray
+    tgt_cls: np.ndarray
+    classes: tuple[str, ...]
+    #: per robot: (name, [(key, kind, start, stop, sensor, handle, noise key), ...])
+    entries: list[tuple[str, list[tuple[Any, ...]]]]
+    out_dist: np.ndarray
+    out_hit: np.ndarray
+
+    @classmethod
+    def build(cls, world: World) -> SensorPlan:
+        robots = world._robot_list()
+        n_robots = len(robots)
+        # camera targets: blocks, landmarks, robots
+        targets: list[tuple[int, float, float, float, str]] = []
+        for j, blk in enumerate(world.arena.blocks):
+            sd = blk.shape
+            r = sd.radius if sd.kind == "circle" else (
+                (sd.w + sd.h) / 4 if sd.kind == "box" else math.sqrt(sd.area / math.pi))
+            targets.append((n_robots + j, sd.x, sd.y, r, blk.cls))
+        for lm in world.arena.landmarks:
+            targets.append((-1, lm.x, lm.y, lm.radius, lm.cls))
+        for i, rob in enumerate(robots):
+            targets.append((i, 0.0, 0.0, rob.params.radius, rob.params.camera_class))
+        classes = sorted({t[4] for t in targets} | {
+            c for rob in robots for s in rob.body.sensors().values()
+            if isinstance(s, BlobCamera) for c in s.classes})
+        cindex = {c: k for k, c in enumerate(classes)}
+
+        ray_robot, ray_local, ray_range = [], [], []
+        rd_first, rd_count, rd_sensor, rd_index = [], [], [], []
+        s_model, s_params, s_key = [], [], []
+        cams: list[tuple[int, BlobCamera, int]] = []
+        entries = []
+        n_rows = 0
+        for i, rob in enumerate(robots):
+            mine = []
+            for key, sensor in rob.body.sensors().items():
+                nkey = rob.keys[id(sensor)]
+                if isinstance(sensor, RangeSensor):
+                    s = len(s_model)
+                    s_model.append(sensor.model)
+                    s_params.append(sensor.params())
+                    s_key.append(nkey)
+                    rays = sensor.rays()
+                    first = len(rd_first)
+                    for reading in range(len(sensor.mounts)):
+                        mine_rays = [ray for ray in rays if ray[4] == reading]
+                        rd_first.append(len(ray_robot))
+                        rd_count.append(len(mine_rays))
+                        rd_sensor.append(s)
+                        rd_index.append(reading)
+                        for x, y, a, length, _ in mine_rays:
+                            ray_robot.append(i)
+                            ray_local.append((x, y, a))
+                            ray_range.append(length)
+                    kind = _RAW if sensor.model == RAW_MODEL else _RAYS
+                    mine.append((key, kind, first, len(rd_first), sensor, rob.handle, nkey))
+                elif isinstance(sensor, BlobCamera):
+                    cams.append((i, sensor, nkey))
+                    mine.append((key, _CAMERA, n_rows, n_rows + len(sensor.classes), sensor,
+                                 rob.handle, nkey))
+                    n_rows += len(sensor.classes)
+                else:
+                    mine.append((key, _READ, 0, 0, sensor, rob.handle, nkey))
+            entries.append((rob.name, mine))
+        nc = len(classes)
+        cam_row = np.full((len(cams), max(nc, 1)), -1, dtype=np.int64)
+        cam_miss = np.zeros((len(cams), max(nc, 1)))
+        offs = [0]
+        for k, (_i, cam, _key) in enumerate(cams):
+            for row, c in enumerate(cam.classes):
+                cam_row[k, cindex[c]] = row
+                cam_miss[k, cindex[c]] = cam.miss.get(c, 0.0)
+            offs.append(offs[-1] + len(cam.classes))
+        f = np.float64
+        return cls(
+            ray_robot=np.array(ray_robot, dtype=np.int64),
+            ray_local=np.array(ray_local, dtype=f).reshape(-1, 3),
+            ray_range=np.array(ray_range, dtype=f),
+            rd_first=np.array(rd_first, dtype=np.int64),
+            rd_count=np.array(rd_count, dtype=np.int64),
+            rd_sensor=np.array(rd_sensor, dtype=np.int64),
+            rd_index=np.array(rd_index, dtype=np.int64),
+            s_model=np.array(s_model, dtype=np.int64),
+            s_params=np.array(s_params, dtype=f).reshape(-1, 6),
+            s_key=np.array(s_key, dtype=np.int64),
+            cam_robot=np.array([c[0] for c in cams], dtype=np.int64),
+            cam_mount=np.array([c[1].mount for c in cams], dtype=f).reshape(-1, 3),
+            cam_fov=np.array([c[1].fov for c in cams], dtype=f),
+            cam_range=np.array([c[1].range for c in cams], dtype=f),
+            cam_noise=np.array([c[1].bearing_noise for c in cams], dtype=f),
+            cam_dnoise=np.array([c[1].distance_noise for c in cams], dtype=f),
+            cam_key=np.array([c[2] for c in cams], dtype=np.int64),
+            cam_miss=cam_miss,
+            cam_row=cam_row,
+            cam_off=np.array(offs, dtype=np.int64),
+            tgt_body=np.array([t[0] for t in targets], dtype=np.int64),
+            tgt_xy=np.array([(t[1], t[2]) for t in targets], dtype=f).reshape(-1, 2),
+            tgt_r=np.array([t[3] for t in targets], dtype=f),
+            tgt_cls=np.array([cindex[t[4]] for t in targets], dtype=np.int64),
+            classes=tuple(classes),
+            entries=entries,
+            out_dist=np.zeros(len(ray_robot)),
+            out_hit=np.zeros(len(ray_robot), dtype=np.int64),
+        )
+
+    def targets(self, world: World) -> list[tuple[int, float, float, float, str]]:
+        """Camera targets with current positions (for the reference camera path)."""
+        out = []
+        pose = world.pose_array
+        for j in range(len(self.tgt_body)):
+            b = int(self.tgt_body[j])
+            if b >= 0:
+                x, y = float(pose[b, 0]), float(pose[b, 1])
+            else:
+                x, y = float(self.tgt_xy[j, 0]), float(self.tgt_xy[j, 1])
+            out.append((b, x, y, float(self.tgt_r[j]), self.classes[self.tgt_cls[j]]))
+        return out
+
+    def observe(self, world: World) -> dict[str, dict[str, Any]]:
+        from ethogram_world2d import _kernels
+
+        g = world._geometry
+        pose = world.pose_array
+        step = world.steps
+        readings = np.empty(len(self.rd_first))
+        if len(self.ray_robot):
+            _kernels.sense(pose, self.ray_robot, self.ray_local, self.ray_range, g.poly_body,
+                           g.poly_start, g.poly_local, g.wverts, g.circ_body, g.circ_local,
+                           self.out_dist, self.out_hit, self.rd_first, self.rd_count,
+                           self.rd_sensor, self.rd_index, self.s_model, self.s_params,
+                           self.s_key, step, readings)
+        else:
+            _kernels.world_vertices(pose, g.poly_body, g.poly_start, g.poly_local, g.wverts)
+        r32 = readings.astype(np.float32)
+        n_rows = int(self.cam_off[-1])
+        if n_rows:
+            cams = np.empty((n_rows, 4))
+            _kernels.camera(pose, self.cam_robot, self.cam_mount, self.cam_fov, self.cam_range,
+                            self.cam_noise, self.cam_dnoise, self.cam_key, self.cam_miss,
+                            self.cam_row, self.cam_off, self.tgt_body, self.tgt_xy, self.tgt_r,
+                            self.tgt_cls, g.poly_body, g.poly_start, g.wverts, g.circ_body,
+                            g.circ_local, step, cams)
+            c32 = cams.astype(np.float32)
+        else:
+            c32 = None
+        out = {}
+        for name, entries in self.entries:
+            d = {}
+            for key, kind, a, b, sensor, handle, nkey in entries:
+                if kind == _RAYS:
+                    d[key] = r32[a:b]
+                elif kind == _CAMERA:
+                    d[key] = c32[a:b]
+                elif kind == _RAW:
+                    d[key] = sensor.respond(
+                        [None if math.isinf(v) else float(v) for v in readings[a:b]], nkey, step)
+                else:
+                    d[key] = sensor.read(handle)
+            out[name] = d
+        return out
+
+    def sweep(self, world: World) -> np.ndarray:
+        """Distances along every ray (kernel path), in plan order."""
+        from ethogram_world2d import _kernels
+
+        g = world._geometry
+        _kernels.cast(world.pose_array, self.ray_robot, self.ray_local, self.ray_range,
+                      g.poly_body, g.poly_start, g.poly_local, g.wverts, g.circ_body,
+                      g.circ_local, self.out_dist, self.out_hit)
+        return self.out_dist
+
+
+def batched_sweep(world: World) -> np.ndarray:
+    """Distance along every ray of every robot's range sensors, one compiled call.
+
+    A ray that hits nothing reads its full length.
+    """
+    return world._plan_data.sweep(world).copy()
+
+
+def reference_sweep(world: World) -> np.ndarray:
+    """The same rays as :func:`batched_sweep`, one pymunk ``segment_query_first`` each."""
+    plan = world._plan_data
+    out = np.empty(len(plan.ray_robot))
+    for k in range(len(plan.ray_robot)):
+        x, y, a = plan.ray_local[k]
+        length = float(plan.ray_range[k])
+        d = world.reference_ray(int(plan.ray_robot[k]), float(x), float(y), float(a), length)
+        out[k] = length if d is None else d
+    return out

@@ -1,0 +1,164 @@
+"""Drawing a world: RGB frames without any display, a pygame window for ``human`` mode.
+
+pygame draws on an off-screen ``pygame.Surface`` (no display, no SDL video driver needed) and
+``pygame.surfarray`` turns it into a numpy frame; only :func:`show` opens a window. Chosen over
+a numpy-only rasteriser for anti-aliased shapes and text labels (the behavior in control) at
+no cost in code; pygame is therefore a dependency, but nothing here touches a display unless
+``human`` rendering is asked for.
+
+The static layout (floor, regions, walls, obstacles, landmarks) is drawn once per renderer;
+a frame blits it and draws blocks, robots (with a heading tick, red outline while touching
+something), optional sensor rays and labels on top.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+import pygame  # noqa: E402
+
+if TYPE_CHECKING:
+    from ethogram_world2d.world import World
+
+__all__ = ["Renderer", "show", "close", "save_png"]
+
+_MARGIN = 0.08  # metres of border around the arena
+_WALL = (90, 70, 50)
+_BORDER = (50, 50, 50)
+_TEXT = (20, 20, 20)
+_RAY = (255, 60, 60)
+_TOUCH = (220, 30, 30)
+
+
+class Renderer:
+    """Draws frames of one world (its arena and robots)."""
+
+    def __init__(self, world: World) -> None:
+        self.world = world
+        arena = world.arena
+        self.scale = world.render_width / (arena.width + 2 * _MARGIN)
+        self.size = (world.render_width, int(round((arena.height + 2 * _MARGIN) * self.scale)))
+        self.surface = pygame.Surface(self.size)
+        self.background = self._background()
+        if not pygame.font.get_init():
+            pygame.font.init()
+        self.font = pygame.font.Font(None, max(12, int(self.size[0] / 32)))
+
+    def px(self, x: float, y: float) -> tuple[float, float]:
+        """Pixel coordinates of an arena point."""
+        return ((x + _MARGIN) * self.scale, self.size[1] - (y + _MARGIN) * self.scale)
+
+    def _shape(self, surf: pygame.Surface, shape: Any, color, width: int = 0,
+               pose: tuple[float, float, float] | None = None) -> None:
+        x, y, th = pose if pose is not None else (shape.x, shape.y, shape.theta)
+        if shape.kind == "circle":
+            pygame.draw.circle(surf, color, self.px(x, y), max(1.0, shape.radius * self.scale),
+                               width)
+            return
+        c, s = math.cos(th), math.sin(th)
+        pts = [self.px(x + c * a - s * b, y + s * a + c * b) for a, b in shape.local_vertices()]
+        pygame.draw.polygon(surf, color, pts, width)
+
+    def _background(self) -> pygame.Surface:
+        arena = self.world.arena
+        surf = pygame.Surface(self.size)
+        surf.fill(_BORDER)
+        x0, y0 = self.px(0.0, arena.height)
+        floor = pygame.Rect(x0, y0, arena.width * self.scale, arena.height * self.scale)
+        surf.fill(arena.floor_color, floor)
+        for r in arena.regions:
+            self._shape(surf, r.shape, r.color)
+        if arena.walls:
+            pygame.draw.rect(surf, _WALL, floor, max(2, int(arena.wall_thickness * self.scale)))
+        for ob in arena.obstacles:
+            self._shape(surf, ob.shape, ob.color)
+        for lm in arena.landmarks:
+            pygame.draw.circle(surf, lm.color, self.px(lm.x, lm.y), lm.radius * self.scale)
+            pygame.draw.circle(surf, _TEXT, self.px(lm.x, lm.y), lm.radius * self.scale, 1)
+        return surf
+
+    def frame(self, snapshot: Mapping[str, Any], labels: Mapping[str, str] | None = None,
+              rays: bool = False) -> np.ndarray:
+        """The RGB frame (``H x W x 3`` uint8) of ``snapshot``."""
+        world = self.world
+        surf = self.surface
+        surf.blit(self.background, (0, 0))
+        for blk, pose in zip(world.arena.blocks, snapshot.get("blocks", ()), strict=False):
+            self._shape(surf, blk.shape, blk.color, pose=tuple(pose))
+            self._shape(surf, blk.shape, _TEXT, width=1, pose=tuple(pose))
+        if rays and snapshot.get("step") == world.steps:
+            self._rays(surf)
+        touching = snapshot.get("touching", {})
+        for i, name in enumerate(world.robots):
+            pose = snapshot["robots"].get(name)
+            if pose is None:
+                continue
+            x, y, th = pose
+            p = world._robot_list()[i].params
+            outline = _TOUCH if touching.get(name) else _TEXT
+            if p.footprint:
+                c, s = math.cos(th), math.sin(th)
+                pts = [self.px(x + c * a - s * b, y + s * a + c * b) for a, b in p.footprint]
+                pygame.draw.polygon(surf, p.color, pts)
+                pygame.draw.polygon(surf, outline, pts, 2)
+            else:
+                pygame.draw.circle(surf, p.color, self.px(x, y), max(2.0, p.radius * self.scale))
+                pygame.draw.circle(surf, outline, self.px(x, y),
+                                   max(2.0, p.radius * self.scale), 2)
+            tip = self.px(x + p.radius * math.cos(th), y + p.radius * math.sin(th))
+            pygame.draw.line(surf, (255, 255, 255), self.px(x, y), tip, 2)
+            text = (labels or {}).get(name)
+            if text:
+                img = self.font.render(str(text), True, _TEXT)
+                tx, ty = self.px(x + p.radius, y + p.radius)
+                surf.blit(img, (tx + 2, ty - img.get_height()))
+        stamp = self.font.render(f"t = {snapshot.get('time', 0.0):.1f} s", True, (230, 230, 230))
+        surf.blit(stamp, (4, 2))
+        return np.ascontiguousarray(pygame.surfarray.array3d(surf).transpose(1, 0, 2))
+
+    def _rays(self, surf: pygame.Surface) -> None:
+        from ethogram_world2d.raycast import batched_sweep
+
+        world = self.world
+        plan = world._plan_data
+        dist = batched_sweep(world)
+        pose = world.pose_array
+        for k in range(len(plan.ray_robot)):
+            r = int(plan.ray_robot[k])
+            x, y, th = pose[r]
+            lx, ly, la = plan.ray_local[k]
+            c, s = math.cos(th), math.sin(th)
+            ox, oy = x + c * lx - s * ly, y + s * lx + c * ly
+            a = th + la
+            d = dist[k]
+            pygame.draw.line(surf, _RAY, self.px(ox, oy),
+                             self.px(ox + d * math.cos(a), oy + d * math.sin(a)), 1)
+
+
+def show(frame: np.ndarray, window: Any = None) -> Any:
+    """Show ``frame`` in a pygame window (opened on first use); returns the window."""
+    if window is None:
+        pygame.display.init()
+        window = pygame.display.set_mode((frame.shape[1], frame.shape[0]))
+        pygame.display.set_caption("ethogram world2d")
+    pygame.event.pump()
+    pygame.surfarray.blit_array(window, frame.transpose(1, 0, 2))
+    pygame.display.flip()
+    return window
+
+
+def close(window: Any) -> None:
+    """Close the window :func:`show` opened."""
+    pygame.display.quit()
+
+
+def save_png(frame: np.ndarray, path: str | os.PathLike[str]) -> None:
+    """Write an RGB frame to a PNG file."""
+    surf = pygame.surfarray.make_surface(np.ascontiguousarray(frame.transpose(1, 0, 2)))
+    pygame.image.save(surf, os.fspath(path))

@@ -1,0 +1,706 @@
+"""The 2-D physics world: an arena, differential-drive robots, pushable blocks, sensors.
+
+One :class:`World` simulates one arena with pymunk. Scenes (Gymnasium / PettingZoo) wrap it;
+it knows nothing of controllers. The loop is::
+
+    world = World(Arena.named("pen-multi"), control_period=0.1, substeps=4)
+    world.add_robot("pioneer_0", PioneerBody(), "pioneer_0")     # a start pose name or a Pose
+    observations = world.reset(seed=0)                            # {robot: {sensor key: reading}}
+    world.step({"pioneer_0": Command(0.2, 0.2)})                  # wheel speeds, m/s
+    observations = world.observe()
+    world.events("pioneer_0")                                     # ("bump", ...)
+
+**Control period and sub-steps.** ``step`` advances ``control_period`` seconds in ``substeps``
+equal physics steps; commands are held over the period (zero-order hold). Before every
+physics sub-step the drive is re-aimed along each robot's current heading, so a robot turning
+while it moves follows an arc, not a polyline of period-long chords.
+
+**Differential drive, physically.** Each robot body is dragged by a kinematic *control body*
+through a pivot joint and a gear joint whose forces are capped at the motors' force and torque
+(pymunk's top-down "tank" technique). The joints only match velocities (``max_bias = 0``), so
+a robot driving into a wall is stopped by the contact — its wheels cannot out-push a static
+body — while a robot driving into a block pushes it with at most its motor force. Blocks rest
+on the floor through the same kind of joints to the static body, capped at Coulomb friction
+``mu m g``, so a pushed block slides and stops when no longer pushed.
+
+**Sensing.** ``observe`` casts every ray of every robot in one compiled call and computes every
+camera in another (:mod:`ethogram_world2d._kernels`); the plain ``Sensor.read`` path, one pymunk
+query per ray, is the reference the tests hold it to (``observe(reference=True)``).
+
+**Determinism.** ``reset(seed)`` rebuilds the pymunk space from scratch, so no solver cache
+survives from one episode to the next; wheel noise, latency freezes and sensor noise come
+only from the seed. The same seed and commands give bit-identical trajectories.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import attrs
+import numpy as np
+import pymunk
+import pymunk.batch
+
+from ethogram import Body, Command, Pose
+from ethogram_world2d import noise
+from ethogram_world2d.arena import Arena, Shape
+from ethogram_world2d.body import DriveParams, drive_params
+from ethogram_world2d.sensors import BlobCamera, OdometrySensor, RangeSensor
+
+__all__ = ["World", "RobotHandle", "GRAVITY", "ROBOT", "BLOCK", "STATIC"]
+
+#: m/s^2, for Coulomb floor friction of blocks
+GRAVITY = 9.81
+#: pymunk collision types
+STATIC, ROBOT, BLOCK = 1, 2, 3
+
+_BODY_FIELDS = (pymunk.batch.BodyFields.ANGLE | pymunk.batch.BodyFields.POSITION
+                | pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY)
+_VEL_FIELDS = pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY
+_STOP = Command(0.0, 0.0)
+
+
+@attrs.frozen(eq=False)
+class RobotHandle:
+    """What a sensor's ``read`` receives: a robot of a world."""
+
+    world: World
+    index: int
+    name: str
+    body: Body
+
+    @property
+    def pose(self) -> Pose:
+        return self.world.pose(self.name)
+
+
+@attrs.define(eq=False)
+class _Robot:
+    name: str
+    body: Body
+    start: Pose
+    params: DriveParams
+    handle: RobotHandle | None = None
+    pm_body: Any = None
+    control: Any = None
+    shape: Any = None
+    queue: deque = attrs.field(factory=deque)
+    freeze_left: int = 0
+    applied: Command = _STOP
+    keys: dict[int, int] = attrs.field(factory=dict)  # id(sensor) -> noise key
+    odometry: dict[int, list[float]] = attrs.field(factory=dict)
+
+
+class World:
+    """A pymunk world built from an :class:`Arena`.
+
+    Args:
+        arena: the layout.
+        control_period: seconds per :meth:`step`.
+        substeps: physics steps per control period.
+        render_width: width in pixels of rendered frames (height follows the arena's aspect).
+    """
+
+    def __init__(self, arena: Arena, *, control_period: float = 0.1, substeps: int = 4,
+                 render_width: int = 480) -> None:
+        if not control_period > 0:
+            raise ValueError(f"control_period: must be positive, got {control_period!r}")
+        if not (isinstance(substeps, int) and substeps >= 1):
+            raise ValueError(f"substeps: must be a positive integer, got {substeps!r}")
+        self.arena = arena
+        self.control_period = float(control_period)
+        self.substeps = substeps
+        self.dt = self.control_period / substeps
+        self.render_width = render_width
+        self._robots: list[_Robot] = []
+        self._index: dict[str, int] = {}
+        self._space: pymunk.Space | None = None
+        self._renderer: Any = None
+        self._window: Any = None
+        self.steps = 0
+        self.time = 0.0
+        self.seed: int = 0
+        self._labels: dict[str, str] = {}
+
+    # --- building -----------------------------------------------------------------------------
+
+    def add_robot(self, name: str, body: Body, pose: Pose | str | tuple[float, ...]) -> RobotHandle:
+        """Add a robot; it appears in the world at the next :meth:`reset`.
+
+        Args:
+            name: the robot's (agent's) name, unique in the world.
+            body: a kernel :class:`~ethogram.Body`; its sensors are mounted as they are.
+            pose: a :class:`~ethogram.Pose`, an ``(x, y, theta)`` tuple or the name of one of
+                the arena's start poses.
+        """
+        if name in self._index:
+            raise ValueError(f"robot {name!r} is already in the world")
+        if isinstance(pose, str):
+            s = self.arena.start(pose)
+            pose = Pose(s.x, s.y, s.theta)
+        elif not isinstance(pose, Pose):
+            pose = Pose(*pose)
+        params = drive_params(body)
+        robot = _Robot(name, body, pose, params)
+        robot.handle = RobotHandle(self, len(self._robots), name, body)
+        self._index[name] = len(self._robots)
+        self._robots.append(robot)
+        self._space = None
+        return robot.handle
+
+    @property
+    def robots(self) -> list[str]:
+        """Robot names, in the order they were added."""
+        return [r.name for r in self._robots]
+
+    def handle(self, name: str) -> RobotHandle:
+        """The handle of robot ``name``."""
+        return self._robots[self._index[name]].handle
+
+    def reset(self, seed: int | None = None, poses: Mapping[str, Pose] | None = None
+              ) -> dict[str, dict[str, Any]]:
+        """Rebuild the world from the arena; every randomness below comes from ``seed``.
+
+        Args:
+            seed: the episode seed (``None``: 0).
+            poses: start poses overriding the ones given to :meth:`add_robot`.
+
+        Returns:
+            The first observations, as :meth:`observe`.
+        """
+        self.seed = 0 if seed is None else int(seed)
+        self._rng = np.random.default_rng(self.seed)
+        if poses:
+            for name, pose in poses.items():
+                r = self._robots[self._index[name]]
+                r.start = pose if isinstance(pose, Pose) else Pose(*pose)
+        self.steps = 0
+        self.time = 0.0
+        self._build()
+        for i, r in enumerate(self._robots):
+            lat = round(r.params.latency / self.control_period)
+            r.queue = deque([_STOP] * lat)
+            r.freeze_left = 0
+            r.applied = _STOP
+            r.keys = {id(s): noise.derive_key(self.seed, i, k)
+                      for k, s in r.body.sensors().items()}
+            for s in r.body.sensors().values():
+                s.reset(np.random.default_rng(noise.derive_key(self.seed, i, "reset")))
+            r.odometry = {id(s): [r.start.x, r.start.y, r.start.theta]
+                          for s in r.body.sensors().values() if isinstance(s, OdometrySensor)}
+        self._events = [set() for _ in self._robots]
+        self._plan()
+        return self.observe()
+
+    def _build(self) -> None:
+        from ethogram_world2d import raycast
+
+        arena = self.arena
+        space = pymunk.Space()
+        space.gravity = (0.0, 0.0)
+        space.collision_slop = 0.0005  # metres: pymunk's default (0.1) is meant for pixels
+        space.iterations = 15
+        self._space = space
+        self._shape_owner: dict[Any, tuple[str, int]] = {}
+        static = space.static_body
+        geom = raycast.GeometryBuilder()
+
+        def add_static(shape_def: Shape, kind: str, index: int) -> None:
+            if shape_def.kind == "circle":
+                shp = pymunk.Circle(static, shape_def.radius, (shape_def.x, shape_def.y))
+                geom.circle(-1, (shape_def.x, shape_def.y, shape_def.radius))
+            else:
+                verts = shape_def.vertices()
+                shp = pymunk.Poly(static, verts)
+                geom.polygon(-1, verts)
+            shp.friction = 0.5
+            shp.elasticity = 0.0
+            shp.collision_type = STATIC
+            space.add(shp)
+            self._shape_owner[shp] = (kind, index)
+
+        t = arena.wall_thickness
+        if arena.walls:
+            w, h = arena.width, arena.height
+            for i, (x, y, bw, bh) in enumerate((
+                    (w / 2, -t / 2, w + 2 * t, t), (w / 2, h + t / 2, w + 2 * t, t),
+                    (-t / 2, h / 2, t, h), (w + t / 2, h / 2, t, h))):
+                add_static(Shape("box", x, y, w=bw, h=bh), "wall", i)
+        for i, ob in enumerate(arena.obstacles):
+            add_static(ob.shape, "obstacle", i)
+
+        # robots take body slots 0 .. R-1, blocks R .. R+B-1
+        for i, r in enumerate(self._robots):
+            p = r.params
+            if p.footprint:
+                verts = raycast.counter_clockwise(p.footprint)
+                moment = pymunk.moment_for_poly(p.mass, verts)
+            else:
+                verts = ()
+                moment = pymunk.moment_for_circle(p.mass, 0.0, p.radius)
+            b = pymunk.Body(p.mass, moment)
+            b.position = (r.start.x, r.start.y)
+            b.angle = r.start.theta
+            shp = pymunk.Poly(b, verts) if verts else pymunk.Circle(b, p.radius)
+            if verts:
+                geom.polygon(i, verts)
+            else:
+                geom.circle(i, (0.0, 0.0, p.radius))
+            shp.friction = 0.3
+            shp.elasticity = 0.0
+            shp.collision_type = ROBOT
+            shp.filter = pymunk.ShapeFilter(group=i + 1)
+            control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            control.position = b.position
+            pivot = pymunk.PivotJoint(control, b, (0, 0), (0, 0))
+            pivot.max_bias = 0.0
+            pivot.max_force = p.motor_force
+            gear = pymunk.GearJoint(control, b, 0.0, 1.0)
+            gear.max_bias = 0.0
+            gear.max_force = p.motor_torque
+            space.add(b, shp, control, pivot, gear)
+            r.pm_body, r.control, r.shape = b, control, shp
+            self._shape_owner[shp] = ("robot", i)
+        self._blocks = []
+        n_robots = len(self._robots)
+        for j, blk in enumerate(arena.blocks):
+            sd = blk.shape
+            if sd.kind == "circle":
+                moment = pymunk.moment_for_circle(blk.mass, 0.0, sd.radius)
+                b = pymunk.Body(blk.mass, moment)
+                shp = pymunk.Circle(b, sd.radius)
+                geom.circle(n_robots + j, (0.0, 0.0, sd.radius))
+                grip = sd.radius
+            else:
+                verts = raycast.counter_clockwise(sd.local_vertices())
+                b = pymunk.Body(blk.mass, pymunk.moment_for_poly(blk.mass, verts))
+                shp = pymunk.Poly(b, verts)
+                geom.polygon(n_robots + j, verts)
+                grip = math.sqrt(sd.area / math.pi)
+            b.position = (sd.x, sd.y)
+            b.angle = sd.theta
+            shp.friction = 0.5
+            shp.elasticity = 0.0
+            shp.collision_type = BLOCK
+            friction = blk.friction * blk.mass * GRAVITY
+            pivot = pymunk.PivotJoint(static, b, (0, 0), (0, 0))
+            pivot.max_bias = 0.0
+            pivot.max_force = friction
+            gear = pymunk.GearJoint(static, b, 0.0, 1.0)
+            gear.max_bias = 0.0
+            gear.max_force = friction * grip * 2.0 / 3.0  # a uniform disc's friction torque
+            space.add(b, shp, pivot, gear)
+            self._blocks.append(b)
+            self._shape_owner[shp] = ("block", j)
+        self._geometry = geom.build(n_robots + len(arena.blocks))
+
+        # contacts: begin / separate keep each robot's touching set
+        self._touching: list[dict[Any, tuple[float, float]]] = [{} for _ in self._robots]
+        space.on_collision(ROBOT, None, begin=self._on_begin, separate=self._on_separate,
+                           data=space)
+
+        # pymunk's native body order -> our slots
+        buf = pymunk.batch.Buffer()
+        pymunk.batch.get_space_bodies(space, pymunk.batch.BodyFields.BODY_ID, buf)
+        ids = list(np.frombuffer(buf.int_buf(), dtype=np.int64))
+        row = {int(v): k for k, v in enumerate(ids)}
+        slots = [r.pm_body for r in self._robots] + self._blocks
+        self._slot_row = np.array([row[b.id] for b in slots], dtype=np.int64)
+        self._robot_row = self._slot_row[:n_robots].copy()
+        self._ctrl_row = np.array([row[r.control.id] for r in self._robots], dtype=np.int64)
+        self._n_rows = len(ids)
+        self._get_buf = pymunk.batch.Buffer()
+        self._set_arr = np.zeros((self._n_rows, 3))
+        self._set_buf = pymunk.batch.Buffer()
+        self._set_buf.set_float_buf(self._set_arr)
+        self._v = np.zeros(n_robots)
+        self._w = np.zeros(n_robots)
+        self.pose_array = np.zeros((len(slots), 3))
+        self._prev_pose = np.zeros((n_robots, 3))
+        self._sync()
+
+    def _on_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        if data is not self._space:
+            return
+        a, b = arbiter.shapes
+        points = arbiter.contact_point_set.points
+        for me, other, point in ((a, b, "a"), (b, a, "b")):
+            kind, i = self._shape_owner.get(me, ("", -1))
+            if kind != "robot":
+                continue
+            if points:
+                p = points[0].point_a if point == "a" else points[0].point_b
+                self._touching[i][other] = (p.x, p.y)
+            else:
+                self._touching[i][other] = tuple(other.body.position)
+            events = self._events[i]
+            events.add("bump")
+            if self._shape_owner.get(other, ("", -1))[0] == "block":
+                events.add("block_contact")
+
+    def _on_separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
+        if data is not self._space:
+            return
+        a, b = arbiter.shapes
+        for me, other in ((a, b), (b, a)):
+            kind, i = self._shape_owner.get(me, ("", -1))
+            if kind == "robot":
+                self._touching[i].pop(other, None)
+
+    def _sync(self) -> None:
+        """Read every body's pose from pymunk (one batched call)."""
+        from ethogram_world2d import _kernels
+
+        buf = self._get_buf
+        buf.clear()
+        pymunk.batch.get_space_bodies(self._space, _BODY_FIELDS, buf)
+        rows = np.frombuffer(buf.float_buf()).reshape(self._n_rows, 6)
+        _kernels.gather(rows, self._slot_row, self.pose_array)
+
+    def _plan(self) -> None:
+        """Lay out the batched sensor arrays once per reset."""
+        from ethogram_world2d import raycast
+
+        self._plan_data = raycast.SensorPlan.build(self)
+
+    # --- stepping -----------------------------------------------------------------------------
+
+    def step(self, commands: Mapping[str, Any] | Sequence[Any]) -> None:
+        """Advance one control period.
+
+        Args:
+            commands: wheel speeds ``(left, right)`` in m/s per robot — a mapping by robot name
+                (robots left out stop) or a sequence in :attr:`robots` order. Speeds beyond a
+                body's ``max_wheel_speed`` are clipped.
+        """
+        if self._space is None:
+            raise RuntimeError("call reset() before step()")
+        from ethogram_world2d import _kernels
+
+        robots = self._robots
+        n = len(robots)
+        if isinstance(commands, Mapping):
+            unknown = set(commands) - set(self._index)
+            if unknown:
+                raise KeyError(f"commands for unknown robots {sorted(unknown)}; "
+                               f"robots: {', '.join(self._index)}")
+            cmds = [commands.get(r.name, _STOP) for r in robots]
+        else:
+            cmds = list(commands)
+            if len(cmds) != n:
+                raise ValueError(f"expected {n} commands (one per robot), got {len(cmds)}")
+        rng = self._rng
+        wheel = rng.standard_normal(2 * n) if n else ()
+        v, w = self._v, self._w
+        for i, r in enumerate(robots):
+            cmd = cmds[i]
+            left, right = float(cmd[0]), float(cmd[1])
+            if not (math.isfinite(left) and math.isfinite(right)):
+                raise ValueError(f"robot {r.name!r}: non-finite command {cmd!r}")
+            p = r.params
+            if r.queue:
+                r.queue.append((left, right))
+                left, right = r.queue.popleft()
+            if p.freeze_rate > 0.0:
+                if r.freeze_left == 0 and rng.random() < p.freeze_rate * self.control_period:
+                    r.freeze_left = max(1, round(p.freeze_duration / self.control_period))
+                if r.freeze_left > 0:
+                    r.freeze_left -= 1
+                    left, right = r.applied
+            r.applied = (left, right)
+            top = p.max_wheel_speed
+            left = min(top, max(-top, left)) * (1.0 + p.wheel_noise * wheel[2 * i])
+            right = min(top, max(-top, right)) * (1.0 + p.wheel_noise * wheel[2 * i + 1])
+            v[i] = 0.5 * (left + right)
+            w[i] = (right - left) / p.wheel_base
+        for ev in self._events:
+            ev.clear()
+        prev = self._prev_pose
+        if n:
+            prev[:] = self.pose_array[:n]
+        space = self._space
+        get_buf, set_buf = self._get_buf, self._set_buf
+        for _ in range(self.substeps):
+            get_buf.clear()
+            pymunk.batch.get_space_bodies(space, _BODY_FIELDS, get_buf)
+            rows = np.frombuffer(get_buf.float_buf()).reshape(self._n_rows, 6)
+            _kernels.drive(rows, self._robot_row, self._ctrl_row, v, w, self._set_arr)
+            pymunk.batch.set_space_bodies(space, _VEL_FIELDS, set_buf)
+            space.step(self.dt)
+        self._sync()
+        self.steps += 1
+        self.time = self.steps * self.control_period
+        for i, r in enumerate(robots):
+            if r.odometry:
+                self._integrate_odometry(i, r)
+
+    def _integrate_odometry(self, i: int, r: _Robot) -> None:
+        x0, y0, t0 = self._prev_pose[i]
+        x1, y1, t1 = self.pose_array[i]
+        ds = math.hypot(x1 - x0, y1 - y0)
+        if (x1 - x0) * math.cos(t0) + (y1 - y0) * math.sin(t0) < 0:
+            ds = -ds
+        dth = (t1 - t0 + math.pi) % (2 * math.pi) - math.pi
+        for k, s in r.body.sensors().items():
+            state = r.odometry.get(id(s))
+            if state is None:
+                continue
+            key = r.keys[id(s)]
+            d = ds * (1.0 + s.distance_noise * noise.normal(key, self.steps, 0))
+            a = dth * (1.0 + s.rotation_noise * noise.normal(key, self.steps, 1))
+            mid = state[2] + a / 2
+            state[0] += d * math.cos(mid)
+            state[1] += d * math.sin(mid)
+            state[2] += a
+
+    # --- sensing ------------------------------------------------------------------------------
+
+    def observe(self, reference: bool = False) -> dict[str, dict[str, Any]]:
+        """Every robot's readings, by robot name then sensor key.
+
+        Args:
+            reference: read every sensor through its plain ``read`` (one pymunk query per ray)
+                instead of the batched kernels — slow; the fast path is tested against it.
+        """
+        if self._space is None:
+            raise RuntimeError("call reset() before observe()")
+        if reference:
+            return {r.name: {k: s.read(r.handle) for k, s in r.body.sensors().items()}
+                    for r in self._robots}
+        return self._plan_data.observe(self)
+
+    def noise_key(self, index: int, sensor: Any) -> int | None:
+        """The noise key of ``sensor`` on robot ``index`` (``None``: not mounted there)."""
+        if self._space is None or not 0 <= index < len(self._robots):
+            return None
+        return self._robots[index].keys.get(id(sensor))
+
+    def events(self, name: str) -> tuple[str, ...]:
+        """What happened to robot ``name`` during the last step: ``"bump"`` (a contact began)
+        and ``"block_contact"`` (a contact with a block began)."""
+        return tuple(sorted(self._events[self._index[name]]))
+
+    def all_events(self) -> dict[str, tuple[str, ...]]:
+        """:meth:`events` of every robot."""
+        return {r.name: tuple(sorted(self._events[i])) for i, r in enumerate(self._robots)}
+
+    def touching(self, name: str) -> tuple[tuple[str, int], ...]:
+        """What robot ``name`` touches now: ``(kind, index)`` pairs, kind ``"wall"``,
+        ``"obstacle"``, ``"block"`` or ``"robot"`` (index into the arena's lists / robots)."""
+        owners = self._shape_owner
+        return tuple(sorted(owners[s] for s in self._touching[self._index[name]]))
+
+    def touched(self, index: int, bearing: float = 0.0, arc: float = 2 * math.pi) -> bool:
+        """Whether robot ``index`` bumped or touches something within ``arc/2`` of ``bearing``."""
+        touching = self._touching[index]
+        if not touching:
+            return False
+        if arc >= 2 * math.pi:
+            return True
+        x, y, th = self.pose_array[index]
+        half = arc / 2
+        for px, py in touching.values():
+            rel = (math.atan2(py - y, px - x) - th - bearing + math.pi) % (2 * math.pi) - math.pi
+            if -half <= rel <= half:
+                return True
+        return False
+
+    def odometry(self, index: int, sensor: Any) -> tuple[float, float, float]:
+        """The dead-reckoned pose of ``sensor`` on robot ``index``."""
+        r = self._robots[index]
+        state = r.odometry.get(id(sensor))
+        if state is None:  # not mounted on this robot: exact odometry from the start pose
+            x, y, th = self.pose_array[index]
+            return float(x), float(y), float(th)
+        return state[0], state[1], state[2]
+
+    # --- geometry queries ---------------------------------------------------------------------
+
+    def pose(self, name: str) -> Pose:
+        """Where robot ``name`` is."""
+        x, y, th = self.pose_array[self._index[name]]
+        return Pose(x, y, th)
+
+    def pose_tuple(self, index: int) -> tuple[float, float, float]:
+        """``(x, y, theta)`` of robot ``index`` as plain floats."""
+        x, y, th = self.pose_array[index]
+        return float(x), float(y), float(th)
+
+    def set_pose(self, name: str, pose: Pose | tuple[float, ...]) -> None:
+        """Teleport robot ``name`` (velocity zeroed)."""
+        pose = pose if isinstance(pose, Pose) else Pose(*pose)
+        r = self._robots[self._index[name]]
+        for b in (r.pm_body, r.control):
+            b.position = (pose.x, pose.y)
+            b.angle = pose.theta
+            b.velocity = (0.0, 0.0)
+            b.angular_velocity = 0.0
+        self._space.reindex_shapes_for_body(r.pm_body)
+        self._sync()
+
+    @property
+    def blocks(self) -> list[str]:
+        """Block names, in arena order."""
+        return [b.name for b in self.arena.blocks]
+
+    def block_pose(self, index: int) -> Pose:
+        """Where block ``index`` is."""
+        x, y, th = self.pose_array[len(self._robots) + index]
+        return Pose(x, y, th)
+
+    def move_block(self, index: int, pose: Pose | tuple[float, ...]) -> None:
+        """Teleport block ``index`` (e.g. a delivered block back to its start), at rest."""
+        pose = pose if isinstance(pose, Pose) else Pose(*pose)
+        b = self._blocks[index]
+        b.position = (pose.x, pose.y)
+        b.angle = pose.theta
+        b.velocity = (0.0, 0.0)
+        b.angular_velocity = 0.0
+        self._space.reindex_shapes_for_body(b)
+        self._sync()
+
+    def regions_at(self, x: float, y: float) -> tuple[str, ...]:
+        """Names of the floor regions containing the point."""
+        return tuple(r.name for r in self.arena.regions if r.shape.contains(x, y))
+
+    def region_kinds_at(self, x: float, y: float) -> tuple[str, ...]:
+        """Kinds (``home``, ``dark``...) of the floor regions containing the point."""
+        return tuple(r.kind for r in self.arena.regions if r.shape.contains(x, y))
+
+    def robot_regions(self, name: str) -> tuple[str, ...]:
+        """Floor regions under robot ``name``'s centre."""
+        x, y, _ = self.pose_array[self._index[name]]
+        return self.regions_at(x, y)
+
+    def block_regions(self, index: int) -> tuple[str, ...]:
+        """Floor regions under block ``index``'s centre (a block is delivered when ``home`` is
+        among them)."""
+        x, y, _ = self.pose_array[len(self._robots) + index]
+        return self.regions_at(x, y)
+
+    def darkness_at(self, x: float, y: float) -> float:
+        """Darkness of the floor at the point: the darkest region there, 0 on bare floor."""
+        v = 0.0
+        for r in self.arena.regions:
+            if r.darkness > v and r.shape.contains(x, y):
+                v = r.darkness
+        return v
+
+    def goal_point(self, goal: str) -> tuple[float, float]:
+        """Centre of region ``goal`` (by name, else the first region of kind ``goal``)."""
+        for r in self.arena.regions:
+            if r.name == goal:
+                return r.shape.x, r.shape.y
+        for r in self.arena.regions:
+            if r.kind == "goal":
+                return r.shape.x, r.shape.y
+        raise KeyError(f"arena {self.arena.name!r} has no region {goal!r} and no goal region")
+
+    def camera_targets(self) -> list[tuple[int, float, float, float, str]]:
+        """What cameras can see: ``(body slot or -1, x, y, radius, class)``, kernel order."""
+        return self._plan_data.targets(self)
+
+    # --- reference ray casting (pymunk, one query per ray) -------------------------------------
+
+    def reference_ray(self, index: int, x: float, y: float, angle: float, length: float
+                      ) -> float | None:
+        """Distance from robot ``index``'s mount ``(x, y, angle)`` to the first shape within
+        ``length``, through pymunk's ``segment_query_first`` (``None``: nothing)."""
+        px, py, th = self.pose_tuple(index)
+        c, s = math.cos(th), math.sin(th)
+        ox, oy = px + c * x - s * y, py + s * x + c * y
+        a = th + angle
+        end = (ox + length * math.cos(a), oy + length * math.sin(a))
+        hit = self._space.segment_query_first((ox, oy), end, 0.0,
+                                              pymunk.ShapeFilter(group=index + 1))
+        return None if hit is None else hit.alpha * length
+
+    def reference_sight(self, ax: float, ay: float, bx: float, by: float, skip1: int,
+                        skip2: int) -> float | None:
+        """Fraction of the segment a->b at its first shape, ignoring body slots ``skip1`` and
+        ``skip2`` (pymunk ``segment_query``), or ``None``."""
+        bodies = set()
+        for slot in (skip1, skip2):
+            if 0 <= slot < len(self._robots):
+                bodies.add(self._robots[slot].pm_body)
+            elif slot >= len(self._robots):
+                bodies.add(self._blocks[slot - len(self._robots)])
+        best = None
+        for info in self._space.segment_query((ax, ay), (bx, by), 0.0, pymunk.ShapeFilter()):
+            if info.shape is None or info.shape.body in bodies:
+                continue
+            if best is None or info.alpha < best:
+                best = info.alpha
+        return best
+
+    # --- replay and rendering -----------------------------------------------------------------
+
+    def snapshot(self) -> dict[str, Any]:
+        """Plain data enough to draw this instant (the scene replay convention)."""
+        n = len(self._robots)
+        return {
+            "step": self.steps,
+            "time": self.time,
+            "robots": {r.name: [float(v) for v in self.pose_array[i]]
+                       for i, r in enumerate(self._robots)},
+            "blocks": [[float(v) for v in self.pose_array[n + j]]
+                       for j in range(len(self._blocks))],
+            "touching": {r.name: bool(self._touching[i]) for i, r in enumerate(self._robots)},
+        }
+
+    def set_labels(self, labels: Mapping[str, str]) -> None:
+        """Text drawn beside each robot in later frames (e.g. the behavior in control)."""
+        self._labels = dict(labels)
+
+    def render_snapshot(self, snapshot: Mapping[str, Any],
+                        labels: Mapping[str, str] | None = None, rays: bool = False
+                        ) -> np.ndarray:
+        """An RGB frame (``H x W x 3`` uint8) of ``snapshot``, without touching the simulation."""
+        return self._get_renderer().frame(snapshot, labels if labels is not None
+                                          else self._labels, rays=rays)
+
+    def render(self, mode: str = "rgb_array", labels: Mapping[str, str] | None = None,
+               rays: bool = False) -> np.ndarray | None:
+        """Draw the current state: ``"rgb_array"`` returns the frame, ``"human"`` shows it in a
+        pygame window (and returns ``None``)."""
+        if mode not in ("rgb_array", "human"):
+            raise ValueError(f"render mode {mode!r}: use 'rgb_array' or 'human'")
+        frame = self.render_snapshot(self.snapshot(), labels, rays=rays)
+        if mode == "rgb_array":
+            return frame
+        from ethogram_world2d import render
+
+        self._window = render.show(frame, self._window)
+        return None
+
+    def close(self) -> None:
+        """Close the human window, if any."""
+        if self._window is not None:
+            from ethogram_world2d import render
+
+            render.close(self._window)
+            self._window = None
+
+    def _get_renderer(self):
+        if self._renderer is None:
+            from ethogram_world2d.render import Renderer
+
+            self._renderer = Renderer(self)
+        return self._renderer
+
+    # --- introspection for the sensor plan ----------------------------------------------------
+
+    def _robot_list(self) -> list[_Robot]:
+        return self._robots
+
+    @staticmethod
+    def _is_batched(sensor: Any) -> str | None:
+        if isinstance(sensor, RangeSensor):
+            return "rays"
+        if isinstance(sensor, BlobCamera):
+            return "camera"
+        return None
+
