@@ -11,3 +11,10 @@ def ethogram_register_learners(registry):
     from ethogram_behavior_history._learner import BehaviorHistory
 
     registry.add(BehaviorHistory)
+
+
+@hookimpl
+def ethogram_figures(run_dir, out_dir, metadata):
+    from ethogram_behavior_history.figures import run_figures
+
+    return run_figures(run_dir, out_dir)

@@ -1,0 +1,182 @@
+"""Figures and reports of what a behavior-history learner learned, in the manner of P2 §4.
+
+From the learner's own state (its per-trial log, trees, GOT and choice trace) this draws:
+
+* nodes in the tree per trial of a task (Figs. 10, 12 and 16), with an optional dashed line
+  where the conditions changed (the switch of configuration (d));
+* E(eval) at the first junction per trial (Fig. 11), and for a single run E_i(eval) per option;
+
+and writes a text report per learner: each tree in list notation (Figs. 1, 9, 14), E_i at the
+first junction, the GOT (Tables 1, 2) and the choice trace of the first and last 20 trials
+(Fig. 15).
+
+:func:`run_figures` is what the ``ethogram_figures`` hook calls for ``ethogram plot RUN_DIR``:
+it reads the last checkpoint of each seed (``checkpoints/seed-<s>-trial-<k>.json``, holding
+``{"learners": {agent: {learner name: state}}}``) and recognises this plugin's states by their
+layout. Matplotlib is used through its object API (no pyplot, no display).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ethogram_behavior_history._learner import STATE_FORMAT, TASK_NAMES, BehaviorHistory
+
+__all__ = [
+    "is_history_state",
+    "learner_from_state",
+    "plot_nodes",
+    "plot_first_junction",
+    "report",
+    "run_figures",
+    "latest_checkpoints",
+]
+
+_CHECKPOINT = re.compile(r"seed-(-?\d+)-trial-(\d+)\.json$")
+
+
+def is_history_state(state: Any) -> bool:
+    """Whether ``state`` is a :class:`BehaviorHistory` ``state_dict``."""
+    return (isinstance(state, Mapping) and state.get("format") == STATE_FORMAT
+            and {"trees", "got", "log", "choices", "episode"} <= set(state))
+
+
+def learner_from_state(state: Mapping[str, Any],
+                       options: Sequence[str] | None = None) -> BehaviorHistory:
+    """A learner restored from ``state`` (options: those seen in its choices and GOT)."""
+    learner = BehaviorHistory()
+    if options is None:
+        seen = {c[3] for c in state["choices"]}
+        for table in state["got"].values():
+            seen.update(table)
+        seen.update(state["symbols"].values())
+        options = ["observe"] + sorted(seen - {"observe"})
+    learner.bind(options)
+    learner.load_state_dict(state)
+    return learner
+
+
+def _figure(width: float = 6.4, height: float = 3.6):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), dpi=110)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path)
+    return path
+
+
+def plot_nodes(logs: Mapping[str, Sequence[Mapping[str, Any]]], path: str | Path, *,
+               task: str = "S", switch: float | None = None, title: str | None = None) -> Path:
+    """Nodes in the tree of ``task`` per trial, one line per label (Figs. 10, 12, 16)."""
+    fig = _figure()
+    ax = fig.add_subplot()
+    for label, records in logs.items():
+        if records:
+            ax.plot([r["trial"] for r in records], [r["nodes"] for r in records],
+                    label=label, linewidth=1.2)
+    if switch is not None:
+        ax.axvline(switch, color="0.4", linestyle="--", linewidth=1)
+    ax.set_xlabel("Trial number")
+    ax.set_ylabel("Number of nodes")
+    ax.set_title(title or f"Number of nodes in the tree - {TASK_NAMES.get(task, task)} Task")
+    ax.set_ylim(bottom=0)
+    if 1 < len(logs) <= 12:
+        ax.legend(fontsize=7)
+    return _save(fig, Path(path))
+
+
+def plot_first_junction(logs: Mapping[str, Sequence[Mapping[str, Any]]], path: str | Path, *,
+                        task: str = "S", switch: float | None = None,
+                        title: str | None = None) -> Path:
+    """E(eval) at the first junction per trial (Fig. 11); one run also gets E_i per option."""
+    fig = _figure()
+    ax = fig.add_subplot()
+    for label, records in logs.items():
+        if records:
+            ax.plot([r["trial"] for r in records], [r["E"] for r in records], label=label,
+                    linewidth=1.4 if len(logs) == 1 else 1.0)
+    if len(logs) == 1:
+        records = next(iter(logs.values()))
+        options = list(dict.fromkeys(o for r in records for o in r["E_i"]))
+        for option in options:
+            ax.plot([r["trial"] for r in records],
+                    [r["E_i"].get(option, np.nan) for r in records],
+                    linestyle=":", linewidth=1, label=f"E_i {option}")
+    if switch is not None:
+        ax.axvline(switch, color="0.4", linestyle="--", linewidth=1)
+    ax.set_xlabel("Trial number")
+    ax.set_ylabel("%")
+    ax.set_ylim(0, 100)
+    ax.set_title(title or f"E(eval) at the first junction - {TASK_NAMES.get(task, task)} Task")
+    if len(logs) <= 12:
+        ax.legend(fontsize=7)
+    return _save(fig, Path(path))
+
+
+def report(learner: BehaviorHistory, *, title: str = "", trace_trials: int = 20) -> str:
+    """Trees in list notation, first junctions, GOTs and the choice trace of the first and last
+    ``trace_trials`` trials of each task (Fig. 15)."""
+    lines = [f"# {title}" if title else "# behavior history", ""]
+    lines.append(learner.describe())
+    for task in learner.trees:
+        trials = sorted({c.trial for c in learner.choice_trace(task)})
+        if not trials:
+            continue
+        chosen = set(trials[:trace_trials]) | set(trials[-trace_trials:])
+        lines += ["", f"choices, {TASK_NAMES.get(task, task)} task (trial option criterion "
+                      f"eval(t) E(eval)); first and last {trace_trials} trials:",
+                  learner.format_choices(task, sorted(chosen), per_line=5)]
+    return "\n".join(lines) + "\n"
+
+
+def latest_checkpoints(run_dir: str | Path) -> dict[int, Path]:
+    """The last checkpoint file of each seed of a run directory."""
+    found: dict[int, tuple[int, Path]] = {}
+    for path in sorted(Path(run_dir, "checkpoints").glob("seed-*-trial-*.json")):
+        match = _CHECKPOINT.search(path.name)
+        if match is None:
+            continue
+        seed, trial = int(match.group(1)), int(match.group(2))
+        if seed not in found or trial > found[seed][0]:
+            found[seed] = (trial, path)
+    return {seed: path for seed, (_t, path) in sorted(found.items())}
+
+
+def run_figures(run_dir: str | Path, out_dir: str | Path) -> list[Path] | None:
+    """Figures of every behavior-history learner in a run directory (``None``: there is none)."""
+    states: dict[str, Mapping[str, Any]] = {}
+    for seed, path in latest_checkpoints(run_dir).items():
+        data = json.loads(path.read_text(encoding="utf-8"))
+        for agent, learners in (data.get("learners") or {}).items():
+            for name, state in (learners or {}).items():
+                if is_history_state(state):
+                    states[f"seed {seed} {agent} {name}"] = state
+    if not states:
+        return None
+    out = Path(out_dir)
+    written = []
+    learners = {label: learner_from_state(state) for label, state in states.items()}
+    tasks = list(dict.fromkeys(t for lr in learners.values() for t in lr.trees))
+    for task in tasks:
+        logs = {label: lr.trial_log(task) for label, lr in learners.items()}
+        stem = f"behavior-history-{TASK_NAMES.get(task, task).lower()}"
+        written.append(plot_nodes(logs, out / f"{stem}-nodes.png", task=task))
+        written.append(plot_first_junction(logs, out / f"{stem}-first-junction.png", task=task))
+    text = "\n".join(report(lr, title=label) for label, lr in learners.items())
+    path = out / "behavior-history-report.txt"
+    path.write_text(text, encoding="utf-8")
+    written.append(path)
+    return written
