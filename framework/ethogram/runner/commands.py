@@ -204,6 +204,7 @@ def _execute(jobs: list, args: argparse.Namespace, pm: PluginManager, name: str)
 
 @command("sweep", "run a grid of --set values x seeds on a process pool or Ray", _sweep_args)
 def _sweep(args: argparse.Namespace) -> int:
+    from ethogram.runner.experiment import Runner
     from ethogram.runner.overrides import apply_overrides
     from ethogram.runner.sweep import format_table, gather, grid, make_jobs, summarise, write_csv
 
@@ -213,10 +214,10 @@ def _sweep(args: argparse.Namespace) -> int:
         return _list_paths(spec, pm)
     sets = _sets(args)
     cells = grid(sets)
-    for cell in cells:  # every cell is checked before anything runs
-        apply_overrides(spec, cell, pm)
     seeds = args.seeds or list(spec.seeds)
     out = args.out or _default_out("sweep-", spec.name)
+    for cell in cells:  # every cell is checked before anything runs
+        Runner(apply_overrides(spec, cell, pm), pm, out, seeds=seeds, trials=args.trials)
     jobs = make_jobs(args.spec, cells, seeds, out, _positive("--trials", args.trials))
     by = [p for p, _v in sets]
     _write_sweep_info(out, spec.name, str(args.spec), by, jobs)
@@ -314,6 +315,10 @@ def _compare(args: argparse.Namespace) -> int:
     if not learners:
         raise UserError("no learner can serve decision point "
                         f"{group}.{point}: " + "; ".join(f"{k}: {v}" for k, v in rejected.items()))
+    fixed = {"reward", "cycles", "sim_time", "robots", *(f"reward.{g}" for g in spec.robots)}
+    if args.metric not in fixed and not args.metric.startswith("events."):
+        raise UserError(f"--metric {args.metric}: not a metric of these runs; metrics: "
+                        f"{', '.join(sorted(fixed))} and events.<name> for each scene event")
     seeds = args.seeds or list(spec.seeds)
     out = args.out or _default_out("compare-", spec.name)
     jobs = compare_jobs(args.spec, spec, learners, group, point, seeds, out,

@@ -135,7 +135,11 @@ def valid_paths(spec: ExperimentSpec, pm: PluginManager) -> list[str]:
 
 
 def _bad_path(path: str, spec: ExperimentSpec, pm: PluginManager, why: str) -> UserError:
-    close = difflib.get_close_matches(path, valid_paths(spec, pm), n=1, cutoff=0.5)
+    valid = valid_paths(spec, pm)
+    last = path.rsplit(".", 1)[-1]
+    same_key = [v for v in valid if v.rsplit(".", 1)[-1] == last]
+    close = (difflib.get_close_matches(path, same_key, n=1, cutoff=0.5)
+             or difflib.get_close_matches(path, valid, n=1, cutoff=0.5))
     hint = f"did you mean {close[0]!r}? " if close else ""
     return UserError(f"--set {path}: {why}; {hint}list them with 'ethogram sweep SPEC --list-paths'")
 

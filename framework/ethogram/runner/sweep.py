@@ -147,7 +147,10 @@ def run_job(job: Job, pm: PluginManager, progress: Callable | None = None) -> di
 
 
 def _worker(job: Job, pm_factory: Callable[[], PluginManager]) -> dict[str, Any]:
-    return run_job(job, pm_factory())
+    try:
+        return run_job(job, pm_factory())
+    except UserError as exc:  # subclasses with several arguments do not unpickle
+        raise UserError(str(exc)) from None
 
 
 def run_jobs(jobs: Sequence[Job], pm_factory: Callable[[], PluginManager] | None = None, *,

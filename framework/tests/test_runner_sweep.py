@@ -1,0 +1,220 @@
+"""``ethogram sweep`` and ``compare``: grids on a process pool (or Ray), tidy tables, rankings."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+from ethogram.cli import main
+from ethogram.errors import UserError
+from ethogram.runner import commands, rundir
+from ethogram.runner.compare import BASELINE, candidates, find_point, swap_learner
+from ethogram.runner.sweep import PluginFile, grid, summarise
+from ethogram.spec import ExperimentSpec
+
+TOY_FILE = Path(__file__).with_name("test_runner_toy.py")
+
+
+def _load_toy():
+    name = "ethogram_runner_toy"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, TOY_FILE)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return sys.modules[name]
+
+
+toy = _load_toy()
+FACTORY = PluginFile((str(TOY_FILE),), load_entrypoints=False)
+
+
+@pytest.fixture
+def cli(monkeypatch):
+    monkeypatch.setattr(commands, "PM_FACTORY", FACTORY)
+    return lambda *argv: main([str(a) for a in argv])
+
+
+def read_csv(path: Path) -> list[dict[str, str]]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_grid_is_the_cartesian_product_in_order():
+    assert grid([("a", [1, 2]), ("b", ["x", "y"])]) == [
+        {"a": 1, "b": "x"}, {"a": 1, "b": "y"}, {"a": 2, "b": "x"}, {"a": 2, "b": "y"}]
+    assert grid([]) == [{}]
+    with pytest.raises(UserError, match="same path is given twice"):
+        grid([("a", [1]), ("a", [2])])
+
+
+def test_summary_averages_the_last_trials_then_the_seeds():
+    rows = [{"cell": c, "seed": s, "trial": t, "reward": float(10 * s + t + (100 if c else 0))}
+            for c in (0, 1) for s in (0, 1) for t in range(20)]
+    for row in rows:
+        if row["trial"] == 3:
+            row["events.bump"] = 1
+    zero, one = summarise(rows, ["cell"])
+    # last 10% of 20 trials = trials 18, 19: seed 0 -> 18.5, seed 1 -> 28.5
+    assert zero["reward"] == pytest.approx(23.5) and one["reward"] == pytest.approx(123.5)
+    assert zero["reward.std"] == pytest.approx(7.0710678) and zero["runs"] == 2
+    assert zero["events.bump"] == 0.0  # an event missing from a row counts 0
+    assert summarise(rows, ["cell"], first=True)[0]["reward"] == pytest.approx(5.5)
+
+
+def test_sweep_runs_the_grid_in_parallel_and_writes_one_tidy_table(tmp_path, cli, capsys):
+    spec_file = toy.write_specs(tmp_path, trials=3)
+    argv = ["sweep", spec_file, "--seeds", "0:2", "--set", "scene.goal=1.0,3.0",
+            "--set", "learners.pick.type=random_choice,toy_tally", "--quiet"]
+    assert cli(*argv, "--jobs", "2", "--out", tmp_path / "pool") == 0
+    out = capsys.readouterr().out
+    assert "4 cells x 2 seeds = 8 runs" in out
+    rows = read_csv(tmp_path / "pool" / "results.csv")
+    assert len(rows) == 4 * 2 * 3
+    assert list(rows[0])[:4] == ["scene.goal", "learners.pick.type", "seed", "trial"]
+    assert {(r["scene.goal"], r["learners.pick.type"]) for r in rows} == {
+        (g, t) for g in ("1.0", "3.0") for t in ("random_choice", "toy_tally")}
+    summary = read_csv(tmp_path / "pool" / "summary.csv")
+    assert len(summary) == 4 and all(s["runs"] == "2" for s in summary)
+    near = [float(s["events.delivered"]) for s in summary if s["scene.goal"] == "1.0"]
+    far = [float(s["events.delivered"]) for s in summary if s["scene.goal"] == "3.0"]
+    assert min(near) > max(far)  # a nearer goal, more deliveries
+    # the same grid in one process gives the same runs, byte for byte
+    assert cli(*argv, "--jobs", "1", "--out", tmp_path / "serial") == 0
+    for run in sorted((tmp_path / "pool").glob("*/seed-*")):
+        twin = tmp_path / "serial" / run.relative_to(tmp_path / "pool")
+        assert (run / rundir.METRICS).read_bytes() == (twin / rundir.METRICS).read_bytes()
+    # each cell's run used its own values
+    meta = json.loads((tmp_path / "pool" / "000-scene.goal=1.0,learners.pick.type=random_choice"
+                       / "seed-1" / rundir.METADATA).read_text())
+    assert meta["seeds"] == [1] and meta["resolved"]["scene"]["goal"] == 1.0
+    # a second sweep into the same --out finishes nothing twice
+    before = (run / rundir.METRICS).read_bytes()
+    assert cli(*argv, "--jobs", "1", "--out", tmp_path / "pool") == 0
+    assert (run / rundir.METRICS).read_bytes() == before
+
+
+@pytest.mark.parametrize(("extra", "message"), [
+    (("--backend", "slurm"), "error: --backend: unknown backend 'slurm'; choose one of local, ray"),
+    (("--jobs", "0"), "error: --jobs: expected a positive integer, got 0"),
+    (("--set", "scene.goal=9.0"), "goal must be in (0, length]"),
+])
+def test_sweep_bad_input_is_one_line_exit_2(tmp_path, cli, capsys, extra, message):
+    spec_file = toy.write_specs(tmp_path, trials=1)
+    assert cli("sweep", spec_file, "--quiet", "--out", tmp_path / "o", *extra) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err
+
+
+def test_ray_backend_without_ray_says_how_to_get_it(tmp_path, cli, capsys):
+    if importlib.util.find_spec("ray") is not None:
+        pytest.skip("ray is installed; see test_ray_backend_runs_the_grid")
+    spec_file = toy.write_specs(tmp_path, trials=1)
+    assert cli("sweep", spec_file, "--backend", "ray", "--quiet", "--out", tmp_path / "o") == 2
+    assert "pip install 'ethogram[ray]'" in capsys.readouterr().err
+
+
+def test_ray_backend_runs_the_grid(tmp_path, cli):
+    pytest.importorskip("ray")
+    spec_file = toy.write_specs(tmp_path, trials=2)
+    argv = ["sweep", spec_file, "--seeds", "0:2", "--set", "scene.goal=1.0,3.0", "--quiet"]
+    assert cli(*argv, "--backend", "ray", "--out", tmp_path / "ray") == 0
+    assert cli(*argv, "--jobs", "1", "--out", tmp_path / "local") == 0
+    assert (tmp_path / "ray" / "results.csv").read_bytes() == \
+        (tmp_path / "local" / "results.csv").read_bytes()
+
+
+# --- compare ----------------------------------------------------------------------------------
+
+
+@pytest.fixture
+def pm(ethogram_pm):
+    ethogram_pm.add_plugin(toy.PLUGIN, "toy", distribution="toy-tests", version="1.0")
+    return ethogram_pm
+
+
+def test_learners_are_swapped_at_the_decision_point(tmp_path, pm):
+    spec = ExperimentSpec.from_toml(toy.write_specs(tmp_path), pm)
+    assert find_point(spec, None) == ("walker", "pick") == find_point(spec, "walker.pick")
+    with pytest.raises(UserError, match="no such decision point; did you mean 'pick'"):
+        find_point(spec, "pik")
+    swapped = swap_learner(spec, pm, "walker", "pick", "toy_tally")
+    ref, options, when = swapped.robots["walker"].spec.learners["pick"]
+    assert (ref.type, dict(ref.params), options, when) == (
+        "toy_tally", {}, ("observe", "dash", "wait"), "maintenance")
+    assert "pick" not in swap_learner(spec, pm, "walker", "pick", None).robots["walker"].spec.learners
+    serving, rejected = candidates(spec, pm, "walker", "pick")
+    assert serving == [None, "random_choice", "toy_tally"] and rejected == {}
+
+
+def test_a_learner_that_cannot_serve_is_skipped_with_the_reason(tmp_path, pm):
+    import attrs
+
+    from ethogram import Learner, hookimpl
+
+    @attrs.define
+    class Picky(Learner):
+        name = "picky"
+        needed: float  # a required parameter: cannot be built with defaults
+
+        def choose(self, observation):
+            return self.options[0]
+
+        def state_dict(self):
+            return {}
+
+        def load_state_dict(self, state):
+            pass
+
+    class Extra:
+        @hookimpl
+        def ethogram_register_learners(self, registry):
+            registry.add(Picky)
+
+    pm.add_plugin(Extra(), "extra")
+    spec = ExperimentSpec.from_toml(toy.write_specs(tmp_path), pm)
+    serving, rejected = candidates(spec, pm, "walker", "pick")
+    assert "picky" not in serving and "missing required parameter" in rejected["picky"]
+    with pytest.raises(UserError, match="unknown learner 'toy_taly'; did you mean 'toy_tally'"):
+        candidates(spec, pm, "walker", "pick", ["toy_taly"])
+
+
+def test_compare_ranks_every_learner_and_the_baseline(tmp_path, cli, capsys):
+    spec_file = toy.write_specs(tmp_path, trials=4)
+    assert cli("compare", spec_file, "--seeds", "0:2", "--metric", "events.bump", "--minimize",
+               "--jobs", "2", "--quiet", "--out", tmp_path / "cmp") == 0
+    out = capsys.readouterr().out
+    assert "decision point walker.pick, 3 learners x 2 seeds, ranked by events.bump" in out
+    ranking = read_csv(tmp_path / "cmp" / "compare.csv")
+    assert [r["rank"] for r in ranking] == ["1", "2", "3"]
+    assert {r["learner"] for r in ranking} == {BASELINE, "random_choice", "toy_tally"}
+    bumps = [float(r["events.bump"]) for r in ranking]
+    assert bumps == sorted(bumps)
+    assert (tmp_path / "cmp" / "figures" / "learning-events_bump.png").is_file()
+    for row in ranking:
+        runs = list((tmp_path / "cmp").glob(f"*-{row['learner']}/seed-*"))
+        assert len(runs) == 2
+    baseline_events = [e for run in (tmp_path / "cmp").glob(f"*-{BASELINE}/seed-*")
+                       for e in rundir.read_jsonl(run / rundir.EVENTS)]
+    assert not any("learner" in e for e in baseline_events)  # nobody chose anything
+
+
+def test_compare_bad_input_is_one_line(tmp_path, cli, capsys):
+    spec_file = toy.write_specs(tmp_path, trials=1)
+    assert cli("compare", spec_file, "--metric", "happiness", "--quiet",
+               "--out", tmp_path / "c") == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--metric happiness: not a metric of these runs" in err
+    assert not (tmp_path / "c").exists()  # refused before running anything
+    corridor = tmp_path / "corridor.toml"
+    walker = tmp_path / "walker.toml"
+    walker.write_text(walker.read_text().split("[learners.pick]")[0])
+    assert cli("compare", corridor, "--quiet", "--out", tmp_path / "d") == 2
+    assert "has a [learners.<name>] decision point, so there is nothing to compare" in \
+        capsys.readouterr().err
+    assert not (tmp_path / "d").exists()
