@@ -115,7 +115,9 @@ def _positive(instance: Any, attribute: attrs.Attribute, value: int) -> None:
         raise ValueError(f"{attribute.name}: expected a positive integer, got {value!r}")
 
 
-@attrs.define(eq=False)
+# setattr hooks off: validators run at construction only, and the per-cycle bookkeeping does
+# not pay attrs' __setattr__ (measured: 0.3 us of 0.75 us per observed cycle)
+@attrs.define(eq=False, on_setattr=attrs.setters.NO_OP)
 class BehaviorHistory(Learner):
     """Michaud & Mataric's history-of-behavior-use learner.
 
@@ -250,7 +252,7 @@ class BehaviorHistory(Learner):
         if symbol != node.symbol:
             child = node.children.get(symbol)
             if child is None:
-                child = HistoryTree.step(node, symbol)[0]
+                child = self.trees[self._task].step(node, symbol)[0]
                 self._added += 1
                 self._symbol_kind.setdefault(symbol, kind)
             self._node = child

@@ -173,3 +173,24 @@ def test_malformed_notation_names_the_problem(text, message):
         HistoryTree.from_list_notation(text)
     assert isinstance(info.value, UserError)
     assert "Fig. 1" in str(info.value)
+
+
+def test_cached_masses_and_size_match_a_fresh_recomputation(rng):
+    """After many stores, reuses and deletions the cached sums are exactly what a tree rebuilt
+    from plain data computes (so checkpoints reproduce decisions bit for bit)."""
+    tree = HistoryTree("S")
+    for trial in range(1, 300):
+        node = tree.start()
+        for _ in range(int(rng.integers(0, 6))):
+            node = tree.step(node, "AFRTS"[int(rng.integers(5))])[0]
+        tree.complete(node, float(rng.uniform(0, 100)), trial=trial)
+        tree.forget(12)
+        if trial % 37 == 0:
+            rebuilt, _ = HistoryTree.from_data("S", tree.to_data(),
+                                               tree.end_order(tree.row_index()))
+            assert [n.mass for n in rebuilt.nodes()] == [n.mass for n in tree.nodes()]
+            assert rebuilt.node_count() == tree.node_count() == sum(1 for _ in tree.nodes())
+            for node in tree.nodes():
+                if not node.is_end:
+                    assert node.n == sum(c.n for c in node.children.values())
+    assert tree.paths == 12
