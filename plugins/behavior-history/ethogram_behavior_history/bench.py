@@ -1,0 +1,128 @@
+"""Benchmarks of the behavior-history learner: ``python -m ethogram_behavior_history.bench``.
+
+Two measurements:
+
+* **learner** — the learner alone on a synthetic symbol stream like a forager's (runs of
+  Searching, Avoidance and alternative behaviors): microseconds per observed cycle, per
+  recommendation, per end of trial, on a tree kept at d = 25 paths of hundreds of nodes.
+* **pen-multi** — P2's configuration (e): one learning Pioneer and three R1s in the
+  ``pen-multi`` arena, 80 trials, through the experiment runner (needs the ``foraging``
+  scene). The issue's target: at most 2 minutes of wall time on one core.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from ethogram.types import OBSERVE, BehaviorKind, TraceEntry
+
+__all__ = ["bench_learner", "bench_pen_multi", "main"]
+
+#: configuration (e) of the speed target (issue: 80 trials, one learning Pioneer, 3 R1s)
+PEN_MULTI_TRIALS = 80
+PEN_MULTI_BUDGET = 120.0  # seconds
+
+
+def _stream(rng: np.random.Generator, cycles: int) -> list[str]:
+    out: list[str] = []
+    while len(out) < cycles:
+        out += ["S"] * int(rng.integers(5, 40)) + ["A"] * int(rng.integers(1, 8))
+        if rng.random() < 0.3:
+            out += [str(rng.choice(list("FRT")))] * int(rng.integers(5, 30))
+    return out[:cycles]
+
+
+def bench_learner(trials: int = 200, cycles: int = 600, seed: int = 0) -> dict[str, float]:
+    """Time the learner on ``trials`` synthetic trials of ``cycles`` cycles."""
+    from ethogram_behavior_history import BehaviorHistory
+    from ethogram_behavior_history._learner import PAPER_SYMBOLS
+    from ethogram_behavior_history.streams import BEHAVIOR_NAMES
+
+    learner = BehaviorHistory()
+    learner.bind((OBSERVE, "follow_side", "rest", "turn_randomly"))
+    learner.reset(np.random.default_rng(seed))
+    rng = np.random.default_rng(seed + 1)
+    entries = {s: TraceEntry(symbol=s, kind=BehaviorKind(PAPER_SYMBOLS[s]),
+                             behavior=BEHAVIOR_NAMES[s]) for s in "SAFRT"}
+    streams = [_stream(rng, cycles) for _ in range(trials)]
+    t_observe = t_choose = t_end = 0.0
+    n_observe = n_choose = 0
+    clock = time.perf_counter
+    for k, stream in enumerate(streams):
+        learner.begin_trial(k)
+        previous = None
+        for symbol in stream:
+            if symbol == "A" and previous != "A":
+                t0 = clock()
+                learner.choose({})
+                t_choose += clock() - t0
+                n_choose += 1
+            entry = entries[symbol]
+            t0 = clock()
+            learner.observe(entry)
+            t_observe += clock() - t0
+            n_observe += 1
+            previous = symbol
+        t0 = clock()
+        learner.end_trial({})
+        t_end += clock() - t0
+    tree = learner.trees["S"]
+    return {"observe_us": 1e6 * t_observe / n_observe, "choose_us": 1e6 * t_choose / n_choose,
+            "end_trial_ms": 1e3 * t_end / trials, "nodes": float(tree.node_count()),
+            "paths": float(tree.paths), "cycles": float(n_observe)}
+
+
+def bench_pen_multi(trials: int = PEN_MULTI_TRIALS, seed: int = 0) -> dict[str, float] | None:
+    """Configuration (e) through the runner; ``None`` if the foraging scene is not installed."""
+    try:
+        from ethogram_behavior_history.reproduce import run_configuration
+    except ImportError:
+        return None
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        result = run_configuration("e", tmp, seeds=[seed], trials=trials, quiet=True)
+        wall = time.perf_counter() - t0
+    if result is None:
+        return None
+    return {"wall_s": wall, "trials": float(trials), "sim_s": result.sim_time,
+            "cycles_per_s": result.sim_time / 0.1 / wall if wall > 0 else 0.0}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Print the benchmarks; exit status 1 if configuration (e) misses its 2-minute budget."""
+    parser = argparse.ArgumentParser(prog="python -m ethogram_behavior_history.bench",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--only", choices=["learner", "pen-multi"], default=None)
+    parser.add_argument("--trials", type=int, default=PEN_MULTI_TRIALS,
+                        help="trials of configuration (e) (default 80)")
+    args = parser.parse_args(argv)
+    status = 0
+    if args.only in (None, "learner"):
+        r = bench_learner()
+        print(f"behavior-history learner: {r['observe_us']:.2f} us per observed cycle, "
+              f"{r['choose_us']:.1f} us per recommendation, {r['end_trial_ms']:.2f} ms per end "
+              f"of trial (tree of {r['nodes']:.0f} nodes, {r['paths']:.0f} paths, "
+              f"{r['cycles']:.0f} cycles)")
+    if args.only in (None, "pen-multi"):
+        r = bench_pen_multi(args.trials)
+        if r is None:
+            print("behavior-history pen-multi: skipped (the foraging scene is not installed)")
+        else:
+            verdict = "ok" if r["wall_s"] <= PEN_MULTI_BUDGET else "OVER BUDGET"
+            print(f"behavior-history pen-multi (e): {args.trials} trials, 1 learning Pioneer + "
+                  f"3 R1s: {r['wall_s']:.1f} s wall ({verdict}, budget "
+                  f"{PEN_MULTI_BUDGET:.0f} s), {r['sim_s']:.0f} s simulated, "
+                  f"{r['cycles_per_s']:.0f} control cycles/s")
+            if r["wall_s"] > PEN_MULTI_BUDGET and args.trials == PEN_MULTI_TRIALS:
+                status = 1
+    return status
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
