@@ -132,6 +132,10 @@ class BehaviorHistory(Learner):
             here are learned from the trace the first time they are in use.
         kinds: kinds of symbols for trace entries that carry none (hand-made streams).
         trace_limit: recommendations kept in the choice trace (the oldest are dropped).
+        tasks: the task letters that have a tree (e.g. ``["S", "H"]``); a task-behavior with
+            another symbol counts as use of the current task and is recorded with its letter
+            (P2 §3: task-behavior use is recorded by the task type). Empty: every
+            task-behavior symbol is a task.
     """
 
     name: ClassVar[str] = "behavior_history"
@@ -144,6 +148,7 @@ class BehaviorHistory(Learner):
     symbols: dict[str, str] = attrs.field(factory=dict)
     kinds: dict[str, str] = attrs.field(factory=lambda: dict(PAPER_SYMBOLS))
     trace_limit: int = attrs.field(default=10_000, validator=_positive)
+    tasks: list[str] = attrs.field(factory=list)
 
     #: one tree per task symbol
     trees: dict[str, HistoryTree] = attrs.field(init=False, factory=dict)
@@ -175,6 +180,7 @@ class BehaviorHistory(Learner):
 
     def __attrs_post_init__(self) -> None:
         self._fallback = _kinds(self.kinds)
+        self._tasks = frozenset(str(t) for t in self.tasks)
         self.options = (OBSERVE,)
         self._option_set = frozenset(self.options)
 
@@ -239,6 +245,10 @@ class BehaviorHistory(Learner):
                     self._clock.tick(False, False)
                 return
         if kind is _TASK:
+            if self._tasks and symbol not in self._tasks:
+                if self._task is None:
+                    return  # a task-behavior of no known task yet: nothing to grow
+                symbol = self._task
             if symbol != self._task:
                 if self._task is not None:
                     self._end_task()

@@ -404,3 +404,15 @@ def test_robust_to_entries_of_unknown_kind():
     learner.observe(TraceEntry(symbol="Z", behavior="z", kind=BehaviorKind.BASIC))
     learner.end_trial({})
     assert tree(learner) == "((S 1) (Z 1) (E 1 100))"
+
+
+def test_task_behaviors_of_no_listed_task_count_for_the_current_task():
+    learner = make(tasks=["S", "H"])
+    kinds = {"V": "task", "D": "task"}
+    learner.begin_trial(0)
+    feed(learner, "V2 S3 V2 A1 S1 H2 D3", kinds=kinds)
+    learner.end_trial({})
+    assert set(learner.trees) == {"S", "H"}
+    assert tree(learner, "S") == f"((S 1) (A 1) (S 1) (E 1 {100 * (5 / 6)!r}))"
+    assert tree(learner, "H") == "((H 1) (E 1 100))"
+    assert learner.trial_log("H")[0]["cycles"] == 5
