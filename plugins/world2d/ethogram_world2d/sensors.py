@@ -421,7 +421,8 @@ class GoalBearingSensor(WorldSensor):
     positive, known exactly as in Davesne & Barret (1999, sec. 3.1: "the absolute coordinates
     of both the goal and the robot are supposed to be precisely known at each time"). The goal
     is the centre of the floor region ``goal`` (a region name, or the first region of kind
-    ``"goal"`` when no region has that name).
+    ``"goal"`` when no region has that name); in an arena with neither the reading is
+    ``(0, inf)``: no direction, infinitely far.
     """
 
     name: ClassVar[str] = "goal_bearing"
@@ -436,7 +437,10 @@ class GoalBearingSensor(WorldSensor):
 
     def read(self, robot: RobotHandle) -> np.ndarray:
         world = robot.world
-        gx, gy = world.goal_point(self.goal)
+        goal = world.goal_point(self.goal)
+        if goal is None:
+            return np.array([0.0, np.inf], dtype=np.float32)
+        gx, gy = goal
         x, y, th = world.pose_tuple(robot.index)
         alpha = models.wrap_angle(math.atan2(gy - y, gx - x) - th)
         return np.array([alpha, math.hypot(gx - x, gy - y)], dtype=np.float32)

@@ -589,15 +589,16 @@ class World:
                 v = r.darkness
         return v
 
-    def goal_point(self, goal: str) -> tuple[float, float]:
-        """Centre of region ``goal`` (by name, else the first region of kind ``goal``)."""
+    def goal_point(self, goal: str) -> tuple[float, float] | None:
+        """Centre of region ``goal`` (by name, else the first region of kind ``goal``), or
+        ``None`` when the arena has neither."""
         for r in self.arena.regions:
             if r.name == goal:
                 return r.shape.x, r.shape.y
         for r in self.arena.regions:
             if r.kind == "goal":
                 return r.shape.x, r.shape.y
-        raise KeyError(f"arena {self.arena.name!r} has no region {goal!r} and no goal region")
+        return None
 
     def camera_targets(self) -> list[tuple[int, float, float, float, str]]:
         """What cameras can see: ``(body slot or -1, x, y, radius, class)``, kernel order."""

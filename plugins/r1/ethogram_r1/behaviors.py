@@ -1,0 +1,133 @@
+"""The R1 controller of P2 as two behaviors under subsumption.
+
+Michaud & Mataric (1998, sec. 4.3): "The R1 controller was simple: when detecting an obstacle
+or a forbidden area, the robots moved backward and turned away from the obstacle, then moved
+forward again; otherwise, they moved forward freely."
+
+* :class:`R1Forward` (task): move forward freely.
+* :class:`R1Escape` (maintenance): on an obstacle (front IR above ``ir_threshold`` or the
+  contact switches) or forbidden floor (darkness above ``dark_threshold``), back up for
+  ``back_time`` seconds, then turn away for ``turn_time`` seconds — away from the side whose IR
+  reads higher; for a centred obstacle, a contact or dark floor, a random side. It subsumes
+  :class:`R1Forward` while the manoeuvre runs. The robot spec ``r1-wanderer`` wires them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import attrs
+import numpy as np
+
+from ethogram import Behavior, BehaviorKind, Command
+
+__all__ = ["R1Forward", "R1Escape", "example_r1_observations"]
+
+
+def example_r1_observations(rng: np.random.Generator) -> list[Mapping[str, Any]]:
+    """Realistic R1 observations: free floor, wall ahead-left, contact, dark floor, free again."""
+    def obs(ir, contact, floor):
+        noisy = np.clip(np.round(np.array(ir) * (1 + 0.1 * rng.standard_normal(3))), 0, 1023)
+        dark = np.clip(floor + 0.1 * rng.standard_normal(), 0, 1)
+        return {"ir": noisy.astype(np.float32), "contact": contact,
+                "floor": np.array([dark], np.float32)}
+
+    return [obs((0, 0, 0), 0, 0.0), obs((700, 200, 0), 0, 0.0), obs((0, 0, 0), 0, 0.0),
+            obs((0, 50, 0), 1, 0.0), obs((0, 0, 0), 0, 1.0)] + [obs((0, 0, 0), 0, 0.0)] * 25
+
+
+@attrs.define
+class R1Forward(Behavior):
+    """Move forward freely (the R1's default)."""
+
+    name: ClassVar[str] = "r1_forward"
+    symbol: ClassVar[str] = "W"
+    kind: ClassVar[BehaviorKind] = BehaviorKind.TASK
+
+    #: m/s
+    speed: float = 0.15
+    _command: Command = attrs.field(init=False)
+
+    def __attrs_post_init__(self) -> None:
+        self._command = Command(self.speed, self.speed)
+
+    def command(self, observation: Mapping[str, Any]) -> Command:
+        return self._command
+
+    @classmethod
+    def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
+        return example_r1_observations(rng)
+
+
+@attrs.define
+class R1Escape(Behavior):
+    """Back up and turn away from an obstacle or forbidden (dark) floor."""
+
+    name: ClassVar[str] = "r1_escape"
+    symbol: ClassVar[str] = "A"
+    kind: ClassVar[BehaviorKind] = BehaviorKind.MAINTENANCE
+
+    #: IR counts (0..1023) above which something is in front
+    ir_threshold: float = 200.0
+    #: floor darkness (0..1) above which the floor is forbidden
+    dark_threshold: float = 0.5
+    #: seconds backing up, then seconds turning
+    back_time: float = 1.0
+    turn_time: float = 1.0
+    #: backing-up speed and turning wheel speed, m/s
+    back_speed: float = 0.1
+    turn_speed: float = 0.1
+    #: the robot's control period, seconds (the durations are counted in cycles of it)
+    period: float = 0.1
+    _left: int = attrs.field(init=False, default=0)
+    _direction: float = attrs.field(init=False, default=1.0)
+    _rng: np.random.Generator = attrs.field(init=False, factory=lambda: np.random.default_rng(0))
+    _back: Command = attrs.field(init=False)
+    _turn_cycles: int = attrs.field(init=False)
+    _total: int = attrs.field(init=False)
+
+    def __attrs_post_init__(self) -> None:
+        if not self.period > 0:
+            raise ValueError(f"period: must be positive, got {self.period}")
+        if self.back_time < 0 or self.turn_time < 0:
+            raise ValueError("back_time, turn_time: must not be negative")
+        self._back = Command(-self.back_speed, -self.back_speed)
+        self._turn_cycles = round(self.turn_time / self.period)
+        self._total = round(self.back_time / self.period) + self._turn_cycles
+        self._turns = {1.0: Command(-self.turn_speed, self.turn_speed),
+                       -1.0: Command(self.turn_speed, -self.turn_speed)}
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self._rng = rng
+        self._left = 0
+        self._direction = 1.0
+
+    def applicable(self, observation: Mapping[str, Any]) -> bool:
+        """Whether the manoeuvre runs this cycle (it advances one cycle per call)."""
+        if self._left > 0:
+            self._left -= 1
+            return True
+        ir = observation["ir"]
+        left, centre, right = float(ir[0]), float(ir[1]), float(ir[2])
+        threshold = self.ir_threshold
+        obstacle = left > threshold or centre > threshold or right > threshold
+        touched = bool(observation.get("contact", 0))
+        dark = float(observation["floor"][0]) > self.dark_threshold
+        if not (obstacle or touched or dark):
+            return False
+        if obstacle and left > right and left > threshold:
+            self._direction = -1.0  # obstacle on the left: turn right (clockwise)
+        elif obstacle and right > left and right > threshold:
+            self._direction = 1.0
+        else:
+            self._direction = 1.0 if self._rng.random() < 0.5 else -1.0
+        self._left = max(self._total - 1, 0)
+        return True
+
+    def command(self, observation: Mapping[str, Any]) -> Command:
+        return self._turns[self._direction] if self._left < self._turn_cycles else self._back
+
+    @classmethod
+    def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
+        return example_r1_observations(rng)
