@@ -151,8 +151,9 @@ def _run(args: argparse.Namespace) -> int:
     from ethogram.runner import rundir
 
     rows = list(rundir.read_jsonl(out / rundir.METRICS))
+    seeds = f"{len(result.seeds)} seed{'s' if len(result.seeds) != 1 else ''}"
     print(f"{spec.name}: {result.completed} of {runner.total} trials "
-          f"({len(result.seeds)} seeds x {result.trials}) {result.status} in {out}")
+          f"({seeds} x {result.trials}) {result.status} in {out}")
     if rows:
         first = summarise(rows, [], first=True)[0]
         last = summarise(rows, [])[0]
