@@ -13,7 +13,7 @@ import pytest
 from ethogram import hookimpl
 from ethogram.cli import main
 from ethogram.errors import UserError
-from ethogram.runner import commands, rundir, run_experiment
+from ethogram.runner import commands, run_experiment
 from ethogram.runner.plot import plot_run
 from ethogram.runner.replay import render_frames, replay
 from ethogram.runner.sweep import PluginFile
@@ -122,7 +122,8 @@ def test_replay_renders_every_recorded_cycle_with_the_behavior_in_control(run, p
 @pytest.mark.parametrize(("argv", "message"), [
     (["--trial", "2", "--out", "x.gif"], "no snapshots of trial 2 .*recorded trials of seed 0: "
                                          r"\[1\]\); add \[record\] snapshots = \[2\]"),
-    (["--trial", "1", "--out", "x.avi"], "cannot write .avi; give a file ending in .gif, .mp4, .png"),
+    (["--trial", "1", "--out", "x.avi"],
+     "cannot write .avi; give a file ending in .gif, .mp4, .png"),
     (["--trial", "1", "--seed", "9", "--out", "x.gif"], r"--seed 9: the run has seeds \[0, 1\]"),
     (["--trial", "1", "--out", "x.png", "--frame", "500"], "--frame 500: the trial has 61 frames"),
 ])

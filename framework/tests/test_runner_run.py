@@ -199,7 +199,8 @@ def test_schedule_changes_scene_and_robots_mid_run(tmp_path, pm):
 
 @pytest.mark.parametrize(("entry", "message"), [
     ("trial = 9", r"schedule\[0\]\.trial: trial 9 is outside the run \(trials 0\.\.5\)"),
-    ("trial = 2\nscnee = { goal = 1.0 }", r"schedule\[0\]\.scnee: unknown key; did you mean 'scene'"),
+    ("trial = 2\nscnee = { goal = 1.0 }",
+     r"schedule\[0\]\.scnee: unknown key; did you mean 'scene'"),
     ("trial = 2\nscene = { gaol = 1.0 }",
      r"schedule\[0\]\.scene\.gaol: unknown parameter of scene 'toy_line'; did you mean 'goal'"),
     ("trial = 2\nscene = { type = \"toy_corridor\" }", "cannot change the scene type"),

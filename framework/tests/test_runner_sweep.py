@@ -147,7 +147,8 @@ def test_learners_are_swapped_at_the_decision_point(tmp_path, pm):
     ref, options, when = swapped.robots["walker"].spec.learners["pick"]
     assert (ref.type, dict(ref.params), options, when) == (
         "toy_tally", {}, ("observe", "dash", "wait"), "maintenance")
-    assert "pick" not in swap_learner(spec, pm, "walker", "pick", None).robots["walker"].spec.learners
+    removed = swap_learner(spec, pm, "walker", "pick", None)
+    assert "pick" not in removed.robots["walker"].spec.learners
     serving, rejected = candidates(spec, pm, "walker", "pick")
     assert serving == [None, "random_choice", "toy_tally"] and rejected == {}
 

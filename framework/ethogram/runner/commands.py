@@ -238,8 +238,10 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _plot_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("run_dir", type=Path, metavar="RUN_DIR", help="a run, sweep or compare directory")
-    p.add_argument("--out", type=Path, metavar="DIR", help="where to write (default RUN_DIR/figures)")
+    p.add_argument("run_dir", type=Path, metavar="RUN_DIR",
+                   help="a run, sweep or compare directory")
+    p.add_argument("--out", type=Path, metavar="DIR",
+                   help="where to write (default RUN_DIR/figures)")
 
 
 @command("plot", "draw a run's learning curves and the plugins' figures (PNG)", _plot_args)

@@ -141,7 +141,8 @@ def _bad_path(path: str, spec: ExperimentSpec, pm: PluginManager, why: str) -> U
     close = (difflib.get_close_matches(path, same_key, n=1, cutoff=0.5)
              or difflib.get_close_matches(path, valid, n=1, cutoff=0.5))
     hint = f"did you mean {close[0]!r}? " if close else ""
-    return UserError(f"--set {path}: {why}; {hint}list them with 'ethogram sweep SPEC --list-paths'")
+    return UserError(f"--set {path}: {why}; {hint}"
+                     f"list them with 'ethogram sweep SPEC --list-paths'")
 
 
 def _targets(path: str, spec: ExperimentSpec, pm: PluginManager
@@ -252,7 +253,7 @@ def apply_overrides(spec: ExperimentSpec, overrides: Mapping[str, Any],
     classified = [(path, value, *_targets(path, spec, pm)) for path, value in overrides.items()]
     raw = copy.deepcopy(dict(spec.raw))
     raw_changed = False
-    for path, value, kind, targets in classified:
+    for _path, value, kind, targets in classified:
         if kind != "raw":
             continue
         for _p, parts in targets:

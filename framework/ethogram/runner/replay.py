@@ -58,7 +58,8 @@ def render_frames(run_dir: str | Path, trial: int, *, seed: int | None = None,
         which = f"recorded trials of seed {seed}: {recorded}" if recorded else \
             "no trial was recorded"
         raise UserError(f"--trial {trial}: no snapshots of trial {trial} in {run_dir} ({which}); "
-                        f"add [record] snapshots = [{trial}] (or \"all\") to the spec and run again")
+                        f"add [record] snapshots = [{trial}] (or \"all\") to the spec and run "
+                        f"again")
     with open(path, encoding="utf-8") as f:
         header = json.loads(f.readline())
         lines = [json.loads(line) for line in f if line.strip()]
