@@ -17,15 +17,20 @@ task changes or the run's trial ends) eval(T) is stored in the path's end node a
 into the GOT for every option recommended during it, TT is updated, and the oldest paths are
 forgotten while more than ``deletion_threshold`` are stored (§2.4).
 
-Where the kernel's decision point is "maintenance" the learner is asked in the cycle control
-passes to the maintenance behavior, before that cycle's symbol reaches it; it then takes the
-position the symbol will lead to (the child of the current node with the maintenance symbol
-last seen; with one maintenance behavior, as in P2, this is exact). P2 also lets UO or GOT
-override a TM recommendation when eval(t) falls below E(eval) while the robot is still at that
-node. The kernel asks a "maintenance" decision point only once per node, so this override
-needs ``mode = "cycle"`` (decision point ``when = "cycle"``): the learner is then asked every
-cycle, answers Observe with an empty criterion ("hold") when nothing is due, recommends in the
-cycle after a maintenance behavior took control, and overrides when due.
+P2 evaluates the recommendation at every cycle spent at a maintenance node (§3: "at each time
+step ... if the current node is a maintenance-node, the expected performance is evaluated"):
+TM recommends on arrival, and UO or GOT override it if eval(t) falls below E(eval) while the
+robot is still there — which is how the learner comes to explore at all, since eval(t) is
+usually high when a maintenance behavior takes over and drops while it keeps control. The
+kernel supports this through a decision point with ``when = "cycle"``: the learner is then
+asked every cycle, answers Observe with an empty criterion ("hold") when nothing is due,
+recommends in the cycle after a maintenance behavior took control and overrides when due.
+
+With ``when = "maintenance"`` the kernel asks once, in the cycle control passes to the
+maintenance behavior and before that cycle's symbol reaches the learner; the learner answers
+for the position the symbol will lead to (the child of the current node with the maintenance
+symbol last seen; exact with one maintenance behavior, as in P2). No override can reach the
+robot then. ``mode = "auto"`` (the default) tells the two apart from the pattern of calls.
 """
 
 from __future__ import annotations
@@ -127,7 +132,8 @@ class BehaviorHistory(Learner):
         duration_memory: trials TT is averaged over (§2.2).
         mode: ``"maintenance"`` for a decision point with ``when = "maintenance"`` (asked when
             control passes to a maintenance behavior), ``"cycle"`` for ``when = "cycle"``
-            (asked every cycle; enables the UO/GOT override of a TM recommendation).
+            (asked every cycle; enables the UO/GOT override of a TM recommendation), ``"auto"``
+            to recognise which from the calls (asked in two consecutive cycles: "cycle").
         symbols: trace symbols of the options (``{"follow_side": "F"}``); options not given
             here are learned from the trace the first time they are in use.
         kinds: kinds of symbols for trace entries that carry none (hand-made streams).
@@ -143,8 +149,8 @@ class BehaviorHistory(Learner):
     deletion_threshold: int = attrs.field(default=DELETION_THRESHOLD, validator=_positive)
     performance_memory: int = attrs.field(default=PERFORMANCE_MEMORY, validator=_positive)
     duration_memory: int = attrs.field(default=DURATION_MEMORY, validator=_positive)
-    mode: Literal["maintenance", "cycle"] = attrs.field(
-        default="maintenance", validator=attrs.validators.in_(("maintenance", "cycle")))
+    mode: Literal["auto", "maintenance", "cycle"] = attrs.field(
+        default="auto", validator=attrs.validators.in_(("auto", "maintenance", "cycle")))
     symbols: dict[str, str] = attrs.field(factory=dict)
     kinds: dict[str, str] = attrs.field(factory=lambda: dict(PAPER_SYMBOLS))
     trace_limit: int = attrs.field(default=10_000, validator=_positive)
@@ -177,6 +183,12 @@ class BehaviorHistory(Learner):
     _visit: list[Any] | None = attrs.field(init=False, default=None)
     _pending: list[Any] | None = attrs.field(init=False, default=None)
     _due: bool = attrs.field(init=False, default=False)
+    # recognising how the learner is asked (mode "auto")
+    _detected: str | None = attrs.field(init=False, default=None)
+    _observed: int = attrs.field(init=False, default=0)
+    _last_ask: int = attrs.field(init=False, default=-2)
+    _streak: int = attrs.field(init=False, default=0)
+    _last_kind: BehaviorKind | None = attrs.field(init=False, default=None)
 
     def __attrs_post_init__(self) -> None:
         self._fallback = _kinds(self.kinds)
@@ -222,6 +234,11 @@ class BehaviorHistory(Learner):
         self._symbol_kind = {s: _ALTERNATIVE for s in self.symbols.values()}
         self._last_maintenance = None
         self._run_trial = 0
+        self._detected = None
+        self._observed = 0
+        self._last_ask = -2
+        self._streak = 0
+        self._last_kind = None
         self._abandon()
 
     def begin_trial(self, trial: int) -> None:
@@ -238,12 +255,14 @@ class BehaviorHistory(Learner):
         """Follow (or grow) the tree with the symbol of the behavior in use this cycle."""
         symbol = entry.symbol
         kind = entry.kind
+        self._observed += 1
         if kind is None:
             kind = self._fallback.get(symbol) if symbol else None
-            if kind is None:  # nobody in control, or a symbol of unknown kind
-                if self._task is not None:
-                    self._clock.tick(False, False)
-                return
+        self._last_kind = kind
+        if kind is None:  # nobody in control, or a symbol of unknown kind
+            if self._task is not None:
+                self._clock.tick(False, False)
+            return
         if kind is _TASK:
             if self._tasks and symbol not in self._tasks:
                 if self._task is None:
@@ -281,10 +300,12 @@ class BehaviorHistory(Learner):
 
     def choose(self, observation: Mapping[str, Any]) -> str:
         """The recommendation at the maintenance node being entered (see the module doc)."""
-        if self.mode == "cycle":
+        if self._asked_every_cycle():
             return self._choose_every_cycle()
-        if self._task is None:
-            return self._record(OBSERVE, "default", 0.0, 0.0, "")
+        if self._task is None:  # no tree to answer from yet
+            self.last_criterion = "default"
+            self.last_values = (("eval", 0.0), ("E(eval)", 0.0))
+            return OBSERVE
         node = self._anticipate()
         option = self._recommend(node)
         self._pending = [node, self.last_criterion, self.last_values[1][1], False]
@@ -350,6 +371,8 @@ class BehaviorHistory(Learner):
             "kinds": {s: k.value for s, k in self._symbol_kind.items()},
             "last_maintenance": self._last_maintenance,
             "run_trial": self._run_trial,
+            "asked": [self._detected, self._observed, self._last_ask, self._streak,
+                      None if self._last_kind is None else self._last_kind.value],
             "episode": episode,
             "choices": [list(c) for c in self.choices],
             "log": {task: [dict(r) for r in records] for task, records in self.log.items()},
@@ -374,6 +397,10 @@ class BehaviorHistory(Learner):
         self._symbol_kind = {str(s): BehaviorKind(k) for s, k in state["kinds"].items()}
         self._last_maintenance = state["last_maintenance"]
         self._run_trial = int(state["run_trial"])
+        detected, observed, last_ask, streak, last_kind = state["asked"]
+        self._detected = detected
+        self._observed, self._last_ask, self._streak = int(observed), int(last_ask), int(streak)
+        self._last_kind = None if last_kind is None else BehaviorKind(last_kind)
         self.choices = [Choice(int(c[0]), str(c[1]), int(c[2]), str(c[3]), str(c[4]),
                                float(c[5]), float(c[6]), str(c[7])) for c in state["choices"]]
         self.log = {t: [dict(r) for r in records] for t, records in state["log"].items()}
@@ -645,6 +672,30 @@ class BehaviorHistory(Learner):
         if len(self.choices) > self.trace_limit:
             del self.choices[: len(self.choices) - self.trace_limit]
         return option
+
+    @property
+    def asked(self) -> str:
+        """How the learner is being asked: ``"maintenance"``, ``"cycle"`` (or ``"unknown"``
+        while ``mode = "auto"`` has not seen enough calls)."""
+        if self.mode != "auto":
+            return self.mode
+        return self._detected or "unknown"
+
+    def _asked_every_cycle(self) -> bool:
+        if self.mode != "auto":
+            return self.mode == "cycle"
+        if self._detected is None:
+            # Asked in two consecutive cycles: a "cycle" decision point. A "maintenance" one
+            # is asked so only when control passes from one maintenance behavior to another.
+            gap = self._observed - self._last_ask
+            self._last_ask = self._observed
+            if gap == 1:
+                self._streak += 1
+                if self._last_kind is not _MAINTENANCE or self._streak >= 3:
+                    self._detected = "cycle"
+            else:
+                self._streak = 0
+        return self._detected == "cycle"
 
     def _choose_every_cycle(self) -> str:
         if self._due and self._task is not None:

@@ -44,15 +44,28 @@ def expand(stream: str) -> str:
     return "".join(out)
 
 
-def feed(learner: Learner, stream: str, *, kinds: Mapping[str, str] | None = None,
+def feed(learner: Learner, stream: str, *, when: str | None = None,
+         kinds: Mapping[str, str] | None = None,
          names: Mapping[str, str] | None = None) -> list[tuple[str, str]]:
     """Feed ``stream`` cycle by cycle; returns the ``(option, criterion)`` of every choice.
 
-    In ``"cycle"`` mode the answers that recommend nothing (criterion ``""``) are left out.
+    Args:
+        learner: the learner.
+        stream: symbols with repeat counts.
+        when: ask as a decision point with this ``when`` would (``"maintenance"`` or
+            ``"cycle"``; default: the learner's ``mode``, ``"auto"`` meaning maintenance).
+        kinds: kinds of symbols beyond the paper's (``{"V": "task"}``).
+        names: behavior names of symbols beyond the paper's.
+
+    Answers that recommend nothing (criterion ``""``, every cycle) are left out.
     """
     kinds = {**PAPER_SYMBOLS, **(kinds or {})}
     names = {**BEHAVIOR_NAMES, **(names or {})}
-    every_cycle = getattr(learner, "mode", "maintenance") == "cycle"
+    if when is None:
+        when = "cycle" if getattr(learner, "mode", "maintenance") == "cycle" else "maintenance"
+    if when not in ("cycle", "maintenance"):
+        raise ValueError(f"when: {when!r} is not 'cycle' or 'maintenance'")
+    every_cycle = when == "cycle"
     entry = TraceEntry()
     previous = None
     made = []

@@ -416,3 +416,91 @@ def test_task_behaviors_of_no_listed_task_count_for_the_current_task():
     assert tree(learner, "S") == f"((S 1) (A 1) (S 1) (E 1 {100 * (5 / 6)!r}))"
     assert tree(learner, "H") == "((H 1) (E 1 100))"
     assert learner.trial_log("H")[0]["cycles"] == 5
+
+
+# --- it learns ---------------------------------------------------------------------------------
+
+#: what follows the first obstacle, by the alternative behavior activated while avoiding it:
+#: Rest lets the robot see its target, the others lead to more interference (a caricature of
+#: P2's configuration (b), Fig. 5)
+AFTER = {OBSERVE: "S3 A8 S6 A8 S6", "rest": "R4 S10", "follow_side": "F6 A6 S2 A6 S4",
+         "turn_randomly": "T4 A6 S2 A6 S4"}
+
+
+def run_world(learner: BehaviorHistory, trials: int, when: str,
+              after: dict[str, str] = AFTER) -> list[str]:
+    """Each trial: search, then avoid an obstacle for up to 7 cycles; an alternative behavior
+    recommended meanwhile takes over at once (it subsumes Avoidance here) and the trial goes
+    on as that option's consequence says."""
+    used = []
+    for k in range(trials):
+        learner.begin_trial(k)
+        feed(learner, "S8", when=when)
+        activated = OBSERVE
+        # one stream in maintenance mode (asked once); cycle by cycle otherwise
+        for part in (["A7"] if when == "maintenance" else ["A1"] * 7):
+            made = [o for o, _c in feed(learner, part, when=when) if o != OBSERVE]
+            if made:
+                activated = made[0]
+                break
+        used.append(activated)
+        feed(learner, after[activated], when=when)
+        learner.end_trial({})
+    return used
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("mode", ["auto", "cycle"])
+def test_learns_an_alternative_that_beats_observe_and_keeps_it(seed, mode):
+    learner = make(seed=seed, mode=mode)
+    used = run_world(learner, 40, when="cycle")
+    assert learner.asked == "cycle"
+    assert used[0] == OBSERVE  # a new path: the default
+    strategy = used[-1]
+    assert strategy != OBSERVE and used[-15:] == [strategy] * 15  # a stable strategy
+    junction = learner.first_junction("S")
+    assert junction.path() == "SA"
+    expected = learner.option_expectations(junction)
+    assert max(expected, key=expected.get) == strategy
+    assert expected[strategy] > expected[OBSERVE]
+    # exploration came from UO overriding TM while Avoidance kept control
+    second = [c for c in learner.choice_trace() if c.trial == 2]
+    assert [(c.criterion, c.position) for c in second[:2]] == [("TM", "SA"), ("UO", "SA")]
+    # the tree stabilises: the last trials reuse stored paths
+    assert all(r["added"] == 0 for r in learner.trial_log("S")[-10:])
+    assert len({r["nodes"] for r in learner.trial_log("S")[-10:]}) == 1
+
+
+def test_changes_strategy_when_the_world_changes():
+    """Non-stationary conditions (P2 §4.1, configuration (d)): the strategy learned stops
+    working, its stored performance decays over its last 10 uses, and the learner moves on."""
+    learner = make(seed=0, mode="cycle")
+    before = run_world(learner, 30, when="cycle")
+    learned = before[-1]
+    assert learned != OBSERVE
+    changed = dict(AFTER)
+    changed[learned] = AFTER[learned].split()[0] + " A12 S2 A12 S2 A12 S2"
+    after = run_world(learner, 60, when="cycle", after=changed)
+    assert learned not in after[-15:]
+
+
+def test_asked_only_on_arrival_the_learner_does_not_explore_here():
+    """With one question per maintenance node (``when = "maintenance"``), eval(t) is 100 % on
+    arrival, TM keeps Observe, and no override can follow: the reason to ask every cycle."""
+    learner = make(seed=0)
+    used = run_world(learner, 20, when="maintenance")
+    assert learner.asked == "unknown"
+    assert set(used) == {OBSERVE}
+    assert {c.criterion for c in learner.choice_trace()} <= {"default", "TM"}
+
+
+def test_auto_mode_recognises_how_it_is_asked():
+    every = make()
+    every.begin_trial(0)
+    feed(every, "S3", when="cycle")
+    assert every.asked == "cycle"
+    entry = make()
+    entry.begin_trial(0)
+    feed(entry, "S3 A2 S2 A1 S1", when="maintenance")
+    assert entry.asked == "unknown"  # i.e. answered as a maintenance decision point
+    assert [c.criterion for c in entry.choice_trace()] == ["default", "default"]
