@@ -17,6 +17,13 @@ def ethogram_register_learners(registry):
 
 
 @hookimpl
+def ethogram_register_behaviors(registry):
+    from ethogram_perceptive_graph.behaviors import GoToGoal
+
+    registry.add(GoToGoal)
+
+
+@hookimpl
 def ethogram_register_robots(registry):
     for path in sorted(_ROBOTS.glob("*.toml")):
         registry.add(path, name=path.stem)
