@@ -241,8 +241,9 @@ class LionLearner(TabularLearner):
         self.lion_updates = int(state["lion_updates"])
 
     def describe(self) -> str:
-        return (f"Lion: {len(self.q)} internal states x {self._n} overt actions, "
-                f"{len(self.qp)} x {self._np} perceptual; {self.lion_updates} lion updates, "
+        overt, perceptual = len(getattr(self, "_overts", ())), len(getattr(self, "_percepts", ()))
+        return (f"Lion: {len(self.q)} internal states x {overt} overt actions, "
+                f"{len(self.qp)} x {perceptual} perceptual; {self.lion_updates} lion updates, "
                 f"{self.suppressions} suppressions")
 
     @classmethod

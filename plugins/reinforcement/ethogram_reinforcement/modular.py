@@ -362,7 +362,7 @@ class HybridQ(ModularQ):
     #: the monolithic component's table: (state, activations) -> values
     mono: dict[Hashable, list[float]] = attrs.field(init=False, factory=dict)
     #: how often each component's proposal was taken
-    taken: dict[str, int] = attrs.field(init=False, factory=dict)
+    taken: dict[str, int] = attrs.field(init=False, factory=lambda: {"modular": 0, "monolithic": 0})
 
     def reset(self, rng: np.random.Generator) -> None:
         super().reset(rng)

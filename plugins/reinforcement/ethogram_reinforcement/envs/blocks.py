@@ -51,7 +51,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-__all__ = ["BlockStackingEnv", "COLOURS", "World"]
+__all__ = ["BlockStackingEnv", "COLOURS", "World", "all_worlds", "canonical"]
 
 COLOURS = ("red", "green", "blue", "yellow", "white", "black")
 
@@ -153,7 +153,7 @@ class BlockStackingEnv(gymnasium.Env):
 
     def optimal_overt_steps(self, world: World) -> int:
         """Fewest overt actions from ``world`` to the goal (breadth-first search)."""
-        return _distances(self)[world]
+        return _distances(self)[canonical(world)]
 
     def aliasing(self, gamma: float = 0.9) -> dict[str, Any]:
         """How the views alias world states, and whether the Lion algorithm's assumption holds.
@@ -187,8 +187,7 @@ class BlockStackingEnv(gymnasium.Env):
         super().reset(seed=seed)
         rng = self.np_random
         if options and "world" in options:
-            stacks, held = options["world"]
-            self._world = (tuple(sorted(tuple(s) for s in stacks)), int(held))
+            self._world = canonical(options["world"])
         else:
             self._world = self.starts[int(rng.integers(len(self.starts)))]
         self._attention = int(rng.integers(self.n))
@@ -225,6 +224,12 @@ class BlockStackingEnv(gymnasium.Env):
         lines = [" ".join(self.colours[b][0].upper() for b in s) for s in stacks]
         hand = self.colours[held] if held >= 0 else "nothing"
         return "\n".join(lines) + f"\nholding {hand}; looking at {self.colours[self._attention]}"
+
+
+def canonical(world: Any) -> World:
+    """A world with its stacks in the canonical (sorted) order, as the env keeps them."""
+    stacks, held = world
+    return tuple(sorted(tuple(int(b) for b in s) for s in stacks)), int(held)
 
 
 def all_worlds(n: int) -> list[World]:

@@ -84,8 +84,8 @@ class MultiGoalGridEnv(gymnasium.Env):
                  activation_prob: float = 0.05, initial_active: str = "all",
                  terminate_when_done: bool = False, max_steps: int = 1000,
                  layout_seed: int = 0, render_mode: str | None = None) -> None:
-        if width < 2 or height < 2:
-            raise ValueError(f"the grid must be at least 2 x 2, got {width} x {height}")
+        if width < 1 or height < 1 or width * height < 2:
+            raise ValueError(f"the grid needs at least 2 cells, got {width} x {height}")
         if not 0.0 <= activation_prob <= 1.0:
             raise ValueError(f"activation_prob must be in [0, 1], got {activation_prob}")
         if initial_active not in ("all", "random", "none"):

@@ -16,7 +16,7 @@ def main(argv: list[str] | None = None) -> int:
                                                "all"))
     parser.add_argument("--seeds", type=int, default=None, help="number of seeds")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output directory")
-    parser.add_argument("--trials", type=int, default=800, help="aliasing: training trials")
+    parser.add_argument("--trials", type=int, default=1500, help="aliasing: training trials")
     parser.add_argument("--steps", type=int, default=40_000, help="multigoal: steps per run")
     parser.add_argument("--pulls", type=int, default=5000, help="planning: choices per run")
     args = parser.parse_args(argv)

@@ -84,6 +84,49 @@ def learning_curves(seeds: int = 5, steps: int = 40_000, window: int = 2_000, go
     return curves
 
 
+def exact_modules(env: MultiGoalGridEnv, gamma: float = GAMMA) -> list[dict[int, list[float]]]:
+    """Each goal module's exact action values on its own: Q_i(x, a) = c_i gamma^d_i(x'),
+    d_i the distance from the next cell x' to the goal (reward on entering it)."""
+    cells = env.width * env.height
+    modules = []
+    for goal, reward in zip(env.goal_cells, env.goal_rewards):
+        dist = {p: 0 for p in goal}
+        frontier = list(goal)
+        while frontier:
+            nxt = []
+            for q in frontier:
+                for p in range(cells):
+                    if p not in dist and q in (env.model(p, a) for a in range(4)):
+                        dist[p] = dist[q] + 1
+                        nxt.append(p)
+            frontier = nxt
+        modules.append({p: [reward * gamma ** dist[env.model(p, a)] if env.model(p, a) in dist
+                            else 0.0 for a in range(4)] for p in range(cells)})
+    return modules
+
+
+def exact_learner(kind: str, env: MultiGoalGridEnv):
+    """A greedy, non-learning ``kind`` learner holding exact modules and the true model."""
+    learner = make_learner(kind, env, p=1.0, alpha=1e-12)
+    learner.reset(np.random.default_rng(0))
+    learner.modules = exact_modules(env)
+    learner.model = {(p, a): env.model(p, a) for p in range(env.width * env.height)
+                     for a in range(4)}
+    learner.goal_states = [{p: r for p in cells}
+                           for cells, r in zip(env.goal_cells, env.goal_rewards)]
+    return learner
+
+
+def conjunctive_fractions(learner, env: MultiGoalGridEnv) -> dict[int, float]:
+    """Return / optimal return of ``learner``'s greedy policy on the conjunctive task, per
+    start cell (cells that are not goals)."""
+    optimal = env.conjunctive_values(GAMMA)
+    everything = tuple(1 for _ in env.goal_names)
+    cells = [p for p in range(env.width * env.height)
+             if not any(p in c for c in env.goal_cells)]
+    return {p: _conjunctive(learner, p) / optimal[(p, everything)] for p in cells}
+
+
 def cluster(seeds: int = 5, train_steps: int = 30_000,
             learners: tuple[str, ...] = ("nearest_neighbour", "greatest_mass", "lann")
             ) -> dict[str, Any]:
@@ -121,7 +164,11 @@ def cluster(seeds: int = 5, train_steps: int = 30_000,
                 out[kind][seed, j] = ret / optimal[(cell, everything)]
                 if cell == start:
                     first_moves[kind].append(ret / optimal[(cell, everything)])
-    return {"fraction": out, "at_start": first_moves, "cells": len(cells)}
+    exact = {}
+    for kind in learners:
+        fractions = conjunctive_fractions(exact_learner(kind, probe), probe)
+        exact[kind] = (float(np.mean(list(fractions.values()))), fractions[start])
+    return {"fraction": out, "at_start": first_moves, "cells": len(cells), "exact": exact}
 
 
 def _conjunctive(learner, cell: int, cap: int = 200) -> float:
@@ -213,4 +260,8 @@ def _report(result, out: Path, seeds: int, steps: int) -> None:
                       float((frac > 0.999).mean()), float(np.mean(merging["at_start"][k]))])
     text += markdown_table(["strategy", "mean fraction", "median", "optimal starts",
                             "at start"], mrows)
+    text += ("\nThe same with *exact* goal modules (Q_i = c_i gamma^d) and the true model, "
+             "which isolates the merging from the learning:\n\n")
+    text += markdown_table(["strategy", "mean fraction", "at start"],
+                           [[LABELS[k], v[0], v[1]] for k, v in merging["exact"].items()])
     write(out, "multigoal.md", text)
