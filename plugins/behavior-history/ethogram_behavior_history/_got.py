@@ -62,6 +62,16 @@ class GlobalOptionsTable:
             lines.append(f"{labels.get(option, option):<{width}}  {shown}  {uses:4d}")
         return "\n".join(lines)
 
+    def to_markdown(self, options: Sequence[str] = (),
+                    labels: Mapping[str, str] | None = None) -> str:
+        """A Markdown table like P2's Tables 1 and 2."""
+        labels = labels or {}
+        lines = ["| option | evalGOT (%) | number of uses |", "|---|---:|---:|"]
+        for option, mean, uses in self.rows(options):
+            shown = f"{mean:.1f}" if uses else "-"
+            lines.append(f"| {labels.get(option, option)} | {shown} | {uses} |")
+        return "\n".join(lines)
+
     def to_data(self) -> dict[str, list[Any]]:
         return {o: [self.mean[o], self.uses[o]] for o in self.uses}
 

@@ -99,12 +99,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m ethogram_behavior_history.bench",
                                      description=__doc__.splitlines()[0])
     parser.add_argument("--only", choices=["learner", "pen-multi"], default=None)
-    parser.add_argument("--trials", type=int, default=PEN_MULTI_TRIALS,
-                        help="trials of configuration (e) (default 80)")
+    parser.add_argument("--trials", type=int, default=None,
+                        help="trials of configuration (e) (default 80; 8 with --quick)")
+    parser.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")
     args = parser.parse_args(argv)
+    if args.trials is None:
+        args.trials = 8 if args.quick else PEN_MULTI_TRIALS
     status = 0
     if args.only in (None, "learner"):
-        r = bench_learner()
+        r = bench_learner(trials=20 if args.quick else 200)
         print(f"behavior-history learner: {r['observe_us']:.2f} us per observed cycle, "
               f"{r['choose_us']:.1f} us per recommendation, {r['end_trial_ms']:.2f} ms per end "
               f"of trial (tree of {r['nodes']:.0f} nodes, {r['paths']:.0f} paths, "

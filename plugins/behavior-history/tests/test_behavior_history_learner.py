@@ -504,3 +504,18 @@ def test_auto_mode_recognises_how_it_is_asked():
     feed(entry, "S3 A2 S2 A1 S1", when="maintenance")
     assert entry.asked == "unknown"  # i.e. answered as a maintenance decision point
     assert [c.criterion for c in entry.choice_trace()] == ["default", "default"]
+
+
+def test_got_markdown_table():
+    text = table1().to_markdown([OBSERVE, "follow_side", "turn_randomly", "rest"])
+    assert text.splitlines()[2:] == ["| observe | 32.0 | 8 |", "| follow_side | 56.0 | 40 |",
+                                     "| turn_randomly | 24.0 | 9 |", "| rest | 26.0 | 13 |"]
+
+
+def test_bench_smoke(capsys):
+    from ethogram_behavior_history.bench import bench_learner, main
+
+    result = bench_learner(trials=3, cycles=100)
+    assert result["cycles"] == 300 and result["paths"] == 3
+    assert main(["--only", "learner", "--quick"]) == 0
+    assert "us per observed cycle" in capsys.readouterr().out
