@@ -198,7 +198,7 @@ def _execute(jobs: list, args: argparse.Namespace, pm: PluginManager, name: str)
         raise UserError(f"--backend: unknown backend {args.backend!r}; choose one of "
                         f"{', '.join(BACKENDS)}")
     workers = _positive("--jobs", args.jobs) or os.cpu_count() or 1
-    with Progress(f"{name} runs", enabled=False if args.quiet else None) as progress:
+    with Progress(name, enabled=False if args.quiet else None, unit="run") as progress:
         run_jobs(jobs, PM_FACTORY, workers=workers, backend=args.backend, pm=pm,
                  progress=progress)
 

@@ -10,7 +10,9 @@ when the scene reports a ``"failure"`` event). One trial is one episode, cut at
 
 Per trial the runner writes one metrics line (``seed``, ``trial``, ``trial_seed``, ``cycles``,
 ``sim_time`` = cycles x control period, ``robots``, ``reward`` and ``reward.<group>`` summed
-over the group's robots, ``events.<name>`` counted over all robots), the trial's event log,
+over the group's robots, ``events.<name>`` counted over all robots), the trial's event log
+(``cycle`` is the index of the control cycle a choice or event happened in; a snapshot's
+``cycle`` is the number of cycles done),
 its wall-clock time, then checkpoints (see :mod:`ethogram.runner.rundir` for why this order
 makes SIGKILL harmless). Each controller's ``end_trial`` gets its own outcome: ``cycles``,
 ``reward``, ``terminated``, ``truncated`` (0/1) and its ``events.<name>`` counts.
@@ -321,10 +323,11 @@ class Runner:
         limit = self.spec.max_cycles
         cycle = 0
         live = list(env.agents) if parallel else [single]
+        controllers = {a: r.controller for a, r in by_agent.items()}
         while live and (limit is None or cycle < limit):
             actions = {}
             for agent in live:
-                controller = by_agent[agent].controller
+                controller = controllers[agent]
                 actions[agent] = controller.act(obs[agent])
                 if log_events and controller.trace.choices:
                     for choice in controller.trace.choices:
@@ -337,22 +340,23 @@ class Runner:
                 ob, r, te, tr, info = env.step(actions[single])
                 obs, rew, term, trunc, infos = ({single: ob}, {single: r}, {single: te},
                                                 {single: tr}, {single: info})
-            cycle += 1
             for agent in live:
                 reward = float(rew.get(agent, 0.0))
                 rewards[agent] += reward
-                happened = (infos.get(agent) or {}).get("events", ())
+                info = infos.get(agent)
+                happened = info.get("events", ()) if info else ()
                 counts = events[agent]
                 for name in happened:
                     counts[name] = counts.get(name, 0) + 1
                     if log_events:
                         log.append({"seed": seed, "trial": trial, "cycle": cycle, "agent": agent,
                                     "event": name})
-                by_agent[agent].controller.feedback(reward, failure="failure" in happened)
+                controllers[agent].feedback(reward, failure="failure" in happened)
                 if term.get(agent) or trunc.get(agent):
                     ended[agent] = (int(bool(term.get(agent))), int(bool(trunc.get(agent))))
+            cycle += 1
             if snapshots is not None and cycle % every == 0:
-                labels = {a: by_agent[a].controller.trace.behavior for a in live}
+                labels = {a: controllers[a].trace.behavior for a in live}
                 snapshots.append(rundir.dumps({"cycle": cycle, "snapshot": env.snapshot(),
                                                "labels": labels}))
             if parallel:
@@ -388,7 +392,7 @@ class Runner:
         if snapshots is not None:
             rundir.write_atomic(d / "snapshots" / f"seed-{seed}" / f"trial-{trial}.jsonl",
                                 "\n".join(snapshots) + "\n")
-        rundir.append_lines(d / rundir.EVENTS, [rundir.dumps(e) for e in log])
+        rundir.append_lines(d / rundir.EVENTS, [rundir.dumps_plain(e) for e in log])
         rundir.append_lines(d / rundir.TIMING, [rundir.dumps(
             {"seed": seed, "trial": trial, "wall_time": round(wall, 6)})])
         rundir.append_lines(d / rundir.METRICS, [rundir.dumps(metrics)])

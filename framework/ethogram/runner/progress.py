@@ -19,11 +19,14 @@ class Progress:
     Args:
         description: the bar's label (the experiment's name).
         enabled: ``None``: only when stderr is a TTY.
+        unit: what is counted (``"trial"``; sweeps count ``"run"``).
     """
 
-    def __init__(self, description: str, *, enabled: bool | None = None) -> None:
+    def __init__(self, description: str, *, enabled: bool | None = None,
+                 unit: str = "trial") -> None:
         self.enabled = sys.stderr.isatty() if enabled is None else enabled
         self.description = description
+        self.unit = unit
         self._bar: Any = None
 
     def __call__(self, done: int, total: int, sim: float, wall: float) -> None:
@@ -32,7 +35,7 @@ class Progress:
         if self._bar is None:
             from tqdm import tqdm
 
-            self._bar = tqdm(total=total, initial=done - 1 if done else 0, unit="trial",
+            self._bar = tqdm(total=total, initial=done - 1 if done else 0, unit=self.unit,
                              desc=self.description, file=sys.stderr, dynamic_ncols=True,
                              leave=True)
         self._bar.n = done

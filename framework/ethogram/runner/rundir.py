@@ -44,6 +44,7 @@ __all__ = [
     "to_plain",
     "from_plain",
     "dumps",
+    "dumps_plain",
     "write_atomic",
     "append_lines",
     "read_jsonl",
@@ -92,6 +93,10 @@ def from_plain(value: Any) -> Any:
     if isinstance(value, list):
         return [from_plain(v) for v in value]
     return value
+
+
+#: JSON of data that is plain already (log lines): no conversion pass, same output as dumps
+dumps_plain = json.JSONEncoder(sort_keys=True, allow_nan=False, separators=(",", ":")).encode
 
 
 def dumps(value: Any, *, indent: int | None = None) -> str:
