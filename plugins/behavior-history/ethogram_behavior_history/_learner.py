@@ -454,9 +454,11 @@ class BehaviorHistory(Learner):
         return [c for c in self.choices if task is None or c.task == task]
 
     def format_choices(self, task: str | None = None, trials: Sequence[int] | None = None,
-                       per_line: int = 4) -> str:
-        """The choice trace in the manner of Fig. 15."""
-        chosen = [c for c in self.choice_trace(task) if trials is None or c.trial in trials]
+                       per_line: int = 4, *, defaults: bool = True) -> str:
+        """The choice trace in the manner of Fig. 15 (``defaults=False``: without the default
+        Observe of new paths, which carries no expectation)."""
+        chosen = [c for c in self.choice_trace(task) if (trials is None or c.trial in trials)
+                  and (defaults or c.criterion != "default")]
         items = [c.format() for c in chosen]
         return "\n".join(" ".join(items[i: i + per_line]) for i in range(0, len(items), per_line))
 

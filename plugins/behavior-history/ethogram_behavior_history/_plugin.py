@@ -17,4 +17,4 @@ def ethogram_register_learners(registry):
 def ethogram_figures(run_dir, out_dir, metadata):
     from ethogram_behavior_history.figures import run_figures
 
-    return run_figures(run_dir, out_dir)
+    return run_figures(run_dir, out_dir, metadata)

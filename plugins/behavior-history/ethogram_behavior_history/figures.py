@@ -137,8 +137,9 @@ def report(learner: BehaviorHistory, *, title: str = "", trace_trials: int = 20)
             continue
         chosen = set(trials[:trace_trials]) | set(trials[-trace_trials:])
         lines += ["", f"choices, {TASK_NAMES.get(task, task)} task (trial option criterion "
-                      f"eval(t) E(eval)); first and last {trace_trials} trials:",
-                  learner.format_choices(task, sorted(chosen), per_line=5)]
+                      f"eval(t) E(eval)); first and last {trace_trials} trials, without the "
+                      f"default Observe of new paths:",
+                  learner.format_choices(task, sorted(chosen), per_line=5, defaults=False)]
     return "\n".join(lines) + "\n"
 
 
@@ -155,8 +156,21 @@ def latest_checkpoints(run_dir: str | Path) -> dict[int, Path]:
     return {seed: path for seed, (_t, path) in sorted(found.items())}
 
 
-def run_figures(run_dir: str | Path, out_dir: str | Path) -> list[Path] | None:
-    """Figures of every behavior-history learner in a run directory (``None``: there is none)."""
+def task_trial_at(records: Sequence[Mapping[str, Any]], run_trial: int) -> float | None:
+    """The trial number of a task at which the run's trial ``run_trial`` began (for drawing a
+    schedule change on a per-task axis); ``None`` if the log never got there."""
+    for record in records:
+        if record["run_trial"] >= run_trial:
+            return record["trial"] - 0.5
+    return None
+
+
+def run_figures(run_dir: str | Path, out_dir: str | Path,
+                metadata: Mapping[str, Any] | None = None) -> list[Path] | None:
+    """Figures of every behavior-history learner in a run directory (``None``: there is none).
+
+    A schedule change recorded in ``metadata`` (the first one) is drawn as a dashed line.
+    """
     states: dict[str, Mapping[str, Any]] = {}
     for seed, path in latest_checkpoints(run_dir).items():
         data = json.loads(path.read_text(encoding="utf-8"))
@@ -170,11 +184,15 @@ def run_figures(run_dir: str | Path, out_dir: str | Path) -> list[Path] | None:
     written = []
     learners = {label: learner_from_state(state) for label, state in states.items()}
     tasks = list(dict.fromkeys(t for lr in learners.values() for t in lr.trees))
+    changes = [int(c["trial"]) for c in (metadata or {}).get("schedule", []) if "trial" in c]
     for task in tasks:
         logs = {label: lr.trial_log(task) for label, lr in learners.items()}
+        first = next((records for records in logs.values() if records), [])
+        switch = task_trial_at(first, changes[0]) if changes else None
         stem = f"behavior-history-{TASK_NAMES.get(task, task).lower()}"
-        written.append(plot_nodes(logs, out / f"{stem}-nodes.png", task=task))
-        written.append(plot_first_junction(logs, out / f"{stem}-first-junction.png", task=task))
+        written.append(plot_nodes(logs, out / f"{stem}-nodes.png", task=task, switch=switch))
+        written.append(plot_first_junction(logs, out / f"{stem}-first-junction.png", task=task,
+                                           switch=switch))
     text = "\n".join(report(lr, title=label) for label, lr in learners.items())
     path = out / "behavior-history-report.txt"
     path.write_text(text, encoding="utf-8")

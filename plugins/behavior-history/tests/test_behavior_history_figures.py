@@ -88,4 +88,4 @@ def test_restored_learner_reports_the_same(run_dir):
     assert is_history_state(state)
     restored = learner_from_state(state, original.options)
     assert report(restored) == report(original)
-    assert "(1 observe default" in report(original)
+    assert "(2 observe TM" in report(original)

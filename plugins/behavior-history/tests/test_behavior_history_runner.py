@@ -1,0 +1,195 @@
+"""End to end through the kernel's experiment runner: a small scene, the learner at a
+forager's decision point, checkpoints in the run directory, ``ethogram plot`` figures."""
+
+from __future__ import annotations
+
+import json
+import types
+from typing import Any, ClassVar
+
+import attrs
+import gymnasium
+import numpy as np
+import pytest
+
+from ethogram import Behavior, BehaviorKind, Command, hookimpl
+from ethogram.runner import run_experiment
+from ethogram.spec import ExperimentSpec
+from ethogram_behavior_history import BehaviorHistory
+from ethogram_behavior_history.figures import latest_checkpoints, learner_from_state
+
+pytest.importorskip("matplotlib")
+
+
+class ToyPen(gymnasium.Env):
+    """A robot walks 4 m to its goal; obstacles on the way block it for a random while."""
+
+    metadata: ClassVar[dict] = {"render_modes": []}
+
+    def __init__(self, robots: Any = None, length: float = 4.0, max_cycles: int = 400) -> None:
+        self.length, self.max_cycles = float(length), int(max_cycles)
+        self.observation_space = gymnasium.spaces.Dict({"near": gymnasium.spaces.Discrete(2)})
+        self.action_space = gymnasium.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        rng = self.np_random
+        self.x = 0.0
+        self.cycle = 0
+        self.obstacles = sorted(float(v) for v in rng.uniform(0.5, self.length - 0.2, 3))
+        self.blocked = [int(b) for b in rng.integers(3, 25, 3)]
+        return self._obs(), {"events": ()}
+
+    def _ahead(self) -> int | None:
+        for i, p in enumerate(self.obstacles):
+            if 0 <= p - self.x < 0.15 and self.blocked[i] > 0:
+                return i
+        return None
+
+    def _obs(self):
+        return {"near": int(self._ahead() is not None)}
+
+    def step(self, action):
+        self.cycle += 1
+        speed = 0.5 * (float(action[0]) + float(action[1]))
+        i = self._ahead()
+        if i is not None:
+            self.blocked[i] -= 2 if speed == 0 else 1  # waiting lets it clear sooner
+            speed = min(speed, 0.0)
+        self.x = max(0.0, self.x + speed * 0.1)
+        done = self.x >= self.length
+        events = ("delivered",) if done else ()
+        return (self._obs(), float(done), done, self.cycle >= self.max_cycles,
+                {"events": events})
+
+
+class Search(Behavior):
+    name = "pen_search"
+    symbol = "S"
+    kind = BehaviorKind.TASK
+
+    def command(self, observation):
+        return Command(0.5, 0.5)
+
+
+class Avoid(Behavior):
+    name = "pen_avoid"
+    symbol = "A"
+    kind = BehaviorKind.MAINTENANCE
+
+    def applicable(self, observation):
+        return bool(observation["near"])
+
+    def command(self, observation):
+        return Command(-0.2, -0.2)
+
+
+@attrs.define
+class Rest(Behavior):
+    name: ClassVar[str] = "pen_rest"
+    symbol: ClassVar[str] = "R"
+    kind: ClassVar[BehaviorKind] = BehaviorKind.ALTERNATIVE
+    duration: float = 0.5
+
+    def command(self, observation):
+        return Command(0.0, 0.0)
+
+
+@attrs.define
+class Dash(Behavior):
+    name: ClassVar[str] = "pen_dash"
+    symbol: ClassVar[str] = "F"
+    kind: ClassVar[BehaviorKind] = BehaviorKind.ALTERNATIVE
+    duration: float = 0.5
+
+    def command(self, observation):
+        return Command(1.0, 1.0)
+
+
+ROBOT = """
+[robot]
+name = "pen-history"
+[behaviors.pen_rest]
+[behaviors.pen_avoid]
+[behaviors.pen_dash]
+[behaviors.pen_search]
+[arbiter]
+type = "subsumption"
+layers = ["pen_rest", "pen_avoid", "pen_dash", "pen_search"]
+[learners.history]
+type = "behavior_history"
+options = ["observe", "pen_rest", "pen_dash"]
+when = "cycle"
+"""
+
+
+@pytest.fixture
+def pm(ethogram_pm):
+    @hookimpl
+    def ethogram_register_behaviors(registry):
+        for cls in (Search, Avoid, Rest, Dash):
+            registry.add(cls)
+
+    @hookimpl
+    def ethogram_register_learners(registry):
+        registry.add(BehaviorHistory)
+
+    @hookimpl
+    def ethogram_register_scenes(registry):
+        registry.add(ToyPen, name="toy_pen")
+
+    @hookimpl
+    def ethogram_figures(run_dir, out_dir, metadata):
+        from ethogram_behavior_history.figures import run_figures
+
+        return run_figures(run_dir, out_dir, metadata)
+
+    ethogram_pm.add_plugin(types.SimpleNamespace(
+        ethogram_register_behaviors=ethogram_register_behaviors,
+        ethogram_register_learners=ethogram_register_learners,
+        ethogram_register_scenes=ethogram_register_scenes,
+        ethogram_figures=ethogram_figures), "pen")
+    return ethogram_pm
+
+
+def test_run_checkpoint_and_plot(pm, tmp_path):
+    (tmp_path / "robot.toml").write_text(ROBOT)
+    data = {
+        "experiment": {"name": "pen", "trials": 30, "seeds": [0, 1], "max_cycles": 400},
+        "scene": {"type": "toy_pen"},
+        "robots": {"pioneer": {"spec": str(tmp_path / "robot.toml")}},
+        "schedule": [{"trial": 20, "scene": {"length": 6.0}, "note": "longer pen"}],
+        "record": {"checkpoint_every": 10},
+    }
+    spec = ExperimentSpec.from_dict(data, pm, file=tmp_path / "pen.toml")
+    result = run_experiment(spec, pm, tmp_path / "run")
+    assert result.status == "completed"
+    checkpoints = latest_checkpoints(tmp_path / "run")
+    assert [p.name for p in checkpoints.values()] == ["seed-0-trial-29.json",
+                                                      "seed-1-trial-29.json"]
+    state = json.loads(checkpoints[0].read_text())["learners"]["pioneer_0"]["history"]
+    learner = learner_from_state(state)
+    log = learner.trial_log("S")
+    assert len(log) == 30 and [r["run_trial"] for r in log] == list(range(30))
+    assert learner.choice_trace()  # it recommended
+    from ethogram.runner.plot import plot_run
+
+    written = plot_run(tmp_path / "run", tmp_path / "figures", pm=pm)
+    names = {p.name for p in written}
+    assert {"behavior-history-searching-nodes.png", "behavior-history-searching-first-junction.png",
+            "behavior-history-report.txt"} <= names
+    report = (tmp_path / "figures" / "behavior-history-report.txt").read_text()
+    assert "seed 0 pioneer_0 history" in report and "Searching task tree (S)" in report
+
+
+def test_same_seed_same_learned_state(pm, tmp_path):
+    (tmp_path / "robot.toml").write_text(ROBOT)
+    states = []
+    for k in range(2):
+        data = {"experiment": {"name": "pen", "trials": 6, "seeds": [3], "max_cycles": 300},
+                "scene": {"type": "toy_pen"},
+                "robots": {"pioneer": {"spec": str(tmp_path / "robot.toml")}}}
+        spec = ExperimentSpec.from_dict(data, pm, file=tmp_path / "pen.toml")
+        run_experiment(spec, pm, tmp_path / f"run{k}")
+        states.append((tmp_path / f"run{k}" / "checkpoints" / "seed-3-trial-5.json").read_text())
+    assert states[0] == states[1]
