@@ -133,3 +133,18 @@ def test_bad_set_on_the_command_line_is_one_line_exit_2(tmp_path, monkeypatch, c
         assert not (tmp_path / command).exists()
     assert main(["sweep", str(spec_file), "--list-paths"]) == 0
     assert "robots.walker.learners.pick.type" in capsys.readouterr().out.split()
+
+
+def test_nested_parameter_tables_are_entered(spec, pm):
+    import attrs
+
+    rs = spec.robots["walker"].spec
+    nested = attrs.evolve(rs, arbiter=attrs.evolve(
+        rs.arbiter, params={**rs.arbiter.params, "inhibit": {"back": ["dash"]}}))
+    spec = attrs.evolve(spec, robots={"walker": attrs.evolve(spec.robots["walker"],
+                                                             spec=nested)})
+    new = apply_overrides(spec, {"arbiter.inhibit.back": ["wait"]}, pm)
+    assert new.robots["walker"].spec.arbiter.params["inhibit"] == {"back": ["wait"]}
+    assert spec.robots["walker"].spec.arbiter.params["inhibit"] == {"back": ["dash"]}
+    with pytest.raises(UserError, match="arbiter.layers.x: layers is not a table in the robot spec"):
+        apply_overrides(spec, {"arbiter.layers.x": 1}, pm)

@@ -14,6 +14,9 @@ Paths are dotted keys, spelled as in the TOML files:
 ``robots.<group>.robot.control_period``                 the robot table
 =====================================================  ==========================================
 
+A parameter that is itself a table is entered further: ``arbiter.tasks.go.learner.type``
+sets the learner type of task ``go`` of a hierarchy arbiter.
+
 Shorthands apply to every group whose robot has the component, and must match at least one:
 ``behaviors.<name>.<param>``, ``learners.<name>.<param>``, ``arbiter.<param>``, and
 ``learner.<param>`` — the experiment's *only* learner decision point (an error lists the full
@@ -201,12 +204,22 @@ def _set_robot(rs: RobotSpec, keys: Sequence[str], value: Any, path: str,
                spec: ExperimentSpec, pm: PluginManager) -> RobotSpec:
     section = keys[0]
 
-    def ref_with(ref: ComponentRef, param: str) -> ComponentRef:
-        if param == "type":
+    def ref_with(ref: ComponentRef, param: str, *deeper: str) -> ComponentRef:
+        if param == "type" and not deeper:
             if not isinstance(value, str):
                 raise UserError(f"--set {path}: a type is a registered name, got {value!r}")
             return attrs.evolve(ref, type=value)
-        return attrs.evolve(ref, params={**ref.params, param: value})
+        params = copy.deepcopy(dict(ref.params))
+        table, keys = params, (param, *deeper)
+        for depth, key in enumerate(keys[:-1]):
+            inner = table.get(key)
+            if not isinstance(inner, Mapping):
+                where = ".".join(keys[:depth + 1])
+                raise _bad_path(path, spec, pm, f"{where} is not a table in the robot spec")
+            table[key] = inner = dict(inner)
+            table = inner
+        table[keys[-1]] = value
+        return attrs.evolve(ref, params=params)
 
     if section == "robot":
         if list(keys) != ["robot", "control_period"]:
@@ -215,24 +228,27 @@ def _set_robot(rs: RobotSpec, keys: Sequence[str], value: Any, path: str,
             raise UserError(f"--set {path}: expected a positive number of seconds, got {value!r}")
         return attrs.evolve(rs, control_period=float(value))
     if section == "arbiter":
-        if len(keys) != 2:
-            raise _bad_path(path, spec, pm, "arbiter.<param> has one key after arbiter")
-        return attrs.evolve(rs, arbiter=ref_with(rs.arbiter, keys[1]))
+        if len(keys) < 2:
+            raise _bad_path(path, spec, pm, "arbiter.<param> needs a parameter")
+        return attrs.evolve(rs, arbiter=ref_with(rs.arbiter, *keys[1:]))
     if section == "body":
-        if rs.body is None or len(keys) != 2:
+        if rs.body is None or len(keys) < 2:
             raise _bad_path(path, spec, pm, "this robot has no [body] table")
-        return attrs.evolve(rs, body=ref_with(rs.body, keys[1]))
+        return attrs.evolve(rs, body=ref_with(rs.body, *keys[1:]))
     if section in ("behaviors", "learners"):
-        if len(keys) != 3:
+        if len(keys) < 3:
             raise _bad_path(path, spec, pm, f"{section}.<name>.<param> has three parts")
-        name, param = keys[1], keys[2]
+        name, param, deeper = keys[1], keys[2], keys[3:]
         table = getattr(rs, section)
         if name not in table:
             raise _bad_path(path, spec, pm, f"robot {rs.name!r} has no {section[:-1]} {name!r}")
         if section == "behaviors":
             return attrs.evolve(rs, behaviors={**rs.behaviors,
-                                               name: ref_with(rs.behaviors[name], param)})
+                                               name: ref_with(rs.behaviors[name], param,
+                                                              *deeper)})
         ref, options, when = rs.learners[name]
+        if deeper and param in LEARNER_SPECIAL:
+            raise _bad_path(path, spec, pm, f"learners.{name}.{param} is not a table")
         if param == "options":
             if not (isinstance(value, list) and value and all(isinstance(v, str) for v in value)):
                 raise UserError(f"--set {path}: expected a list of behavior names, got {value!r}")
@@ -240,7 +256,7 @@ def _set_robot(rs: RobotSpec, keys: Sequence[str], value: Any, path: str,
         elif param == "when":
             when = value
         else:
-            ref = ref_with(ref, param)
+            ref = ref_with(ref, param, *deeper)
         return attrs.evolve(rs, learners={**rs.learners, name: (ref, options, when)})
     raise _bad_path(path, spec, pm, f"a robot has no section {section!r}")
 
