@@ -146,5 +146,5 @@ def test_nested_parameter_tables_are_entered(spec, pm):
     new = apply_overrides(spec, {"arbiter.inhibit.back": ["wait"]}, pm)
     assert new.robots["walker"].spec.arbiter.params["inhibit"] == {"back": ["wait"]}
     assert spec.robots["walker"].spec.arbiter.params["inhibit"] == {"back": ["dash"]}
-    with pytest.raises(UserError, match="arbiter.layers.x: layers is not a table in the robot spec"):
+    with pytest.raises(UserError, match="arbiter.layers.x: layers is not a table in the robot"):
         apply_overrides(spec, {"arbiter.layers.x": 1}, pm)
