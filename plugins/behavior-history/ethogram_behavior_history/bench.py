@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 from collections.abc import Sequence
 
 import numpy as np
@@ -78,18 +79,20 @@ def bench_learner(trials: int = 200, cycles: int = 600, seed: int = 0) -> dict[s
 
 def bench_pen_multi(trials: int = PEN_MULTI_TRIALS, seed: int = 0) -> dict[str, float] | None:
     """Configuration (e) through the runner; ``None`` if the foraging scene is not installed."""
-    try:
-        from ethogram_behavior_history.reproduce import run_configuration
-    except ImportError:
-        return None
     import tempfile
+
+    from ethogram.plugins import get_plugin_manager
+    from ethogram_behavior_history.reproduce import SCENE, run_configuration
+
+    pm = get_plugin_manager()
+    if SCENE not in pm.registry("scene"):
+        return None
 
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        result = run_configuration("e", tmp, seeds=[seed], trials=trials, quiet=True)
+        result = run_configuration("e", Path(tmp) / "run", seeds=[seed], trials=trials,
+                                   quiet=True, pm=pm)
         wall = time.perf_counter() - t0
-    if result is None:
-        return None
     return {"wall_s": wall, "trials": float(trials), "sim_s": result.sim_time,
             "cycles_per_s": result.sim_time / 0.1 / wall if wall > 0 else 0.0}
 

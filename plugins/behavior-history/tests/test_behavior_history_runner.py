@@ -26,7 +26,14 @@ class ToyPen(gymnasium.Env):
 
     metadata: ClassVar[dict] = {"render_modes": []}
 
-    def __init__(self, robots: Any = None, length: float = 4.0, max_cycles: int = 400) -> None:
+    #: "arenas" of the reproduction driver's configurations, by pen length
+    ARENAS: ClassVar[dict] = {"pen-corners": 3.0, "pen-center": 4.0, "pen-divided": 6.0,
+                              "pen-multi": 5.0}
+
+    def __init__(self, robots: Any = None, length: float = 4.0, max_cycles: int = 400,
+                 arena: str | None = None) -> None:
+        if arena is not None:
+            length = self.ARENAS[arena]
         self.length, self.max_cycles = float(length), int(max_cycles)
         self.observation_space = gymnasium.spaces.Dict({"near": gymnasium.spaces.Discrete(2)})
         self.action_space = gymnasium.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
@@ -193,3 +200,49 @@ def test_same_seed_same_learned_state(pm, tmp_path):
         run_experiment(spec, pm, tmp_path / f"run{k}")
         states.append((tmp_path / f"run{k}" / "checkpoints" / "seed-3-trial-5.json").read_text())
     assert states[0] == states[1]
+
+
+RANDOM = ROBOT.replace('type = "behavior_history"', 'type = "random_choice"')
+NONE = ROBOT.split("[learners.history]")[0]
+
+
+def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_path):
+    import attrs
+
+    from ethogram_behavior_history.reproduce import (
+        CONFIGURATIONS,
+        delivery_times,
+        run_configuration,
+        summarise,
+        write_report,
+    )
+
+    robots = {}
+    for variant, text in (("history", ROBOT), ("none", NONE), ("random", RANDOM)):
+        path = tmp_path / f"{variant}.toml"
+        path.write_text(text)
+        robots[variant] = str(path)
+    config = attrs.evolve(CONFIGURATIONS["d"], switch=(6, "pen-divided"))
+    comparison = {}
+    for variant in robots:
+        result = run_configuration(config, tmp_path / variant, seeds=[0, 1], trials=10,
+                                   variant=variant, pm=pm, quiet=True, scene="toy_pen",
+                                   robots=robots)
+        assert result.status == "completed"
+        comparison[variant] = delivery_times(tmp_path / variant)
+    assert comparison["history"]["trials"] == 20
+    assert all(c["deliveries"] > 0 for c in comparison.values())
+    rows = summarise(tmp_path / "history")
+    assert [(r["seed"], r["agent"], r["task"], r["trials"]) for r in rows] == [
+        (0, "pioneer_0", "S", 10), (1, "pioneer_0", "S", 10)]
+    assert all(r["nodes"] > 0 and r["best_option"] is not None for r in rows)
+    assert summarise(tmp_path / "none") == []  # no behavior-history learner there
+    written = write_report(config, tmp_path / "history", tmp_path / "docs",
+                           command="python -m ...", comparison=comparison)
+    page = (tmp_path / "docs" / "d.md").read_text()
+    assert "# Configuration (d)" in page and "| random |" in page and "evalGOT" in page
+    assert "![nodes per trial](d-searching-nodes.png)" in page
+    assert {p.name for p in written} >= {"d.md", "d-searching-nodes.png",
+                                         "d-searching-first-junction.png", "d-learners.txt"}
+    metadata = json.loads((tmp_path / "history" / "metadata.json").read_text())
+    assert [c["trial"] for c in metadata["schedule"]] == [6]

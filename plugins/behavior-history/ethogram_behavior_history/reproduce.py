@@ -1,0 +1,406 @@
+"""Reproduce Michaud & Mataric 1998 §4 in the foraging pen: ``python -m
+ethogram_behavior_history.reproduce CONFIG``.
+
+Configurations (P2 §4.1, §4.2):
+
+=====  ===============  ==========================================================  ======
+name   arena            what                                                        trials
+=====  ===============  ==========================================================  ======
+a      pen-corners      3 blocks in 3 corners, home in the 4th                      80
+b      pen-center       1 block in the centre                                       80
+c      pen-divided      boxes divide the pen, block opposite home                   45
+d      pen-center       (b), switched to (c) from trial 60                          100
+e      pen-multi        block in the centre, 3 R1s, one learning Pioneer            80
+e2     pen-multi        as (e) with two learning Pioneers                           80
+=====  ===============  ==========================================================  ======
+
+Each configuration runs through the experiment runner (one run directory per configuration
+and variant, resumable), then the learners' final checkpoints are read and summarised: trials
+of each task, final node counts, the predominant option at the first junction, the GOT tables
+(like P2 Tables 1, 2) and figures like Figs. 10, 11, 12 and 16. ``--compare`` also runs the
+same seeds with the forager without alternative behaviors (``none``) and with alternative
+behaviors chosen at random (``random``, the kernel's ``random_choice``) and reports the mean
+time per delivery. Tables and figures go to ``--docs`` (default:
+``docs/reproductions/behavior-history`` of the current directory).
+
+The scene and robot names are parameters of :func:`experiment` so that the same driver runs
+on any scene following the kernel's conventions (the tests use a small one).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import attrs
+
+from ethogram_behavior_history._learner import TASK_NAMES, BehaviorHistory
+
+__all__ = [
+    "Configuration",
+    "CONFIGURATIONS",
+    "VARIANTS",
+    "experiment",
+    "run_configuration",
+    "summarise",
+    "write_report",
+    "main",
+]
+
+#: the scene and the robot specs the reproduction composes
+SCENE = "foraging"
+#: robot spec per variant: the learning forager, the forager without alternative behaviors,
+#: the forager choosing alternative behaviors at random
+VARIANTS = {"history": "pioneer-history", "none": "pioneer-forager",
+            "random": "pioneer-random"}
+R1 = "r1-wanderer"
+#: trials shown in the choice traces of the report (first and last), as in Fig. 15
+TRACE_TRIALS = 20
+
+
+@attrs.frozen
+class Configuration:
+    """One of P2's experimental configurations."""
+
+    name: str
+    title: str
+    arena: str
+    trials: int
+    pioneers: int = 1
+    r1s: int = 0
+    #: ``(trial, arena)``: the arena changes from that (0-based runner) trial on
+    switch: tuple[int, str] | None = None
+    #: what P2 reports for it
+    paper: str = ""
+
+
+CONFIGURATIONS = {
+    "a": Configuration("a", "three blocks in three corners", "pen-corners", 80,
+                       paper="5 experiments of 60-115 trials; alternative behaviors used only "
+                             "when needed (after missing a block or home)"),
+    "b": Configuration("b", "one block in the centre", "pen-center", 80,
+                       paper="22 experiments of 40-120 trials; Follow-side and Rest strategies "
+                             "(Fig. 5); about 200-250 nodes by trial 60 (Fig. 10)"),
+    "c": Configuration("c", "pen divided in two regions", "pen-divided", 45,
+                       paper="11 experiments of about 45 trials; Turn-randomly, Rest and "
+                             "Follow-side, Rest-Rest (Figs. 7, 8)"),
+    "d": Configuration("d", "centre block, then divided pen from trial 60", "pen-center", 100,
+                       switch=(60, "pen-divided"),
+                       paper="the strategy changes within about 27 trials (trial 87) and the "
+                             "node count re-stabilises (Figs. 11, 12)"),
+    "e": Configuration("e", "multi-robot: centre block, 3 R1s, one learning Pioneer",
+                       "pen-multi", 80, r1s=3,
+                       paper="15 experiments of 60-80 trials with 2-3 R1s; Observe-Rest, Rest, "
+                             "Turn-randomly strategies; nodes stop growing around trial 50 "
+                             "(Fig. 16); GOT Table 2"),
+    "e2": Configuration("e2", "multi-robot: centre block, 3 R1s, two learning Pioneers",
+                        "pen-multi", 80, pioneers=2, r1s=3,
+                        paper="two Pioneers can specialise differently (trees of 468 vs 256 "
+                              "nodes)"),
+}
+
+
+def experiment(config: Configuration, variant: str = "history", *, seeds: Sequence[int],
+               trials: int | None = None, max_cycles: int | None = None,
+               scene: str = SCENE, robots: Mapping[str, str] | None = None,
+               r1: str = R1, scene_params: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The experiment spec (as TOML-like data) of ``config`` for ``variant``."""
+    robots = dict(VARIANTS if robots is None else robots)
+    if variant not in robots:
+        raise ValueError(f"variant {variant!r}: not one of {', '.join(robots)}")
+    exp: dict[str, Any] = {"name": f"p2-{config.name}-{variant}",
+                           "trials": trials or config.trials, "seeds": list(seeds)}
+    if max_cycles is not None:
+        exp["max_cycles"] = max_cycles
+    groups: dict[str, Any] = {"pioneer": {"spec": robots[variant], "count": config.pioneers}}
+    if config.r1s:
+        groups["r1"] = {"spec": r1, "count": config.r1s}
+    data: dict[str, Any] = {
+        "experiment": exp,
+        "scene": {"type": scene, "arena": config.arena, **dict(scene_params or {})},
+        "robots": groups,
+        "record": {"checkpoint_every": 10, "events": False},
+    }
+    if config.switch is not None and config.switch[0] < exp["trials"]:
+        data["schedule"] = [{"trial": config.switch[0], "scene": {"arena": config.switch[1]},
+                             "note": f"configuration switched to {config.switch[1]}"}]
+    return data
+
+
+def configuration(name: str | Configuration) -> Configuration:
+    """The configuration called ``name`` (a :class:`Configuration` is returned as it is)."""
+    if isinstance(name, Configuration):
+        return name
+    try:
+        return CONFIGURATIONS[name]
+    except KeyError:
+        raise ValueError(f"configuration {name!r}: not one of {', '.join(CONFIGURATIONS)}") from None
+
+
+def run_configuration(name: str | Configuration, out_dir: str | Path, *,
+                      seeds: Sequence[int] = (0,),
+                      trials: int | None = None, variant: str = "history",
+                      max_cycles: int | None = None, pm: Any = None, quiet: bool = False,
+                      resume: bool = False, **spec_options: Any):
+    """Run configuration ``name`` for ``variant`` into ``out_dir``; returns the RunResult.
+
+    ``spec_options`` go to :func:`experiment` (``scene``, ``robots``, ``r1``,
+    ``scene_params``).
+    """
+    from ethogram.runner import run_experiment
+    from ethogram.spec import ExperimentSpec
+
+    if pm is None:
+        from ethogram.plugins import get_plugin_manager
+
+        pm = get_plugin_manager()
+    config = configuration(name)
+    data = experiment(config, variant, seeds=seeds, trials=trials, max_cycles=max_cycles,
+                      **spec_options)
+    spec = ExperimentSpec.from_dict(data, pm)
+    progress = None if quiet else _progress(f"({config.name}) {variant}")
+    return run_experiment(spec, pm, out_dir, resume=resume, progress=progress)
+
+
+def _progress(label: str):
+    def report(done: int, total: int, sim: float, wall: float) -> None:
+        end = "\n" if done == total else "\r"
+        print(f"{label}: trial {done}/{total}, {sim:.0f} s simulated in {wall:.1f} s",
+              end=end, flush=True)
+
+    return report
+
+
+# --- reading a run -----------------------------------------------------------------------------
+
+
+def learners_of(run_dir: str | Path) -> dict[tuple[int, str, str], BehaviorHistory]:
+    """``(seed, agent, learner name) -> learner`` restored from each seed's last checkpoint."""
+    from ethogram_behavior_history.figures import (
+        is_history_state,
+        latest_checkpoints,
+        learner_from_state,
+    )
+
+    found = {}
+    for seed, path in latest_checkpoints(run_dir).items():
+        data = json.loads(path.read_text(encoding="utf-8"))
+        for agent, states in sorted((data.get("learners") or {}).items()):
+            for lname, state in (states or {}).items():
+                if is_history_state(state):
+                    found[(seed, agent, lname)] = learner_from_state(state)
+    return found
+
+
+def predominant(learner: BehaviorHistory, task: str, last: int = TRACE_TRIALS
+                ) -> tuple[str | None, str | None]:
+    """At the first junction: the option with the best E_i now, and the option recommended
+    most often there (by TM, UO or GOT) over the last ``last`` trials of the task."""
+    junction = learner.first_junction(task)
+    if junction is None:
+        return None, None
+    expected = learner.option_expectations(junction)
+    best = max(expected, key=expected.get) if expected else None
+    position = junction.path()
+    trials = sorted({c.trial for c in learner.choice_trace(task)})[-last:]
+    counts: dict[str, int] = {}
+    for c in learner.choice_trace(task):
+        if c.position == position and c.trial in trials and c.criterion != "default":
+            counts[c.option] = counts.get(c.option, 0) + 1
+    used = max(counts, key=counts.get) if counts else None
+    return best, used
+
+
+def summarise(run_dir: str | Path) -> list[dict[str, Any]]:
+    """One row per (seed, learning robot, task): trials, nodes, paths, predominant options,
+    mean duration of the last 10 trials (TT) and the GOT."""
+    rows = []
+    for (seed, agent, lname), learner in learners_of(run_dir).items():
+        for task in learner.trees:
+            log = learner.trial_log(task)
+            best, used = predominant(learner, task)
+            rows.append({
+                "seed": seed, "agent": agent, "learner": lname, "task": task,
+                "trials": len(log),
+                "nodes": log[-1]["nodes"] if log else 0,
+                "max_nodes": max((r["nodes"] for r in log), default=0),
+                "paths": log[-1]["paths"] if log else 0,
+                "best_option": best, "most_recommended": used,
+                "TT": log[-1]["TT"] if log else 0.0,
+                "got": learner.got[task].rows(learner.options),
+            })
+    return rows
+
+
+def delivery_times(run_dir: str | Path, group: str = "pioneer") -> dict[str, float]:
+    """Simulated seconds per delivery over the run (all seeds), and deliveries per hour."""
+    from ethogram.runner import rundir
+
+    rows = list(rundir.read_jsonl(Path(run_dir) / rundir.METRICS))
+    sim = sum(float(r.get("sim_time", 0.0)) for r in rows)
+    delivered = sum(int(r.get("events.delivered", 0)) for r in rows)
+    return {"sim_time": sim, "deliveries": float(delivered),
+            "seconds_per_delivery": sim / delivered if delivered else float("nan"),
+            "deliveries_per_hour": 3600.0 * delivered / sim if sim else 0.0,
+            "trials": float(len(rows))}
+
+
+# --- writing the report ------------------------------------------------------------------------
+
+
+def _table(rows: Sequence[Sequence[Any]], header: Sequence[str]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for row in rows:
+        lines.append("| " + " | ".join(_cell(v) for v in row) + " |")
+    return "\n".join(lines)
+
+
+def _cell(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.1f}"
+    return "-" if value is None else str(value)
+
+
+def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str | Path, *,
+                 command: str = "", comparison: Mapping[str, Mapping[str, float]] | None = None
+                 ) -> list[Path]:
+    """Markdown page and figures of configuration ``name`` from its run directory."""
+    from ethogram_behavior_history.figures import (
+        plot_first_junction,
+        plot_nodes,
+        report,
+        task_trial_at,
+    )
+
+    config = configuration(name)
+    name = config.name
+    docs = Path(docs_dir)
+    docs.mkdir(parents=True, exist_ok=True)
+    learners = learners_of(run_dir)
+    rows = summarise(run_dir)
+    written: list[Path] = []
+    lines = [f"# Configuration ({name}): {config.title}", "",
+             f"Arena `{config.arena}`" + (f", {config.r1s} R1s" if config.r1s else "")
+             + f", {config.pioneers} learning Pioneer{'s' if config.pioneers > 1 else ''}."
+             + (f" Switched to `{config.switch[1]}` from trial {config.switch[0]}."
+                if config.switch else ""), "",
+             f"P2 reports: {config.paper}.", ""]
+    if command:
+        lines += ["Produced by", "", "```", command, "```", ""]
+    lines += ["## Per seed", "", _table(
+        [(r["seed"], r["agent"], TASK_NAMES.get(r["task"], r["task"]), r["trials"], r["nodes"],
+          r["max_nodes"], r["paths"], r["best_option"], r["most_recommended"], r["TT"])
+         for r in rows],
+        ["seed", "robot", "task", "trials", "final nodes", "max nodes", "paths",
+         "best E_i at first junction", "most recommended there (last 20 trials)",
+         "TT (cycles)"]), ""]
+    tasks = sorted({r["task"] for r in rows}, key=lambda t: "SH".find(t) % 3)
+    for task in tasks:
+        tname = TASK_NAMES.get(task, task)
+        logs = {f"seed {s} {a}": lr.trial_log(task) for (s, a, _n), lr in learners.items()
+                if task in lr.trees}
+        first = next((v for v in logs.values() if v), [])
+        switch = task_trial_at(first, config.switch[0]) if config.switch else None
+        stem = f"{name}-{tname.lower()}"
+        nodes = plot_nodes(logs, docs / f"{stem}-nodes.png", task=task, switch=switch,
+                           title=f"({name}) nodes in the tree - {tname} Task")
+        junction = plot_first_junction(logs, docs / f"{stem}-first-junction.png", task=task,
+                                       switch=switch,
+                                       title=f"({name}) E(eval) at the first junction - "
+                                             f"{tname} Task")
+        written += [nodes, junction]
+        lines += [f"## {tname} task", "", f"![nodes per trial]({nodes.name})", "",
+                  f"![E(eval) at the first junction]({junction.name})", ""]
+        for (seed, agent, _n), learner in learners.items():
+            if task not in learner.got:
+                continue
+            lines += [f"GOT of seed {seed}, {agent} (like P2 Tables 1 and 2):", "",
+                      learner.got[task].to_markdown(learner.options), ""]
+            break
+    if comparison:
+        lines += ["## Learner against no alternative behaviors and random choice", "",
+                  "Same seeds and trials; time per delivery is simulated seconds over the "
+                  "whole run divided by the deliveries.", "",
+                  _table([(variant, c["trials"], c["deliveries"], c["seconds_per_delivery"],
+                           c["deliveries_per_hour"]) for variant, c in comparison.items()],
+                         ["variant", "trials", "deliveries", "s per delivery",
+                          "deliveries per hour"]), ""]
+    text_path = docs / f"{name}-learners.txt"
+    text_path.write_text("\n".join(report(lr, title=f"({name}) seed {s} {a} {n}")
+                                   for (s, a, n), lr in learners.items()), encoding="utf-8")
+    written.append(text_path)
+    lines += [f"Trees in list notation, GOTs and choice traces (Fig. 15 style): "
+              f"[{text_path.name}]({text_path.name}).", ""]
+    page = docs / f"{name}.md"
+    page.write_text("\n".join(lines), encoding="utf-8")
+    written.append(page)
+    return written
+
+
+# --- command line ------------------------------------------------------------------------------
+
+
+def _seeds(text: str) -> list[int]:
+    from ethogram.spec import parse_seeds
+
+    value: Any = text
+    if ":" not in text:
+        value = [int(v) for v in text.split(",")]
+    return parse_seeds(value, key="--seeds")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m ethogram_behavior_history.reproduce",
+                                     description="Reproduce P2 §4 in the foraging pen.")
+    parser.add_argument("configs", nargs="+", choices=[*CONFIGURATIONS, "all"],
+                        metavar="CONFIG", help="a b c d e e2, or all")
+    parser.add_argument("--seeds", default="0:3", help="seeds: 0:5 or 0,3,7 (default 0:3)")
+    parser.add_argument("--trials", type=int, default=None,
+                        help="trials per seed (default: the configuration's)")
+    parser.add_argument("--max-cycles", type=int, default=None,
+                        help="cap on control cycles per trial (default: the scene's)")
+    parser.add_argument("--out", type=Path, default=Path("runs/behavior-history"),
+                        help="where run directories go")
+    parser.add_argument("--docs", type=Path, default=Path("docs/reproductions/behavior-history"),
+                        help="where the tables and figures go")
+    parser.add_argument("--compare", action="store_true",
+                        help="also run the forager without alternative behaviors and with "
+                             "random choice on the same seeds")
+    parser.add_argument("--resume", action="store_true", help="continue interrupted runs")
+    parser.add_argument("--quiet", action="store_true")
+    args = parser.parse_args(argv)
+    from ethogram.errors import UserError
+
+    names = list(CONFIGURATIONS) if "all" in args.configs else list(dict.fromkeys(args.configs))
+    seeds = _seeds(args.seeds)
+    try:
+        for name in names:
+            variants = ["history", "none", "random"] if args.compare else ["history"]
+            comparison = {}
+            for variant in variants:
+                run_dir = args.out / f"{name}-{variant}"
+                resume = args.resume and (run_dir / "metadata.json").is_file()
+                run_configuration(name, run_dir, seeds=seeds, trials=args.trials,
+                                  variant=variant, max_cycles=args.max_cycles,
+                                  quiet=args.quiet, resume=resume)
+                comparison[variant] = delivery_times(run_dir)
+            command = ("python -m ethogram_behavior_history.reproduce " + name
+                       + f" --seeds {args.seeds}"
+                       + (f" --trials {args.trials}" if args.trials else "")
+                       + (f" --max-cycles {args.max_cycles}" if args.max_cycles else "")
+                       + (" --compare" if args.compare else ""))
+            written = write_report(name, args.out / f"{name}-history", args.docs,
+                                   command=command,
+                                   comparison=comparison if args.compare else None)
+            print(f"({name}): wrote {', '.join(str(p) for p in written)}")
+    except UserError as exc:
+        print(f"error: {exc}")
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
