@@ -1,0 +1,125 @@
+"""The navigation scene: Gymnasium API, P1's inputs, starts, events, determinism."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import ethogram_navigation
+from ethogram_navigation import GYMNASIUM_ID, NavigationEnv
+
+
+@pytest.mark.parametrize("kwargs", [
+    {}, {"arena": "khepera-free", "start": "random"}, {"action_type": "behavior"},
+    {"arena": "khepera-free", "start": "wall_right", "max_steps": 50}])
+def test_passes_the_gymnasium_env_checker(kwargs):
+    env = gymnasium.make(GYMNASIUM_ID, **kwargs)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*infinity.*")  # the goal sensor's range
+        check_env(env.unwrapped, skip_render_check=True)
+
+
+def test_is_registered_as_an_ethogram_scene(ethogram_installed_pm):
+    factory = ethogram_installed_pm.registry("scene").get("navigation")
+    env = factory(robots={"khepera": 1}, arena="khepera-free")
+    assert env.agent == "khepera_0"
+    assert isinstance(env, NavigationEnv)
+
+
+def test_observation_carries_p1_inputs():
+    env = NavigationEnv(arena="khepera-goal")
+    obs, _ = env.reset(seed=0)
+    ir = obs["ir"]
+    assert float(obs["d_left"]) == max(ir[0], ir[1])  # P1 §3.1
+    assert float(obs["d_forward"]) == max(ir[2], ir[3])
+    assert float(obs["d_right"]) == max(ir[4], ir[5])
+    pose = env.pose
+    gx, gy = 0.88, 0.88  # khepera-goal's goal region
+    want = (math.atan2(gy - pose.y, gx - pose.x) - pose.theta + math.pi) % (2 * math.pi) - math.pi
+    assert float(obs["alpha"]) == pytest.approx(want)
+    assert float(obs["goal_distance"]) == pytest.approx(math.hypot(gx - pose.x, gy - pose.y))
+    assert env.observation_space.contains(obs)
+
+
+def test_random_free_start_sees_nothing_and_wall_start_sees_its_wall():
+    free = NavigationEnv(arena="khepera-free", start="random")
+    for seed in range(5):
+        obs, _ = free.reset(seed=seed)
+        assert max(float(obs[k]) for k in ("d_left", "d_forward", "d_right")) < 50
+    for side, key, other in (("wall_left", "d_left", "d_right"),
+                             ("wall_right", "d_right", "d_left")):
+        env = NavigationEnv(arena="khepera-free", start=side)
+        for seed in range(5):
+            obs, _ = env.reset(seed=seed)
+            assert float(obs[key]) > 100 and float(obs[other]) < 50
+
+
+def test_driving_into_a_wall_bumps_and_terminates():
+    env = NavigationEnv(arena="khepera-free", start=[0.5, 0.5, 0.0], max_steps=None)
+    env.reset(seed=0)
+    for step in range(2000):
+        obs, reward, terminated, truncated, info = env.step((0.04, 0.04))
+        if terminated:
+            break
+    assert info["events"] == ("bump",) and reward == -1.0 and obs["bump"] == 1
+    assert env.pose.x > 0.9  # it reached the right-hand wall
+    assert 0.45 / 0.004 < step < 0.5 / 0.0035  # 0.47 m at 4 mm per step (40 mm/s, 0.1 s)
+
+
+def test_reaching_the_goal_terminates_with_the_goal_event():
+    env = NavigationEnv(arena="khepera-goal", start=[0.8, 0.88, 0.0], max_steps=None)
+    env.reset(seed=0)
+    for _ in range(200):
+        obs, reward, terminated, truncated, info = env.step((0.04, 0.04))
+        if terminated:
+            break
+    assert "goal" in info["events"] and reward >= 1.0
+    assert float(obs["goal_distance"]) < env.goal_radius == pytest.approx(0.06)
+
+
+def test_behavior_actions_apply_p1_basic_behaviors():
+    env = NavigationEnv(arena="khepera-free", start=[0.5, 0.5, 0.0], action_type="behavior")
+    assert env.behavior_names == ethogram_navigation.KHEPERA_BEHAVIORS
+    env.reset(seed=0)
+    for _ in range(50):
+        env.step(3)  # B4 turn on the right: (2, -2), on the spot
+    pose = env.pose
+    assert math.hypot(pose.x - 0.5, pose.y - 0.5) < 0.01 and pose.theta < -0.5
+
+
+def test_same_seed_same_episode():
+    def run():
+        env = NavigationEnv(arena="khepera-free", start="random")
+        obs, _ = env.reset(seed=3)
+        out = []
+        for _ in range(30):
+            obs, *_ = env.step((0.02, 0.01))
+            out.append(obs["ir"].tolist())
+        return env.pose, out
+
+    assert run() == run()
+
+
+def test_truncation_and_bad_arguments():
+    env = NavigationEnv(arena="khepera-free", start="random", max_steps=3)
+    env.reset(seed=0)
+    results = [env.step((0.0, 0.0)) for _ in range(3)]
+    assert [r[3] for r in results] == [False, False, True]
+    with pytest.raises(ValueError, match="action_type: 'joystick'"):
+        NavigationEnv(action_type="joystick")
+    with pytest.raises(ValueError, match="navigation is a single-robot scene"):
+        NavigationEnv(robots={"khepera": 2})
+    with pytest.raises(Exception, match="nowhere"):
+        NavigationEnv(start="nowhere")
+
+
+def test_rgb_array_rendering():
+    env = NavigationEnv(arena="khepera-goal", render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
