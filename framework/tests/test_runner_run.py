@@ -332,3 +332,22 @@ def test_run_cli_prints_a_summary_and_bad_input_is_one_line(tmp_path, cli, capsy
         assert cli(*argv) == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and message in err, err
+
+
+def test_progress_bar_shows_trials_speed_factor_and_eta_only_on_a_terminal(capsys, monkeypatch):
+    from ethogram.runner.progress import Progress
+
+    with Progress("forage") as quiet:  # stderr is captured here: not a terminal
+        quiet(1, 10, 5.0, 0.01)
+    assert capsys.readouterr().err == ""
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    monkeypatch.setenv("COLUMNS", "120")
+    monkeypatch.setenv("LINES", "40")
+    with Progress("forage") as bar:
+        bar(1, 10, 5.0, 0.01)
+        bar(4, 10, 20.0, 0.04)
+    err = capsys.readouterr().err
+    assert "forage" in err and "4/10" in err and "sim/wall 500x" in err and "<" in err  # ETA
+    with Progress("forage", enabled=False) as off:  # --quiet
+        off(4, 10, 20.0, 0.04)
+    assert capsys.readouterr().err == ""
