@@ -71,8 +71,8 @@ class Stage:
 
 
 STAGES: dict[str, Stage] = {
-    "a2": Stage("a2", "khepera-free", "free"),
-    "a2_prime": Stage("a2_prime", "khepera-free", "free"),
+    "a2": Stage("a2", "khepera-free", "random"),
+    "a2_prime": Stage("a2_prime", "khepera-free", "random"),
     "a1": Stage("a1", "khepera-free", "wall_left", ("a2",)),
     "a1_prime": Stage("a1_prime", "khepera-free", "wall_right", ("a2_prime",)),
     "a0": Stage("a0", "khepera-goal", None, ("a1", "a1_prime", "a2", "a2_prime"), goal=True),
