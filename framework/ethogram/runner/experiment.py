@@ -168,7 +168,7 @@ class Runner:
             stored = json.loads((d / rundir.METADATA).read_text(encoding="utf-8"))
             mine = json.loads(meta_text)
             for key in sorted(set(stored) | set(mine)):
-                if stored.get(key) != mine.get(key):
+                if key != "spec_file" and stored.get(key) != mine.get(key):
                     raise UserError(f"--resume: {d} was made with a different {key!r} than "
                                     f"this command gives; resume with the same spec, --seeds, "
                                     f"--trials and --set, or start a new run with another --out")
@@ -237,13 +237,13 @@ class Runner:
         status = "interrupted"
         started = time.perf_counter()
         sim_total = 0.0
+        env = None  # kept while the conditions stay (each trial resets it with its seed)
+        env_kwargs: dict[str, Any] | None = None
         try:
             for si in range(point["seed_index"], len(seeds)):
                 seed = seeds[si]
                 first = point["next_trial"] if si == point["seed_index"] else 0
                 robots = self._restore(seed, point["robots"]) if first > 0 else {}
-                env = None
-                env_kwargs: dict[str, Any] | None = None
                 for trial in range(first, trials):
                     conditions = self.schedule.at(trial)
                     kwargs = scene_kwargs(self.spec, self.factory, conditions)
@@ -268,10 +268,10 @@ class Runner:
                     if self.progress is not None:
                         self.progress(done, self.total, sim_total,
                                       time.perf_counter() - started)
-                if env is not None:
-                    env.close()
             status = "completed"
         finally:
+            if env is not None:
+                env.close()
             result = RunResult(d, seeds, trials, done, status,
                                time.perf_counter() - started, sim_total)
             hook.ethogram_run_end(run=run_info, summary=attrs.asdict(result, recurse=False)
