@@ -7,9 +7,10 @@ all rays and all shapes does the whole sweep in one call. Why not pymunk's own q
 hundreds of rays per step. pymunk stays the reference (:mod:`ethogram_world2d.raycast`) and
 the tests hold this module to it.
 
-The geometry tests copy Chipmunk's own segment queries (``cpPolyShapeSegmentQuery`` and
-``CircleSegmentQuery``), so the two paths agree to rounding, including in the corner cases
-(a ray starting inside a shape does not hit it).
+The geometry tests copy Chipmunk's own segment queries (``cpShapeSegmentQuery``,
+``cpPolyShapeSegmentQuery``, ``CircleSegmentQuery``), so the two paths agree to rounding,
+including in the corner cases: a ray that starts inside (or on) a shape hits it at distance 0
+— a sensor buried in an obstacle reads it as touching.
 
 This module is imported lazily by the world (``import numba`` alone takes a few hundred
 milliseconds) and every kernel is compiled with ``cache=True``: the first call in a fresh
@@ -20,7 +21,8 @@ Geometry arrays (built by :class:`ethogram_world2d.raycast.Geometry`):
 * ``pose[b] = (x, y, theta)`` of dynamic body slot ``b`` (robots first, then blocks);
 * polygons: ``poly_body[p]`` (body slot, or -1 for static), vertex range
   ``poly_start[p] .. poly_start[p + 1]`` into ``poly_local`` (body frame; arena frame when
-  static), counter-clockwise; ``wverts`` receives them in the arena frame;
+  static), counter-clockwise; ``wverts``, ``edges`` and ``pbound`` receive their arena-frame
+  vertices, edges and bounding circles (:func:`prepare`);
 * circles: ``circ_body[c]`` (or -1), ``circ_local[c] = (x, y, r)``.
 """
 
@@ -79,12 +81,19 @@ def normal(key, step, g):
 
 
 @numba.njit(cache=True)
-def world_vertices(pose, poly_body, poly_start, poly_local, wverts):
-    """Transform every polygon's vertices into the arena frame."""
+def prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound):
+    """Bring the polygons to the arena frame for this step: vertices, edges, bounds.
+
+    ``edges[v] = (nx, ny, d0, t_min, t_max)`` for the edge from vertex ``v`` to the next:
+    outward unit normal, ``n . p`` on the edge, and the edge's extent along its tangent
+    (Chipmunk's splitting planes). ``pbound[p] = (cx, cy, r)`` bounds polygon ``p``.
+    """
     for p in range(poly_body.shape[0]):
         b = poly_body[p]
+        v0 = poly_start[p]
+        v1 = poly_start[p + 1]
         if b < 0:
-            for v in range(poly_start[p], poly_start[p + 1]):
+            for v in range(v0, v1):
                 wverts[v, 0] = poly_local[v, 0]
                 wverts[v, 1] = poly_local[v, 1]
         else:
@@ -92,65 +101,110 @@ def world_vertices(pose, poly_body, poly_start, poly_local, wverts):
             y = pose[b, 1]
             c = math.cos(pose[b, 2])
             s = math.sin(pose[b, 2])
-            for v in range(poly_start[p], poly_start[p + 1]):
+            for v in range(v0, v1):
                 lx = poly_local[v, 0]
                 ly = poly_local[v, 1]
                 wverts[v, 0] = x + c * lx - s * ly
                 wverts[v, 1] = y + s * lx + c * ly
-
-
-@numba.njit(cache=True)
-def first_hit(ax, ay, bx, by, skip1, skip2, pose, poly_body, poly_start, wverts,
-              circ_body, circ_local):
-    """First shape the segment a->b meets, skipping body slots ``skip1`` and ``skip2``.
-
-    Returns ``(alpha, slot)``: the fraction of the segment at the hit (1.0 and -2 when nothing
-    is hit) and the body slot hit (-1 for static geometry).
-    """
-    best = 1.0
-    hit = -2
-    for p in range(poly_body.shape[0]):
-        owner = poly_body[p]
-        if owner >= 0 and (owner == skip1 or owner == skip2):
-            continue
-        v0 = poly_start[p]
-        v1 = poly_start[p + 1]
-        n = v1 - v0
-        for i in range(n):
-            px = wverts[v0 + i, 0]
-            py = wverts[v0 + i, 1]
-            qx = wverts[v0 + (i + 1) % n, 0]
-            qy = wverts[v0 + (i + 1) % n, 1]
+        cx = 0.0
+        cy = 0.0
+        for v in range(v0, v1):
+            cx += wverts[v, 0]
+            cy += wverts[v, 1]
+        cx /= v1 - v0
+        cy /= v1 - v0
+        r2 = 0.0
+        for v in range(v0, v1):
+            dx = wverts[v, 0] - cx
+            dy = wverts[v, 1] - cy
+            if dx * dx + dy * dy > r2:
+                r2 = dx * dx + dy * dy
+        pbound[p, 0] = cx
+        pbound[p, 1] = cy
+        pbound[p, 2] = math.sqrt(r2) + 1e-9
+        for v in range(v0, v1):
+            w = v + 1 if v + 1 < v1 else v0
+            px = wverts[v, 0]
+            py = wverts[v, 1]
+            qx = wverts[w, 0]
+            qy = wverts[w, 1]
             ex = qx - px
             ey = qy - py
             length = math.sqrt(ex * ex + ey * ey)
             if length == 0.0:
+                edges[v, 0] = 0.0
+                edges[v, 1] = 0.0
+                edges[v, 2] = np.inf
+                edges[v, 3] = 0.0
+                edges[v, 4] = 0.0
                 continue
             nx = ey / length  # outward normal of a counter-clockwise polygon
             ny = -ex / length
+            edges[v, 0] = nx
+            edges[v, 1] = ny
+            edges[v, 2] = px * nx + py * ny
+            edges[v, 3] = nx * py - ny * px
+            edges[v, 4] = nx * qy - ny * qx
+
+
+@numba.njit(cache=True)
+def first_hit(ax, ay, bx, by, skip1, skip2, pose, poly_body, poly_start, edges, pbound,
+              circ_body, circ_local):
+    """First shape the segment a->b meets, skipping body slots ``skip1`` and ``skip2``.
+
+    Returns ``(alpha, slot)``: the fraction of the segment at the hit (1.0 and -2 when nothing
+    is hit) and the body slot hit (-1 for static geometry). ``edges`` and ``pbound`` come
+    from :func:`prepare`.
+    """
+    best = 1.0
+    hit = -2
+    sx = bx - ax
+    sy = by - ay
+    ss = sx * sx + sy * sy
+    for p in range(poly_body.shape[0]):
+        owner = poly_body[p]
+        if owner >= 0 and (owner == skip1 or owner == skip2):
+            continue
+        # cull: the polygon's bounding circle is farther from the segment than its radius
+        cx = pbound[p, 0] - ax
+        cy = pbound[p, 1] - ay
+        u = (cx * sx + cy * sy) / ss if ss > 0.0 else 0.0
+        if u < 0.0:
+            u = 0.0
+        elif u > 1.0:
+            u = 1.0
+        dx = cx - u * sx
+        dy = cy - u * sy
+        rad = pbound[p, 2]
+        if dx * dx + dy * dy > rad * rad:
+            continue
+        if best < 1.0 and (cx * sx + cy * sy) - rad * math.sqrt(ss) > best * ss:
+            continue  # the whole polygon lies beyond the nearest hit so far
+        deepest = -np.inf
+        for v in range(poly_start[p], poly_start[p + 1]):
+            nx = edges[v, 0]
+            ny = edges[v, 1]
             an = ax * nx + ay * ny
-            d = an - (px * nx + py * ny)
+            d = an - edges[v, 2]
+            if d > deepest:
+                deepest = d
             if d < 0.0:
                 continue
-            bn = bx * nx + by * ny
-            den = an - bn
+            den = an - (bx * nx + by * ny)
             if den == 0.0:
                 continue
             t = d / den
-            if t < 0.0 or t > 1.0:
+            if t < 0.0 or t > 1.0 or t >= best:
                 continue
-            hx = ax + (bx - ax) * t
-            hy = ay + (by - ay) * t
+            hx = ax + sx * t
+            hy = ay + sy * t
             dt = nx * hy - ny * hx
-            dt_min = nx * py - ny * px
-            dt_max = nx * qy - ny * qx
-            if dt_max < dt_min:
-                tmp = dt_min
-                dt_min = dt_max
-                dt_max = tmp
-            if dt_min <= dt <= dt_max and t < best:
+            if edges[v, 3] <= dt <= edges[v, 4]:
                 best = t
                 hit = owner
+        if deepest <= 0.0:  # the segment starts inside (or on) the polygon: Chipmunk's alpha 0
+            best = 0.0
+            hit = owner
     for c in range(circ_body.shape[0]):
         owner = circ_body[c]
         if owner >= 0 and (owner == skip1 or owner == skip2):
@@ -171,6 +225,10 @@ def first_hit(ax, ay, bx, by, skip1, skip2, pose, poly_body, poly_start, wverts,
         daa = dax * dax + day * day
         dab = dax * dbx + day * dby
         dbb = dbx * dbx + dby * dby
+        if daa <= r * r:  # starts inside (or on) the circle
+            best = 0.0
+            hit = owner
+            continue
         qa = daa - 2.0 * dab + dbb
         qb = dab - daa
         det = qb * qb - qa * (daa - r * r)
@@ -183,10 +241,12 @@ def first_hit(ax, ay, bx, by, skip1, skip2, pose, poly_body, poly_start, wverts,
 
 
 @numba.njit(cache=True)
-def cast(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
+def cast(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, edges, pbound,
          circ_body, circ_local, out_dist, out_hit):
-    """Distance along each ray to the first shape (``ray_range`` when none), and what it hit."""
-    world_vertices(pose, poly_body, poly_start, poly_local, wverts)
+    """Distance along each ray to the first shape (``ray_range`` when none), and what it hit.
+
+    Needs :func:`prepare` for this step's poses first.
+    """
     for k in range(ray_robot.shape[0]):
         r = ray_robot[k]
         x = pose[r, 0]
@@ -199,8 +259,8 @@ def cast(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_loca
         length = ray_range[k]
         ex = ox + length * math.cos(a)
         ey = oy + length * math.sin(a)
-        alpha, hit = first_hit(ox, oy, ex, ey, r, r, pose, poly_body, poly_start, wverts,
-                               circ_body, circ_local)
+        alpha, hit = first_hit(ox, oy, ex, ey, r, r, pose, poly_body, poly_start, edges,
+                               pbound, circ_body, circ_local)
         out_dist[k] = alpha * length
         out_hit[k] = hit
 
@@ -234,10 +294,11 @@ def respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model,
 
 @numba.njit(cache=True)
 def sense(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
-          circ_body, circ_local, out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index,
-          s_model, s_params, s_key, step, out):
-    """:func:`cast` then :func:`respond`, in one call."""
-    cast(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
+          edges, pbound, circ_body, circ_local, out_dist, out_hit, rd_first, rd_count,
+          rd_sensor, rd_index, s_model, s_params, s_key, step, out):
+    """:func:`prepare`, :func:`cast` then :func:`respond`, in one call."""
+    prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound)
+    cast(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, edges, pbound,
          circ_body, circ_local, out_dist, out_hit)
     respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model, s_params,
             s_key, step, out)
@@ -245,12 +306,12 @@ def sense(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_loc
 
 @numba.njit(cache=True)
 def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise, cam_key,
-           cam_miss, cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, poly_body, poly_start, wverts,
-           circ_body, circ_local, step, out):
+           cam_miss, cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, poly_body, poly_start,
+           edges, pbound, circ_body, circ_local, step, out):
     """Colour-blob camera: per camera and class, the nearest visible, unmissed target.
 
-    ``out[cam_off[k] + row] = (seen, bearing, distance, angular width)``. ``wverts`` must be
-    current (call after :func:`sense` or :func:`world_vertices`).
+    ``out[cam_off[k] + row] = (seen, bearing, distance, angular width)``. ``edges`` and
+    ``pbound`` must be current (call after :func:`sense` or :func:`prepare`).
     """
     for k in range(cam_robot.shape[0]):
         r = cam_robot[k]
@@ -287,7 +348,7 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
             if bearing < -half or bearing > half:
                 continue
             alpha, _hit = first_hit(cx, cy, tx, ty, r, b, pose, poly_body, poly_start,
-                                    wverts, circ_body, circ_local)
+                                    edges, pbound, circ_body, circ_local)
             if alpha * dist < dist - tgt_r[j] - 1e-9:
                 continue
             if uniform(cam_key[k], step, j) < cam_miss[k, tgt_cls[j]]:
@@ -307,29 +368,72 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
 
 
 @numba.njit(cache=True)
-def drive(bodies, robot_row, ctrl_row, v, w, out):
-    """Velocities for ``pymunk.batch.set_space_bodies``: every body keeps its own, except the
-    control bodies, which get the commanded speed along their robot's current heading.
+def control(cmd, queue, lat, head, freeze_left, freeze_len, freeze_p, applied, u, z, top,
+            noise, base, pose, ctrl_row, period, out):
+    """From commands to control-body velocities, for every robot at once.
 
-    ``bodies`` rows are ``(angle, x, y, vx, vy, w)`` in pymunk's native order; ``out`` rows
-    are ``(vx, vy, w)``.
+    Per robot ``i``: a non-finite command is refused (returns ``i``; -1 when all are fine);
+    the command goes through a ring buffer of ``lat[i]`` control periods (sense-act latency);
+    a control freeze starts with probability ``freeze_p[i]`` (uniform draw ``u[i]``) and for
+    ``freeze_len[i]`` periods holds the last applied command; wheel speeds are clipped to
+    ``top[i]`` and multiplied by ``1 + noise[i] * z[i, wheel]``; then the control body is aimed
+    along the chord of the arc the command describes: direction ``theta + w T / 2``, speed
+    ``v sinc(w T / 2)`` — a free robot ends the period exactly where the arc ends, and strays
+    from it by at most ``v T (w T) / 8`` inside (0.6 mm for a Pioneer at 0.5 m/s, 1 rad/s).
+    That is one write per control period instead of one per physics sub-step.
+
+    ``out`` rows are ``(vx, vy, w)`` in pymunk's native order and already hold every other
+    body's current velocity (:func:`gather`).
     """
-    for i in range(bodies.shape[0]):
-        out[i, 0] = bodies[i, 3]
-        out[i, 1] = bodies[i, 4]
-        out[i, 2] = bodies[i, 5]
-    for i in range(robot_row.shape[0]):
-        th = bodies[robot_row[i], 0]
-        out[ctrl_row[i], 0] = v[i] * math.cos(th)
-        out[ctrl_row[i], 1] = v[i] * math.sin(th)
-        out[ctrl_row[i], 2] = w[i]
+    n = cmd.shape[0]
+    for i in range(n):
+        if not (math.isfinite(cmd[i, 0]) and math.isfinite(cmd[i, 1])):
+            return i
+    for i in range(n):
+        left = cmd[i, 0]
+        right = cmd[i, 1]
+        if lat[i] > 0:
+            h = head[i]
+            ql = queue[i, h, 0]
+            qr = queue[i, h, 1]
+            queue[i, h, 0] = left
+            queue[i, h, 1] = right
+            head[i] = (h + 1) % lat[i]
+            left = ql
+            right = qr
+        if freeze_p[i] > 0.0:
+            if freeze_left[i] == 0 and u[i] < freeze_p[i]:
+                freeze_left[i] = freeze_len[i]
+            if freeze_left[i] > 0:
+                freeze_left[i] -= 1
+                left = applied[i, 0]
+                right = applied[i, 1]
+        applied[i, 0] = left
+        applied[i, 1] = right
+        t = top[i]
+        left = min(t, max(-t, left)) * (1.0 + noise[i] * z[i, 0])
+        right = min(t, max(-t, right)) * (1.0 + noise[i] * z[i, 1])
+        v = 0.5 * (left + right)
+        w = (right - left) / base[i]
+        half = 0.5 * w * period
+        speed = v * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
+        th = pose[i, 2] + half
+        out[ctrl_row[i], 0] = speed * math.cos(th)
+        out[ctrl_row[i], 1] = speed * math.sin(th)
+        out[ctrl_row[i], 2] = w
+    return -1
 
 
 @numba.njit(cache=True)
-def gather(bodies, slot_row, pose):
-    """``pose[slot] = (x, y, theta)`` from pymunk's native-order rows."""
+def gather(bodies, slot_row, pose, velocities):
+    """``pose[slot] = (x, y, theta)`` and ``velocities[row] = (vx, vy, w)`` from pymunk's
+    native-order rows ``(angle, x, y, vx, vy, w)``."""
     for b in range(slot_row.shape[0]):
         row = slot_row[b]
         pose[b, 0] = bodies[row, 1]
         pose[b, 1] = bodies[row, 2]
         pose[b, 2] = bodies[row, 0]
+    for row in range(bodies.shape[0]):
+        velocities[row, 0] = bodies[row, 3]
+        velocities[row, 1] = bodies[row, 4]
+        velocities[row, 2] = bodies[row, 5]

@@ -60,6 +60,8 @@ DEFAULT_COLORS = {
     "floor": (200, 200, 200),
     "landmark": (60, 180, 75),
 }
+#: metres: side of a block (diameter of a round one) when the layout gives none
+DEFAULT_BLOCK_SIZE = 0.15
 #: darkness of a floor region when the layout gives none, by kind
 DEFAULT_DARKNESS = {"floor": 0.0, "home": 0.0, "goal": 0.0, "dark": 1.0}
 
@@ -276,7 +278,7 @@ class Arena:
         blocks = []
         for i, t in enumerate(_array(data, "blocks", _BLOCK_KEYS, file)):
             key = f"blocks[{i}]"
-            shape = ctx.shape(t, key, default="box")
+            shape = ctx.shape(t, key, default="box", size=DEFAULT_BLOCK_SIZE)
             blocks.append(Block(
                 _name(t, "blocks", i, file), shape,
                 mass=_positive(t, "mass", file, key + ".", default=0.2),
@@ -384,7 +386,9 @@ class _Context:
     width: float
     height: float
 
-    def shape(self, t: Mapping[str, Any], key: str, default: str = "box") -> Shape:
+    def shape(self, t: Mapping[str, Any], key: str, default: str = "box",
+              size: float | None = None) -> Shape:
+        """The shape of table ``t``; ``size`` is the default side / diameter, if any."""
         kind = t.get("shape", default)
         if kind not in SHAPES:
             close = suggest(str(kind), SHAPES)
@@ -397,11 +401,13 @@ class _Context:
         y = _number(t, "y", f, p, required=True)
         theta = _number(t, "theta", f, p, default=0.0)
         if kind == "box":
-            shape = Shape("box", x, y, theta, w=_positive(t, "w", f, p, required=True),
-                          h=_positive(t, "h", f, p, required=True))
+            need = size is None
+            shape = Shape("box", x, y, theta,
+                          w=_positive(t, "w", f, p, required=need, default=size or 0.0),
+                          h=_positive(t, "h", f, p, required=need, default=size or 0.0))
         elif kind == "circle":
-            shape = Shape("circle", x, y, theta, radius=_positive(t, "radius", f, p,
-                                                                  required=True))
+            shape = Shape("circle", x, y, theta, radius=_positive(
+                t, "radius", f, p, required=size is None, default=(size or 0.0) / 2))
         else:
             points = t.get("points")
             if (not isinstance(points, list) or len(points) < 3 or not all(

@@ -42,6 +42,8 @@ class Geometry:
     poly_start: np.ndarray
     poly_local: np.ndarray
     wverts: np.ndarray
+    edges: np.ndarray
+    pbound: np.ndarray
     circ_body: np.ndarray
     circ_local: np.ndarray
 
@@ -72,6 +74,8 @@ class GeometryBuilder:
             poly_start=np.array(starts, dtype=np.int64),
             poly_local=np.array(local, dtype=np.float64).reshape(-1, 2),
             wverts=np.zeros((len(local), 2)),
+            edges=np.zeros((len(local), 5)),
+            pbound=np.zeros((len(self.polys), 3)),
             circ_body=np.array([o for o, _ in self.circles], dtype=np.int64),
             circ_local=np.array([c for _, c in self.circles], dtype=np.float64).reshape(-1, 3),
         )
@@ -235,12 +239,14 @@ class SensorPlan:
         readings = np.empty(len(self.rd_first))
         if len(self.ray_robot):
             _kernels.sense(pose, self.ray_robot, self.ray_local, self.ray_range, g.poly_body,
-                           g.poly_start, g.poly_local, g.wverts, g.circ_body, g.circ_local,
+                           g.poly_start, g.poly_local, g.wverts, g.edges, g.pbound,
+                           g.circ_body, g.circ_local,
                            self.out_dist, self.out_hit, self.rd_first, self.rd_count,
                            self.rd_sensor, self.rd_index, self.s_model, self.s_params,
                            self.s_key, step, readings)
         else:
-            _kernels.world_vertices(pose, g.poly_body, g.poly_start, g.poly_local, g.wverts)
+            _kernels.prepare(pose, g.poly_body, g.poly_start, g.poly_local, g.wverts, g.edges,
+                             g.pbound)
         r32 = readings.astype(np.float32)
         n_rows = int(self.cam_off[-1])
         if n_rows:
@@ -248,8 +254,8 @@ class SensorPlan:
             _kernels.camera(pose, self.cam_robot, self.cam_mount, self.cam_fov, self.cam_range,
                             self.cam_noise, self.cam_dnoise, self.cam_key, self.cam_miss,
                             self.cam_row, self.cam_off, self.tgt_body, self.tgt_xy, self.tgt_r,
-                            self.tgt_cls, g.poly_body, g.poly_start, g.wverts, g.circ_body,
-                            g.circ_local, step, cams)
+                            self.tgt_cls, g.poly_body, g.poly_start, g.edges, g.pbound,
+                            g.circ_body, g.circ_local, step, cams)
             c32 = cams.astype(np.float32)
         else:
             c32 = None
@@ -274,9 +280,12 @@ class SensorPlan:
         from ethogram_world2d import _kernels
 
         g = world._geometry
-        _kernels.cast(world.pose_array, self.ray_robot, self.ray_local, self.ray_range,
-                      g.poly_body, g.poly_start, g.poly_local, g.wverts, g.circ_body,
-                      g.circ_local, self.out_dist, self.out_hit)
+        pose = world.pose_array
+        _kernels.prepare(pose, g.poly_body, g.poly_start, g.poly_local, g.wverts, g.edges,
+                         g.pbound)
+        _kernels.cast(pose, self.ray_robot, self.ray_local, self.ray_range, g.poly_body,
+                      g.poly_start, g.edges, g.pbound, g.circ_body, g.circ_local,
+                      self.out_dist, self.out_hit)
         return self.out_dist
 
 

@@ -19,7 +19,7 @@ from ethogram_world2d.arena import Arena
 from ethogram_world2d.body import DriveBody
 from ethogram_world2d.world import RobotHandle, World
 
-__all__ = ["probe_robot", "ProbeBody", "PROBE_ARENA"]
+__all__ = ["probe_robot", "ProbeBody", "PROBE_ARENA", "box_arena"]
 
 #: the probe's arena, as a TOML-shaped dict
 PROBE_ARENA = {
@@ -44,6 +44,13 @@ class ProbeBody(DriveBody):
 
     def make_sensors(self) -> Mapping[str, Sensor]:
         return self.mounted
+
+
+def box_arena(width: float = 2.0, height: float = 2.0, **tables) -> Arena:
+    """A walled ``width x height`` arena with the given tables (``blocks=[{...}]``...)."""
+    data: dict = {"arena": {"name": "test", "width": width, "height": height}}
+    data.update(tables)
+    return Arena.from_dict(data)
 
 
 def probe_robot(sensor_cls: type[Sensor], seed: int = 0) -> RobotHandle:

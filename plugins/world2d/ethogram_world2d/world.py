@@ -11,9 +11,9 @@ it knows nothing of controllers. The loop is::
     world.events("pioneer_0")                                     # ("bump", ...)
 
 **Control period and sub-steps.** ``step`` advances ``control_period`` seconds in ``substeps``
-equal physics steps; commands are held over the period (zero-order hold). Before every
-physics sub-step the drive is re-aimed along each robot's current heading, so a robot turning
-while it moves follows an arc, not a polyline of period-long chords.
+equal physics steps; commands are held over the period (zero-order hold). Each robot's drive
+is aimed once per period along the chord of the arc its command describes
+(:func:`ethogram_world2d._kernels.drive`), so a free robot ends the period where the arc ends.
 
 **Differential drive, physically.** Each robot body is dragged by a kinematic *control body*
 through a pivot joint and a gear joint whose forces are capped at the motors' force and torque
@@ -35,8 +35,8 @@ only from the seed. The same seed and commands give bit-identical trajectories.
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Mapping, Sequence
+from itertools import chain
 from typing import Any
 
 import attrs
@@ -87,9 +87,6 @@ class _Robot:
     pm_body: Any = None
     control: Any = None
     shape: Any = None
-    queue: deque = attrs.field(factory=deque)
-    freeze_left: int = 0
-    applied: Command = _STOP
     keys: dict[int, int] = attrs.field(factory=dict)  # id(sensor) -> noise key
     odometry: dict[int, list[float]] = attrs.field(factory=dict)
 
@@ -180,11 +177,23 @@ class World:
         self.steps = 0
         self.time = 0.0
         self._build()
+        n = len(self._robots)
+        period = self.control_period
+        lat = [round(r.params.latency / period) for r in self._robots]
+        self._lat = np.array(lat, dtype=np.int64)
+        self._queue = np.zeros((n, max(lat, default=0) or 1, 2))
+        self._head = np.zeros(n, dtype=np.int64)
+        self._freeze_left = np.zeros(n, dtype=np.int64)
+        self._freeze_len = np.array([max(1, round(r.params.freeze_duration / period))
+                                     for r in self._robots], dtype=np.int64)
+        self._freeze_p = np.array([r.params.freeze_rate * period for r in self._robots])
+        self._any_freeze = bool(np.any(self._freeze_p > 0))
+        self._no_draw = np.zeros(n)
+        self._applied = np.zeros((n, 2))
+        self._top = np.array([r.params.max_wheel_speed for r in self._robots])
+        self._noise = np.array([r.params.wheel_noise for r in self._robots])
+        self._base = np.array([r.params.wheel_base for r in self._robots])
         for i, r in enumerate(self._robots):
-            lat = round(r.params.latency / self.control_period)
-            r.queue = deque([_STOP] * lat)
-            r.freeze_left = 0
-            r.applied = _STOP
             r.keys = {id(s): noise.derive_key(self.seed, i, k)
                       for k, s in r.body.sensors().items()}
             for s in r.body.sensors().values():
@@ -192,6 +201,7 @@ class World:
             r.odometry = {id(s): [r.start.x, r.start.y, r.start.theta]
                           for s in r.body.sensors().values() if isinstance(s, OdometrySensor)}
         self._events = [set() for _ in self._robots]
+        self._odometers = [(i, r) for i, r in enumerate(self._robots) if r.odometry]
         self._plan()
         return self.observe()
 
@@ -316,8 +326,6 @@ class World:
         self._set_arr = np.zeros((self._n_rows, 3))
         self._set_buf = pymunk.batch.Buffer()
         self._set_buf.set_float_buf(self._set_arr)
-        self._v = np.zeros(n_robots)
-        self._w = np.zeros(n_robots)
         self.pose_array = np.zeros((len(slots), 3))
         self._prev_pose = np.zeros((n_robots, 3))
         self._sync()
@@ -358,7 +366,7 @@ class World:
         buf.clear()
         pymunk.batch.get_space_bodies(self._space, _BODY_FIELDS, buf)
         rows = np.frombuffer(buf.float_buf()).reshape(self._n_rows, 6)
-        _kernels.gather(rows, self._slot_row, self.pose_array)
+        _kernels.gather(rows, self._slot_row, self.pose_array, self._set_arr)
 
     def _plan(self) -> None:
         """Lay out the batched sensor arrays once per reset."""
@@ -393,67 +401,58 @@ class World:
             if len(cmds) != n:
                 raise ValueError(f"expected {n} commands (one per robot), got {len(cmds)}")
         rng = self._rng
-        wheel = rng.standard_normal(2 * n) if n else ()
-        v, w = self._v, self._w
-        for i, r in enumerate(robots):
-            cmd = cmds[i]
-            left, right = float(cmd[0]), float(cmd[1])
-            if not (math.isfinite(left) and math.isfinite(right)):
-                raise ValueError(f"robot {r.name!r}: non-finite command {cmd!r}")
-            p = r.params
-            if r.queue:
-                r.queue.append((left, right))
-                left, right = r.queue.popleft()
-            if p.freeze_rate > 0.0:
-                if r.freeze_left == 0 and rng.random() < p.freeze_rate * self.control_period:
-                    r.freeze_left = max(1, round(p.freeze_duration / self.control_period))
-                if r.freeze_left > 0:
-                    r.freeze_left -= 1
-                    left, right = r.applied
-            r.applied = (left, right)
-            top = p.max_wheel_speed
-            left = min(top, max(-top, left)) * (1.0 + p.wheel_noise * wheel[2 * i])
-            right = min(top, max(-top, right)) * (1.0 + p.wheel_noise * wheel[2 * i + 1])
-            v[i] = 0.5 * (left + right)
-            w[i] = (right - left) / p.wheel_base
+        z = rng.standard_normal((n, 2))
+        u = rng.random(n) if self._any_freeze else self._no_draw
         for ev in self._events:
             ev.clear()
-        prev = self._prev_pose
         if n:
-            prev[:] = self.pose_array[:n]
+            for c in cmds:
+                if len(c) != 2:
+                    raise ValueError(f"commands must be (left, right) pairs, got {c!r}")
+            try:
+                array = np.fromiter(chain.from_iterable(cmds), np.float64, 2 * n).reshape(n, 2)
+            except (TypeError, ValueError):
+                raise ValueError(f"commands must be (left, right) pairs of numbers, got "
+                                 f"{cmds!r}") from None
+            self._prev_pose[:] = self.pose_array[:n]
+            bad = _kernels.control(array, self._queue, self._lat, self._head,
+                                   self._freeze_left, self._freeze_len, self._freeze_p,
+                                   self._applied, u, z, self._top, self._noise, self._base,
+                                   self.pose_array, self._ctrl_row, self.control_period,
+                                   self._set_arr)
+            if bad >= 0:
+                raise ValueError(f"robot {robots[bad].name!r}: non-finite command "
+                                 f"{cmds[bad]!r}")
+            pymunk.batch.set_space_bodies(self._space, _VEL_FIELDS, self._set_buf)
         space = self._space
-        get_buf, set_buf = self._get_buf, self._set_buf
+        dt = self.dt
         for _ in range(self.substeps):
-            get_buf.clear()
-            pymunk.batch.get_space_bodies(space, _BODY_FIELDS, get_buf)
-            rows = np.frombuffer(get_buf.float_buf()).reshape(self._n_rows, 6)
-            _kernels.drive(rows, self._robot_row, self._ctrl_row, v, w, self._set_arr)
-            pymunk.batch.set_space_bodies(space, _VEL_FIELDS, set_buf)
-            space.step(self.dt)
+            space.step(dt)
         self._sync()
         self.steps += 1
         self.time = self.steps * self.control_period
-        for i, r in enumerate(robots):
-            if r.odometry:
-                self._integrate_odometry(i, r)
+        for i, r in self._odometers:
+            self._integrate_odometry(i, r)
 
     def _integrate_odometry(self, i: int, r: _Robot) -> None:
+        """Dead reckoning: this period's displacement in the body frame, measured with noise,
+        composed onto the estimate."""
         x0, y0, t0 = self._prev_pose[i]
         x1, y1, t1 = self.pose_array[i]
-        ds = math.hypot(x1 - x0, y1 - y0)
-        if (x1 - x0) * math.cos(t0) + (y1 - y0) * math.sin(t0) < 0:
-            ds = -ds
+        c, s = math.cos(t0), math.sin(t0)
+        fx = c * (x1 - x0) + s * (y1 - y0)
+        fy = -s * (x1 - x0) + c * (y1 - y0)
         dth = (t1 - t0 + math.pi) % (2 * math.pi) - math.pi
-        for k, s in r.body.sensors().items():
-            state = r.odometry.get(id(s))
+        for sensor in r.body.sensors().values():
+            state = r.odometry.get(id(sensor))
             if state is None:
                 continue
-            key = r.keys[id(s)]
-            d = ds * (1.0 + s.distance_noise * noise.normal(key, self.steps, 0))
-            a = dth * (1.0 + s.rotation_noise * noise.normal(key, self.steps, 1))
-            mid = state[2] + a / 2
-            state[0] += d * math.cos(mid)
-            state[1] += d * math.sin(mid)
+            key = r.keys[id(sensor)]
+            scale = 1.0 + sensor.distance_noise * noise.normal(key, self.steps, 0)
+            a = dth * (1.0 + sensor.rotation_noise * noise.normal(key, self.steps, 1))
+            ce, se = math.cos(state[2]), math.sin(state[2])
+            state[0] += scale * (ce * fx - se * fy)
+            state[1] += scale * (se * fx + ce * fy)
             state[2] += a
 
     # --- sensing ------------------------------------------------------------------------------

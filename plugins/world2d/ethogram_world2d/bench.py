@@ -1,0 +1,159 @@
+"""Benchmarks of the hot paths: the batched sensor sweep and the world step.
+
+Run ``python -m ethogram_world2d.bench``. Each benchmark prints one line: the measured figure,
+the baseline measured in the same run on the same machine, their ratio and the target:
+
+1. **sensor sweep** — 10 robots x 8 rays in ``pen-multi``: one compiled call over all rays
+   (:func:`ethogram_world2d.raycast.batched_sweep`) against one pymunk
+   ``segment_query_first`` per ray on the same world
+   (:func:`~ethogram_world2d.raycast.reference_sweep`); the readings must agree within 1e-6 m.
+   Target: at least 5x.
+2. **world step** — 10 Pioneer-class robots (7 sonars of 3 rays, the colour camera, the
+   bumper) in ``pen-multi``, random wheel commands, ``step`` + ``observe`` per step, against
+   PettingZoo MPE ``simple_spread`` with N = 10 (package ``mpe2``) stepped with random
+   actions. Target: at least 20x the baseline's steps per second.
+
+Both sides are warmed up first (numba kernels loaded, caches hot) and timed over the same
+wall-clock budget. Returns 0 when every target is met (and the readings agree), 1 otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+__all__ = ["main", "sweep_benchmark", "step_benchmark", "mpe_baseline", "bench_world"]
+
+SWEEP_TARGET = 5.0
+STEP_TARGET = 20.0
+#: where the benchmark robots stand in the P2 pen: two rows of five, clear of the centre block
+_GRID = [(0.45 + 0.69 * k, y, 0.7 * k) for y in (0.7, 2.65) for k in range(5)]
+
+
+def bench_world(body_factory, n: int = 10, arena: str = "pen-multi", seed: int = 0):
+    """A reset world with ``n`` robots from ``body_factory()`` on a grid in ``arena``."""
+    from ethogram_world2d import Arena, World
+
+    world = World(Arena.named(arena), control_period=0.1, substeps=4)
+    for i in range(n):
+        x, y, th = _GRID[i % len(_GRID)]
+        world.add_robot(f"robot_{i}", body_factory(), (x, y + 0.3 * (i // len(_GRID)), th))
+    world.reset(seed)
+    return world
+
+
+def _ring_body():
+    from ethogram_world2d import DriveBody, SonarSensor
+
+    class RingBody(DriveBody):
+        name = "bench_ring"
+
+        def make_sensors(self):
+            mounts = [(0.2 * math.cos(a), 0.2 * math.sin(a), a)
+                      for a in np.linspace(-math.pi, math.pi, 8, endpoint=False)]
+            return {"ring": SonarSensor(mounts=mounts, beam_rays=1, r_max=3.0, miss_prob=0.0)}
+
+    return RingBody(radius=0.2, footprint=())
+
+
+def _timed(fn, budget: float, minimum: int = 3) -> tuple[float, int]:
+    """Seconds per call of ``fn`` over about ``budget`` seconds."""
+    count = 0
+    start = time.perf_counter()
+    while True:
+        fn()
+        count += 1
+        elapsed = time.perf_counter() - start
+        if count >= minimum and elapsed >= budget:
+            return elapsed / count, count
+
+
+def sweep_benchmark(budget: float = 1.0, robots: int = 10) -> dict[str, float]:
+    """Batched vs per-ray pymunk sweep; returns seconds per sweep and the largest difference."""
+    from ethogram_world2d.raycast import batched_sweep, reference_sweep
+
+    world = bench_world(_ring_body, robots)
+    rng = np.random.default_rng(1)
+    for _ in range(5):  # move everyone a little so that rays hit robots, walls and the block
+        world.step(rng.uniform(-0.2, 0.3, (robots, 2)))
+    fast = batched_sweep(world)
+    slow = reference_sweep(world)
+    fast_s, _ = _timed(lambda: batched_sweep(world), budget)
+    slow_s, _ = _timed(lambda: reference_sweep(world), budget)
+    return {"fast": fast_s, "slow": slow_s, "rays": float(len(fast)),
+            "difference": float(np.max(np.abs(fast - slow))) if len(fast) else 0.0}
+
+
+def step_benchmark(budget: float = 1.0, robots: int = 10) -> dict[str, float]:
+    """Steps per second of ``step`` + ``observe`` with Pioneer bodies."""
+    from ethogram_pioneer import PioneerBody
+
+    world = bench_world(PioneerBody, robots)
+    rng = np.random.default_rng(2)
+
+    def once():
+        world.step(rng.uniform(-0.3, 0.6, (robots, 2)))
+        world.observe()
+
+    for _ in range(20):
+        once()
+    seconds, count = _timed(once, budget)
+    return {"steps_per_s": 1.0 / seconds, "steps": float(count)}
+
+
+def mpe_baseline(budget: float = 1.0, agents: int = 10) -> dict[str, float]:
+    """Steps per second of MPE ``simple_spread`` (N agents), random actions."""
+    from mpe2 import simple_spread_v3
+
+    env = simple_spread_v3.parallel_env(N=agents, max_cycles=10**9, continuous_actions=False)
+    env.reset(seed=0)
+    for agent in env.possible_agents:
+        env.action_space(agent).seed(0)
+
+    def once():
+        env.step({a: env.action_space(a).sample() for a in env.agents})
+
+    for _ in range(5):
+        once()
+    seconds, count = _timed(once, budget)
+    env.close()
+    return {"steps_per_s": 1.0 / seconds, "steps": float(count)}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run both benchmarks and print one line each; 0 when every target is met."""
+    parser = argparse.ArgumentParser(prog="python -m ethogram_world2d.bench",
+                                     description=__doc__.split("\n\n")[0])
+    parser.add_argument("--budget", type=float, default=2.0,
+                        help="seconds of timing per measured side (default 2)")
+    parser.add_argument("--robots", type=int, default=10, help="robots (default 10)")
+    args = parser.parse_args(argv)
+    ok = True
+
+    sweep = sweep_benchmark(args.budget, args.robots)
+    ratio = sweep["slow"] / sweep["fast"]
+    same = sweep["difference"] <= 1e-6
+    ok &= ratio >= SWEEP_TARGET and same
+    print(f"sensor sweep ({args.robots} robots x 8 rays, pen-multi): batched "
+          f"{sweep['fast'] * 1e6:.1f} us/sweep; baseline pymunk segment_query_first per ray "
+          f"{sweep['slow'] * 1e6:.1f} us/sweep; ratio {ratio:.1f}x; target >= "
+          f"{SWEEP_TARGET:g}x; max |difference| {sweep['difference']:.1e} m "
+          f"({'same readings' if same else 'READINGS DIFFER'})")
+
+    step = step_benchmark(args.budget, args.robots)
+    base = mpe_baseline(args.budget, args.robots)
+    ratio = step["steps_per_s"] / base["steps_per_s"]
+    ok &= ratio >= STEP_TARGET
+    print(f"world step ({args.robots} pioneers: 7 sonars x 3 rays, camera, bumper; "
+          f"pen-multi): {step['steps_per_s']:,.0f} steps/s; baseline MPE simple_spread "
+          f"N={args.robots} {base['steps_per_s']:,.0f} steps/s; ratio {ratio:.1f}x; "
+          f"target >= {STEP_TARGET:g}x")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,108 @@
+"""The batched numba path gives the same readings as the plain per-ray pymunk reference."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ethogram import Command
+from ethogram_world2d import (
+    BlobCamera,
+    ContactSensor,
+    FloorSensor,
+    InfraredSensor,
+    SonarSensor,
+    World,
+)
+from ethogram_world2d.raycast import batched_sweep, reference_sweep
+from ethogram_world2d.testing import ProbeBody, box_arena
+
+ARENA = dict(
+    obstacles=[
+        {"shape": "box", "x": 1.0, "y": 2.0, "w": 0.4, "h": 0.1, "theta": 0.3},
+        {"shape": "circle", "x": 2.2, "y": 1.0, "radius": 0.15},
+        {"shape": "polygon", "x": 0.7, "y": 0.8, "points": [[0, 0], [0.3, 0.05], [0.1, 0.25]]},
+    ],
+    blocks=[
+        {"name": "a", "x": 1.6, "y": 1.6, "w": 0.15, "h": 0.15, "theta": 0.4},
+        {"name": "b", "shape": "circle", "x": 2.5, "y": 2.4, "radius": 0.08},
+        {"name": "c", "x": 0.4, "y": 2.5, "w": 0.3, "h": 0.1},
+    ],
+    landmarks=[{"name": "home", "class": "home", "x": 0.2, "y": 0.2}],
+    regions=[{"name": "dark", "kind": "dark", "shape": "circle", "x": 1.5, "y": 1.5,
+              "radius": 0.5}],
+)
+
+
+def ring(n, r, rng_angle=0.0):
+    return [(r * math.cos(a), r * math.sin(a), a + rng_angle)
+            for a in np.linspace(-math.pi, math.pi, n, endpoint=False)]
+
+
+def body(kind):
+    sensors = {
+        "ir": InfraredSensor(mounts=ring(8, 0.1), d_max=0.6),  # long IR: many hits
+        "sonar": SonarSensor(mounts=ring(7, 0.1)),
+        "cam": BlobCamera(classes=("block", "home", "robot")),
+        "bump": ContactSensor(arc=math.pi),
+        "floor": FloorSensor(mount=(0.1, 0.0)),
+    }
+    if kind == "polygon":
+        return ProbeBody(mounted=sensors, radius=0.13,
+                         footprint=((-0.1, -0.08), (0.1, -0.08), (0.12, 0.0), (0.1, 0.08),
+                                    (-0.1, 0.08)))
+    return ProbeBody(mounted=sensors, radius=0.1)
+
+
+def crowded_world(seed, n=6):
+    rng = np.random.default_rng(seed)
+    world = World(box_arena(3.0, 3.0, **ARENA))
+    for i in range(n):
+        world.add_robot(f"r{i}", body("polygon" if i % 2 else "circle"),
+                        (rng.uniform(0.2, 2.8), rng.uniform(0.2, 2.8), rng.uniform(-3, 3)))
+    world.reset(seed)
+    return world, rng
+
+
+def assert_same_observations(fast, slow):
+    assert fast.keys() == slow.keys()
+    for name in fast:
+        assert fast[name].keys() == slow[name].keys()
+        for key in fast[name]:
+            a = np.asarray(fast[name][key], dtype=np.float64)
+            b = np.asarray(slow[name][key], dtype=np.float64)
+            assert a.shape == b.shape, (name, key)
+            assert np.allclose(a, b, rtol=0, atol=1e-6), (name, key, a, b)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_batched_sweep_equals_pymunk_segment_queries(seed):
+    world, rng = crowded_world(seed)
+    for _ in range(4):  # random layouts, including robots touching blocks and each other
+        for name in world.robots:
+            world.set_pose(name, (rng.uniform(0.15, 2.85), rng.uniform(0.15, 2.85),
+                                  rng.uniform(-3.2, 3.2)))
+        fast, slow = batched_sweep(world), reference_sweep(world)
+        assert fast.shape == slow.shape == (6 * (8 + 7 * 3),)
+        assert np.max(np.abs(fast - slow)) < 1e-6
+        assert (fast < world._plan_data.ray_range).any()  # the rays do hit things
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_batched_observations_equal_the_reference_path_with_noise(seed):
+    world, rng = crowded_world(seed)
+    for _ in range(30):
+        world.step([Command(*rng.uniform(-0.2, 0.4, 2)) for _ in world.robots])
+        assert_same_observations(world.observe(), world.observe(reference=True))
+
+
+def test_sensor_read_on_a_handle_is_the_reference_path():
+    world, _ = crowded_world(7)
+    obs = world.observe()
+    for name in world.robots:
+        handle = world.handle(name)
+        for key, sensor in handle.body.sensors().items():
+            assert np.allclose(np.asarray(sensor.read(handle), float),
+                               np.asarray(obs[name][key], float), atol=1e-6)
