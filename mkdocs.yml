@@ -10,5 +10,6 @@ nav:
   - Concepts: concepts.md
   - Specs (TOML): specs.md
   - Command line: cli.md
+  - Experiments (run, sweep, plot, replay, compare): experiments.md
   - Hook reference: hooks.md
   - Testing your plugin: testing.md
