@@ -116,7 +116,9 @@ class LookaheadNearestNeighbour(MergingArbiter):
     The path starts with action a and then follows f_nn until every active goal is achieved
     (ĝ of eq. 25: goals stay active until achieved, new activations ignored). A transition
     the model has never seen, or the horizon, ends the path and the remainder is estimated by
-    V_nn (eq. 26).
+    V_nn (eq. 26). The model is deterministic, so a path that comes back to a (state,
+    activations) pair it has visited cycles for ever under f_nn and earns nothing more: it is
+    cut there.
     """
 
     name = "lann"
@@ -130,10 +132,12 @@ class LookaheadNearestNeighbour(MergingArbiter):
         model = learner.model
         rewards = learner.goal_states
         n = learner._n
+        memo: dict[tuple[Hashable, tuple[int, ...]], tuple[int, float]] = {}
         out = [0.0] * n
         for a in range(n):
             g = list(active)
             total, discount, x, b = 0.0, 1.0, state, a
+            seen = set()
             for _step in range(self.horizon):
                 y = model.get((x, b))
                 if y is None:  # unknown: estimate the rest of the path by V_nn
@@ -147,15 +151,29 @@ class LookaheadNearestNeighbour(MergingArbiter):
                             g[i] = 0
                 discount *= gamma
                 x = y
-                if not any(g):
+                key = (x, tuple(g))
+                if not any(g) or key in seen:  # done, or f_nn cycles: no more reward
                     break
-                values = self._nn.merge(learner, x, g)
-                b = values.index(max(values))
+                seen.add(key)
+                found = memo.get(key)
+                if found is None:
+                    values = self._nn.merge(learner, x, g)
+                    best = max(values)
+                    found = memo[key] = (values.index(best), best)
+                b = found[0]
             else:
-                values = self._nn.merge(learner, x, g)
-                total += discount * max(values)
+                total += discount * self._nn_value(learner, x, g, memo)
             out[a] = total
         return out
+
+    def _nn_value(self, learner, x, g, memo) -> float:
+        key = (x, tuple(g))
+        found = memo.get(key)
+        if found is None:
+            values = self._nn.merge(learner, x, g)
+            best = max(values)
+            found = memo[key] = (values.index(best), best)
+        return found[1]
 
 
 #: merging strategies by name
@@ -168,10 +186,16 @@ class ModularQ(TabularLearner):
     """One Q module per goal, merged by a merging arbiter (P3 §4.3–4.5).
 
     Per-goal rewards (P3 footnote 7: "rewards can be distinguished by the goals that generated
-    them") come from, in order of preference: the observation keys ``goal_rewards`` (the
-    reward of each goal for the step that led to the observation); else a goal whose
+    them") come from, in order of preference: the observation keys ``goal_rewards`` (each
+    goal's R^i(x) of eq. 11 for the state reached — whether the goal is active or not, so that
+    modules learn "regardless of whether a module's goal is active", §4.3); else a goal whose
     activation fell from 1 to 0 was achieved (eq. 14) and earns ``goal_values[i]`` or, without
     ``goal_values``, an equal share of the rewards fed back since the last decision.
+
+    With ``goal_terminal`` (default), reaching its goal ends a module's task: its target there
+    is the reward alone, so Q_i estimates the value of achieving goal i once, c^i gamma^d —
+    "an accurate action-value function for its goal" (§4.5) — rather than of visiting it again
+    and again.
     """
 
     name: ClassVar[str] = "modular_q"
@@ -186,6 +210,8 @@ class ModularQ(TabularLearner):
     goal_values: list[float] = attrs.field(factory=list)
     #: LANN's simulation horizon (steps)
     horizon: int = 64
+    #: reaching its goal is terminal for a module (no bootstrapping past it)
+    goal_terminal: bool = True
 
     #: the modules' Q tables
     modules: list[dict[Hashable, list[float]]] = attrs.field(init=False, factory=list)
@@ -251,16 +277,19 @@ class ModularQ(TabularLearner):
             return
         shares = self._shares(observation, active)
         self.model[(prev, a)] = s
-        alpha, gamma, blank = self.alpha, self.gamma, self._blank
+        alpha, gamma, blank, terminal = self.alpha, self.gamma, self._blank, self.goal_terminal
         for i, q in enumerate(self.modules):
             row = q.get(prev)
             if row is None:
                 row = q[prev] = list(blank)
+            r = shares[i]
+            if r:
+                self.goal_states[i][s] = r
+            if r and terminal:
+                row[a] += alpha * (r - row[a])
+                continue
             nxt = q.get(s)
             future = max(nxt) if nxt is not None else self.initial
-            r = shares[i]
-            if r and self._prev_active[i]:
-                self.goal_states[i][s] = r
             row[a] += alpha * (r + gamma * future - row[a])
         self._learn_global(prev, a, s, shares)
 
@@ -352,7 +381,8 @@ class HybridQ(ModularQ):
 
     The modular component proposes argmax of its merged values (nearest neighbour by default,
     "for use in a hybrid architecture, the nearest neighbor strategy may be preferred"); the
-    monolithic component, a Q table over (x, g) learned from the total reward, proposes its
+    monolithic component, a Q table over (x, g) learned from the global reward
+    R(x, g) = sum_i R^i(x) g^i (eq. 13, from the same per-goal rewards), proposes its
     greedy action; the arbiter takes the proposal with the higher global action-value estimate
     (ties go to the modular proposal, which is the better one early on).
     """
@@ -376,7 +406,8 @@ class HybridQ(ModularQ):
             row = self.mono[key] = list(self._blank)
         following = self.mono.get(nxt)
         future = max(following) if following is not None else self.initial
-        r = sum(shares) if (self.goal_rewards or self.goal_values) else self._reward
+        # the global reward R(x, g) = sum_i R^i(x) g^i (eq. 13), g before the step
+        r = sum(v for v, on in zip(shares, self._prev_active) if on)
         row[a] += self.alpha * (r + self.gamma * future - row[a])
 
     def choose_index(self, observation, allowed=None):

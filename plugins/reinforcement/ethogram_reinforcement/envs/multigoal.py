@@ -22,7 +22,8 @@ Action:
 Rewards:
     Sum of c^i over the active goals whose cell the robot enters. ``info["goal_rewards"]``
     gives each goal's share (P3 footnote 7: rewards are routed to the goal that generated
-    them).
+    them); ``info["goal_signals"]`` gives R^i(x) of eq. 11 — c^i if the robot is in a cell of
+    goal i, active or not — what a goal module learns from.
 
 Episode end:
     Truncated after ``max_steps``; terminated when no goal is active if
@@ -202,7 +203,11 @@ class MultiGoalGridEnv(gymnasium.Env):
         else:
             self._active = [int(v) for v in rng.random(self.n_goals) < 0.5]
         self._steps = 0
-        return self._obs(), {"goal_rewards": [0.0] * self.n_goals}
+        return self._obs(), {"goal_rewards": [0.0] * self.n_goals,
+                             "goal_signals": self._signals(self._pos_now)}
+
+    def _signals(self, pos: int) -> list[float]:
+        return [r if pos in cells else 0.0 for cells, r in zip(self.goal_cells, self.goal_rewards)]
 
     def step(self, action):
         action = int(action)
@@ -223,7 +228,8 @@ class MultiGoalGridEnv(gymnasium.Env):
                     self._active[i] = 1
         terminated = self.terminate_when_done and not any(self._active)
         truncated = not terminated and self._steps >= self.max_steps
-        return self._obs(), float(sum(shares)), terminated, truncated, {"goal_rewards": shares}
+        return self._obs(), float(sum(shares)), terminated, truncated, {
+            "goal_rewards": shares, "goal_signals": self._signals(pos)}
 
     def _obs(self) -> dict[str, Any]:
         return {"position": self._pos_now, "active": np.array(self._active, dtype=np.int8)}

@@ -143,8 +143,9 @@ def _report(result: dict[str, Any], out: Path, seeds: int, trials: int) -> None:
         m, h = mean_ci(result["optimal"][kind])
         axes[0, 1].plot(points, m, label=labels[kind])
         axes[0, 1].fill_between(points, m - h, m + h, alpha=0.2)
+    axes[0, 0].set_yscale("symlog", linthresh=1.0)
     axes[0, 0].set(xlabel="training trial", ylabel="excess overt steps to goal (greedy)",
-                   title=f"Block stacking, {seeds} seeds (mean, 95% CI)", yscale="symlog")
+                   title=f"Block stacking, {seeds} seeds (mean, 95% CI)", ylim=(0, EVAL_CAP))
     axes[0, 1].set(xlabel="training trial", ylabel="fraction of starts solved optimally",
                    title="Greedy policy from all 30 start situations", ylim=(-0.02, 1.02))
     for ax in axes[0]:

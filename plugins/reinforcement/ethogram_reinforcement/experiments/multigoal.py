@@ -51,7 +51,7 @@ def make_learner(kind: str, env: MultiGoalGridEnv, **params: Any):
 
 
 def observation(env: MultiGoalGridEnv, obs: dict[str, Any], shares: list[float]) -> dict:
-    """What the learner sees: position, each goal's activation and last reward."""
+    """What the learner sees: position, each goal's activation and its R^i(x) (eq. 11)."""
     out = {"state": int(obs["position"])}
     for name, on, r in zip(env.goal_names, obs["active"], shares):
         out[name] = int(on)
@@ -72,12 +72,12 @@ def learning_curves(seeds: int = 5, steps: int = 40_000, window: int = 2_000, go
             learner = make_learner(kind, env)
             learner.reset(np.random.default_rng([seed, 11]))
             obs, info = env.reset(seed=seed)
-            shares = info["goal_rewards"]
+            shares = info["goal_signals"]
             for t in range(steps):
                 action = ("north", "east", "south", "west").index(
                     learner.choose(observation(env, obs, shares)))
                 obs, reward, _term, _trunc, info = env.step(action)
-                shares = info["goal_rewards"]
+                shares = info["goal_signals"]
                 learner.feedback(reward)
                 curve[seed, t // window] += reward
         curves[kind] = curve / window
@@ -147,12 +147,12 @@ def cluster(seeds: int = 5, train_steps: int = 30_000,
         teacher = make_learner("nearest_neighbour", env, p=0.0)
         teacher.reset(np.random.default_rng([seed, 13]))
         obs, info = env.reset(seed=seed)
-        shares = info["goal_rewards"]
+        shares = info["goal_signals"]
         for _t in range(train_steps):
             action = ("north", "east", "south", "west").index(
                 teacher.choose(observation(env, obs, shares)))
             obs, reward, _term, _trunc, info = env.step(action)
-            shares = info["goal_rewards"]
+            shares = info["goal_signals"]
         teacher.release()
         state = teacher.state_dict()
         for kind in learners:
@@ -171,7 +171,7 @@ def cluster(seeds: int = 5, train_steps: int = 30_000,
     return {"fraction": out, "at_start": first_moves, "cells": len(cells), "exact": exact}
 
 
-def _conjunctive(learner, cell: int, cap: int = 200) -> float:
+def _conjunctive(learner, cell: int, cap: int = 60) -> float:
     env = MultiGoalGridEnv(layout="cluster", width=12, height=7, start=_xy(cell, 12),
                            activation_prob=0.0, initial_active="all", terminate_when_done=True,
                            max_steps=cap)
@@ -183,7 +183,7 @@ def _conjunctive(learner, cell: int, cap: int = 200) -> float:
         action = ("north", "east", "south", "west").index(
             learner.choose(observation(env, obs, shares)))
         obs, reward, term, trunc, info = env.step(action)
-        shares = info["goal_rewards"]
+        shares = info["goal_signals"]
         total += discount * reward
         discount *= GAMMA
         if term or trunc:
@@ -196,22 +196,35 @@ def _xy(pos: int, width: int) -> list[int]:
     return [pos % width, pos // width]
 
 
-def run(seeds: int = 5, steps: int = 40_000, window: int = 2_000, out: Path | None = None
-        ) -> dict[str, Any]:
-    """Both measurements, with the table and figures when ``out`` is given."""
-    curves2 = learning_curves(seeds, steps, window, goals=2)
-    curves4 = learning_curves(seeds, steps, window, goals=4)
-    merging = cluster(seeds)
-    result = {"curves2": curves2, "curves4": curves4, "cluster": merging, "window": window}
+def run(seeds: int = 5, steps: int = 160_000, window: int = 8_000, out: Path | None = None,
+        cluster_steps: int = 30_000) -> dict[str, Any]:
+    """Both measurements, with the table and figures when ``out`` is given.
+
+    Two goals (Fig. 3) run ``steps`` steps so that the monolithic learner gets to its
+    asymptote (LANN, the costly one, is left out there); four goals run a quarter of that, with
+    every learner, for the early-learning comparison.
+    """
+    curves2 = learning_curves(seeds, steps, window, goals=2,
+                              learners=("monolithic", "nearest_neighbour", "greatest_mass",
+                                        "hybrid"))
+    curves4 = learning_curves(seeds, steps // 4, window // 4, goals=4)
+    merging = cluster(seeds, cluster_steps)
+    result = {"curves2": curves2, "curves4": curves4, "cluster": merging,
+              "window": {"curves2": window, "curves4": window // 4}}
     if out is not None:
         _report(result, out, seeds, steps)
     return result
 
 
+def _steps_to_reach(curve: np.ndarray, level: float) -> int | None:
+    above = np.nonzero(curve.mean(axis=0) >= level)[0]
+    return int(above[0]) if len(above) else None
+
+
 def _report(result, out: Path, seeds: int, steps: int) -> None:
-    window = result["window"]
     fig, axes = figure(1, 2)
     for ax, key, n in ((axes[0, 0], "curves2", 2), (axes[0, 1], "curves4", 4)):
+        window = result["window"][key]
         for kind, curve in result[key].items():
             m, h = mean_ci(curve)
             x = (np.arange(len(m)) + 0.5) * window
@@ -235,19 +248,24 @@ def _report(result, out: Path, seeds: int, steps: int) -> None:
 
     rows = []
     for key, n in (("curves2", 2), ("curves4", 4)):
+        window = result["window"][key]
         for kind, curve in result[key].items():
-            early = curve[:, : max(1, curve.shape[1] // 10)].mean()
-            rows.append([n, LABELS[kind], float(curve[:, 0].mean()), float(early),
-                         float(curve[:, -3:].mean()), float(curve[:, -3:].std())])
+            final = curve[:, -3:].mean()
+            reach = _steps_to_reach(curve, 0.95 * result[key]["monolithic"][:, -3:].mean())
+            rows.append([n, LABELS[kind], window, float(curve[:, 0].mean()),
+                         float(curve[:, 1].mean()), float(final), float(curve[:, -3:].std()),
+                         "never" if reach is None else (reach + 1) * window])
     text = (f"# Multiple goal tasks (P3 §4)\n\n"
             f"Command: `python -m ethogram_reinforcement.experiments multigoal --seeds {seeds} "
             f"--steps {steps}`\n\n"
-            f"## Learning curves (food and water grid, Fig. 3; Bernoulli activation p = 0.05)\n\n"
-            f"Reward per step; 'first window' = the first {window} steps, 'early' = the first "
-            f"tenth of the run, 'final' = the last three windows (mean and sd over seeds and "
-            f"windows).\n\n")
-    text += markdown_table(["goals", "learner", "first window", "early", "final", "final sd"],
-                           rows)
+            f"## Learning curves (Fig. 3 grid, 8 x 8; Bernoulli activation p = 0.05)\n\n"
+            f"Reward per step while learning (exploration p = 0.9 included). Two goals (food, "
+            f"water) for {steps} steps; four goals (two more, worth 1 each) for {steps // 4} "
+            f"steps. 'window 1', 'window 2' = the first two windows; 'final' = the last three "
+            f"windows (mean, sd over seeds and windows); 'reaches' = steps until the seed-mean "
+            f"curve first reaches 95 % of the monolithic learner's final level.\n\n")
+    text += markdown_table(["goals", "learner", "window", "window 1", "window 2", "final",
+                            "final sd", "reaches 95 % of monolithic final"], rows)
     text += ("\n## Merging strategies on a cluster of small goals (12 x 7 grid, gamma = 0.9)\n\n"
              "Conjunctive task (every goal active, no new activations) from every free cell, "
              "with the same learned goal modules for every strategy; return as a fraction of "

@@ -140,7 +140,7 @@ def _peers(size, seed, rng, learner, max_trials, peers) -> tuple[int, int]:
     return own, trials
 
 
-def run(seeds: int = 5, sizes: tuple[int, ...] = (6, 10, 14, 18, 22), out: Path | None = None,
+def run(seeds: int = 20, sizes: tuple[int, ...] = (6, 10, 14, 18, 22, 30), out: Path | None = None,
         learners: tuple[str, ...] = LEARNERS, max_trials: int = 400) -> dict[str, Any]:
     """Learning time per learner and size: arrays (seeds, sizes) of steps and trials."""
     steps = {k: np.zeros((seeds, len(sizes))) for k in learners}
@@ -177,19 +177,23 @@ def _report(result, out: Path, seeds: int) -> None:
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     save(fig, out, "social.png")
-    rows = []
+    rows, mean_rows = [], []
     for kind, data in result["steps"].items():
+        medians = np.median(data, axis=0)
         means = data.mean(axis=0)
         capped = int((result["trials"][kind] >= result["max_trials"]).sum())
-        rows.append([kind] + [float(v) for v in means] + [_slope(sizes, means), capped])
+        rows.append([kind] + [float(v) for v in medians] + [_slope(sizes, medians), capped])
+        mean_rows.append([kind] + [float(v) for v in means] + [_slope(sizes, means)])
     text = (f"# Social learning: learning time against state-space size (P3 §5)\n\n"
             f"Command: `python -m ethogram_reinforcement.experiments social --seeds {seeds}`\n\n"
             f"Grid world, start (1, 1), goal (4, 4): the optimal solution is 6 steps at every "
             f"size. Entries: the learner's own steps until its greedy policy follows an "
-            f"optimal path (mean over {seeds} seeds). 'exponent' = b in steps ~ cells^b "
+            f"optimal path (median over {seeds} seeds: plain Q's times are heavy-tailed; "
+            f"means below). 'exponent' = b in steps ~ cells^b "
             f"(log-log fit); b near 0 means learning time does not depend on the size of the "
             f"state space. 'capped' = runs that had not learned within "
             f"{result['max_trials']} trials.\n\n")
-    text += markdown_table(["learner"] + [f"{s}x{s} ({c})" for s, c in zip(sizes, cells)]
-                           + ["exponent", "capped"], rows)
+    header = ["learner"] + [f"{s}x{s} ({c})" for s, c in zip(sizes, cells)]
+    text += markdown_table(header + ["exponent", "capped"], rows)
+    text += "\nMeans:\n\n" + markdown_table(header + ["exponent"], mean_rows)
     write(out, "social.md", text)
