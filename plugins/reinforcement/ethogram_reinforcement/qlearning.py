@@ -23,6 +23,7 @@ import numpy as np
 from ethogram.errors import UserError
 from ethogram.learner import Learner
 
+from ethogram_reinforcement._random import UniformStream
 from ethogram_reinforcement.discretise import Discretiser, from_plain, to_plain
 
 __all__ = ["TabularLearner", "QLearner", "MonolithicQ", "greedy", "table_to_plain",
@@ -33,8 +34,8 @@ __all__ = ["TabularLearner", "QLearner", "MonolithicQ", "greedy", "table_to_plai
 POLICY_PROBABILITY = 0.9
 
 
-def greedy(row: list[float], rng: np.random.Generator) -> int:
-    """Index of the largest value; ties broken uniformly at random."""
+def greedy(row: list[float], rng: UniformStream | np.random.Generator) -> int:
+    """Index of the largest value; ties broken uniformly at random (``rng.random()``)."""
     best = max(row)
     first = row.index(best)
     if row.count(best) == 1:
@@ -95,7 +96,7 @@ class TabularLearner(Learner):
     terminal_on_end: bool = True
 
     _disc: Callable[[Mapping[str, Any]], Hashable] = attrs.field(init=False, default=None)
-    _rng: np.random.Generator = attrs.field(init=False, factory=np.random.default_rng)
+    _rng: UniformStream = attrs.field(init=False, factory=UniformStream)
     #: the Q table: state -> one value per option
     q: dict[Hashable, list[float]] = attrs.field(init=False, factory=dict)
     _prev_state: Hashable | None = attrs.field(init=False, default=None)
@@ -120,7 +121,7 @@ class TabularLearner(Learner):
         self._n = len(self.options)
 
     def reset(self, rng: np.random.Generator) -> None:
-        self._rng = rng
+        self._rng = UniformStream(rng)
         self.q = {}
         self.decisions = 0
         self.release()
@@ -177,7 +178,7 @@ class TabularLearner(Learner):
     def _base_state(self) -> dict[str, Any]:
         return {
             "q": table_to_plain(self.q),
-            "rng": self._rng.bit_generator.state,
+            "rng": self._rng.state(),
             "prev_state": None if self._prev_state is None else [to_plain(self._prev_state)],
             "prev_action": self._prev_action,
             "reward": self._reward,
@@ -186,7 +187,7 @@ class TabularLearner(Learner):
 
     def _load_base(self, state: Mapping[str, Any]) -> None:
         self.q = table_from_plain(state["q"])
-        self._rng.bit_generator.state = state["rng"]
+        self._rng.load(state["rng"])
         prev = state["prev_state"]
         self._prev_state = None if prev is None else from_plain(prev[0])
         self._prev_action = int(state["prev_action"])

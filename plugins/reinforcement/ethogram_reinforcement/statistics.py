@@ -40,6 +40,7 @@ import numpy as np
 
 from ethogram.learner import Learner
 
+from ethogram_reinforcement._random import UniformStream
 from ethogram_reinforcement.discretise import Discretiser, from_plain, to_plain
 
 __all__ = ["wilson_interval", "non_dominated", "StatisticalPlanner", "TIE_BREAKS"]
@@ -96,7 +97,7 @@ class StatisticalPlanner(Learner):
     commit: int = 3
 
     _disc: Discretiser = attrs.field(init=False, default=None)
-    _rng: np.random.Generator = attrs.field(init=False, factory=np.random.default_rng)
+    _rng: UniformStream = attrs.field(init=False, factory=UniformStream)
     #: (event type, option) -> [instances, instances with the effect]
     counts: dict[tuple[Hashable, str], list[int]] = attrs.field(init=False, factory=dict)
     _pending: tuple[Hashable, str] | None = attrs.field(init=False, default=None)
@@ -126,7 +127,7 @@ class StatisticalPlanner(Learner):
     # --- protocol -----------------------------------------------------------------------------
 
     def reset(self, rng: np.random.Generator) -> None:
-        self._rng = rng
+        self._rng = UniformStream(rng)
         self.counts = {}
         self.monitored = self.unmonitored = 0
         self.release()
@@ -251,7 +252,7 @@ class StatisticalPlanner(Learner):
         last = self._last_option
         return {
             "counts": [[to_plain(t), o, c[0], c[1]] for (t, o), c in self.counts.items()],
-            "rng": self._rng.bit_generator.state,
+            "rng": self._rng.state(),
             "pending": None if self._pending is None else
             [to_plain(self._pending[0]), self._pending[1]],
             "effect": self._effect,
@@ -264,7 +265,7 @@ class StatisticalPlanner(Learner):
 
     def load_state_dict(self, state: Mapping[str, Any]) -> None:
         self.counts = {(_tuple(t), str(o)): [int(n), int(s)] for t, o, n, s in state["counts"]}
-        self._rng.bit_generator.state = state["rng"]
+        self._rng.load(state["rng"])
         p = state["pending"]
         self._pending = None if p is None else (_tuple(p[0]), str(p[1]))
         self._effect = bool(state["effect"])
