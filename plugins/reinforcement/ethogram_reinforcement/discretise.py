@@ -79,7 +79,7 @@ class Discretiser:
         """The discrete state of ``observation``."""
         if not self.features:
             value = observation.get(self.state_key, ())
-            return to_hashable(value)
+            return value if type(value) is int else to_hashable(value)
         out = []
         for key, name, index, reduce, edges in self.features:
             try:

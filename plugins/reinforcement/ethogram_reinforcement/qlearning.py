@@ -216,11 +216,30 @@ class QLearner(TabularLearner):
     name: ClassVar[str] = "q_learning"
 
     def choose(self, observation: Mapping[str, Any]) -> str:
+        # the hot path: the update, row lookup and exploration of Fig. 1 inlined
         s = self._disc(observation)
-        if self._prev_state is not None:
-            self._update(self._prev_state, self._prev_action, self._reward, s)
-        row = self.row(s)
-        a = self.explore(row)
+        q = self.q
+        row = q.get(s)
+        if row is None:
+            row = q[s] = [self.initial] * self._n
+        prev = self._prev_state
+        if prev is not None:
+            prow = q.get(prev)
+            if prow is None:
+                prow = q[prev] = [self.initial] * self._n
+            b = self._prev_action
+            prow[b] += self.alpha * (self._reward + self.gamma * max(row) - prow[b])
+        rng = self._rng
+        if rng.random() < self.p:
+            best = max(row)
+            a = row.index(best)
+            if row.count(best) > 1:
+                ties = [i for i, v in enumerate(row) if v == best]
+                a = ties[int(rng.random() * len(ties))]
+            self.last_criterion = "greedy"
+        else:
+            a = int(rng.random() * self._n)
+            self.last_criterion = "random"
         self.last_values = (("Q", row[a]),)
         self._prev_state, self._prev_action, self._reward = s, a, 0.0
         self.decisions += 1
