@@ -1,0 +1,509 @@
+"""The ``foraging_v0`` ParallelEnv: a world2d pen, robots, blocks that come back, deliveries.
+
+The documentation page is the docstring of :mod:`ethogram_foraging.foraging_v0`; this module is
+the machinery. What the scene adds to :class:`ethogram_world2d.World`:
+
+* robots built from body names (``pioneer``, ``r1`` or any registered body), placed at the
+  arena's start poses (``<body>_<k>``) or, past those, at random free places;
+* each *forager* (a body whose ``camera`` reports ``block`` and ``home`` rows — the Pioneer)
+  keeps P2's internal block-in-front variable (:class:`~ethogram_foraging._memory.BlockMemory`),
+  added to its observation;
+* the task: a block whose centre enters the home region is *delivered* — credited to the robot
+  that pushed it last (within ``CREDIT_TIME``) — and put back after ``respawn_delay`` seconds,
+  at its start place or at a random free place, "like the experimenters did";
+* ``action_type="behavior"``: the action is an index into the robot's repertoire, and the scene
+  runs that behavior for one control period.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium
+import numpy as np
+from pettingzoo import ParallelEnv
+
+from ethogram import Behavior, Command, Pose
+from ethogram.scene import normalise_robots
+
+__all__ = ["ForagingEnv", "DEFAULT_ROBOTS", "CREDIT_TIME", "REPERTOIRES"]
+
+#: the default team: P2's multi-robot configuration (e) with two Pioneers and three R1s
+#: (Michaud & Mataric 1998, sec. 4.2, Fig. 13)
+DEFAULT_ROBOTS: dict[str, tuple[str, int]] = {"pioneer": ("pioneer", 2), "r1": ("r1", 3)}
+#: seconds after its last push during which a robot is credited with a block's delivery
+CREDIT_TIME = 3.0
+#: a block touching a robot within this angle of the robot's heading is being pushed
+PUSH_ARC = math.radians(70.0)
+#: behavior repertoires for ``action_type="behavior"``, by body name (registry names)
+REPERTOIRES: dict[str, tuple[str, ...]] = {
+    "pioneer": ("searching_block", "homing", "drop_block", "velocity_control", "avoidance",
+                "follow_side", "rest", "turn_randomly"),
+    "r1": ("r1_forward", "r1_escape"),
+}
+ACTION_TYPES = ("wheels", "behavior")
+RESPAWN = ("start", "random")
+_STOP = Command(0.0, 0.0)
+_BLOCK_FREE = 0.45  # metres: no robot centre within this of a respawn place
+
+
+def _body(name: str) -> Any:
+    """A new body instance for body name ``name``."""
+    if name == "pioneer":
+        from ethogram_pioneer import PioneerBody
+
+        return PioneerBody()
+    if name == "r1":
+        from ethogram_r1 import R1Body
+
+        return R1Body()
+    from ethogram.plugins import get_plugin_manager
+    from ethogram.testing import build_default
+
+    return build_default(get_plugin_manager().registry("body").get(name))
+
+
+def _is_forager(body: Any) -> bool:
+    camera = body.sensors().get("camera")
+    classes = getattr(camera, "classes", ())
+    return tuple(classes[:2]) == ("block", "home")
+
+
+def _behavior(name: str, period: float) -> Behavior:
+    from ethogram_foraging.behaviors import FORAGER_BEHAVIORS
+
+    cls = FORAGER_BEHAVIORS.get(name)
+    if cls is None:
+        from ethogram.plugins import get_plugin_manager
+
+        cls = get_plugin_manager().registry("behavior").get(name)
+    import attrs
+
+    if attrs.has(cls) and "period" in {f.alias for f in attrs.fields(cls)}:
+        return cls(period=period)
+    return cls()
+
+
+class ForagingEnv(ParallelEnv):
+    """P2's foraging pen as a PettingZoo ParallelEnv (see :mod:`ethogram_foraging.foraging_v0`)."""
+
+    metadata = {"name": "foraging_v0", "render_modes": ["human", "rgb_array"],
+                "render_fps": 10, "is_parallelizable": True}
+
+    def __init__(
+        self,
+        arena: str = "pen-multi",
+        robots: Mapping[str, Any] | None = None,
+        max_cycles: int = 3000,
+        render_mode: str | None = None,
+        control_period: float = 0.1,
+        substeps: int = 4,
+        action_type: str = "wheels",
+        reward_delivery: float = 1.0,
+        respawn: str = "start",
+        respawn_delay: float = 5.0,
+        end_on_delivery: str = "",
+        repertoires: Mapping[str, Sequence[str]] | None = None,
+        render_width: int = 480,
+    ) -> None:
+        from ethogram_foraging._memory import BlockMemory
+        from ethogram_world2d import Arena, World
+
+        if not (isinstance(max_cycles, int) and max_cycles >= 1):
+            raise ValueError(f"max_cycles: expected a positive integer, got {max_cycles!r}")
+        if not control_period > 0:
+            raise ValueError(f"control_period: must be positive seconds, got {control_period!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode: {render_mode!r} is not one of "
+                             f"{self.metadata['render_modes']} (or None)")
+        if action_type not in ACTION_TYPES:
+            raise ValueError(f"action_type: {action_type!r} is not one of {ACTION_TYPES}")
+        if respawn not in RESPAWN:
+            raise ValueError(f"respawn: {respawn!r} is not one of {RESPAWN}")
+        if respawn_delay < 0:
+            raise ValueError(f"respawn_delay: must not be negative, got {respawn_delay!r}")
+        self.arena = arena if isinstance(arena, Arena) else Arena.named(str(arena))
+        homes = self.arena.regions_of("home")
+        if not homes:
+            raise ValueError(f"arena: {self.arena.name!r} has no region of kind 'home'; "
+                             f"add a [[regions]] table with kind = \"home\"")
+        self._home = homes[0].shape
+        self.max_cycles = max_cycles
+        self.render_mode = render_mode
+        self.control_period = float(control_period)
+        self.action_type = action_type
+        self.reward_delivery = float(reward_delivery)
+        self.respawn = respawn
+        self._respawn_cycles = round(respawn_delay / self.control_period)
+        self._credit_cycles = round(CREDIT_TIME / self.control_period)
+        self.metadata = {**type(self).metadata,
+                         "render_fps": max(1, round(1.0 / self.control_period))}
+        groups = normalise_robots(DEFAULT_ROBOTS if robots is None else robots)
+        self.world = World(self.arena, control_period=self.control_period, substeps=substeps,
+                           render_width=render_width)
+        self.possible_agents: list[str] = []
+        self._bodies: list[Any] = []
+        self._body_names: list[str] = []
+        self._random_start: list[int] = []
+        per_body: dict[str, int] = {}
+        starts = {s.name for s in self.arena.starts}
+        for prefix, (body_name, count) in groups.items():
+            for i in range(count):
+                agent = f"{prefix}_{i}"
+                k = per_body.get(body_name, 0)
+                per_body[body_name] = k + 1
+                body = _body(body_name)
+                start = agent if agent in starts else f"{body_name}_{k}"
+                index = len(self.possible_agents)
+                if start in starts:
+                    pose: Any = start
+                else:
+                    pose = Pose(self.arena.width / 2, self.arena.height / 2, 0.0)
+                    self._random_start.append(index)
+                self.world.add_robot(agent, body, pose)
+                self.possible_agents.append(agent)
+                self._bodies.append(body)
+                self._body_names.append(body_name)
+        if not self.possible_agents:
+            raise ValueError("robots: no robots; give e.g. {'pioneer': ('pioneer', 1)}")
+        if end_on_delivery not in ("", "any") and end_on_delivery not in self.possible_agents:
+            raise ValueError(f"end_on_delivery: {end_on_delivery!r} is not an agent (agents: "
+                             f"{', '.join(self.possible_agents)}); use an agent name, 'any' "
+                             f"or '' (never)")
+        self.end_on_delivery = end_on_delivery
+        self._end_index = (self.possible_agents.index(end_on_delivery)
+                           if end_on_delivery not in ("", "any") else -1)
+        n = len(self.possible_agents)
+        self._forager = [_is_forager(b) for b in self._bodies]
+        self._memories = [BlockMemory(period=self.control_period) if f else None
+                          for f in self._forager]
+        self._forager_items = [(i, self.possible_agents[i], m)
+                               for i, m in enumerate(self._memories) if m is not None]
+
+        # spaces, built once (the same objects on every call)
+        self._observation_spaces: dict[str, gymnasium.spaces.Dict] = {}
+        self._action_spaces: dict[str, gymnasium.spaces.Space] = {}
+        self._repertoires: list[tuple[str, ...]] = []
+        repertoires = dict(REPERTOIRES) | {k: tuple(v) for k, v in (repertoires or {}).items()}
+        for i, agent in enumerate(self.possible_agents):
+            body = self._bodies[i]
+            spaces = dict(body.observation_space.spaces)
+            if self._forager[i]:
+                spaces["block_in_front"] = gymnasium.spaces.Discrete(2)
+                spaces["since_drop"] = gymnasium.spaces.Box(0.0, np.inf, (1,), np.float32)
+            self._observation_spaces[agent] = gymnasium.spaces.Dict(spaces)
+            names = repertoires.get(self._body_names[i], ())
+            self._repertoires.append(tuple(names))
+            if action_type == "behavior":
+                if not names:
+                    raise ValueError(
+                        f"action_type: 'behavior' needs a repertoire for body "
+                        f"{self._body_names[i]!r} (agent {agent}); give repertoires = "
+                        f"{{{self._body_names[i]!r}: [behavior names]}}")
+                self._action_spaces[agent] = gymnasium.spaces.Discrete(len(names))
+            else:
+                self._action_spaces[agent] = body.action_space
+        self._behaviors: list[list[Behavior]] = []
+        if action_type == "behavior":
+            self._behaviors = [[_behavior(name, self.control_period) for name in names]
+                               for names in self._repertoires]
+        self._n = n
+        self.agents: list[str] = []
+        self._seed_rng: np.random.Generator | None = None
+        self._obs: dict[str, dict[str, Any]] = {}
+        self._cycles = 0
+        self.deliveries: list[int] = [0] * n
+
+    # --- PettingZoo API -----------------------------------------------------------------------
+
+    def observation_space(self, agent: str) -> gymnasium.spaces.Dict:
+        return self._observation_spaces[agent]
+
+    def action_space(self, agent: str) -> gymnasium.spaces.Space:
+        return self._action_spaces[agent]
+
+    def reset(self, seed: int | None = None, options: Mapping[str, Any] | None = None
+              ) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+        if seed is None:
+            if self._seed_rng is None:
+                self._seed_rng = np.random.default_rng()
+            seed = int(self._seed_rng.integers(0, 2**31 - 1))
+        else:
+            self._seed_rng = np.random.default_rng(seed)
+        self.seed_used = int(seed)
+        ss = np.random.SeedSequence(int(seed))
+        scene_ss, behaviors_ss = ss.spawn(2)
+        self._rng = np.random.default_rng(scene_ss)
+        poses = {}
+        for i in self._random_start:
+            poses[self.possible_agents[i]] = self._free_pose(placed=poses)
+        world = self.world
+        obs = world.reset(seed=int(seed), poses=poses or None)
+        self.agents = list(self.possible_agents)
+        self._cycles = 0
+        for m in self._memories:
+            if m is not None:
+                m.reset()
+        if self._behaviors:
+            rngs = np.random.default_rng(behaviors_ss).spawn(self._n)
+            for behaviors, rng in zip(self._behaviors, rngs, strict=True):
+                for b, child in zip(behaviors, rng.spawn(len(behaviors)), strict=True):
+                    b.reset(child)
+            self._behavior_time = [[0] * len(b) for b in self._behaviors]
+        nb = len(self.arena.blocks)
+        self._block_state = [0] * nb  # 0 in play, > 0: cycle at which it comes back
+        self._last_push = [(-1, -(1 << 30))] * nb
+        self._pushing = [-1] * self._n   # block index each robot pushes (ground truth)
+        self._push_gap = [0] * self._n
+        self.deliveries = [0] * self._n
+        self._forward = [0.0] * self._n
+        for _i, agent, m in self._forager_items:
+            o = obs[agent]
+            o["block_in_front"] = 0
+            o["since_drop"] = np.array([m.since_drop], np.float32)
+        self._obs = obs
+        infos = {a: {"events": ()} for a in self.agents}
+        return obs, infos
+
+    def step(self, actions: Mapping[str, Any]):
+        if not self.agents:
+            raise RuntimeError("step() called on a finished episode; call reset() first")
+        world = self.world
+        names = self.possible_agents
+        commands: list[Any] = []
+        forward = self._forward
+        behavior_mode = self.action_type == "behavior"
+        for i, agent in enumerate(names):
+            action = actions.get(agent)
+            if action is None:
+                cmd = _STOP
+            elif behavior_mode:
+                cmd = self._run_behavior(i, int(action))
+            else:
+                cmd = action
+            commands.append(cmd)
+            forward[i] = (float(cmd[0]) + float(cmd[1])) * 0.5
+        world.step(commands)
+        obs = world.observe()
+        self._cycles += 1
+        cycle = self._cycles
+        events: dict[str, list[str]] = {}
+        for i, agent in enumerate(names):
+            happened = world.events(agent)
+            if happened:
+                events[agent] = list(happened)
+        for i, agent, memory in self._forager_items:
+            o = obs[agent]
+            what = memory.update(o["camera"], forward[i])
+            if what:
+                happened = events.setdefault(agent, [])
+                if what == "dropped":
+                    happened.append("dropped")
+                happened.append("task_home" if what == "acquired" else "task_search")
+            o["block_in_front"] = int(memory.block_in_front)
+            o["since_drop"] = np.array([memory.since_drop], np.float32)
+        self._track_pushing(events, cycle)
+        rewards = dict.fromkeys(self.agents, 0.0)
+        end = self._deliver(events, rewards, cycle)
+        self._respawn_due(cycle)
+        self._obs = obs
+        truncated = cycle >= self.max_cycles
+        terminations = dict.fromkeys(self.agents, end)
+        truncations = dict.fromkeys(self.agents, truncated and not end)
+        infos: dict[str, dict[str, Any]] = {}
+        for i, agent in enumerate(names):
+            info: dict[str, Any] = {"events": tuple(events[agent]) if agent in events else ()}
+            if self._memories[i] is not None:
+                info["task"] = "home" if self._memories[i].block_in_front else "search"
+            if behavior_mode:
+                info["behavior"] = self._chosen[i] if self._chosen else ""
+            infos[agent] = info
+        if end or truncated:
+            if behavior_mode:
+                for i, agent in enumerate(names):
+                    infos[agent]["behavior_time"] = {
+                        n: t * self.control_period
+                        for n, t in zip(self._repertoires[i], self._behavior_time[i],
+                                        strict=True)}
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return obs, rewards, terminations, truncations, infos
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() called without a render_mode; give "
+                                  "render_mode='rgb_array' or 'human' to the env")
+            return None
+        return self.world.render(self.render_mode)
+
+    def close(self) -> None:
+        self.world.close()
+
+    def state(self) -> np.ndarray:
+        """Every robot's and block's pose, ``(x, y, theta)`` rows (robots first)."""
+        return self.world.pose_array.astype(np.float32)
+
+    # --- ethogram scene conventions -----------------------------------------------------------
+
+    def set_labels(self, labels: Mapping[str, str]) -> None:
+        """Text drawn beside each robot in later frames (e.g. the behavior in control)."""
+        self.world.set_labels(labels)
+
+    def snapshot(self) -> dict[str, Any]:
+        """Plain data to draw this instant (``ethogram replay``)."""
+        snap = self.world.snapshot()
+        snap["block_in_front"] = {a: bool(m.block_in_front) for _i, a, m in self._forager_items}
+        snap["deliveries"] = {a: self.deliveries[i] for i, a in enumerate(self.possible_agents)}
+        return snap
+
+    def render_snapshot(self, snapshot: Mapping[str, Any],
+                        labels: Mapping[str, str] | None = None) -> np.ndarray:
+        """An RGB frame of ``snapshot`` without touching the simulation."""
+        return self.world.render_snapshot(snapshot, labels)
+
+    # --- the task -----------------------------------------------------------------------------
+
+    def _run_behavior(self, i: int, choice: int) -> Command:
+        behaviors = self._behaviors[i]
+        if not 0 <= choice < len(behaviors):
+            raise ValueError(f"{self.possible_agents[i]}: behavior index {choice} is outside "
+                             f"0..{len(behaviors) - 1} ({', '.join(self._repertoires[i])})")
+        if not self._chosen:
+            self._chosen = [""] * self._n
+        obs = self._obs[self.possible_agents[i]]
+        command = None
+        for k, b in enumerate(behaviors):
+            on = b.applicable(obs)  # every cycle: manoeuvre timers advance in applicable()
+            if k == choice and on:
+                command = b.command(obs)
+        self._chosen[i] = self._repertoires[i][choice]
+        if command is None:
+            return _STOP
+        self._behavior_time[i][choice] += 1
+        return command
+
+    _chosen: list[str] = []
+
+    def _track_pushing(self, events: dict[str, list[str]], cycle: int) -> None:
+        """Ground truth: which robot pushes which block (for events and delivery credit)."""
+        world = self.world
+        pose = world.pose_array
+        n = self._n
+        for i, agent in enumerate(self.possible_agents):
+            block = -1
+            if world.touched(i):
+                x, y, th = pose[i]
+                for kind, j in world.touching(agent):
+                    if kind != "block" or self._block_state[j]:
+                        continue
+                    bx, by, _ = pose[n + j]
+                    rel = (math.atan2(by - y, bx - x) - th + math.pi) % (2 * math.pi) - math.pi
+                    if -PUSH_ARC <= rel <= PUSH_ARC:
+                        block = j
+                        break
+            if block >= 0:
+                self._last_push[block] = (i, cycle)
+                if self._pushing[i] < 0:
+                    events.setdefault(agent, []).append("block_acquired")
+                self._pushing[i] = block
+                self._push_gap[i] = 0
+            elif self._pushing[i] >= 0:
+                self._push_gap[i] += 1
+                if self._push_gap[i] > self._credit_cycles // 3:
+                    j = self._pushing[i]
+                    self._pushing[i] = -1
+                    if not self._block_state[j]:
+                        events.setdefault(agent, []).append("block_lost")
+
+    def _deliver(self, events: dict[str, list[str]], rewards: dict[str, float],
+                 cycle: int) -> bool:
+        """Blocks whose centre is in home are delivered; returns whether the episode ends."""
+        pose = self.world.pose_array
+        n = self._n
+        home = self._home
+        end = False
+        for j, state in enumerate(self._block_state):
+            if state:
+                continue
+            x, y, _ = pose[n + j]
+            if not home.contains(float(x), float(y)):
+                continue
+            self._block_state[j] = cycle + max(1, self._respawn_cycles)
+            pusher, when = self._last_push[j]
+            if pusher < 0 or cycle - when > self._credit_cycles:
+                continue
+            agent = self.possible_agents[pusher]
+            self.deliveries[pusher] += 1
+            events.setdefault(agent, []).append("delivered")
+            if agent in rewards:
+                rewards[agent] += self.reward_delivery
+            if self._pushing[pusher] == j:
+                self._pushing[pusher] = -1
+            if self.end_on_delivery == "any" or pusher == self._end_index:
+                end = True
+        return end
+
+    def _respawn_due(self, cycle: int) -> None:
+        for j, state in enumerate(self._block_state):
+            if not state or cycle < state:
+                continue
+            block = self.arena.blocks[j]
+            if self.respawn == "start":
+                pose = Pose(block.shape.x, block.shape.y, block.shape.theta)
+                if not self._place_free(pose.x, pose.y):
+                    continue  # a robot stands there: try again next cycle
+            else:
+                pose = self._free_pose(block=j)
+            self.world.move_block(j, pose)
+            self._block_state[j] = 0
+            self._last_push[j] = (-1, -(1 << 30))
+
+    # --- free places --------------------------------------------------------------------------
+
+    def _place_free(self, x: float, y: float, placed: Mapping[str, Pose] | None = None,
+                    skip_block: int = -1) -> bool:
+        world = self.world
+        n = self._n
+        if world._space is not None:  # robots and other blocks of the running episode
+            pose = world.pose_array
+            for i in range(n):
+                if math.hypot(pose[i][0] - x, pose[i][1] - y) < _BLOCK_FREE:
+                    return False
+            for j in range(len(self.arena.blocks)):
+                if j != skip_block and math.hypot(pose[n + j][0] - x,
+                                                  pose[n + j][1] - y) < 0.3:
+                    return False
+        for p in (placed or {}).values():
+            if math.hypot(p.x - x, p.y - y) < 2 * _BLOCK_FREE:
+                return False
+        return True
+
+    def _free_pose(self, placed: Mapping[str, Pose] | None = None, block: int = -1) -> Pose:
+        """A random place away from walls, obstacles, home, robots and blocks."""
+        arena = self.arena
+        margin = 0.35
+        for _ in range(200):
+            x = float(self._rng.uniform(margin, arena.width - margin))
+            y = float(self._rng.uniform(margin, arena.height - margin))
+            if self._home.contains(x, y):
+                continue
+            if any(_near_shape(o.shape, x, y, margin) for o in arena.obstacles):
+                continue
+            if block < 0 and any(_near_shape(b.shape, x, y, margin) for b in arena.blocks):
+                continue
+            if not self._place_free(x, y, placed, skip_block=block):
+                continue
+            return Pose(x, y, float(self._rng.uniform(-math.pi, math.pi)))
+        if block >= 0:
+            s = arena.blocks[block].shape
+            return Pose(s.x, s.y, s.theta)
+        raise ValueError(f"arena {arena.name!r}: no free place found for another robot; "
+                         f"add start poses or use fewer robots")
+
+
+def _near_shape(shape: Any, x: float, y: float, margin: float) -> bool:
+    x0, y0, x1, y1 = shape.bounds()
+    return x0 - margin <= x <= x1 + margin and y0 - margin <= y <= y1 + margin

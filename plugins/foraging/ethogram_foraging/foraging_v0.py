@@ -1,0 +1,161 @@
+"""Multi-robot foraging in a pen: Pioneers push blocks home among wandering R1s.
+
+This environment is the foraging scene of Michaud & Mataric (1998), "Learning from History
+for Behavior-Based Mobile Robots in Non-Stationary Conditions" (Machine Learning 31), sec. 3
+and 4: a 12 ft x 11 ft pen, pink blocks, a home region in a corner marked by a green
+cylinder, Pioneer I robots with seven sonars and a colour-blob camera and no gripper (they
+push the block), and IS Robotics R1s that wander, avoid obstacles and stay out of dark tiles,
+"generating interference". Physics, sensors and noise come from ``ethogram-world2d``.
+
+| Import | `from ethogram_foraging import foraging_v0` |
+|---|---|
+| Actions | Continuous (wheel speeds) or Discrete (`action_type="behavior"`) |
+| Parallel API | Yes |
+| Manual control | No |
+| Agents | `agents = ['pioneer_0', 'pioneer_1', 'r1_0', 'r1_1', 'r1_2']` (default) |
+| Agents | 5 (default) |
+| Action shape | `(2,)`, or `Discrete(len(repertoire))` |
+| Action values | `[-max_wheel_speed, max_wheel_speed]` m/s (Pioneer 0.6, R1 0.25) |
+| Observation shape | Dict (below) |
+
+## Description
+
+Each Pioneer searches for a block, pushes it into the home region and drops it there. A block
+whose centre enters the home region is *delivered*: the robot that pushed it last (within
+3 s) gets the delivery reward, and the block is put back after `respawn_delay` seconds at its
+start place (P2's experimenters put it back) or at a random free place (`respawn="random"`).
+The R1s move forward, and back up and turn away from obstacles and dark (forbidden) floor:
+around the block, around home and in one corner of `pen-multi` (sec. 4.2, Fig. 13).
+
+Drive every robot yourself (wheel commands, or one behavior per step with
+`action_type="behavior"`), or let ethogram's controllers drive them: the robot specs
+`pioneer-forager` (P2's subsumption wiring, Fig. 3) and `r1-wanderer`, and the experiment spec
+`forage` (`ethogram run`).
+
+## Agents
+
+Agents are named `<prefix>_<i>` from the `robots` argument (a mapping prefix ->
+`(body, count)`, in order). Robots take the arena's start poses `<body>_<k>`; robots past those
+start at random free places drawn from the reset seed.
+
+## Observation space
+
+A `Dict` per agent: the body's sensor readings, plus, for a forager (a body whose `camera`
+reports `block` and `home` — the Pioneer), the robot's internal state variables.
+
+Pioneer:
+
+| key | space | meaning |
+|---|---|---|
+| `sonar` | `Box(0.15, 5.0, (7,))` | metres; left side, the front five left to right (30, 15, 0, -15, -30 deg), right side; a missed echo reads 5.0 |
+| `camera` | `Box((2, 4))` | rows `block`, `home`: `(seen, bearing, distance, width)` of the nearest blob, bearing in radians counter-clockwise from the optical axis (60 deg field of view; blocks missed 20 %, home 10 % of the time) |
+| `bump` | `Discrete(2)` | 1 while the body touches something |
+| `block_in_front` | `Discrete(2)` | the robot's belief that it pushes a block (P2's internal state variable, kept from its own camera readings and commands, never from ground truth) |
+| `since_drop` | `Box(0, inf, (1,))` | seconds since the robot last dropped a block near home (10^4 before any drop) |
+
+R1:
+
+| key | space | meaning |
+|---|---|---|
+| `ir` | `Box(0, 1023, (3,))` | front infra-red, left / centre / right |
+| `contact` | `Discrete(2)` | front contact switches |
+| `floor` | `Box(0, 1, (1,))` | floor darkness under the gripper |
+
+## Action space
+
+| `action_type` | space | meaning |
+|---|---|---|
+| `"wheels"` (default) | `Box(-v, v, (2,), float32)` | left and right wheel speeds, m/s (clipped; the Pioneer's commands act 0.2 s late, sec. 3) |
+| `"behavior"` | `Discrete(n)` | index into the robot's repertoire; the scene runs that behavior for one control period (stop if it is not applicable or has no output) |
+
+Repertoires (`repertoires` argument to change them): Pioneer `searching_block, homing,
+drop_block, velocity_control, avoidance, follow_side, rest, turn_randomly`; R1 `r1_forward,
+r1_escape`.
+
+## Rewards
+
+`reward_delivery` (default +1) to the deliverer, at the step its block enters home; 0
+otherwise.
+
+## Infos
+
+`infos[agent]["events"]`: a tuple of what happened to the agent during the step:
+
+| event | when |
+|---|---|
+| `bump` | a contact began (world2d) |
+| `block_contact` | a contact with a block began (world2d) |
+| `block_acquired` / `block_lost` | the robot started / stopped pushing a block (ground truth; lost after 1 s without contact) |
+| `delivered` | a block this robot pushed entered home |
+| `task_home` / `task_search` | a forager's task switched (its `block_in_front` belief rose / fell) |
+| `dropped` | a forager's belief fell near home: it left its block there |
+
+A forager's info also has `task` (`"search"` or `"home"`); with `action_type="behavior"`,
+`behavior` (the behavior run this step) and, on the last step, `behavior_time` (seconds each
+behavior had an output).
+
+## Episode end
+
+* Termination: with `end_on_delivery="<agent>"` every agent terminates at the step that agent
+  delivers a block (one P2 trial: a search, a homing and a drop); `"any"`: at the first delivery
+  of anyone; `""` (default): never.
+* Truncation: every agent after `max_cycles` steps.
+
+## Arguments
+
+```python
+foraging_v0.parallel_env(arena="pen-multi", robots=None, max_cycles=3000, render_mode=None,
+                         control_period=0.1, substeps=4, action_type="wheels",
+                         reward_delivery=1.0, respawn="start", respawn_delay=5.0,
+                         end_on_delivery="", repertoires=None, render_width=480)
+```
+
+* `arena`: a registered arena name (`pen-corners`, `pen-center`, `pen-divided`, `pen-multi`)
+  or the path of an arena TOML file; it needs a region of kind `home`.
+* `robots`: `{prefix: (body, count)}` (or `{body: count}`); default
+  `{"pioneer": ("pioneer", 2), "r1": ("r1", 3)}`.
+* `max_cycles`: steps before truncation.
+* `render_mode`: `None`, `"rgb_array"` or `"human"`.
+* `control_period`: simulated seconds per step; `substeps`: physics steps per step.
+* `action_type`: `"wheels"` or `"behavior"`.
+* `reward_delivery`: reward per delivery.
+* `respawn`: `"start"` or `"random"`; `respawn_delay`: seconds a delivered block stays home.
+* `end_on_delivery`: `""`, `"any"` or an agent name.
+* `repertoires`: `{body: [behavior names]}` for `action_type="behavior"`.
+* `render_width`: frame width in pixels.
+
+## Version history
+
+* v0: initial release (ethogram 0.1).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pettingzoo.utils import wrappers
+from pettingzoo.utils.conversions import parallel_to_aec
+
+from ethogram_foraging._env import ForagingEnv
+
+__all__ = ["parallel_env", "env", "raw_env", "ForagingEnv"]
+
+
+def parallel_env(**kwargs: Any) -> ForagingEnv:
+    """The ParallelEnv (keyword arguments: see the module documentation)."""
+    return ForagingEnv(**kwargs)
+
+
+def raw_env(**kwargs: Any):
+    """The AEC form without the bounds-checking wrapper."""
+    return parallel_to_aec(parallel_env(**kwargs))
+
+
+def env(**kwargs: Any):
+    """The AEC form, through PettingZoo's standard conversion and wrappers."""
+    aec = raw_env(**kwargs)
+    if kwargs.get("action_type", "wheels") == "behavior":
+        aec = wrappers.AssertOutOfBoundsWrapper(aec)
+    else:
+        aec = wrappers.ClipOutOfBoundsWrapper(aec)
+    return wrappers.OrderEnforcingWrapper(aec)
