@@ -142,6 +142,12 @@ class BehaviorHistory(Learner):
             another symbol counts as use of the current task and is recorded with its letter
             (P2 §3: task-behavior use is recorded by the task type). Empty: every
             task-behavior symbol is a task.
+        task_behaviors: the task each task-behavior *activates* ({"searching_block": "S",
+            "homing": "H", "drop_block": "H"}). When given, the current task is the one of the
+            first of these in the trace's active behaviors (none: no task, nothing recorded),
+            and every task-behavior in use is recorded with that task's letter — P2 §3: "separate
+            learning trees are used for each task, determined by the activated task-behavior".
+            Overrides ``tasks``.
     """
 
     name: ClassVar[str] = "behavior_history"
@@ -155,6 +161,7 @@ class BehaviorHistory(Learner):
     kinds: dict[str, str] = attrs.field(factory=lambda: dict(PAPER_SYMBOLS))
     trace_limit: int = attrs.field(default=10_000, validator=_positive)
     tasks: list[str] = attrs.field(factory=list)
+    task_behaviors: dict[str, str] = attrs.field(factory=dict)
 
     #: one tree per task symbol
     trees: dict[str, HistoryTree] = attrs.field(init=False, factory=dict)
@@ -193,6 +200,11 @@ class BehaviorHistory(Learner):
     def __attrs_post_init__(self) -> None:
         self._fallback = _kinds(self.kinds)
         self._tasks = frozenset(str(t) for t in self.tasks)
+        self._task_of = {str(b): str(t) for b, t in self.task_behaviors.items()}
+        for behavior, task in self._task_of.items():
+            if len(task) != 1:
+                raise ValueError(f"task_behaviors.{behavior}: the task is one letter, e.g. "
+                                 f"'S', got {task!r}")
         self.options = (OBSERVE,)
         self._option_set = frozenset(self.options)
 
@@ -259,11 +271,25 @@ class BehaviorHistory(Learner):
         if kind is None:
             kind = self._fallback.get(symbol) if symbol else None
         self._last_kind = kind
-        if kind is None:  # nobody in control, or a symbol of unknown kind
-            if self._task is not None:
-                self._clock.tick(False, False)
-            return
-        if kind is _TASK:
+        task_of = self._task_of
+        if task_of:
+            # The task is the one whose task-behavior is activated (P2 §3); any task-behavior
+            # in use is recorded with that task's letter.
+            task = None
+            for name in entry.active:
+                task = task_of.get(name)
+                if task is not None:
+                    break
+            if task != self._task:
+                if self._task is not None:
+                    self._end_task()
+                if task is not None:
+                    self._start_task(task)
+            if task is None:
+                return  # no task activated (e.g. the 10 s after a drop): nothing to grow
+            if kind is _TASK:
+                symbol = task
+        elif kind is _TASK:
             if self._tasks and symbol not in self._tasks:
                 if self._task is None:
                     return  # a task-behavior of no known task yet: nothing to grow
@@ -272,11 +298,12 @@ class BehaviorHistory(Learner):
                 if self._task is not None:
                     self._end_task()
                 self._start_task(symbol)
-            self._clock.tick(True, False)
         elif self._task is None:
             return  # before the first task-behavior of the trial: no tree to grow
-        else:
-            self._clock.tick(False, kind is _MAINTENANCE)
+        if kind is None:  # nobody in control, or a symbol of unknown kind
+            self._clock.tick(False, False)
+            return
+        self._clock.tick(kind is _TASK, kind is _MAINTENANCE)
         node = self._node
         if symbol != node.symbol:
             child = node.children.get(symbol)

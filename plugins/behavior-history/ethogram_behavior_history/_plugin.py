@@ -18,3 +18,12 @@ def ethogram_figures(run_dir, out_dir, metadata):
     from ethogram_behavior_history.figures import run_figures
 
     return run_figures(run_dir, out_dir, metadata)
+
+
+@hookimpl
+def ethogram_register_robots(registry):
+    from pathlib import Path
+
+    robots = Path(__file__).parent / "robots"
+    registry.add(robots / "pioneer-history.toml", name="pioneer-history")
+    registry.add(robots / "pioneer-random.toml", name="pioneer-random")

@@ -57,6 +57,8 @@ SCENE = "foraging"
 VARIANTS = {"history": "pioneer-history", "none": "pioneer-forager",
             "random": "pioneer-random"}
 R1 = "r1-wanderer"
+#: control cycles after which a trial is cut if no delivery ended it (300 s simulated)
+MAX_CYCLES = 3000
 #: trials shown in the choice traces of the report (first and last), as in Fig. 15
 TRACE_TRIALS = 20
 
@@ -107,8 +109,17 @@ def experiment(config: Configuration, variant: str = "history", *, seeds: Sequen
                trials: int | None = None, max_cycles: int | None = None,
                scene: str = SCENE, robots: Mapping[str, str] | None = None,
                r1: str = R1, scene_params: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """The experiment spec (as TOML-like data) of ``config`` for ``variant``."""
+    """The experiment spec (as TOML-like data) of ``config`` for ``variant``.
+
+    In the foraging scene one trial is one P2 trial — a search, a homing and a drop — so the
+    episode ends when the learning Pioneer delivers (with two Pioneers: when either does), or
+    after ``max_cycles`` (default :data:`MAX_CYCLES`).
+    """
     robots = dict(VARIANTS if robots is None else robots)
+    if scene_params is None and scene == SCENE:
+        scene_params = {"end_on_delivery": "pioneer_0" if config.pioneers == 1 else "any"}
+    if max_cycles is None and scene == SCENE:
+        max_cycles = MAX_CYCLES
     if variant not in robots:
         raise ValueError(f"variant {variant!r}: not one of {', '.join(robots)}")
     exp: dict[str, Any] = {"name": f"p2-{config.name}-{variant}",

@@ -519,3 +519,32 @@ def test_bench_smoke(capsys):
     assert result["cycles"] == 300 and result["paths"] == 3
     assert main(["--only", "learner", "--quick"]) == 0
     assert "us per observed cycle" in capsys.readouterr().out
+
+
+def test_the_activated_task_behavior_decides_the_task():
+    """P2 sec. 3: trees are per task, "determined by the activated task-behavior"; V and D in
+    use are recorded as the task's letter."""
+    learner = make(task_behaviors={"searching_block": "S", "homing": "H", "drop_block": "H"})
+    kinds = {"V": BehaviorKind.TASK, "S": BehaviorKind.TASK, "H": BehaviorKind.TASK,
+             "D": BehaviorKind.TASK, "A": BehaviorKind.MAINTENANCE}
+    search = ("searching_block", "velocity_control", "avoidance")
+    home = ("homing", "velocity_control", "avoidance")
+    drop = ("homing", "drop_block", "velocity_control")
+    after = ("velocity_control", "avoidance")
+    script = ([("V", search)] * 4 + [("A", search)] * 2 + [("S", search)] * 3
+              + [("V", home)] * 2 + [("H", home)] * 2 + [("D", drop)] * 3
+              + [("V", after)] * 5 + [("V", search)] * 2)
+    learner.begin_trial(0)
+    for symbol, active in script:
+        learner.observe(TraceEntry(symbol=symbol, kind=kinds[symbol], behavior=symbol.lower(),
+                                   active=active))
+    learner.end_trial({})
+    assert tree(learner, "S") == f"((S 2) ((A 1) (S 1) (E 1 {100 * 5 / 7!r})) ((E 1 100)))"
+    assert tree(learner, "H") == "((H 1) (E 1 100))"
+    assert [r["cycles"] for r in learner.trial_log("S")] == [9, 2]
+    assert learner.trial_log("H")[0]["cycles"] == 7  # the 5 cycles after the drop: no task
+
+
+def test_task_behaviors_validated():
+    with pytest.raises(ValueError, match="task_behaviors.homing: the task is one letter"):
+        BehaviorHistory(task_behaviors={"homing": "Home"})
