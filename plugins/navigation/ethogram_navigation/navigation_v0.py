@@ -59,12 +59,18 @@ region's radius by default) or, with ``terminate_on_bump`` (default), at a bump.
 after ``max_steps`` steps (``None``: never). ``info["events"]`` is a tuple of ``"bump"`` and
 ``"goal"``.
 
+``bump_when="contact"`` (default): ``bump`` is 1 whenever the robot touches something.
+``bump_when="moving"``: only when it touches something while its command translates it
+(``left + right != 0``), as in O. Michel's Khepera simulator that P1 used, where a bump is a
+refused move: a round robot turning on the spot is never refused, even against a wall.
+
 ## Arguments
 
 ```python
 gymnasium.make("ethogram/Navigation-v0", arena="khepera-goal", robot="khepera", start=None,
                goal="goal", goal_radius=None, action_type="wheels", behaviors=None,
-               max_steps=10_000, terminate_on_bump=True, clearance=0.05, control_period=0.1,
+               max_steps=10_000, terminate_on_bump=True, bump_when="contact", clearance=0.05,
+               control_period=0.1,
                substeps=4, body_params=None, render_mode=None)
 ```
 
@@ -116,7 +122,8 @@ class NavigationEnv(gymnasium.Env):
                  start: str | Sequence[float] | None = None, goal: str | Sequence[float] = "goal",
                  goal_radius: float | None = None, action_type: str = "wheels",
                  behaviors: Sequence[str] | None = None, max_steps: int | None = 10_000,
-                 terminate_on_bump: bool = True, clearance: float = 0.05,
+                 terminate_on_bump: bool = True, bump_when: str = "contact",
+                 clearance: float = 0.05,
                  control_period: float = 0.1, substeps: int = 4,
                  body_params: Mapping[str, Any] | None = None,
                  range_key: str = "ir", sides: Mapping[str, Sequence[int]] | None = None,
@@ -127,6 +134,9 @@ class NavigationEnv(gymnasium.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: {render_mode!r} is not one of "
                              f"{', '.join(self.metadata['render_modes'])}")
+        if bump_when not in ("contact", "moving"):
+            raise ValueError(f"bump_when: {bump_when!r}; use 'contact' or 'moving'")
+        self.bump_when = bump_when
         if action_type not in ("wheels", "behavior"):
             raise ValueError(f"action_type: {action_type!r}; use 'wheels' or 'behavior'")
         if max_steps is not None and (not isinstance(max_steps, int) or max_steps < 1):
@@ -274,6 +284,8 @@ class NavigationEnv(gymnasium.Env):
         world.step((command,))
         self._steps += 1
         obs = self._observation(world.observe()[self.agent])
+        if obs["bump"] and self.bump_when == "moving" and command[0] + command[1] == 0.0:
+            obs["bump"] = 0  # a turn on the spot is never a refused move
         events = _NO_EVENTS
         reward = 0.0
         terminated = False

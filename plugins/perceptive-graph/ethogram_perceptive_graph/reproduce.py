@@ -12,9 +12,11 @@ The two-stage protocol, per attempt (one seed each):
    of the goal arena; it succeeds at the first trial that reaches the goal without a failure.
 
 One learning step is one control cycle (one basic behavior for one physics step). A trial
-ends at the first failure - any constraint broken on the active path, blamed by the
-hierarchy - and the robot is placed again (free space, near a wall, or the start pose); the
-learners keep their graphs. Written to ``--out``: ``results.json`` (every trial of every
+ends at the first failure of the trained agent's constraint - whichever agent on the active
+path the hierarchy blames for it - and the robot is placed again (free space, near a wall, or
+the start pose); the learners keep their graphs. A lower agent's own failure that leaves the
+trained agent's constraint intact (in stage 2: a wall follower losing its wall) is blamed on it
+and the trial goes on. Written to ``--out``: ``results.json`` (every trial of every
 attempt), ``results.md`` (the table), and ``fig8_<agent>.png`` / ``fig9_<agent>.png``.
 
 Rejected: driving it through the kernel's experiment runner. The runner never shows the
@@ -55,6 +57,9 @@ PAPER = {
 #: the maximal node count of a lower agent (P1 §3.3: 64 + 3 x 64 + 1)
 MAX_LOWER_NODES = 257
 ROBOT = "khepera-goal-seeker"
+#: P1's simulator refuses a move into an obstacle (that is a bump); turning on the spot is
+#: never refused - the scene's ``bump_when="moving"`` (see the README, "Deviations")
+BUMP_WHEN = "moving"
 
 
 @attrs.frozen
@@ -109,7 +114,8 @@ def make_env(stage: Stage, seed: int) -> Any:
     """The navigation scene for a stage (wheel commands; no time limit, no truncation)."""
     from ethogram_navigation import NavigationEnv
 
-    return NavigationEnv(arena=stage.arena, start=stage.start, max_steps=None)
+    return NavigationEnv(arena=stage.arena, start=stage.start, max_steps=None,
+                         bump_when=BUMP_WHEN)
 
 
 def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials: int,
@@ -121,7 +127,10 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
     ``outcome`` (``failure``, ``success``, ``goal`` or ``timeout``), ``blamed`` (the agent
     the hierarchy blamed), ``nodes`` (the trained agent's node count at the end of the trial).
     """
+    from ethogram.hierarchy import Literal
+
     hierarchy = controller.arbiter
+    root = tuple(Literal.parse(x) for x in hierarchy.tasks[hierarchy.root].get("constraint", ()))
     learners = controller.learners()
     agent = learners[stage.agent]
     signals = P1Signals()
@@ -142,8 +151,8 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
         while True:
             signals(obs, context)
             command = act(obs)
-            if hierarchy.blamed is not None:
-                outcome = "failure"
+            if hierarchy.blamed is not None and not all(lit.holds(obs) for lit in root):
+                outcome = "failure"  # the trained agent's own constraint broke
                 break
             if steps >= limit:
                 outcome = "timeout" if stage.goal else "success"
@@ -154,11 +163,12 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
             if terminated and "goal" in info.get("events", ()):
                 outcome = "goal"
                 break
+        blamed = hierarchy.blamed if outcome == "failure" else None
         records.append({"trial": trial + 1, "steps": steps, "outcome": outcome,
-                        "blamed": hierarchy.blamed, "nodes": len(agent.graph)})
+                        "blamed": blamed, "nodes": len(agent.graph)})
         if progress:
             print(f"  {stage.agent} trial {trial + 1}: {steps} steps, {outcome}"
-                  f"{' (' + hierarchy.blamed + ')' if hierarchy.blamed else ''}, "
+                  f"{' (' + blamed + ')' if blamed else ''}, "
                   f"{len(agent.graph)} nodes", file=sys.stderr, flush=True)
         if outcome in ("success", "goal"):
             break
@@ -166,14 +176,18 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
 
 
 def run_attempt(seed: int, stages: Sequence[str], *, criterion: int, max_trials: int,
-                a0_max_trials: int, a0_max_steps: int, progress: bool = False
-                ) -> dict[str, Any]:
-    """One attempt of the protocol: every stage in order, each from the previous' learners."""
+                a0_max_trials: int, a0_max_steps: int, progress: bool = False,
+                learned: dict[str, Any] | None = None) -> dict[str, Any]:
+    """One attempt of the protocol: every stage in order, each from the previous' learners.
+
+    ``learned`` (a dict, filled in place) receives every agent's final ``state_dict``; agents
+    already in it start from that state.
+    """
     from ethogram import get_plugin_manager
 
     pm = get_plugin_manager()
     rng = np.random.default_rng(seed)
-    learned: dict[str, Any] = {}
+    learned = {} if learned is None else learned
     out: dict[str, Any] = {"seed": seed, "stages": {}}
     for name in stages:
         stage = STAGES[name]
@@ -283,7 +297,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--max-trials", type=int, default=400,
                         help="stage-1 trials before an attempt is declared failed")
     parser.add_argument("--a0-max-trials", type=int, default=1500)
-    parser.add_argument("--a0-max-steps", type=int, default=30_000,
+    parser.add_argument("--a0-max-steps", type=int, default=5_000,
                         help="a stage-2 trial that has not reached the goal by then times out")
     parser.add_argument("--stages", default=",".join(STAGES),
                         help=f"comma-separated, in order (default: {','.join(STAGES)})")
@@ -299,16 +313,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     kwargs = {"criterion": args.criterion, "max_trials": args.max_trials,
               "a0_max_trials": args.a0_max_trials, "a0_max_steps": args.a0_max_steps,
               "progress": args.progress}
+    command = "python -m ethogram_perceptive_graph.reproduce " + " ".join(
+        sys.argv[1:] if argv is None else argv)
+    jobs = [(s, stages, kwargs) for s in seeds]
+    results: list[dict[str, Any]] = []
     if args.jobs > 1:
         from concurrent.futures import ProcessPoolExecutor
 
         with ProcessPoolExecutor(args.jobs) as pool:
-            results = list(pool.map(_attempt, [(s, stages, kwargs) for s in seeds]))
+            for result in pool.map(_attempt, jobs):
+                results.append(result)  # the report is rewritten after every attempt
+                written = write_report(results, stages, args.out, args.criterion,
+                                       command.strip())
     else:
-        results = [_attempt((s, stages, kwargs)) for s in seeds]
-    command = "python -m ethogram_perceptive_graph.reproduce " + " ".join(
-        sys.argv[1:] if argv is None else argv)
-    for path in write_report(results, stages, args.out, args.criterion, command.strip()):
+        for job in jobs:
+            results.append(_attempt(job))
+            written = write_report(results, stages, args.out, args.criterion, command.strip())
+    for path in written:
         print(path)
     return 0
 

@@ -8,7 +8,9 @@ FWL and FWR are only meaningful for the wall-following agents and BLK watches th
 agent's perceptive states, which no scene knows.
 
 **FWL / FWR** (P1 §3.1): 0 when ``d_left`` (``d_right``) stayed below 10 for more than 30
-learning steps - the wall on that side was lost - else 1.
+learning steps - the wall on that side was lost - else 1. The count restarts once the loss is
+signalled: when the run does not end the trial (stage 2), a wall still missing is signalled
+again after another 31 steps rather than at every step.
 
 **BLK** (P1 §3.3: "this situation always leads to a cyclic sequence of perceptual states in
 A0"). In the paper a human sends it; here :class:`ConflictDetector` does, as follows:
@@ -16,13 +18,16 @@ A0"). In the paper a human sends it; here :class:`ConflictDetector` does, as fol
 * it follows A0's perceptive state (through A0's own learner, so the boxes are A0's) and the
   context in control (the child A0 chose);
 * a *cycle* is a re-entry into an A0 perceptive state already entered since the last
-  progress, with at least one change of context in between (conflicting sub-tasks; a state
-  re-entered by sensor noise alone, with the same context, is not a cycle);
+  progress, with a change of context in between (conflicting sub-tasks) or at least
+  ``loop_states`` distinct states visited in between (the robot going round in circles); a
+  state re-entered by sensor noise alone - flicker between two neighbouring boxes under one
+  context - is not a cycle;
 * progress - getting ``progress`` metres closer to the goal than ever before in the trial -
   forgets every cycle seen so far: circling that brings the robot closer is not a conflict;
 * ``repeats`` cycles make a conflict. The culprit follows P1 §3.3: "go to the goal" if it took
-  part in the cycle; otherwise (a conflict between the two wall followers) the left follower
-  if the right side is nearer an obstacle (``d_right > d_left``), else the right one;
+  part in the cycle; otherwise, in a conflict between the two wall followers, the left
+  follower if the right side is nearer an obstacle (``d_right > d_left``), else the right
+  one; a cycle under a single context blames that context;
 * BLK is raised on the first step the culprit is in control (now, or when the cycle brings it
   back), so that the hierarchy's blame rule punishes exactly the culprit's choice; a pending
   punishment whose culprit does not run within ``patience`` steps is dropped.
@@ -84,7 +89,10 @@ class WallKept:
             self._run += 1
         else:
             self._run = 0
-        return self._run <= self.steps
+        if self._run > self.steps:
+            self._run = 0  # signalled once; a run that goes on is lost again 31 steps later
+            return False
+        return True
 
 
 @attrs.define
@@ -99,6 +107,7 @@ class ConflictDetector:
         repeats: cycles that make a conflict.
         progress: metres closer to the goal than ever before that count as progress.
         patience: steps a pending punishment waits for its culprit to be in control.
+        loop_states: distinct states between two entries that make a cycle without a switch.
         goal_key: observation key of the distance to the goal (metres).
     """
 
@@ -109,12 +118,14 @@ class ConflictDetector:
     repeats: int = 2
     progress: float = 0.02
     patience: int = 500
+    loop_states: int = 3
     goal_key: str = "goal_distance"
     #: conflicts detected and BLK signals raised since the last reset
     conflicts: int = attrs.field(init=False, default=0)
     raised: int = attrs.field(init=False, default=0)
     _best: float = attrs.field(init=False, default=float("inf"))
-    _entered: dict[int, int] = attrs.field(init=False, factory=dict)
+    _entered: dict[int, tuple[int, int]] = attrs.field(init=False, factory=dict)
+    _trail: list[int] = attrs.field(init=False, factory=list)
     _switches: list[str | None] = attrs.field(init=False, factory=list)
     _cycles: int = attrs.field(init=False, default=0)
     _key: int = attrs.field(init=False, default=-1)
@@ -133,6 +144,7 @@ class ConflictDetector:
 
     def _forget(self) -> None:
         self._entered = {}
+        self._trail = []
         self._switches = []
         self._cycles = 0
 
@@ -161,17 +173,21 @@ class ConflictDetector:
         key = self.agent.state_key(observation)
         if key != self._key:
             self._key = key
-            mark = self._entered.get(key)
-            if mark is not None and mark < len(self._switches):
-                self._cycles += 1
-                if self._cycles >= self.repeats and self._pending is None:
-                    # the contexts of the cycle: the one in control at the first entry, and every later one
-                    taking_part = set(self._switches[max(mark - 1, 0):])
-                    self._pending = self._culprit(taking_part, observation)
-                    self._waited = 0
-                    self.conflicts += 1
-                    self._forget()
-            self._entered[key] = len(self._switches)
+            entry = self._entered.get(key)
+            if entry is not None:
+                mark, at = entry
+                # the contexts of the cycle: the one in control at the first entry, and later ones
+                taking_part = set(self._switches[max(mark - 1, 0):])
+                if (mark < len(self._switches)
+                        or len(set(self._trail[at:])) >= self.loop_states):
+                    self._cycles += 1
+                    if self._cycles >= self.repeats and self._pending is None:
+                        self._pending = self._culprit(taking_part, observation)
+                        self._waited = 0
+                        self.conflicts += 1
+                        self._forget()
+            self._entered[key] = (len(self._switches), len(self._trail))
+            self._trail.append(key)
         if self._pending is None:
             return False
         if context == self._pending:
@@ -183,9 +199,11 @@ class ConflictDetector:
             self._pending = None
         return False
 
-    def _culprit(self, contexts: set[str | None], observation: Mapping[str, Any]) -> str:
+    def _culprit(self, contexts: set[str | None], observation: Mapping[str, Any]) -> str | None:
         if self.goal_context in contexts:  # P1 §3.3: "while context 1 is running ..."
             return self.goal_context
+        if len(contexts) == 1:
+            return next(iter(contexts))
         # P1 §3.3: "punish the left wall-following if the right side is nearer an obstacle"
         if float(observation["d_right"]) > float(observation["d_left"]):
             return self.left_context

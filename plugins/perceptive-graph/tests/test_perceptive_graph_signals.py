@@ -22,6 +22,7 @@ def test_wall_is_lost_after_more_than_30_steps_below_10():
     for _ in range(WALL_LOST_STEPS):
         assert signal.update({"d_left": 9.0}) is True
     assert signal.update({"d_left": 9.0}) is False  # the 31st step: "more than 30"
+    assert signal.update({"d_left": 9.0}) is True  # signalled once, counting again
     assert signal.update({"d_left": 10.0}) is True  # the wall is seen again
     signal.update({"d_left": 0.0})
     signal.reset()

@@ -1,0 +1,110 @@
+"""A short version of every stage of P1's protocol, the Fig. 6 spec, the go-to-goal context."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+from ethogram.spec import RobotSpec
+from ethogram.testing import check_behavior
+
+from ethogram_perceptive_graph import MASTER_AGENT_INPUTS
+from ethogram_perceptive_graph.behaviors import GoToGoal
+from ethogram_perceptive_graph.reproduce import (
+    MAX_LOWER_NODES,
+    STAGES,
+    build_controller,
+    main,
+    run_attempt,
+)
+
+pytest.importorskip("ethogram_navigation")
+
+SHORT = {"criterion": 600, "max_trials": 150, "a0_max_trials": 3, "a0_max_steps": 300}
+
+
+def test_fig6_spec_is_registered_and_builds(ethogram_installed_pm):
+    path = ethogram_installed_pm.registry("robot").get("khepera-goal-seeker")
+    controller = RobotSpec.from_toml(path).build(ethogram_installed_pm)
+    learners = controller.learners()
+    assert sorted(learners) == ["a0", "a1", "a1_prime", "a2", "a2_prime"]
+    assert learners["a0"].inputs == list(MASTER_AGENT_INPUTS)
+    assert learners["a0"].options == ("go_to_goal", "a1", "a1_prime")
+    assert learners["a2"].options == ("forward", "move_right", "turn_right")
+    tasks = controller.arbiter.tasks
+    assert tasks["a0"]["constraint"] == ["!bump", "!blk"]  # P1 Fig. 6
+    assert tasks["a1"]["constraint"] == ["!bump", "fwl"]
+    assert tasks["a1_prime"]["constraint"] == ["!bump", "fwr"]
+
+
+def test_a_stage_controller_is_the_sub_hierarchy(ethogram_installed_pm):
+    controller = build_controller(ethogram_installed_pm, "a1")
+    assert controller.arbiter.root == "a1"
+    assert sorted(controller.learners()) == ["a1", "a2"]
+    with pytest.raises(ValueError, match="'a9' is not a task"):
+        build_controller(ethogram_installed_pm, "a9")
+
+
+def test_go_to_goal_steers_by_alpha():
+    check_behavior(GoToGoal)
+    rule = GoToGoal()
+    assert rule.command({"alpha": 0.1}) == (0.012, 0.012)  # B1
+    assert rule.command({"alpha": 1.0}) == (0.0, 0.008)  # B3 toward a goal on the left
+    assert rule.command({"alpha": -1.0}) == (0.008, 0.0)  # B2
+    assert rule.command({"alpha": 3.0}) == (-0.008, 0.008)  # B5, goal behind on the left
+    with pytest.raises(ValueError, match="tolerance"):
+        GoToGoal(tolerance=math.pi)
+
+
+@pytest.fixture(scope="module")
+def attempt():
+    learned = {}
+    return run_attempt(0, list(STAGES), learned=learned, **SHORT), learned
+
+
+def test_stage_one_agents_reach_the_criterion(attempt):
+    result, _ = attempt
+    for name in ("a2", "a2_prime", "a1", "a1_prime"):
+        stage = result["stages"][name]
+        assert stage["success"], name
+        trials = stage["trials"]
+        assert trials[-1]["steps"] == SHORT["criterion"]
+        assert all(t["outcome"] == "failure" and t["blamed"] for t in trials[:-1])
+        assert stage["agents"][name]["nodes"] <= MAX_LOWER_NODES  # P1 §3.3 bound
+        # P1 Fig. 9: failures add nodes, trial after trial
+        nodes = [t["nodes"] for t in trials]
+        assert nodes == sorted(nodes)
+
+
+def test_wall_followers_start_from_the_trained_avoiders(attempt):
+    result, learned = attempt
+    a2_end = result["stages"]["a2"]["agents"]["a2"]["nodes"]
+    assert result["stages"]["a1"]["agents"]["a2"]["nodes"] >= a2_end
+    assert set(result["stages"]["a1"]["blamed"]) <= {"a1", "a2"}
+    assert set(learned) == {"a0", "a1", "a1_prime", "a2", "a2_prime"}
+
+
+def test_stage_two_runs_a0_over_the_contexts(attempt):
+    result, _ = attempt
+    stage = result["stages"]["a0"]
+    assert 1 <= stage["trials_to_success"] <= SHORT["a0_max_trials"]
+    assert all(t["outcome"] in ("failure", "goal", "timeout") for t in stage["trials"])
+    assert stage["agents"]["a0"]["perceptive_nodes"] >= 1
+
+
+def test_the_command_writes_table_json_and_figures(tmp_path, capsys):
+    assert main(["--attempts", "1", "--criterion", "200", "--stages", "a2",
+                 "--out", str(tmp_path)]) == 0
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["fig8_a2.png", "fig9_a2.png", "results.json", "results.md"]
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert data["criterion"] == 200 and len(data["attempts"]) == 1
+    table = (tmp_path / "results.md").read_text()
+    assert "| a2 | 1/1 |" in table and "32 to 56 trials" in table
+
+
+def test_unknown_stage_is_refused(capsys):
+    with pytest.raises(SystemExit):
+        main(["--stages", "a3"])
+    assert "unknown stage 'a3'" in capsys.readouterr().err
