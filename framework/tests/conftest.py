@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.util
+import sys
+from pathlib import Path
 from typing import ClassVar
 
 import attrs
@@ -83,3 +86,18 @@ class TestBehaviors:
 def pm(ethogram_pm):
     ethogram_pm.add_plugin(TestBehaviors, "test-behaviors")
     return ethogram_pm
+
+
+#: the runner tests' toy scenes, behaviors and learner (also loadable as a plugin file)
+TOY_FILE = Path(__file__).with_name("test_runner_toy.py")
+
+
+def load_toy():
+    """The toy module, imported once under a stable name (workers unpickle by that name)."""
+    name = "ethogram_runner_toy"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, TOY_FILE)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return sys.modules[name]

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -22,20 +21,9 @@ from ethogram.spec import ExperimentSpec
 pytest.importorskip("matplotlib")
 iio = pytest.importorskip("imageio.v3")
 
-TOY_FILE = Path(__file__).with_name("test_runner_toy.py")
+from .conftest import TOY_FILE, load_toy
 
-
-def _load_toy():
-    name = "ethogram_runner_toy"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, TOY_FILE)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-toy = _load_toy()
+toy = load_toy()
 RECORDED = """
 [record]
 snapshots = [1]

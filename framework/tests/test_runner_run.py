@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 import signal
@@ -21,20 +20,9 @@ from ethogram.runner import commands, rundir, run_experiment, trial_seed
 from ethogram.runner.sweep import PluginFile
 from ethogram.spec import ExperimentSpec
 
-TOY_FILE = Path(__file__).with_name("test_runner_toy.py")
+from .conftest import TOY_FILE, load_toy
 
-
-def _load_toy():
-    name = "ethogram_runner_toy"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, TOY_FILE)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-toy = _load_toy()
+toy = load_toy()
 RESULT_FILES = (rundir.METADATA, rundir.METRICS, rundir.EVENTS, rundir.RESUME)
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
@@ -17,20 +16,9 @@ from ethogram.runner.compare import BASELINE, candidates, find_point, swap_learn
 from ethogram.runner.sweep import PluginFile, grid, summarise
 from ethogram.spec import ExperimentSpec
 
-TOY_FILE = Path(__file__).with_name("test_runner_toy.py")
+from .conftest import TOY_FILE, load_toy
 
-
-def _load_toy():
-    name = "ethogram_runner_toy"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, TOY_FILE)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-toy = _load_toy()
+toy = load_toy()
 FACTORY = PluginFile((str(TOY_FILE),), load_entrypoints=False)
 
 
