@@ -19,11 +19,14 @@ environment compiles, later processes load the cached machine code.
 Geometry arrays (built by :class:`ethogram_world2d.raycast.Geometry`):
 
 * ``pose[b] = (x, y, theta)`` of dynamic body slot ``b`` (robots first, then blocks);
-* polygons: ``poly_body[p]`` (body slot, or -1 for static), vertex range
+* polygons: ``poly_body[p]`` (body slot, -1 for static, -3 for the enclosing walls), range
   ``poly_start[p] .. poly_start[p + 1]`` into ``poly_local`` (body frame; arena frame when
   static), counter-clockwise; ``wverts``, ``edges`` and ``pbound`` receive their arena-frame
   vertices, edges and bounding circles (:func:`prepare`);
-* circles: ``circ_body[c]`` (or -1), ``circ_local[c] = (x, y, r)``.
+* circles: ``circ_body[c]`` (or -1), ``circ_local[c] = (x, y, r)``;
+* ``box = (width, height, walls)``: a segment starting inside the walled arena meets the
+  enclosing walls where it leaves the box — one test instead of sixteen edges (the walls are
+  boxes outside ``0..width x 0..height``, so their inner faces are exactly its sides).
 """
 
 from __future__ import annotations
@@ -49,12 +52,12 @@ _UNIFORM_BASE = 1 << 19
 #: normal slots of a camera's distance noise start here (bearing noise uses the row)
 _CAM_DIST_BASE = 1 << 18
 
-_ir = numba.njit(cache=True)(models.ir_response)
-_sonar = numba.njit(cache=True)(models.sonar_response)
-_wrap = numba.njit(cache=True)(models.wrap_angle)
+_ir = numba.njit(cache=True, error_model="numpy")(models.ir_response)
+_sonar = numba.njit(cache=True, error_model="numpy")(models.sonar_response)
+_wrap = numba.njit(cache=True, error_model="numpy")(models.wrap_angle)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _mix64(z):
     z = z + _GOLDEN
     z = (z ^ (z >> _S30)) * _M1
@@ -62,32 +65,48 @@ def _mix64(z):
     return z ^ (z >> _S31)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _raw(key, step, slot):
     inner = _mix64((np.uint64(step) << _S20) + np.uint64(slot))
     return float(_mix64(np.uint64(key) ^ inner) >> _S11) * _SCALE
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def uniform(key, step, u):
     return _raw(key, step, _UNIFORM_BASE + u)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def normal(key, step, g):
     u1 = _raw(key, step, 2 * g)
     u2 = _raw(key, step, 2 * g + 1)
     return math.sqrt(-2.0 * math.log(1.0 - u1)) * math.cos(2.0 * math.pi * u2)
 
 
-@numba.njit(cache=True)
-def prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound):
-    """Bring the polygons to the arena frame for this step: vertices, edges, bounds.
+@numba.njit(cache=True, error_model="numpy")
+def prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound, circ_body,
+            circ_local, wcirc, trig):
+    """Bring the shapes to the arena frame for this step: vertices, edges, bounds, centres.
+
+    ``trig[b] = (cos, sin)`` of body ``b``'s heading; ``wcirc[c]`` is circle ``c``'s centre.
 
     ``edges[v] = (nx, ny, d0, t_min, t_max)`` for the edge from vertex ``v`` to the next:
     outward unit normal, ``n . p`` on the edge, and the edge's extent along its tangent
     (Chipmunk's splitting planes). ``pbound[p] = (cx, cy, r)`` bounds polygon ``p``.
     """
+    for b in range(pose.shape[0]):
+        trig[b, 0] = math.cos(pose[b, 2])
+        trig[b, 1] = math.sin(pose[b, 2])
+    for k in range(circ_body.shape[0]):
+        b = circ_body[k]
+        if b < 0:
+            wcirc[k, 0] = circ_local[k, 0]
+            wcirc[k, 1] = circ_local[k, 1]
+        else:
+            c = trig[b, 0]
+            s = trig[b, 1]
+            wcirc[k, 0] = pose[b, 0] + c * circ_local[k, 0] - s * circ_local[k, 1]
+            wcirc[k, 1] = pose[b, 1] + s * circ_local[k, 0] + c * circ_local[k, 1]
     for p in range(poly_body.shape[0]):
         b = poly_body[p]
         v0 = poly_start[p]
@@ -99,8 +118,8 @@ def prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound):
         else:
             x = pose[b, 0]
             y = pose[b, 1]
-            c = math.cos(pose[b, 2])
-            s = math.sin(pose[b, 2])
+            c = trig[b, 0]
+            s = trig[b, 1]
             for v in range(v0, v1):
                 lx = poly_local[v, 0]
                 ly = poly_local[v, 1]
@@ -147,39 +166,74 @@ def prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound):
             edges[v, 4] = nx * qy - ny * qx
 
 
-@numba.njit(cache=True)
-def first_hit(ax, ay, bx, by, skip1, skip2, pose, poly_body, poly_start, edges, pbound,
-              circ_body, circ_local):
+@numba.njit(cache=True, error_model="numpy")
+def first_hit(ax, ay, bx, by, skip1, skip2, poly_body, poly_start, edges, pbound,
+              circ_body, circ_local, wcirc, box):
     """First shape the segment a->b meets, skipping body slots ``skip1`` and ``skip2``.
 
     Returns ``(alpha, slot)``: the fraction of the segment at the hit (1.0 and -2 when nothing
-    is hit) and the body slot hit (-1 for static geometry). ``edges`` and ``pbound`` come
-    from :func:`prepare`.
+    is hit) and the body slot hit (-1 for static geometry). ``edges``, ``pbound`` and
+    ``wcirc`` come from :func:`prepare`.
+
+    The arithmetic is Chipmunk's; the order is not: shapes whose bounding circle misses the
+    segment, or lies wholly beyond the nearest hit so far, are skipped, and divisions and
+    square roots are only taken for candidates that can still be nearer (they dominate the
+    cost of a test).
     """
     best = 1.0
     hit = -2
     sx = bx - ax
     sy = by - ay
     ss = sx * sx + sy * sy
+    inv_ss = 1.0 / ss if ss > 0.0 else 0.0
+    length = math.sqrt(ss)
+    # the enclosing walls (polygons of owner -3) from inside the arena: where the segment
+    # leaves the box 0..box[0] x 0..box[1], the first inner wall face it meets
+    inside = box[2] > 0.0 and 0.0 < ax < box[0] and 0.0 < ay < box[1]
+    if inside:
+        if sx > 0.0:
+            t = (box[0] - ax) / sx
+            if t < best:
+                best = t
+                hit = -1
+        elif sx < 0.0:
+            t = -ax / sx
+            if t < best:
+                best = t
+                hit = -1
+        if sy > 0.0:
+            t = (box[1] - ay) / sy
+            if t < best:
+                best = t
+                hit = -1
+        elif sy < 0.0:
+            t = -ay / sy
+            if t < best:
+                best = t
+                hit = -1
     for p in range(poly_body.shape[0]):
         owner = poly_body[p]
         if owner >= 0 and (owner == skip1 or owner == skip2):
             continue
-        # cull: the polygon's bounding circle is farther from the segment than its radius
+        if owner == -3:
+            if inside:
+                continue
+            owner = -1
         cx = pbound[p, 0] - ax
         cy = pbound[p, 1] - ay
-        u = (cx * sx + cy * sy) / ss if ss > 0.0 else 0.0
+        rad = pbound[p, 2]
+        proj = cx * sx + cy * sy
+        if proj - rad * length > best * ss:
+            continue  # the whole polygon lies beyond the nearest hit so far
+        u = proj * inv_ss
         if u < 0.0:
             u = 0.0
         elif u > 1.0:
             u = 1.0
         dx = cx - u * sx
         dy = cy - u * sy
-        rad = pbound[p, 2]
         if dx * dx + dy * dy > rad * rad:
-            continue
-        if best < 1.0 and (cx * sx + cy * sy) - rad * math.sqrt(ss) > best * ss:
-            continue  # the whole polygon lies beyond the nearest hit so far
+            continue  # its bounding circle misses the segment
         deepest = -np.inf
         for v in range(poly_start[p], poly_start[p + 1]):
             nx = edges[v, 0]
@@ -191,11 +245,9 @@ def first_hit(ax, ay, bx, by, skip1, skip2, pose, poly_body, poly_start, edges, 
             if d < 0.0:
                 continue
             den = an - (bx * nx + by * ny)
-            if den == 0.0:
-                continue
+            if den <= 0.0 or d > den or d >= best * den:
+                continue  # not crossing this edge's line inward, or not nearer
             t = d / den
-            if t < 0.0 or t > 1.0 or t >= best:
-                continue
             hx = ax + sx * t
             hy = ay + sy * t
             dt = nx * hy - ny * hx
@@ -209,26 +261,30 @@ def first_hit(ax, ay, bx, by, skip1, skip2, pose, poly_body, poly_start, edges, 
         owner = circ_body[c]
         if owner >= 0 and (owner == skip1 or owner == skip2):
             continue
-        if owner < 0:
-            cx = circ_local[c, 0]
-            cy = circ_local[c, 1]
-        else:
-            co = math.cos(pose[owner, 2])
-            si = math.sin(pose[owner, 2])
-            cx = pose[owner, 0] + co * circ_local[c, 0] - si * circ_local[c, 1]
-            cy = pose[owner, 1] + si * circ_local[c, 0] + co * circ_local[c, 1]
+        cx = wcirc[c, 0]
+        cy = wcirc[c, 1]
         r = circ_local[c, 2]
         dax = ax - cx
         day = ay - cy
-        dbx = bx - cx
-        dby = by - cy
         daa = dax * dax + day * day
-        dab = dax * dbx + day * dby
-        dbb = dbx * dbx + dby * dby
         if daa <= r * r:  # starts inside (or on) the circle
             best = 0.0
             hit = owner
             continue
+        proj = -(dax * sx + day * sy)
+        if proj <= 0.0 or proj - r * length > best * ss:
+            continue  # behind the start, or wholly beyond the nearest hit
+        u = proj * inv_ss
+        if u > 1.0:
+            u = 1.0
+        ex = dax + u * sx
+        ey = day + u * sy
+        if ex * ex + ey * ey > r * r:
+            continue  # the segment passes it by
+        dbx = bx - cx
+        dby = by - cy
+        dab = dax * dbx + day * dby
+        dbb = dbx * dbx + dby * dby
         qa = daa - 2.0 * dab + dbb
         qb = dab - daa
         det = qb * qb - qa * (daa - r * r)
@@ -240,32 +296,36 @@ def first_hit(ax, ay, bx, by, skip1, skip2, pose, poly_body, poly_start, edges, 
     return best, hit
 
 
-@numba.njit(cache=True)
-def cast(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, edges, pbound,
-         circ_body, circ_local, out_dist, out_hit):
+@numba.njit(cache=True, error_model="numpy")
+def cast(pose, trig, ray_robot, ray_local, ray_range, poly_body, poly_start, edges, pbound,
+         circ_body, circ_local, wcirc, box, out_dist, out_hit):
     """Distance along each ray to the first shape (``ray_range`` when none), and what it hit.
 
-    Needs :func:`prepare` for this step's poses first.
+    ``ray_local[k] = (x, y, angle, cos angle, sin angle)`` in the body frame. Needs
+    :func:`prepare` for this step's poses first.
     """
     for k in range(ray_robot.shape[0]):
         r = ray_robot[k]
         x = pose[r, 0]
         y = pose[r, 1]
-        c = math.cos(pose[r, 2])
-        s = math.sin(pose[r, 2])
+        c = trig[r, 0]
+        s = trig[r, 1]
         ox = x + c * ray_local[k, 0] - s * ray_local[k, 1]
         oy = y + s * ray_local[k, 0] + c * ray_local[k, 1]
-        a = pose[r, 2] + ray_local[k, 2]
+        # the ray's direction: its body-frame unit vector (cos, sin of the mount angle,
+        # cached in ray_local[k, 3:5]) rotated by the heading -- no trigonometry per ray
+        lc = ray_local[k, 3]
+        ls = ray_local[k, 4]
         length = ray_range[k]
-        ex = ox + length * math.cos(a)
-        ey = oy + length * math.sin(a)
-        alpha, hit = first_hit(ox, oy, ex, ey, r, r, pose, poly_body, poly_start, edges,
-                               pbound, circ_body, circ_local)
+        ex = ox + length * (c * lc - s * ls)
+        ey = oy + length * (s * lc + c * ls)
+        alpha, hit = first_hit(ox, oy, ex, ey, r, r, poly_body, poly_start, edges, pbound,
+                               circ_body, circ_local, wcirc, box)
         out_dist[k] = alpha * length
         out_hit[k] = hit
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model, s_params,
             s_key, step, out):
     """Turn ray distances into readings: per reading, the nearest of its rays, then the model."""
@@ -292,31 +352,32 @@ def respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model,
             out[i] = d if hit else np.inf
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def sense(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
-          edges, pbound, circ_body, circ_local, out_dist, out_hit, rd_first, rd_count,
-          rd_sensor, rd_index, s_model, s_params, s_key, step, out):
+          edges, pbound, circ_body, circ_local, wcirc, trig, box, out_dist, out_hit, rd_first,
+          rd_count, rd_sensor, rd_index, s_model, s_params, s_key, step, out):
     """:func:`prepare`, :func:`cast` then :func:`respond`, in one call."""
-    prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound)
-    cast(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, edges, pbound,
-         circ_body, circ_local, out_dist, out_hit)
+    prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound, circ_body,
+            circ_local, wcirc, trig)
+    cast(pose, trig, ray_robot, ray_local, ray_range, poly_body, poly_start, edges, pbound,
+         circ_body, circ_local, wcirc, box, out_dist, out_hit)
     respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model, s_params,
             s_key, step, out)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise, cam_key,
            cam_miss, cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, poly_body, poly_start,
-           edges, pbound, circ_body, circ_local, step, out):
+           edges, pbound, circ_body, circ_local, wcirc, trig, box, step, out):
     """Colour-blob camera: per camera and class, the nearest visible, unmissed target.
 
-    ``out[cam_off[k] + row] = (seen, bearing, distance, angular width)``. ``edges`` and
-    ``pbound`` must be current (call after :func:`sense` or :func:`prepare`).
+    ``out[cam_off[k] + row] = (seen, bearing, distance, angular width)``. The prepared arrays
+    must be current (call after :func:`sense` or :func:`prepare`).
     """
     for k in range(cam_robot.shape[0]):
         r = cam_robot[k]
-        c = math.cos(pose[r, 2])
-        s = math.sin(pose[r, 2])
+        c = trig[r, 0]
+        s = trig[r, 1]
         cx = pose[r, 0] + c * cam_mount[k, 0] - s * cam_mount[k, 1]
         cy = pose[r, 1] + s * cam_mount[k, 0] + c * cam_mount[k, 1]
         ch = pose[r, 2] + cam_mount[k, 2]
@@ -347,8 +408,8 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
             bearing = _wrap(math.atan2(dy, dx) - ch)
             if bearing < -half or bearing > half:
                 continue
-            alpha, _hit = first_hit(cx, cy, tx, ty, r, b, pose, poly_body, poly_start,
-                                    edges, pbound, circ_body, circ_local)
+            alpha, _hit = first_hit(cx, cy, tx, ty, r, b, poly_body, poly_start, edges,
+                                    pbound, circ_body, circ_local, wcirc, box)
             if alpha * dist < dist - tgt_r[j] - 1e-9:
                 continue
             if uniform(cam_key[k], step, j) < cam_miss[k, tgt_cls[j]]:
@@ -367,7 +428,7 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
                                                              _CAM_DIST_BASE + row)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def control(cmd, queue, lat, head, freeze_left, freeze_len, freeze_p, applied, u, z, top,
             noise, base, pose, ctrl_row, period, out):
     """From commands to control-body velocities, for every robot at once.
@@ -424,7 +485,64 @@ def control(cmd, queue, lat, head, freeze_left, freeze_len, freeze_p, applied, u
     return -1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
+def contacts(ints, floats, ids, slots, n_robots, n_slots, first, final, touch_n, touch_pt,
+             touch_other, bump, block_bump):
+    """Fold one physics sub-step's contacts into the robots' contact state.
+
+    ``ints`` rows are pymunk arbiters ``(body A id, body B id, is first contact, contact
+    count)`` and ``floats`` rows ``(point on A x, y, point on B x, y)``
+    (``pymunk.batch.get_space_arbiters``); ``ids`` (sorted) and ``slots`` map body ids to body
+    slots (absent: static). ``bump[i]`` / ``block_bump[i]`` become 1 when a contact of robot
+    ``i`` (with a block) began in this sub-step; ``first`` clears them (the first sub-step of a
+    control period). On the ``final`` sub-step ``touch_*`` record what each robot touches:
+    up to ``touch_pt.shape[1]`` contact points and the slot of the other body (-1: static).
+    """
+    if first:
+        for i in range(n_robots):
+            bump[i] = 0
+            block_bump[i] = 0
+    if final:
+        for i in range(n_robots):
+            touch_n[i] = 0
+    for k in range(ints.shape[0]):
+        if ints[k, 3] <= 0:
+            continue
+        sa = -1
+        sb = -1
+        for side in range(2):
+            key = ints[k, side]
+            lo = 0
+            hi = ids.shape[0]
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if ids[mid] < key:
+                    lo = mid + 1
+                else:
+                    hi = mid
+            slot = slots[lo] if lo < ids.shape[0] and ids[lo] == key else -1
+            if side == 0:
+                sa = slot
+            else:
+                sb = slot
+        for side in range(2):
+            me = sa if side == 0 else sb
+            other = sb if side == 0 else sa
+            if me < 0 or me >= n_robots:
+                continue
+            if ints[k, 2] != 0:
+                bump[me] = 1
+                if n_robots <= other < n_slots:
+                    block_bump[me] = 1
+            if final and touch_n[me] < touch_pt.shape[1]:
+                j = touch_n[me]
+                touch_pt[me, j, 0] = floats[k, 2 * side]
+                touch_pt[me, j, 1] = floats[k, 2 * side + 1]
+                touch_other[me, j] = other
+                touch_n[me] = j + 1
+
+
+@numba.njit(cache=True, error_model="numpy")
 def gather(bodies, slot_row, pose, velocities):
     """``pose[slot] = (x, y, theta)`` and ``velocities[row] = (vx, vy, w)`` from pymunk's
     native-order rows ``(angle, x, y, vx, vy, w)``."""

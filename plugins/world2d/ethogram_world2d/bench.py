@@ -60,6 +60,31 @@ def _ring_body():
     return RingBody(radius=0.2, footprint=())
 
 
+def pioneer_class_body():
+    """A Pioneer-class body: 45 x 36 cm footprint, 7 sonars of 3 rays, colour camera, bumper.
+
+    The same layout as ``ethogram_pioneer.PioneerBody``, built here so that world2d's
+    benchmark does not depend on a body plugin.
+    """
+    from ethogram_world2d import BlobCamera, ContactSensor, DriveBody, SonarSensor
+
+    class PioneerClass(DriveBody):
+        name = "bench_pioneer"
+
+        def make_sensors(self):
+            angles = (90.0, 30.0, 15.0, 0.0, -15.0, -30.0, -90.0)
+            where = ((0.0, 0.18), (0.2, 0.09), (0.225, 0.045), (0.225, 0.0), (0.225, -0.045),
+                     (0.2, -0.09), (0.0, -0.18))
+            mounts = [(x, y, math.radians(a)) for (x, y), a in zip(where, angles, strict=True)]
+            return {"sonar": SonarSensor(mounts=mounts),
+                    "camera": BlobCamera(mount=(0.15, 0.0, 0.0)),
+                    "bump": ContactSensor()}
+
+    return PioneerClass(radius=0.27, wheel_base=0.33, max_wheel_speed=0.6, mass=8.0,
+                        latency=0.2, footprint=((-0.2, -0.18), (0.17, -0.18), (0.225, -0.1),
+                                                (0.225, 0.1), (0.17, 0.18), (-0.2, 0.18)))
+
+
 def _timed(fn, budget: float, minimum: int = 3) -> tuple[float, int]:
     """Seconds per call of ``fn`` over about ``budget`` seconds."""
     count = 0
@@ -89,10 +114,8 @@ def sweep_benchmark(budget: float = 1.0, robots: int = 10) -> dict[str, float]:
 
 
 def step_benchmark(budget: float = 1.0, robots: int = 10) -> dict[str, float]:
-    """Steps per second of ``step`` + ``observe`` with Pioneer bodies."""
-    from ethogram_pioneer import PioneerBody
-
-    world = bench_world(PioneerBody, robots)
+    """Steps per second of ``step`` + ``observe`` with Pioneer-class bodies."""
+    world = bench_world(pioneer_class_body, robots)
     rng = np.random.default_rng(2)
 
     def once():

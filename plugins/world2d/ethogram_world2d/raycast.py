@@ -46,6 +46,9 @@ class Geometry:
     pbound: np.ndarray
     circ_body: np.ndarray
     circ_local: np.ndarray
+    wcirc: np.ndarray
+    trig: np.ndarray
+    box: np.ndarray
 
 
 @attrs.define
@@ -63,7 +66,9 @@ class GeometryBuilder:
         """A circle ``(x, y, r)`` of body slot ``owner`` (offset in the body frame) or static."""
         self.circles.append((owner, xyr))
 
-    def build(self, n_bodies: int) -> Geometry:
+    def build(self, n_bodies: int, box: tuple[float, float, bool] = (0.0, 0.0, False)
+              ) -> Geometry:
+        """The arrays; ``box = (width, height, walls)`` describes the enclosure (owner -3)."""
         starts = [0]
         local: list[tuple[float, float]] = []
         for _owner, verts in self.polys:
@@ -78,6 +83,9 @@ class GeometryBuilder:
             pbound=np.zeros((len(self.polys), 3)),
             circ_body=np.array([o for o, _ in self.circles], dtype=np.int64),
             circ_local=np.array([c for _, c in self.circles], dtype=np.float64).reshape(-1, 3),
+            wcirc=np.zeros((len(self.circles), 2)),
+            trig=np.zeros((n_bodies, 2)),
+            box=np.array([box[0], box[1], 1.0 if box[2] else 0.0]),
         )
 
 
@@ -118,6 +126,16 @@ class SensorPlan:
     entries: list[tuple[str, list[tuple[Any, ...]]]]
     out_dist: np.ndarray
     out_hit: np.ndarray
+    #: per robot, the entries split by kind for :meth:`observe`:
+    #: (name, [(key, start, stop)] of rays, [(key, start, stop)] of cameras, [entry] others)
+    rows: list[tuple[str, list, list, list]] = attrs.field(init=False)
+
+    def __attrs_post_init__(self) -> None:
+        self.rows = [
+            (name, [(e[0], e[2], e[3]) for e in mine if e[1] == _RAYS],
+             [(e[0], e[2], e[3]) for e in mine if e[1] == _CAMERA],
+             [e for e in mine if e[1] in (_RAW, _READ)])
+            for name, mine in self.entries]
 
     @classmethod
     def build(cls, world: World) -> SensorPlan:
@@ -164,7 +182,7 @@ class SensorPlan:
                         rd_index.append(reading)
                         for x, y, a, length, _ in mine_rays:
                             ray_robot.append(i)
-                            ray_local.append((x, y, a))
+                            ray_local.append((x, y, a, math.cos(a), math.sin(a)))
                             ray_range.append(length)
                     kind = _RAW if sensor.model == RAW_MODEL else _RAYS
                     mine.append((key, kind, first, len(rd_first), sensor, rob.handle, nkey))
@@ -188,7 +206,7 @@ class SensorPlan:
         f = np.float64
         return cls(
             ray_robot=np.array(ray_robot, dtype=np.int64),
-            ray_local=np.array(ray_local, dtype=f).reshape(-1, 3),
+            ray_local=np.array(ray_local, dtype=f).reshape(-1, 5),
             ray_range=np.array(ray_range, dtype=f),
             rd_first=np.array(rd_first, dtype=np.int64),
             rd_count=np.array(rd_count, dtype=np.int64),
@@ -240,13 +258,13 @@ class SensorPlan:
         if len(self.ray_robot):
             _kernels.sense(pose, self.ray_robot, self.ray_local, self.ray_range, g.poly_body,
                            g.poly_start, g.poly_local, g.wverts, g.edges, g.pbound,
-                           g.circ_body, g.circ_local,
+                           g.circ_body, g.circ_local, g.wcirc, g.trig, g.box,
                            self.out_dist, self.out_hit, self.rd_first, self.rd_count,
                            self.rd_sensor, self.rd_index, self.s_model, self.s_params,
                            self.s_key, step, readings)
         else:
             _kernels.prepare(pose, g.poly_body, g.poly_start, g.poly_local, g.wverts, g.edges,
-                             g.pbound)
+                             g.pbound, g.circ_body, g.circ_local, g.wcirc, g.trig)
         r32 = readings.astype(np.float32)
         n_rows = int(self.cam_off[-1])
         if n_rows:
@@ -255,19 +273,17 @@ class SensorPlan:
                             self.cam_noise, self.cam_dnoise, self.cam_key, self.cam_miss,
                             self.cam_row, self.cam_off, self.tgt_body, self.tgt_xy, self.tgt_r,
                             self.tgt_cls, g.poly_body, g.poly_start, g.edges, g.pbound,
-                            g.circ_body, g.circ_local, step, cams)
+                            g.circ_body, g.circ_local, g.wcirc, g.trig, g.box, step, cams)
             c32 = cams.astype(np.float32)
         else:
             c32 = None
         out = {}
-        for name, entries in self.entries:
-            d = {}
-            for key, kind, a, b, sensor, handle, nkey in entries:
-                if kind == _RAYS:
-                    d[key] = r32[a:b]
-                elif kind == _CAMERA:
-                    d[key] = c32[a:b]
-                elif kind == _RAW:
+        for name, rays, cameras, others in self.rows:
+            d = {key: r32[a:b] for key, a, b in rays}
+            for key, a, b in cameras:
+                d[key] = c32[a:b]
+            for key, kind, a, b, sensor, handle, nkey in others:
+                if kind == _RAW:
                     d[key] = sensor.respond(
                         [None if math.isinf(v) else float(v) for v in readings[a:b]], nkey, step)
                 else:
@@ -282,10 +298,10 @@ class SensorPlan:
         g = world._geometry
         pose = world.pose_array
         _kernels.prepare(pose, g.poly_body, g.poly_start, g.poly_local, g.wverts, g.edges,
-                         g.pbound)
-        _kernels.cast(pose, self.ray_robot, self.ray_local, self.ray_range, g.poly_body,
-                      g.poly_start, g.edges, g.pbound, g.circ_body, g.circ_local,
-                      self.out_dist, self.out_hit)
+                         g.pbound, g.circ_body, g.circ_local, g.wcirc, g.trig)
+        _kernels.cast(pose, g.trig, self.ray_robot, self.ray_local, self.ray_range,
+                      g.poly_body, g.poly_start, g.edges, g.pbound, g.circ_body, g.circ_local,
+                      g.wcirc, g.box, self.out_dist, self.out_hit)
         return self.out_dist
 
 
@@ -302,7 +318,7 @@ def reference_sweep(world: World) -> np.ndarray:
     plan = world._plan_data
     out = np.empty(len(plan.ray_robot))
     for k in range(len(plan.ray_robot)):
-        x, y, a = plan.ray_local[k]
+        x, y, a = plan.ray_local[k, :3]
         length = float(plan.ray_range[k])
         d = world.reference_ray(int(plan.ray_robot[k]), float(x), float(y), float(a), length)
         out[k] = length if d is None else d

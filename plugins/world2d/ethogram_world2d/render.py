@@ -28,7 +28,7 @@ if TYPE_CHECKING:
 
 __all__ = ["Renderer", "show", "close", "save_png"]
 
-_MARGIN = 0.08  # metres of border around the arena
+_MARGIN = 0.1  # metres of border around the arena (walls are drawn in it)
 _WALL = (90, 70, 50)
 _BORDER = (50, 50, 50)
 _TEXT = (20, 20, 20)
@@ -49,6 +49,7 @@ class Renderer:
         if not pygame.font.get_init():
             pygame.font.init()
         self.font = pygame.font.Font(None, max(12, int(self.size[0] / 32)))
+        self.small = pygame.font.Font(None, max(10, int(self.size[0] / 45)))
 
     def px(self, x: float, y: float) -> tuple[float, float]:
         """Pixel coordinates of an arena point."""
@@ -69,13 +70,18 @@ class Renderer:
         arena = self.world.arena
         surf = pygame.Surface(self.size)
         surf.fill(_BORDER)
+        if arena.walls:  # the walls stand outside the arena's 0..width x 0..height
+            t = arena.wall_thickness
+            x0, y0 = self.px(-t, arena.height + t)
+            surf.fill(_WALL, pygame.Rect(x0, y0, (arena.width + 2 * t) * self.scale,
+                                         (arena.height + 2 * t) * self.scale))
         x0, y0 = self.px(0.0, arena.height)
         floor = pygame.Rect(x0, y0, arena.width * self.scale, arena.height * self.scale)
         surf.fill(arena.floor_color, floor)
-        for r in arena.regions:
+        surf.set_clip(floor)
+        for r in sorted(arena.regions, key=lambda r: r.kind != "dark"):  # dark tiles below
             self._shape(surf, r.shape, r.color)
-        if arena.walls:
-            pygame.draw.rect(surf, _WALL, floor, max(2, int(arena.wall_thickness * self.scale)))
+        surf.set_clip(None)
         for ob in arena.obstacles:
             self._shape(surf, ob.shape, ob.color)
         for lm in arena.landmarks:
@@ -84,11 +90,21 @@ class Renderer:
         return surf
 
     def frame(self, snapshot: Mapping[str, Any], labels: Mapping[str, str] | None = None,
-              rays: bool = False) -> np.ndarray:
-        """The RGB frame (``H x W x 3`` uint8) of ``snapshot``."""
+              rays: bool = False, starts: bool = False) -> np.ndarray:
+        """The RGB frame (``H x W x 3`` uint8) of ``snapshot``; ``starts`` marks the arena's
+        named start poses."""
         world = self.world
         surf = self.surface
         surf.blit(self.background, (0, 0))
+        if starts:
+            for st in world.arena.starts:
+                centre = self.px(st.x, st.y)
+                pygame.draw.circle(surf, (90, 90, 200), centre, st.radius * self.scale, 1)
+                pygame.draw.line(surf, (90, 90, 200), centre, self.px(
+                    st.x + st.radius * math.cos(st.theta), st.y + st.radius * math.sin(st.theta)),
+                    2)
+                img = self.small.render(st.name, True, (60, 60, 160))
+                surf.blit(img, (centre[0] - img.get_width() / 2, centre[1] + 2))
         for blk, pose in zip(world.arena.blocks, snapshot.get("blocks", ()), strict=False):
             self._shape(surf, blk.shape, blk.color, pose=tuple(pose))
             self._shape(surf, blk.shape, _TEXT, width=1, pose=tuple(pose))
@@ -132,7 +148,7 @@ class Renderer:
         for k in range(len(plan.ray_robot)):
             r = int(plan.ray_robot[k])
             x, y, th = pose[r]
-            lx, ly, la = plan.ray_local[k]
+            lx, ly, la = plan.ray_local[k, :3]
             c, s = math.cos(th), math.sin(th)
             ox, oy = x + c * lx - s * ly, y + s * lx + c * ly
             a = th + la

@@ -60,7 +60,41 @@ STATIC, ROBOT, BLOCK = 1, 2, 3
 _BODY_FIELDS = (pymunk.batch.BodyFields.ANGLE | pymunk.batch.BodyFields.POSITION
                 | pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY)
 _VEL_FIELDS = pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY
+_ARB_FIELDS = (pymunk.batch.ArbiterFields.BODY_A_ID | pymunk.batch.ArbiterFields.BODY_B_ID
+               | pymunk.batch.ArbiterFields.IS_FIRST_CONTACT
+               | pymunk.batch.ArbiterFields.CONTACT_COUNT
+               | pymunk.batch.ArbiterFields.POINT_A_1 | pymunk.batch.ArbiterFields.POINT_B_1)
+#: contact points kept per robot (what touches it now)
+MAX_CONTACTS = 8
 _STOP = Command(0.0, 0.0)
+
+
+class _Stepper:
+    """``space.step`` without pymunk's Python bookkeeping, after the first call.
+
+    ``Space.step`` validates newly added bodies, flushes shapes added or removed during
+    callbacks and runs post-step callbacks; a world adds nothing after building its space and
+    registers no callbacks, so once the first step has validated the bodies, calling
+    Chipmunk's ``cpSpaceStep`` directly is equivalent and saves a few microseconds per
+    sub-step. Falls back to ``space.step`` where pymunk's internals differ.
+    """
+
+    def __init__(self, space: pymunk.Space) -> None:
+        self.space = space
+        self.fast = None
+
+    def __call__(self, dt: float) -> None:
+        if self.fast is not None:
+            self.fast(self.space._space, dt)
+            return
+        self.space.step(dt)
+        try:
+            from pymunk._chipmunk import lib
+
+            if not getattr(self.space, "threaded", False) and self.space._space is not None:
+                self.fast = lib.cpSpaceStep
+        except (ImportError, AttributeError):
+            pass
 
 
 @attrs.frozen(eq=False)
@@ -200,7 +234,6 @@ class World:
                 s.reset(np.random.default_rng(noise.derive_key(self.seed, i, "reset")))
             r.odometry = {id(s): [r.start.x, r.start.y, r.start.theta]
                           for s in r.body.sensors().values() if isinstance(s, OdometrySensor)}
-        self._events = [set() for _ in self._robots]
         self._odometers = [(i, r) for i, r in enumerate(self._robots) if r.odometry]
         self._plan()
         return self.observe()
@@ -214,7 +247,6 @@ class World:
         space.collision_slop = 0.0005  # metres: pymunk's default (0.1) is meant for pixels
         space.iterations = 15
         self._space = space
-        self._shape_owner: dict[Any, tuple[str, int]] = {}
         static = space.static_body
         geom = raycast.GeometryBuilder()
 
@@ -225,12 +257,11 @@ class World:
             else:
                 verts = shape_def.vertices()
                 shp = pymunk.Poly(static, verts)
-                geom.polygon(-1, verts)
+                geom.polygon(-3 if kind == "wall" else -1, verts)
             shp.friction = 0.5
             shp.elasticity = 0.0
             shp.collision_type = STATIC
             space.add(shp)
-            self._shape_owner[shp] = (kind, index)
 
         t = arena.wall_thickness
         if arena.walls:
@@ -273,7 +304,6 @@ class World:
             gear.max_force = p.motor_torque
             space.add(b, shp, control, pivot, gear)
             r.pm_body, r.control, r.shape = b, control, shp
-            self._shape_owner[shp] = ("robot", i)
         self._blocks = []
         n_robots = len(self._robots)
         for j, blk in enumerate(arena.blocks):
@@ -304,13 +334,18 @@ class World:
             gear.max_force = friction * grip * 2.0 / 3.0  # a uniform disc's friction torque
             space.add(b, shp, pivot, gear)
             self._blocks.append(b)
-            self._shape_owner[shp] = ("block", j)
-        self._geometry = geom.build(n_robots + len(arena.blocks))
+        self._geometry = geom.build(n_robots + len(arena.blocks),
+                                    (arena.width, arena.height, arena.walls))
 
-        # contacts: begin / separate keep each robot's touching set
-        self._touching: list[dict[Any, tuple[float, float]]] = [{} for _ in self._robots]
-        space.on_collision(ROBOT, None, begin=self._on_begin, separate=self._on_separate,
-                           data=space)
+        # contacts: polled from pymunk's arbiters after every sub-step (one batched call),
+        # not through Python collision callbacks, which cost more than the physics
+        self._touch_n = np.zeros(n_robots, dtype=np.int64)
+        self._touch_pt = np.zeros((n_robots, MAX_CONTACTS, 2))
+        self._touch_other = np.zeros((n_robots, MAX_CONTACTS), dtype=np.int64)
+        self._bump = np.zeros(n_robots, dtype=np.int64)
+        self._block_bump = np.zeros(n_robots, dtype=np.int64)
+        self._arb_buf = pymunk.batch.Buffer()
+        self._advance = _Stepper(space)
 
         # pymunk's native body order -> our slots
         buf = pymunk.batch.Buffer()
@@ -319,6 +354,9 @@ class World:
         row = {int(v): k for k, v in enumerate(ids)}
         slots = [r.pm_body for r in self._robots] + self._blocks
         self._slot_row = np.array([row[b.id] for b in slots], dtype=np.int64)
+        order = sorted(range(len(slots)), key=lambda k: slots[k].id)
+        self._ids = np.array([slots[k].id for k in order], dtype=np.int64)
+        self._id_slots = np.array(order, dtype=np.int64)
         self._robot_row = self._slot_row[:n_robots].copy()
         self._ctrl_row = np.array([row[r.control.id] for r in self._robots], dtype=np.int64)
         self._n_rows = len(ids)
@@ -330,33 +368,17 @@ class World:
         self._prev_pose = np.zeros((n_robots, 3))
         self._sync()
 
-    def _on_begin(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        if data is not self._space:
-            return
-        a, b = arbiter.shapes
-        points = arbiter.contact_point_set.points
-        for me, other, point in ((a, b, "a"), (b, a, "b")):
-            kind, i = self._shape_owner.get(me, ("", -1))
-            if kind != "robot":
-                continue
-            if points:
-                p = points[0].point_a if point == "a" else points[0].point_b
-                self._touching[i][other] = (p.x, p.y)
-            else:
-                self._touching[i][other] = tuple(other.body.position)
-            events = self._events[i]
-            events.add("bump")
-            if self._shape_owner.get(other, ("", -1))[0] == "block":
-                events.add("block_contact")
+    def _poll_contacts(self, first: bool, final: bool) -> None:
+        from ethogram_world2d import _kernels
 
-    def _on_separate(self, arbiter: pymunk.Arbiter, space: pymunk.Space, data: Any) -> None:
-        if data is not self._space:
-            return
-        a, b = arbiter.shapes
-        for me, other in ((a, b), (b, a)):
-            kind, i = self._shape_owner.get(me, ("", -1))
-            if kind == "robot":
-                self._touching[i].pop(other, None)
+        buf = self._arb_buf
+        buf.clear()
+        pymunk.batch.get_space_arbiters(self._space, _ARB_FIELDS, buf)
+        ints = np.frombuffer(buf.int_buf(), dtype=np.int64).reshape(-1, 4)
+        floats = np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, 4)
+        _kernels.contacts(ints, floats, self._ids, self._id_slots, len(self._robots),
+                          len(self._id_slots), first, final, self._touch_n, self._touch_pt,
+                          self._touch_other, self._bump, self._block_bump)
 
     def _sync(self) -> None:
         """Read every body's pose from pymunk (one batched call)."""
@@ -390,22 +412,23 @@ class World:
 
         robots = self._robots
         n = len(robots)
-        if isinstance(commands, Mapping):
-            unknown = set(commands) - set(self._index)
-            if unknown:
-                raise KeyError(f"commands for unknown robots {sorted(unknown)}; "
-                               f"robots: {', '.join(self._index)}")
-            cmds = [commands.get(r.name, _STOP) for r in robots]
+        if isinstance(commands, np.ndarray):
+            if commands.shape != (n, 2):
+                raise ValueError(f"expected commands of shape ({n}, 2), one (left, right) row "
+                                 f"per robot, got shape {commands.shape}")
+            cmds = commands
+            array = np.ascontiguousarray(commands, dtype=np.float64)
         else:
-            cmds = list(commands)
-            if len(cmds) != n:
-                raise ValueError(f"expected {n} commands (one per robot), got {len(cmds)}")
-        rng = self._rng
-        z = rng.standard_normal((n, 2))
-        u = rng.random(n) if self._any_freeze else self._no_draw
-        for ev in self._events:
-            ev.clear()
-        if n:
+            if isinstance(commands, Mapping):
+                unknown = [k for k in commands if k not in self._index]
+                if unknown:
+                    raise KeyError(f"commands for unknown robots {sorted(unknown)}; "
+                                   f"robots: {', '.join(self._index)}")
+                cmds = [commands.get(r.name, _STOP) for r in robots]
+            else:
+                cmds = list(commands)
+                if len(cmds) != n:
+                    raise ValueError(f"expected {n} commands (one per robot), got {len(cmds)}")
             for c in cmds:
                 if len(c) != 2:
                     raise ValueError(f"commands must be (left, right) pairs, got {c!r}")
@@ -414,7 +437,12 @@ class World:
             except (TypeError, ValueError):
                 raise ValueError(f"commands must be (left, right) pairs of numbers, got "
                                  f"{cmds!r}") from None
-            self._prev_pose[:] = self.pose_array[:n]
+        rng = self._rng
+        z = rng.standard_normal((n, 2))
+        u = rng.random(n) if self._any_freeze else self._no_draw
+        if n:
+            if self._odometers:
+                self._prev_pose[:] = self.pose_array[:n]
             bad = _kernels.control(array, self._queue, self._lat, self._head,
                                    self._freeze_left, self._freeze_len, self._freeze_p,
                                    self._applied, u, z, self._top, self._noise, self._base,
@@ -424,10 +452,12 @@ class World:
                 raise ValueError(f"robot {robots[bad].name!r}: non-finite command "
                                  f"{cmds[bad]!r}")
             pymunk.batch.set_space_bodies(self._space, _VEL_FIELDS, self._set_buf)
-        space = self._space
+        advance = self._advance
         dt = self.dt
-        for _ in range(self.substeps):
-            space.step(dt)
+        last = self.substeps - 1
+        for k in range(self.substeps):
+            advance(dt)
+            self._poll_contacts(k == 0, k == last)
         self._sync()
         self.steps += 1
         self.time = self.steps * self.control_period
@@ -480,28 +510,52 @@ class World:
     def events(self, name: str) -> tuple[str, ...]:
         """What happened to robot ``name`` during the last step: ``"bump"`` (a contact began)
         and ``"block_contact"`` (a contact with a block began)."""
-        return tuple(sorted(self._events[self._index[name]]))
+        return self._events_of(self._index[name])
+
+    def _events_of(self, i: int) -> tuple[str, ...]:
+        if self._block_bump[i]:
+            return ("block_contact", "bump")
+        return ("bump",) if self._bump[i] else ()
 
     def all_events(self) -> dict[str, tuple[str, ...]]:
         """:meth:`events` of every robot."""
-        return {r.name: tuple(sorted(self._events[i])) for i, r in enumerate(self._robots)}
+        return {r.name: self._events_of(i) for i, r in enumerate(self._robots)}
 
     def touching(self, name: str) -> tuple[tuple[str, int], ...]:
-        """What robot ``name`` touches now: ``(kind, index)`` pairs, kind ``"wall"``,
-        ``"obstacle"``, ``"block"`` or ``"robot"`` (index into the arena's lists / robots)."""
-        owners = self._shape_owner
-        return tuple(sorted(owners[s] for s in self._touching[self._index[name]]))
+        """What robot ``name`` touches now: ``(kind, index)`` pairs — ``("block", i)`` and
+        ``("robot", j)`` with their indices (arena blocks, robots in :attr:`robots` order),
+        ``("wall", -1)`` for the enclosing walls and ``("obstacle", -1)`` for static obstacles.
+        """
+        i = self._index[name]
+        n = len(self._robots)
+        arena = self.arena
+        found = set()
+        for k in range(int(self._touch_n[i])):
+            other = int(self._touch_other[i, k])
+            if other >= n:
+                found.add(("block", other - n))
+            elif other >= 0:
+                found.add(("robot", other))
+            else:
+                x, y = self._touch_pt[i, k]
+                edge = 2 * self._space.collision_slop + 1e-3
+                on_wall = arena.walls and (x <= edge or y <= edge or x >= arena.width - edge
+                                           or y >= arena.height - edge)
+                found.add(("wall" if on_wall else "obstacle", -1))
+        return tuple(sorted(found))
 
     def touched(self, index: int, bearing: float = 0.0, arc: float = 2 * math.pi) -> bool:
-        """Whether robot ``index`` bumped or touches something within ``arc/2`` of ``bearing``."""
-        touching = self._touching[index]
-        if not touching:
+        """Whether robot ``index`` touches something within ``arc/2`` of ``bearing``."""
+        n = int(self._touch_n[index])
+        if n == 0:
             return False
         if arc >= 2 * math.pi:
             return True
         x, y, th = self.pose_array[index]
         half = arc / 2
-        for px, py in touching.values():
+        pts = self._touch_pt[index]
+        for k in range(n):
+            px, py = pts[k]
             rel = (math.atan2(py - y, px - x) - th - bearing + math.pi) % (2 * math.pi) - math.pi
             if -half <= rel <= half:
                 return True
@@ -648,7 +702,7 @@ class World:
                        for i, r in enumerate(self._robots)},
             "blocks": [[float(v) for v in self.pose_array[n + j]]
                        for j in range(len(self._blocks))],
-            "touching": {r.name: bool(self._touching[i]) for i, r in enumerate(self._robots)},
+            "touching": {r.name: bool(self._touch_n[i]) for i, r in enumerate(self._robots)},
         }
 
     def set_labels(self, labels: Mapping[str, str]) -> None:
@@ -656,11 +710,18 @@ class World:
         self._labels = dict(labels)
 
     def render_snapshot(self, snapshot: Mapping[str, Any],
-                        labels: Mapping[str, str] | None = None, rays: bool = False
-                        ) -> np.ndarray:
-        """An RGB frame (``H x W x 3`` uint8) of ``snapshot``, without touching the simulation."""
+                        labels: Mapping[str, str] | None = None, rays: bool = False,
+                        starts: bool = False) -> np.ndarray:
+        """An RGB frame (``H x W x 3`` uint8) of ``snapshot``, without touching the simulation.
+
+        Args:
+            snapshot: what :meth:`snapshot` returned (now or recorded earlier).
+            labels: text per robot (default: the last :meth:`set_labels`).
+            rays: draw the range sensors' rays (only when ``snapshot`` is of the current step).
+            starts: mark the arena's named start poses.
+        """
         return self._get_renderer().frame(snapshot, labels if labels is not None
-                                          else self._labels, rays=rays)
+                                          else self._labels, rays=rays, starts=starts)
 
     def render(self, mode: str = "rgb_array", labels: Mapping[str, str] | None = None,
                rays: bool = False) -> np.ndarray | None:

@@ -60,7 +60,7 @@ def test_driving_into_a_wall_stops_the_robot_and_fires_contact():
     assert pose.x == pytest.approx(3.0 - 0.1, abs=0.005)  # the wall at x = 3 stops it
     assert world.observe()["r"]["bump"] == 1
     assert sum("bump" in e for e in events) == 1  # the contact began once
-    assert world.touching("r") == (("wall", 3),)
+    assert world.touching("r") == (("wall", -1),)
     for _ in range(5):
         world.step([Command(-0.3, -0.3)])
     assert world.observe()["r"]["bump"] == 0 and world.touching("r") == ()

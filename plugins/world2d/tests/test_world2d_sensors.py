@@ -175,7 +175,7 @@ def test_contact_fires_on_the_arc_that_touches():
         world.step([Command(0.3, 0.3)])
     obs = world.observe()["r"]
     assert obs == {"front": 1, "back": 0, "all": 1}
-    assert world.touching("r") == (("wall", 3),)
+    assert world.touching("r") == (("wall", -1),)
 
 
 def test_floor_darkness_under_the_mount():

@@ -1,0 +1,67 @@
+"""Frames without a display, snapshots that replay, labels, rays."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+from ethogram import Command
+from ethogram_world2d import SonarSensor, World
+from ethogram_world2d.testing import ProbeBody, box_arena
+
+
+def small_world():
+    arena = box_arena(2.0, 1.0, blocks=[{"name": "b", "x": 1.5, "y": 0.5}], regions=[
+        {"name": "home", "kind": "home", "shape": "box", "x": 0.2, "y": 0.2, "w": 0.4,
+         "h": 0.4}], starts=[{"name": "s", "x": 0.5, "y": 0.5}])
+    world = World(arena, render_width=200)
+    world.add_robot("r", ProbeBody(mounted={"sonar": SonarSensor(mounts=[(0.1, 0.0, 0.0)])}),
+                    "s")
+    world.reset(0)
+    return world
+
+
+def test_rgb_array_frames_have_the_arena_aspect():
+    world = small_world()
+    frame = world.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.shape[1] == 200 and abs(frame.shape[0] - 200 * 1.2 / 2.2) <= 1
+
+
+def test_render_snapshot_replays_a_recorded_state():
+    world = small_world()
+    first = world.snapshot()
+    json.dumps(first)  # plain data
+    frame_then = world.render()
+    for _ in range(10):
+        world.step([Command(0.3, 0.3)])
+    assert not np.array_equal(world.render(), frame_then)
+    assert np.array_equal(world.render_snapshot(first), frame_then)
+    assert world.snapshot()["robots"]["r"][0] > first["robots"]["r"][0]
+
+
+def test_labels_and_rays_are_drawn():
+    world = small_world()
+    plain = world.render()
+    assert not np.array_equal(world.render(labels={"r": "avoid"}), plain)
+    assert not np.array_equal(world.render(rays=True), plain)
+    world.set_labels({"r": "search"})
+    assert not np.array_equal(world.render(), plain)
+    assert not np.array_equal(world.render_snapshot(world.snapshot(), starts=True),
+                              world.render_snapshot(world.snapshot()))
+
+
+def test_rendering_needs_no_display(tmp_path):
+    code = ("from ethogram_world2d.testing import probe_robot;"
+            "from ethogram_world2d import SonarSensor;"
+            "h = probe_robot(SonarSensor); f = h.world.render();"
+            "import pygame; print(f.shape, pygame.display.get_init())")
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "SDL_VIDEODRIVER",
+                                                            "WAYLAND_DISPLAY")}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True, timeout=120)
+    assert "False" in out.stdout  # no display was initialised
