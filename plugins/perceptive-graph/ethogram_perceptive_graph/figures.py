@@ -78,15 +78,17 @@ def plot_steps_vs_nodes(attempts: Sequence[Sequence[Mapping[str, Any]]], path: s
 
 
 def draw_graph(graph: PerceptiveGraph, path: str | Path, *, choices: Sequence[str],
-               title: str = "", label: Any = None) -> Path:
+               title: str = "", label: Any = None, states: int | None = None) -> Path:
     """Draw a (small) perceptive graph: states in a column, choices beside, P_err at the end.
 
-    Green = quality 1, red = quality 0; solid arrows are experienced transitions.
+    Green = quality 1, red = quality 0; solid arrows are experienced transitions. With
+    ``states``, only the first ``states`` perceptive states (in creation order) and the arcs
+    among them (and to P_err) are drawn.
     """
     plt = _pyplot()
     n = graph.n_choices
-    states = len(graph.states)
-    fig, ax = plt.subplots(figsize=(8, max(2.5, 0.9 * states + 1)), dpi=110)
+    states = len(graph.states) if states is None else min(states, len(graph.states))
+    fig, ax = plt.subplots(figsize=(8, max(2.5, 0.9 * states + 1)), dpi=90)
     pos_p = {p: (0.0, -p) for p in range(states)}
     pos_b = {p * n + k: (1.2 + 1.1 * k, -p - 0.25 * (k - (n - 1) / 2)) for p in range(states)
              for k in range(n)}
@@ -95,9 +97,11 @@ def draw_graph(graph: PerceptiveGraph, path: str | Path, *, choices: Sequence[st
     def colour(q: int) -> str:
         return "#2e7d32" if q else "#c62828"
 
-    for b, successors in enumerate(graph.b_successors):
+    for b, successors in enumerate(graph.b_successors[:states * n]):
         x0, y0 = pos_b[b]
         for s in successors:
+            if s != P_ERR and s >= states:
+                continue
             x1, y1 = perr if s == P_ERR else pos_p[s]
             ax.annotate("", (x1, y1), (x0, y0),
                         arrowprops={"arrowstyle": "->", "color": "#555", "lw": 0.8,
