@@ -123,3 +123,17 @@ def test_rgb_array_rendering():
     env.reset(seed=0)
     frame = env.render()
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
+
+
+def test_bump_when_moving_ignores_turns_on_the_spot():
+    # the robot's rim 0.1 mm from the bottom wall, facing along it
+    start = [0.5, 0.0276, 0.0]
+    touching = NavigationEnv(arena="khepera-free", start=start, bump_when="moving")
+    touching.reset(seed=0)
+    assert not any(touching.step((0.008, -0.008))[2] for _ in range(300))  # B4, on the spot
+    moving = NavigationEnv(arena="khepera-free", start=[0.5, 0.0276, -1.5707963],
+                           bump_when="moving")
+    moving.reset(seed=0)
+    assert any(moving.step((0.012, 0.012))[2] for _ in range(20))  # B1 into the wall
+    with pytest.raises(ValueError, match="bump_when"):
+        NavigationEnv(bump_when="sometimes")
