@@ -82,12 +82,15 @@ class KheperaBody(DriveBody):
     color: tuple[int, int, int] = (60, 120, 60)
     #: IR noise, relative to the reading (Michel's simulator reproduces noisy sensors, sec. 3.1)
     ir_noise: float = 0.1
+    #: IR noise added to every reading, counts
+    ir_noise_abs: float = 2.0
     #: the region whose bearing ``goal`` reads
     goal: str = "goal"
 
     def make_sensors(self) -> Mapping[str, Sensor]:
         return {
-            "ir": InfraredSensor(mounts=KHEPERA_IR_MOUNTS, noise_rel=self.ir_noise),
+            "ir": InfraredSensor(mounts=KHEPERA_IR_MOUNTS, noise_rel=self.ir_noise,
+                                 noise_abs=self.ir_noise_abs),
             "bump": ContactSensor(),
             "goal": GoalBearingSensor(goal=self.goal),
         }

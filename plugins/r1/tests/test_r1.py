@@ -1,0 +1,101 @@
+"""The R1 body and its controller (Michaud & Mataric 1998, sec. 4.3)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ethogram import Command
+from ethogram.spec import RobotSpec
+from ethogram.testing import check_behavior, check_body, check_registered
+from ethogram_r1 import WANDERER_SPEC, R1Body, R1Escape, R1Forward
+from ethogram_world2d import Arena, World
+
+
+def test_registered_and_conforming(ethogram_installed_pm):
+    pm = ethogram_installed_pm
+    assert pm.bodies.by_plugin("r1") == ["r1"]
+    assert pm.behaviors.by_plugin("r1") == ["r1_escape", "r1_forward"]
+    assert pm.robots.by_plugin("r1") == ["r1-wanderer"]
+    for kind, name in (("body", "r1"), ("behavior", "r1_escape"), ("behavior", "r1_forward"),
+                       ("robot", "r1-wanderer")):
+        check_registered(pm, kind, name)
+    check_body(R1Body)
+    check_behavior(R1Escape)
+    check_behavior(R1Forward)
+
+
+def test_sensors_are_at_the_front():
+    sensors = R1Body().sensors()
+    assert list(sensors) == ["ir", "contact", "floor"]
+    assert all(x > 0.1 for x, _, _ in sensors["ir"].mounts)
+    assert sensors["contact"].arc < math.pi and sensors["floor"].mount[0] > 0.1
+
+
+def obs(ir=(0, 0, 0), contact=0, floor=0.0):
+    return {"ir": np.array(ir, np.float32), "contact": contact,
+            "floor": np.array([floor], np.float32)}
+
+
+def run_escape(behavior, first):
+    """Commands of the manoeuvre started by ``first``, then free observations."""
+    behavior.reset(np.random.default_rng(0))
+    out = []
+    for o in [first] + [obs()] * 40:
+        out.append(behavior.command(o) if behavior.applicable(o) else None)
+    return out
+
+
+def test_escape_backs_up_then_turns_away_from_the_obstacle():
+    escape = R1Escape(back_time=1.0, turn_time=0.5, period=0.1)
+    commands = run_escape(escape, obs(ir=(800, 100, 0)))  # obstacle on the left
+    back, turn = commands[:10], commands[10:15]
+    assert all(c.left < 0 and c.right < 0 for c in back)
+    assert all(c.left > 0 > c.right for c in turn)  # clockwise: away from the left
+    assert commands[15:] == [None] * 26  # then forward behavior takes over again
+    commands = run_escape(escape, obs(ir=(0, 100, 900)))  # obstacle on the right
+    assert all(c.right > 0 > c.left for c in commands[10:15])
+    for trigger in (obs(contact=1), obs(floor=0.9)):
+        assert run_escape(escape, trigger)[0].left < 0  # contact or dark floor: back up
+    assert not R1Escape().applicable(obs(ir=(100, 150, 120), floor=0.2))
+
+
+def test_the_wanderer_spec_builds(ethogram_installed_pm):
+    spec = RobotSpec.from_toml(ethogram_installed_pm.robots.get("r1-wanderer"))
+    assert spec.file == str(WANDERER_SPEC)
+    controller = spec.build(ethogram_installed_pm)
+    assert isinstance(spec.build_body(ethogram_installed_pm), R1Body)
+    controller.reset(0)
+    assert controller.act(obs()) == Command(0.15, 0.15)
+    assert controller.trace.behavior == "r1_forward"
+    controller.act(obs(contact=1))
+    assert controller.trace.behavior == "r1_escape"
+
+
+def test_wanderers_keep_out_of_the_dark_and_off_the_walls(ethogram_installed_pm):
+    pm = ethogram_installed_pm
+    spec = RobotSpec.from_toml(pm.robots.get("r1-wanderer"))
+    world = World(Arena.named("pen-multi", pm))
+    names = ["r1_0", "r1_1", "r1_2"]
+    controllers = {}
+    for i, name in enumerate(names):
+        world.add_robot(name, spec.build_body(pm), name)
+        controllers[name] = spec.build(pm, name)
+        controllers[name].reset(i)
+    observations = world.reset(0)
+    dark = moved = 0.0
+    start = {n: world.pose(n) for n in names}
+    steps = 600  # one minute
+    for _ in range(steps):
+        world.step({n: controllers[n].act(observations[n]) for n in names})
+        observations = world.observe()
+        for n in names:
+            x, y, _ = world.pose_tuple(names.index(n))
+            dark += "dark" in world.region_kinds_at(x, y)
+    for n in names:
+        moved += world.pose(n).distance_to(start[n])
+    assert dark / (steps * 3) < 0.1  # dark floor is forbidden (noise lets them in at times)
+    assert moved > 0.5  # they wander rather than sit against a wall
+    assert all(controllers[n].cycle == steps for n in names)
