@@ -91,6 +91,7 @@ class BlockStackingEnv(gymnasium.Env):
         #         held: colour | n none, stacks on the table 0..n)
         self._shape = (n, n, n + 2, n + 1, n + 1)
         self.observation_space = spaces.Discrete(int(np.prod(self._shape)))
+        self._n_actions = len(self.action_names)
         self.action_space = spaces.Discrete(len(self.action_names))
         self.starts = [w for w in all_worlds(n) if w[1] < 0 and not self.achieved(w)]
         self._world: World = ((), -1)
@@ -196,7 +197,7 @@ class BlockStackingEnv(gymnasium.Env):
 
     def step(self, action):
         action = int(action)
-        if not self.action_space.contains(action):
+        if not 0 <= action < self._n_actions:  # Discrete.contains costs ~10x this
             raise ValueError(f"action {action!r} is not in {self.action_space}")
         self._steps += 1
         perceptual = action < self.n

@@ -70,6 +70,7 @@ class GridWorldEnv(gymnasium.Env):
         self.max_steps = int(max_steps) if max_steps is not None else 20 * size * size
         self.render_mode = render_mode
         self.observation_space = spaces.Discrete(size * size)
+        self._n_actions = 4
         self.action_space = spaces.Discrete(4)
         self._next = [[self._move(p, a) for a in range(4)] for p in range(size * size)]
         self.distance = self._distances()
@@ -139,7 +140,7 @@ class GridWorldEnv(gymnasium.Env):
 
     def step(self, action):
         action = int(action)
-        if not self.action_space.contains(action):
+        if not 0 <= action < self._n_actions:  # Discrete.contains costs ~10x this
             raise ValueError(f"action {action!r} is not in {self.action_space}")
         before = self._pos_now
         self._pos_now = self._next[before][action]

@@ -127,6 +127,7 @@ class MultiGoalGridEnv(gymnasium.Env):
             "position": spaces.Discrete(self.width * self.height),
             "active": spaces.MultiBinary(self.n_goals),
         })
+        self._n_actions = 4
         self.action_space = spaces.Discrete(4)
         self._next = [[self._move(p, a) for a in range(4)] for p in range(width * height)]
         self._pos_now = 0
@@ -211,7 +212,7 @@ class MultiGoalGridEnv(gymnasium.Env):
 
     def step(self, action):
         action = int(action)
-        if not self.action_space.contains(action):
+        if not 0 <= action < self._n_actions:  # Discrete.contains costs ~10x this
             raise ValueError(f"action {action!r} is not in {self.action_space}")
         self._steps += 1
         pos = self._pos_now = self._next[self._pos_now][action]

@@ -17,7 +17,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=None, help="number of seeds")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="output directory")
     parser.add_argument("--trials", type=int, default=1500, help="aliasing: training trials")
-    parser.add_argument("--steps", type=int, default=160_000,
+    parser.add_argument("--steps", type=int, default=120_000,
                         help="multigoal: steps of the two-goal runs (four goals: a quarter)")
     parser.add_argument("--pulls", type=int, default=5000, help="planning: choices per run")
     args = parser.parse_args(argv)

@@ -32,6 +32,8 @@ LEARNERS = ("monolithic", "nearest_neighbour", "greatest_mass", "lann", "hybrid"
 LABELS = {"monolithic": "monolithic Q", "nearest_neighbour": "modular, nearest neighbour",
           "greatest_mass": "modular, greatest mass", "lann": "modular, LANN",
           "hybrid": "hybrid (NN + monolithic)"}
+COLOURS = {"monolithic": "C0", "nearest_neighbour": "C1", "greatest_mass": "C2", "lann": "C3",
+           "hybrid": "C4"}
 GAMMA = 0.9
 
 
@@ -52,17 +54,27 @@ def make_learner(kind: str, env: MultiGoalGridEnv, **params: Any):
 
 def observation(env: MultiGoalGridEnv, obs: dict[str, Any], shares: list[float]) -> dict:
     """What the learner sees: position, each goal's activation and its R^i(x) (eq. 11)."""
+    keys = _KEYS.get(env.goal_names)
+    if keys is None:
+        keys = _KEYS[env.goal_names] = [(n, f"reward_{n}") for n in env.goal_names]
     out = {"state": int(obs["position"])}
-    for name, on, r in zip(env.goal_names, obs["active"], shares):
-        out[name] = int(on)
-        out[f"reward_{name}"] = r
+    for (name, reward_key), on, r in zip(keys, obs["active"].tolist(), shares):
+        out[name] = on
+        out[reward_key] = r
     return out
 
 
+_KEYS: dict[tuple[str, ...], list[tuple[str, str]]] = {}
+
+
 def learning_curves(seeds: int = 5, steps: int = 40_000, window: int = 2_000, goals: int = 2,
-                    learners: tuple[str, ...] = LEARNERS, activation_prob: float = 0.05
-                    ) -> dict[str, np.ndarray]:
-    """Reward per step in windows of ``window`` steps, per learner: (seeds, windows)."""
+                    learners: tuple[str, ...] = LEARNERS, activation_prob: float = 0.05,
+                    taken: dict[str, list[float]] | None = None) -> dict[str, np.ndarray]:
+    """Reward per step in windows of ``window`` steps, per learner: (seeds, windows).
+
+    ``taken``, if given, receives the hybrid's share of monolithic decisions in the first
+    window and over the whole run, per seed.
+    """
     curves = {}
     for kind in learners:
         curve = np.zeros((seeds, steps // window))
@@ -80,8 +92,17 @@ def learning_curves(seeds: int = 5, steps: int = 40_000, window: int = 2_000, go
                 shares = info["goal_signals"]
                 learner.feedback(reward)
                 curve[seed, t // window] += reward
+                if kind == "hybrid" and taken is not None and t == window - 1:
+                    taken.setdefault("first", []).append(_mono_share(learner))
+            if kind == "hybrid" and taken is not None:
+                taken.setdefault("all", []).append(_mono_share(learner))
         curves[kind] = curve / window
     return curves
+
+
+def _mono_share(learner) -> float:
+    total = sum(learner.taken.values())
+    return learner.taken["monolithic"] / total if total else 0.0
 
 
 def exact_modules(env: MultiGoalGridEnv, gamma: float = GAMMA) -> list[dict[int, list[float]]]:
@@ -196,7 +217,7 @@ def _xy(pos: int, width: int) -> list[int]:
     return [pos % width, pos // width]
 
 
-def run(seeds: int = 5, steps: int = 160_000, window: int = 8_000, out: Path | None = None,
+def run(seeds: int = 5, steps: int = 120_000, window: int = 6_000, out: Path | None = None,
         cluster_steps: int = 30_000) -> dict[str, Any]:
     """Both measurements, with the table and figures when ``out`` is given.
 
@@ -204,12 +225,15 @@ def run(seeds: int = 5, steps: int = 160_000, window: int = 8_000, out: Path | N
     asymptote (LANN, the costly one, is left out there); four goals run a quarter of that, with
     every learner, for the early-learning comparison.
     """
+    taken2: dict[str, list[float]] = {}
+    taken4: dict[str, list[float]] = {}
     curves2 = learning_curves(seeds, steps, window, goals=2,
                               learners=("monolithic", "nearest_neighbour", "greatest_mass",
-                                        "hybrid"))
-    curves4 = learning_curves(seeds, steps // 4, window // 4, goals=4)
+                                        "hybrid"), taken=taken2)
+    curves4 = learning_curves(seeds, steps // 4, window // 4, goals=4, taken=taken4)
     merging = cluster(seeds, cluster_steps)
     result = {"curves2": curves2, "curves4": curves4, "cluster": merging,
+              "taken": {"curves2": taken2, "curves4": taken4},
               "window": {"curves2": window, "curves4": window // 4}}
     if out is not None:
         _report(result, out, seeds, steps)
@@ -228,8 +252,8 @@ def _report(result, out: Path, seeds: int, steps: int) -> None:
         for kind, curve in result[key].items():
             m, h = mean_ci(curve)
             x = (np.arange(len(m)) + 0.5) * window
-            ax.plot(x, m, label=LABELS[kind])
-            ax.fill_between(x, m - h, m + h, alpha=0.15)
+            ax.plot(x, m, label=LABELS[kind], color=COLOURS[kind])
+            ax.fill_between(x, m - h, m + h, alpha=0.15, color=COLOURS[kind])
         ax.set(xlabel="step", ylabel=f"reward per step (windows of {window})",
                title=f"Multi-goal grid, {n} goals, {seeds} seeds (mean, 95% CI)")
         ax.grid(alpha=0.3)
@@ -240,9 +264,11 @@ def _report(result, out: Path, seeds: int, steps: int) -> None:
     fig, axes = figure(1, 1)
     kinds = list(merging["fraction"])
     data = [merging["fraction"][k].ravel() for k in kinds]
-    axes[0, 0].boxplot(data, tick_labels=[LABELS[k].replace("modular, ", "") for k in kinds])
+    axes[0, 0].boxplot(data, tick_labels=[LABELS[k].replace("modular, ", "") for k in kinds],
+                       showmeans=True)
     axes[0, 0].set(ylabel="conjunctive return / optimal",
-                   title=f"Cluster of small goals: every start cell, {seeds} seeds")
+                   title=f"Cluster of small goals: every start cell, {seeds} seeds "
+                         f"(triangles: means)")
     axes[0, 0].grid(alpha=0.3)
     save(fig, out, "multigoal_cluster.png")
 
@@ -266,6 +292,15 @@ def _report(result, out: Path, seeds: int, steps: int) -> None:
             f"curve first reaches 95 % of the monolithic learner's final level.\n\n")
     text += markdown_table(["goals", "learner", "window", "window 1", "window 2", "final",
                             "final sd", "reaches 95 % of monolithic final"], rows)
+    shares = []
+    for key, n in (("curves2", 2), ("curves4", 4)):
+        taken = result["taken"][key]
+        if taken.get("all"):
+            shares.append([n, float(np.mean(taken["first"])), float(np.mean(taken["all"]))])
+    if shares:
+        text += ("\nThe hybrid's share of decisions that went to the monolithic proposal (its "
+                 "estimate was higher than Q_nn's):\n\n")
+        text += markdown_table(["goals", "first window", "whole run"], shares)
     text += ("\n## Merging strategies on a cluster of small goals (12 x 7 grid, gamma = 0.9)\n\n"
              "Conjunctive task (every goal active, no new activations) from every free cell, "
              "with the same learned goal modules for every strategy; return as a fraction of "

@@ -131,7 +131,8 @@ def _report(result, out: Path, seeds: int, pulls: int) -> None:
             f"Command: `python -m ethogram_reinforcement.experiments planning --seeds {seeds} "
             f"--pulls {pulls}`\n\n"
             f"Actions a0..a4 have effect probabilities {PROBS}; 95 % Wilson intervals; the "
-            f"planner takes the highest upper bound in the non-dominated set. 'agrees' = the "
+            f"planner takes an action of the non-dominated set uniformly at random (tie_break "
+            f"= \"random\"). 'agrees' = the "
             f"set the planner answered equals the non-dominated set recomputed from the raw "
             f"counts; 'best in set' = a4 (p = 0.8) is in it; 'coverage' = fraction of the five "
             f"true probabilities inside their intervals; 'most common set' over seeds.\n\n")
