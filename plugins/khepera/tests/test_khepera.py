@@ -93,7 +93,7 @@ def test_b1_drives_at_twelve_millimetres_per_second_and_bumps():
     forward = MoveForward().command({})
     for _ in range(100):
         world.step([forward])
-    assert world.pose("k").x == pytest.approx(0.3 + 0.012 * (10.0 - world.dt), abs=1e-3)
+    assert world.pose("k").x == pytest.approx(0.3 + 0.012 * 10.0, abs=1e-9)
     world.set_pose("k", (1.0 - 0.0275 - 0.0005, 0.5, 0.0))
     world.step([forward])
     assert world.observe()["k"]["bump"] == 1 and "bump" in world.events("k")

@@ -430,7 +430,7 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
 
 @numba.njit(cache=True, error_model="numpy")
 def control(cmd, queue, lat, head, freeze_left, freeze_len, freeze_p, applied, u, z, top,
-            noise, base, pose, ctrl_row, period, out):
+            noise, base, pose, ctrl_row, robot_row, touch_n, period, out):
     """From commands to control-body velocities, for every robot at once.
 
     Per robot ``i``: a non-finite command is refused (returns ``i``; -1 when all are fine);
@@ -441,7 +441,11 @@ def control(cmd, queue, lat, head, freeze_left, freeze_len, freeze_p, applied, u
     along the chord of the arc the command describes: direction ``theta + w T / 2``, speed
     ``v sinc(w T / 2)`` — a free robot ends the period exactly where the arc ends, and strays
     from it by at most ``v T (w T) / 8`` inside (0.6 mm for a Pioneer at 0.5 m/s, 1 rad/s).
-    That is one write per control period instead of one per physics sub-step.
+    That is one write per control period instead of one per physics sub-step. A robot that
+    touches nothing (``touch_n[i] == 0``) gets the same velocity on its own body: pymunk
+    integrates positions before it solves constraints, so without it every command would act
+    one sub-step late. A robot in contact is left to the joints and the contact solver, so
+    that it cannot be driven into what it touches.
 
     ``out`` rows are ``(vx, vy, w)`` in pymunk's native order and already hold every other
     body's current velocity (:func:`gather`).
@@ -479,9 +483,15 @@ def control(cmd, queue, lat, head, freeze_left, freeze_len, freeze_p, applied, u
         half = 0.5 * w * period
         speed = v * (math.sin(half) / half if abs(half) > 1e-9 else 1.0)
         th = pose[i, 2] + half
-        out[ctrl_row[i], 0] = speed * math.cos(th)
-        out[ctrl_row[i], 1] = speed * math.sin(th)
+        vx = speed * math.cos(th)
+        vy = speed * math.sin(th)
+        out[ctrl_row[i], 0] = vx
+        out[ctrl_row[i], 1] = vy
         out[ctrl_row[i], 2] = w
+        if touch_n[i] == 0:
+            out[robot_row[i], 0] = vx
+            out[robot_row[i], 1] = vy
+            out[robot_row[i], 2] = w
     return -1
 
 

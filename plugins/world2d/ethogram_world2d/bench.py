@@ -13,8 +13,10 @@ the baseline measured in the same run on the same machine, their ratio and the t
    PettingZoo MPE ``simple_spread`` with N = 10 (package ``mpe2``) stepped with random
    actions. Target: at least 20x the baseline's steps per second.
 
-Both sides are warmed up first (numba kernels loaded, caches hot) and timed over the same
-wall-clock budget. Returns 0 when every target is met (and the readings agree), 1 otherwise.
+Both sides are warmed up first (numba kernels loaded, caches hot) and timed the same way:
+the fastest of five runs sharing the budget. The world runs in its default configuration
+(control period 0.1 s, 2 physics sub-steps); ``--substeps`` changes it. Returns 0 when every
+target is met (and the readings agree), 1 otherwise.
 """
 
 from __future__ import annotations
@@ -34,11 +36,12 @@ STEP_TARGET = 20.0
 _GRID = [(0.45 + 0.69 * k, y, 0.7 * k) for y in (0.7, 2.65) for k in range(5)]
 
 
-def bench_world(body_factory, n: int = 10, arena: str = "pen-multi", seed: int = 0):
+def bench_world(body_factory, n: int = 10, arena: str = "pen-multi", seed: int = 0,
+                substeps: int = 2):
     """A reset world with ``n`` robots from ``body_factory()`` on a grid in ``arena``."""
     from ethogram_world2d import Arena, World
 
-    world = World(Arena.named(arena), control_period=0.1, substeps=4)
+    world = World(Arena.named(arena), control_period=0.1, substeps=substeps)
     for i in range(n):
         x, y, th = _GRID[i % len(_GRID)]
         world.add_robot(f"robot_{i}", body_factory(), (x, y + 0.3 * (i // len(_GRID)), th))
@@ -85,16 +88,23 @@ def pioneer_class_body():
                                                 (0.225, 0.1), (0.17, 0.18), (-0.2, 0.18)))
 
 
-def _timed(fn, budget: float, minimum: int = 3) -> tuple[float, int]:
-    """Seconds per call of ``fn`` over about ``budget`` seconds."""
-    count = 0
+def _timed(fn, budget: float, chunks: int = 5) -> tuple[float, int]:
+    """Seconds per call of ``fn``: the fastest of ``chunks`` runs sharing about ``budget``
+    seconds (the minimum is the figure least disturbed by other processes, as ``timeit``
+    recommends), and the number of calls made."""
     start = time.perf_counter()
-    while True:
-        fn()
-        count += 1
-        elapsed = time.perf_counter() - start
-        if count >= minimum and elapsed >= budget:
-            return elapsed / count, count
+    fn()
+    once = max(time.perf_counter() - start, 1e-7)
+    per_chunk = max(1, int(budget / chunks / once))
+    best = math.inf
+    total = 1
+    for _ in range(chunks):
+        t0 = time.perf_counter()
+        for _ in range(per_chunk):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / per_chunk)
+        total += per_chunk
+    return best, total
 
 
 def sweep_benchmark(budget: float = 1.0, robots: int = 10) -> dict[str, float]:
@@ -113,9 +123,10 @@ def sweep_benchmark(budget: float = 1.0, robots: int = 10) -> dict[str, float]:
             "difference": float(np.max(np.abs(fast - slow))) if len(fast) else 0.0}
 
 
-def step_benchmark(budget: float = 1.0, robots: int = 10) -> dict[str, float]:
+def step_benchmark(budget: float = 1.0, robots: int = 10, substeps: int = 2
+                   ) -> dict[str, float]:
     """Steps per second of ``step`` + ``observe`` with Pioneer-class bodies."""
-    world = bench_world(pioneer_class_body, robots)
+    world = bench_world(pioneer_class_body, robots, substeps=substeps)
     rng = np.random.default_rng(2)
 
     def once():
@@ -154,6 +165,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--budget", type=float, default=2.0,
                         help="seconds of timing per measured side (default 2)")
     parser.add_argument("--robots", type=int, default=10, help="robots (default 10)")
+    parser.add_argument("--substeps", type=int, default=2,
+                        help="physics sub-steps per 0.1 s control period (default 2, the "
+                             "world's default)")
     args = parser.parse_args(argv)
     ok = True
 
@@ -167,12 +181,12 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"{SWEEP_TARGET:g}x; max |difference| {sweep['difference']:.1e} m "
           f"({'same readings' if same else 'READINGS DIFFER'})")
 
-    step = step_benchmark(args.budget, args.robots)
+    step = step_benchmark(args.budget, args.robots, args.substeps)
     base = mpe_baseline(args.budget, args.robots)
     ratio = step["steps_per_s"] / base["steps_per_s"]
     ok &= ratio >= STEP_TARGET
     print(f"world step ({args.robots} pioneers: 7 sonars x 3 rays, camera, bumper; "
-          f"pen-multi): {step['steps_per_s']:,.0f} steps/s; baseline MPE simple_spread "
+          f"pen-multi; {args.substeps} sub-steps): {step['steps_per_s']:,.0f} steps/s; baseline MPE simple_spread "
           f"N={args.robots} {base['steps_per_s']:,.0f} steps/s; ratio {ratio:.1f}x; "
           f"target >= {STEP_TARGET:g}x")
     return 0 if ok else 1

@@ -135,7 +135,7 @@ class World:
         render_width: width in pixels of rendered frames (height follows the arena's aspect).
     """
 
-    def __init__(self, arena: Arena, *, control_period: float = 0.1, substeps: int = 4,
+    def __init__(self, arena: Arena, *, control_period: float = 0.1, substeps: int = 2,
                  render_width: int = 480) -> None:
         if not control_period > 0:
             raise ValueError(f"control_period: must be positive, got {control_period!r}")
@@ -446,8 +446,8 @@ class World:
             bad = _kernels.control(array, self._queue, self._lat, self._head,
                                    self._freeze_left, self._freeze_len, self._freeze_p,
                                    self._applied, u, z, self._top, self._noise, self._base,
-                                   self.pose_array, self._ctrl_row, self.control_period,
-                                   self._set_arr)
+                                   self.pose_array, self._ctrl_row, self._robot_row,
+                                   self._touch_n, self.control_period, self._set_arr)
             if bad >= 0:
                 raise ValueError(f"robot {robots[bad].name!r}: non-finite command "
                                  f"{cmds[bad]!r}")

@@ -25,8 +25,7 @@ def test_a_free_robot_drives_straight_at_the_commanded_speed():
     for _ in range(10):
         world.step([Command(0.2, 0.2)])
     pose = world.pose("r")
-    # a command takes effect from the second physics sub-step: one sub-step (25 ms) of lag
-    assert pose.x == pytest.approx(1.0 + 0.2 * (1.0 - world.dt), abs=1e-3)
+    assert pose.x == pytest.approx(1.0 + 0.2 * 1.0, abs=1e-9)  # commands act at once
     assert pose.y == pytest.approx(1.0, abs=1e-6) and pose.theta == pytest.approx(0, abs=1e-6)
 
 
@@ -35,11 +34,11 @@ def test_a_turning_robot_follows_the_arc():
     v, w = 0.15, 0.5  # wheels v -+ w b / 2
     for _ in range(20):
         world.step([Command(v - w * 0.1, v + w * 0.1)])
-    t = 2.0 - world.dt  # one sub-step of lag
+    t = 2.0
     pose = world.pose("r")
-    assert pose.theta == pytest.approx(w * t, abs=0.01)
-    assert pose.x == pytest.approx(1.5 + v / w * math.sin(w * t), abs=0.005)
-    assert pose.y == pytest.approx(1.0 + v / w * (1 - math.cos(w * t)), abs=0.005)
+    assert pose.theta == pytest.approx(w * t, abs=1e-9)
+    assert pose.x == pytest.approx(1.5 + v / w * math.sin(w * t), abs=1e-9)  # on the arc
+    assert pose.y == pytest.approx(1.0 + v / w * (1 - math.cos(w * t)), abs=1e-9)
 
 
 def test_wheel_speeds_are_clipped_to_the_body_limit():
