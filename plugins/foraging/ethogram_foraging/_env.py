@@ -35,6 +35,8 @@ __all__ = ["ForagingEnv", "DEFAULT_ROBOTS", "CREDIT_TIME", "REPERTOIRES"]
 DEFAULT_ROBOTS: dict[str, tuple[str, int]] = {"pioneer": ("pioneer", 2), "r1": ("r1", 3)}
 #: seconds after its last push during which a robot is credited with a block's delivery
 CREDIT_TIME = 3.0
+#: metres a block must move to count as moved (for ``rescue_after``)
+RESCUE_MOVE = 0.3
 #: a block touching a robot within this angle of the robot's heading is being pushed
 PUSH_ARC = math.radians(70.0)
 #: behavior repertoires for ``action_type="behavior"``, by body name (registry names)
@@ -104,9 +106,11 @@ class ForagingEnv(ParallelEnv):
         reward_delivery: float = 1.0,
         respawn: str = "start",
         respawn_delay: float = 5.0,
+        rescue_after: float = 30.0,
         end_on_delivery: str = "",
         repertoires: Mapping[str, Sequence[str]] | None = None,
         render_width: int = 480,
+        block_places: Sequence[Sequence[float]] | None = None,
     ) -> None:
         from ethogram_foraging._memory import BlockMemory
         from ethogram_world2d import Arena, World
@@ -124,12 +128,24 @@ class ForagingEnv(ParallelEnv):
             raise ValueError(f"respawn: {respawn!r} is not one of {RESPAWN}")
         if respawn_delay < 0:
             raise ValueError(f"respawn_delay: must not be negative, got {respawn_delay!r}")
+        if rescue_after < 0:
+            raise ValueError(f"rescue_after: must not be negative (0: never), got "
+                             f"{rescue_after!r}")
         self.arena = arena if isinstance(arena, Arena) else Arena.named(str(arena))
         homes = self.arena.regions_of("home")
         if not homes:
             raise ValueError(f"arena: {self.arena.name!r} has no region of kind 'home'; "
                              f"add a [[regions]] table with kind = \"home\"")
         self._home = homes[0].shape
+        self._block_starts = [Pose(b.shape.x, b.shape.y, b.shape.theta)
+                              for b in self.arena.blocks]
+        if block_places is not None:
+            if len(block_places) != len(self.arena.blocks):
+                raise ValueError(f"block_places: arena {self.arena.name!r} has "
+                                 f"{len(self.arena.blocks)} blocks, got {len(block_places)} "
+                                 f"places; give one [x, y] per block")
+            self._block_starts = [Pose(*p) for p in block_places]
+        self._moved_starts = block_places is not None
         self.max_cycles = max_cycles
         self.render_mode = render_mode
         self.control_period = float(control_period)
@@ -138,6 +154,7 @@ class ForagingEnv(ParallelEnv):
         self.respawn = respawn
         self._respawn_cycles = round(respawn_delay / self.control_period)
         self._credit_cycles = round(CREDIT_TIME / self.control_period)
+        self._rescue_cycles = round(rescue_after / self.control_period)
         self.metadata = {**type(self).metadata,
                          "render_fps": max(1, round(1.0 / self.control_period))}
         groups = normalise_robots(DEFAULT_ROBOTS if robots is None else robots)
@@ -238,7 +255,7 @@ class ForagingEnv(ParallelEnv):
         self._rng = np.random.default_rng(scene_ss)
         poses = {}
         for i in self._random_start:
-            poses[self.possible_agents[i]] = self._free_pose(placed=poses)
+            poses[self.possible_agents[i]] = self._free_pose(placed=poses, live=False)
         world = self.world
         obs = world.reset(seed=int(seed), poses=poses or None)
         self.agents = list(self.possible_agents)
@@ -255,6 +272,12 @@ class ForagingEnv(ParallelEnv):
         nb = len(self.arena.blocks)
         self._block_state = [0] * nb  # 0 in play, > 0: cycle at which it comes back
         self._last_push = [(-1, -(1 << 30))] * nb
+        if self._moved_starts:
+            for j, place in enumerate(self._block_starts):
+                world.move_block(j, place)
+            obs = world.observe()
+        self._anchor = [(p.x, p.y, 0) for p in self._block_starts]
+        self.rescues = 0
         self._pushing = [-1] * self._n   # block index each robot pushes (ground truth)
         self._push_gap = [0] * self._n
         self.deliveries = [0] * self._n
@@ -308,6 +331,8 @@ class ForagingEnv(ParallelEnv):
         rewards = dict.fromkeys(self.agents, 0.0)
         end = self._deliver(events, rewards, cycle)
         self._respawn_due(cycle)
+        if self._rescue_cycles:
+            self._rescue(cycle)
         self._obs = obs
         truncated = cycle >= self.max_cycles
         terminations = dict.fromkeys(self.agents, end)
@@ -450,10 +475,9 @@ class ForagingEnv(ParallelEnv):
         for j, state in enumerate(self._block_state):
             if not state or cycle < state:
                 continue
-            block = self.arena.blocks[j]
             if self.respawn == "start":
-                pose = Pose(block.shape.x, block.shape.y, block.shape.theta)
-                if not self._place_free(pose.x, pose.y):
+                pose = self._block_starts[j]
+                if not self._place_free(pose.x, pose.y, skip_block=j):
                     continue  # a robot stands there: try again next cycle
             else:
                 pose = self._free_pose(block=j)
@@ -461,13 +485,45 @@ class ForagingEnv(ParallelEnv):
             self._block_state[j] = 0
             self._last_push[j] = (-1, -(1 << 30))
 
+    def _rescue(self, cycle: int) -> None:
+        """A block that has not moved :data:`RESCUE_MOVE` in ``rescue_after`` seconds, away from
+        its place (wedged in a corner, against a divider), is put back, as an experimenter would
+        (P2's experimenters put the blocks back; how they handled a wedged block is not said)."""
+        pose = self.world.pose_array
+        n = self._n
+        limit = self._rescue_cycles
+        for j, state in enumerate(self._block_state):
+            if state:
+                continue
+            x, y, _ = pose[n + j]
+            ax, ay, since = self._anchor[j]
+            if abs(x - ax) > RESCUE_MOVE or abs(y - ay) > RESCUE_MOVE:
+                self._anchor[j] = (x, y, cycle)
+                continue
+            if cycle - since < limit:
+                continue
+            start = self._block_starts[j]
+            if math.hypot(x - start.x, y - start.y) < 0.2:
+                self._anchor[j] = (x, y, cycle)
+                continue
+            if self.respawn == "start":
+                if not self._place_free(start.x, start.y, skip_block=j):
+                    continue
+                place = start
+            else:
+                place = self._free_pose(block=j)
+            self.world.move_block(j, place)
+            self._anchor[j] = (place.x, place.y, cycle)
+            self._last_push[j] = (-1, -(1 << 30))
+            self.rescues += 1
+
     # --- free places --------------------------------------------------------------------------
 
     def _place_free(self, x: float, y: float, placed: Mapping[str, Pose] | None = None,
-                    skip_block: int = -1) -> bool:
+                    skip_block: int = -1, live: bool = True) -> bool:
         world = self.world
         n = self._n
-        if world._space is not None:  # robots and other blocks of the running episode
+        if live:  # robots and other blocks of the running episode
             pose = world.pose_array
             for i in range(n):
                 if math.hypot(pose[i][0] - x, pose[i][1] - y) < _BLOCK_FREE:
@@ -481,7 +537,8 @@ class ForagingEnv(ParallelEnv):
                 return False
         return True
 
-    def _free_pose(self, placed: Mapping[str, Pose] | None = None, block: int = -1) -> Pose:
+    def _free_pose(self, placed: Mapping[str, Pose] | None = None, block: int = -1,
+                   live: bool = True) -> Pose:
         """A random place away from walls, obstacles, home, robots and blocks."""
         arena = self.arena
         margin = 0.35
@@ -492,14 +549,14 @@ class ForagingEnv(ParallelEnv):
                 continue
             if any(_near_shape(o.shape, x, y, margin) for o in arena.obstacles):
                 continue
-            if block < 0 and any(_near_shape(b.shape, x, y, margin) for b in arena.blocks):
+            if block < 0 and any(math.hypot(p.x - x, p.y - y) < 2 * margin
+                                 for p in self._block_starts):
                 continue
-            if not self._place_free(x, y, placed, skip_block=block):
+            if not self._place_free(x, y, placed, skip_block=block, live=live):
                 continue
             return Pose(x, y, float(self._rng.uniform(-math.pi, math.pi)))
         if block >= 0:
-            s = arena.blocks[block].shape
-            return Pose(s.x, s.y, s.theta)
+            return self._block_starts[block]
         raise ValueError(f"arena {arena.name!r}: no free place found for another robot; "
                          f"add start poses or use fewer robots")
 

@@ -24,9 +24,11 @@ def foraging(
     reward_delivery: float = 1.0,
     respawn: str = "start",
     respawn_delay: float = 5.0,
+    rescue_after: float = 30.0,
     end_on_delivery: str = "",
     repertoires: dict[str, list[str]] | None = None,
     render_width: int = 480,
+    block_places: list[list[float]] | None = None,
 ):
     """The ``foraging_v0`` ParallelEnv (arguments: see :mod:`ethogram_foraging.foraging_v0`)."""
     from ethogram_foraging._env import ForagingEnv
@@ -35,5 +37,7 @@ def foraging(
                        render_mode=render_mode, control_period=control_period,
                        substeps=substeps, action_type=action_type,
                        reward_delivery=reward_delivery, respawn=respawn,
-                       respawn_delay=respawn_delay, end_on_delivery=end_on_delivery,
-                       repertoires=repertoires, render_width=render_width)
+                       respawn_delay=respawn_delay, rescue_after=rescue_after,
+                       end_on_delivery=end_on_delivery,
+                       repertoires=repertoires, render_width=render_width,
+                       block_places=block_places)

@@ -39,7 +39,7 @@ class BlockMemory:
 
     #: the control period, seconds
     period: float = 0.1
-    acquire_distance: float = 0.3
+    acquire_distance: float = 0.22
     acquire_bearing: float = 0.3
     lose_distance: float = 0.42
     lose_bearing: float = 0.5

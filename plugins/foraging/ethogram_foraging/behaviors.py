@@ -77,6 +77,8 @@ WHEEL_BASE = 0.33
 LEFT, LEFT_DIAG, LEFT_FRONT, FRONT, RIGHT_FRONT, RIGHT_DIAG, RIGHT = range(7)
 #: camera rows
 BLOCK, HOME = 0, 1
+#: metres: a diagonal sonar echo this near while pushing comes from the block on the nose
+NOSE_ECHO = 0.22
 
 
 def _drive(v: float, w: float, base: float = WHEEL_BASE) -> Command:
@@ -111,11 +113,21 @@ class _Clearance:
     diagonal: float = 0.35
     #: metres below which a side transducer (+-90 degrees) reports an obstacle
     side: float = 0.18
+    #: the diagonal threshold while a block is on (or right before) the nose: lower, so that
+    #: the robot may take a block from beside a wall
+    masked_diagonal: float = 0.26
 
     def sides(self, s: list[float], mask_front: bool) -> tuple[bool, bool, bool]:
-        """``(front, left, right)``: which way obstacles are close."""
-        front = (not mask_front) and (s[LEFT_FRONT] < self.front or s[FRONT] < self.front
-                                      or s[RIGHT_FRONT] < self.front)
+        """``(front, left, right)``: which way obstacles are close. With ``mask_front`` (a block
+        on the nose) the front transducers are ignored, and so is a diagonal echo nearer than
+        :data:`NOSE_ECHO` (the pushed block drifting to a corner of the nose)."""
+        if mask_front:
+            near = NOSE_ECHO
+            diagonal = self.masked_diagonal
+            left = s[LEFT] < self.side or near < s[LEFT_DIAG] < diagonal
+            right = s[RIGHT] < self.side or near < s[RIGHT_DIAG] < diagonal
+            return False, left, right
+        front = s[LEFT_FRONT] < self.front or s[FRONT] < self.front or s[RIGHT_FRONT] < self.front
         left = s[LEFT] < self.side or s[LEFT_DIAG] < self.diagonal
         right = s[RIGHT] < self.side or s[RIGHT_DIAG] < self.diagonal
         return front, left, right
@@ -190,6 +202,11 @@ class Homing(Behavior):
     home cylinder (or, with home out of view, towards the side it was last seen on) and one
     that keeps the block centred on the nose, from the block's bearing in the camera. The
     second wins when the block drifts, so the robot turns home as fast as the block allows.
+
+    A robot that has pushed for ``patience`` seconds without seeing home is pushing the block
+    into a wall or a corner: it backs off for ``back_time`` seconds, which leaves the block
+    (its internal state sees it recede) so that Searching-block approaches it again from
+    another side.
     """
 
     name: ClassVar[str] = "homing"
@@ -202,30 +219,60 @@ class Homing(Behavior):
     gain: float = 1.0
     max_turn: float = 0.5
     #: turn rate while home is out of view, rad/s
-    search_turn: float = 0.5
+    search_turn: float = 0.2
     #: turn rate per radian of block bearing (1/s): keeps the block on the nose
-    block_gain: float = 2.0
+    block_gain: float = 2.5
+    #: seconds of pushing without seeing home before backing off, and seconds backing off
+    patience: float = 8.0
+    back_time: float = 1.5
+    back_speed: float = 0.2
+    #: the robot's control period, seconds
+    period: float = 0.1
     _side: float = attrs.field(init=False, default=1.0)
     _block: float = attrs.field(init=False, default=0.0)
+    _blind: int = attrs.field(init=False, default=0)
+    _back: int = attrs.field(init=False, default=0)
+
+    def __attrs_post_init__(self) -> None:
+        if not self.period > 0:
+            raise ValueError(f"period: must be positive, got {self.period}")
+        self._patience = max(1, round(self.patience / self.period))
+        self._back_cycles = max(1, round(self.back_time / self.period))
+        self._reverse = Command(-self.back_speed, -self.back_speed)
 
     def reset(self, rng: np.random.Generator) -> None:
         self._side = 1.0
         self._block = 0.0
+        self._blind = 0
+        self._back = 0
 
     def applicable(self, observation: Mapping[str, Any]) -> bool:
-        return bool(observation["block_in_front"])
+        if not observation["block_in_front"]:
+            self._blind = 0
+            self._back = 0
+            return False
+        return True
 
     def command(self, observation: Mapping[str, Any]) -> Command:
+        if self._back > 0:
+            self._back -= 1
+            return self._reverse
         camera = observation["camera"]
         block = camera[BLOCK]
         if block[0] > 0.5:
             self._block = float(block[1])
         home = camera[HOME]
         if home[0] > 0.5:
+            self._blind = 0
             bearing = float(home[1])
             self._side = 1.0 if bearing >= 0 else -1.0
             turn = _clip(self.gain * bearing, self.max_turn)
         else:
+            self._blind += 1
+            if self._blind >= self._patience:
+                self._blind = 0
+                self._back = self._back_cycles - 1
+                return self._reverse
             turn = self._side * self.search_turn
         return _drive(self.speed, _clip(turn + self.block_gain * self._block, 0.8))
 
@@ -315,7 +362,7 @@ class VelocityControl(Behavior):
     kind: ClassVar[BehaviorKind] = BehaviorKind.TASK
 
     #: m/s in free space, the lowest speed near an obstacle, and while pushing a block
-    cruise: float = 0.35
+    cruise: float = 0.45
     slow: float = 0.12
     carry: float = 0.2
     #: metres of front clearance below which the robot slows down
@@ -363,6 +410,8 @@ class Avoidance(Behavior):
     front: float = 0.45
     diagonal: float = 0.35
     side: float = 0.18
+    #: diagonal threshold while a block is on or right before the nose
+    masked_diagonal: float = 0.26
     #: home-cylinder distance (camera, metres) within which a robot pushing a block is
     #: "near home"; the last sighting is remembered ``home_memory`` seconds
     home_distance: float = 1.3
@@ -388,9 +437,10 @@ class Avoidance(Behavior):
     _block_left: int = attrs.field(init=False, default=0)
 
     def __attrs_post_init__(self) -> None:
-        self._clearance = _Clearance(self.front, self.diagonal, self.side)
+        self._clearance = _Clearance(self.front, self.diagonal, self.side, self.masked_diagonal)
         k = self.clear_factor
-        self._clearing = _Clearance(self.front * k, self.diagonal * k, self.side * k)
+        self._clearing = _Clearance(self.front * k, self.diagonal * k, self.side * k,
+                                    self.masked_diagonal * k)
         self._memory = max(1, round(self.home_memory / self.period))
         self._turns = {1.0: Command(-self.turn_speed, self.turn_speed),
                        -1.0: Command(self.turn_speed, -self.turn_speed)}
