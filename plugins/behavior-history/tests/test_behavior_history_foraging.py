@@ -86,3 +86,17 @@ def test_experiment_spec_of_the_switch_and_the_multi_robot_configurations(pm):
     assert e2["scene"]["end_on_delivery"] == "any"
     for data in (d, e2):
         ExperimentSpec.from_dict(data, pm).validate(pm)
+
+
+@pytest.mark.parametrize("name", ["pioneer-history", "pioneer-random"])
+def test_learning_foragers_are_the_forager_plus_a_learner(pm, name):
+    """The shipped specs repeat pioneer-forager's behaviors and wiring (TOML has no include);
+    this catches the day they drift apart."""
+    from ethogram.spec import load_toml
+
+    ours = load_toml(pm.robots.get(name))
+    forager = load_toml(pm.robots.get("pioneer-forager"))
+    for key in ("body", "behaviors", "arbiter"):
+        assert ours[key] == forager[key], (
+            f"{name}.toml [{key}] differs from pioneer-forager.toml's; copy it over")
+    assert set(ours) - set(forager) == {"learners"}
