@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import attrs
 import numpy as np
 
-from ethogram_world2d.sensors import RAW_MODEL, BlobCamera, RangeSensor
+from ethogram_world2d.sensors import RAW_MODEL, BlobCamera, ContactSensor, RangeSensor
 
 if TYPE_CHECKING:
     from ethogram_world2d.world import World
@@ -90,7 +90,7 @@ class GeometryBuilder:
 
 
 # observation entry kinds
-_RAYS, _CAMERA, _RAW, _READ = 0, 1, 2, 3
+_RAYS, _CAMERA, _RAW, _READ, _TOUCH = 0, 1, 2, 3, 4
 
 
 @attrs.define
@@ -127,13 +127,15 @@ class SensorPlan:
     out_dist: np.ndarray
     out_hit: np.ndarray
     #: per robot, the entries split by kind for :meth:`observe`:
-    #: (name, [(key, start, stop)] of rays, [(key, start, stop)] of cameras, [entry] others)
-    rows: list[tuple[str, list, list, list]] = attrs.field(init=False)
+    #: (name, [(key, start, stop)] of rays, [(key, start, stop)] of cameras,
+    #: [(key, robot)] of all-round contact sensors, [entry] others)
+    rows: list[tuple[str, list, list, list, list]] = attrs.field(init=False)
 
     def __attrs_post_init__(self) -> None:
         self.rows = [
             (name, [(e[0], e[2], e[3]) for e in mine if e[1] == _RAYS],
              [(e[0], e[2], e[3]) for e in mine if e[1] == _CAMERA],
+             [(e[0], e[2]) for e in mine if e[1] == _TOUCH],
              [e for e in mine if e[1] in (_RAW, _READ)])
             for name, mine in self.entries]
 
@@ -191,6 +193,8 @@ class SensorPlan:
                     mine.append((key, _CAMERA, n_rows, n_rows + len(sensor.classes), sensor,
                                  rob.handle, nkey))
                     n_rows += len(sensor.classes)
+                elif isinstance(sensor, ContactSensor) and sensor.arc >= 2 * math.pi:
+                    mine.append((key, _TOUCH, i, 0, sensor, rob.handle, nkey))  # all round
                 else:
                     mine.append((key, _READ, 0, 0, sensor, rob.handle, nkey))
             entries.append((rob.name, mine))
@@ -277,11 +281,14 @@ class SensorPlan:
             c32 = cams.astype(np.float32)
         else:
             c32 = None
+        touching = world._touch_n.tolist()
         out = {}
-        for name, rays, cameras, others in self.rows:
+        for name, rays, cameras, touches, others in self.rows:
             d = {key: r32[a:b] for key, a, b in rays}
             for key, a, b in cameras:
                 d[key] = c32[a:b]
+            for key, i in touches:  # an all-round bumper: is anything touching?
+                d[key] = 1 if touching[i] else 0
             for key, kind, a, b, sensor, handle, nkey in others:
                 if kind == _RAW:
                     d[key] = sensor.respond(
