@@ -164,6 +164,7 @@ class ForagingEnv(ParallelEnv):
         self._bodies: list[Any] = []
         self._body_names: list[str] = []
         self._random_start: list[int] = []
+        self._starts: dict[str, Pose] = {}
         per_body: dict[str, int] = {}
         starts = {s.name for s in self.arena.starts}
         for prefix, (body_name, count) in groups.items():
@@ -179,6 +180,10 @@ class ForagingEnv(ParallelEnv):
                 else:
                     pose = Pose(self.arena.width / 2, self.arena.height / 2, 0.0)
                     self._random_start.append(index)
+                handle_pose = pose if isinstance(pose, Pose) else Pose(
+                    self.arena.start(pose).x, self.arena.start(pose).y,
+                    self.arena.start(pose).theta)
+                self._starts[agent] = handle_pose
                 self.world.add_robot(agent, body, pose)
                 self.possible_agents.append(agent)
                 self._bodies.append(body)
@@ -256,8 +261,16 @@ class ForagingEnv(ParallelEnv):
         poses = {}
         for i in self._random_start:
             poses[self.possible_agents[i]] = self._free_pose(placed=poses, live=False)
+        given = (options or {}).get("poses", {})
+        unknown = set(given) - set(self.possible_agents)
+        if unknown:
+            raise ValueError(f"options['poses']: {sorted(unknown)} are not agents "
+                             f"({', '.join(self.possible_agents)})")
+        poses.update({a: p if isinstance(p, Pose) else Pose(*p) for a, p in given.items()})
+        if not poses:
+            poses = {a: self._starts[a] for a in self.possible_agents}
         world = self.world
-        obs = world.reset(seed=int(seed), poses=poses or None)
+        obs = world.reset(seed=int(seed), poses=poses)
         self.agents = list(self.possible_agents)
         self._cycles = 0
         for m in self._memories:

@@ -64,9 +64,10 @@ class Episode:
 
 def run_episode(env: Any, controllers: Mapping[str, Controller], seed: int,
                 frames: list | None = None, frame_every: int = 10,
-                symbols: bool = False) -> Episode:
-    """Reset ``env`` with ``seed`` and drive it with ``controllers`` until the episode ends."""
-    obs, _ = env.reset(seed=seed)
+                symbols: bool = False, options: Mapping[str, Any] | None = None) -> Episode:
+    """Reset ``env`` with ``seed`` (and ``options``) and drive it with ``controllers`` until
+    the episode ends; ``frames`` collects an RGB frame every ``frame_every`` cycles."""
+    obs, _ = env.reset(seed=seed, options=options)
     for c in controllers.values():
         c.begin_trial(0)
     agents = list(env.agents)

@@ -1,0 +1,55 @@
+"""The shipped experiment runs under ``ethogram run``; the forager delivers in closed loop."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from ethogram.cli import main
+from ethogram.errors import SpecError
+from ethogram.runner.schedule import check_scene
+from ethogram.spec import ExperimentSpec
+from ethogram_foraging import FORAGE_EXPERIMENT, foraging_v0
+from ethogram_foraging.drive import build_controllers, run_episode
+
+
+def test_scene_is_registered_with_typed_parameters(ethogram_installed_pm):
+    factory = ethogram_installed_pm.registry("scene").get("foraging")
+    env = factory(arena="pen-center", robots={"pioneer": ("pioneer", 1)}, max_cycles=5)
+    assert env.possible_agents == ["pioneer_0"]
+    data = {"experiment": {"name": "x"}, "scene": {"type": "foraging", "max_cycles": "many"},
+            "robots": {"pioneer": {"spec": "pioneer-forager"}}}
+    spec = ExperimentSpec.from_dict(data, ethogram_installed_pm)
+    with pytest.raises(SpecError, match="max_cycles"):
+        check_scene(spec, ethogram_installed_pm)
+
+
+def test_forage_experiment_runs_and_replays(tmp_path, capsys):
+    out = tmp_path / "run"
+    status = main(["run", str(FORAGE_EXPERIMENT), "--out", str(out), "--trials", "2", "--quiet",
+                   "--set", "experiment.max_cycles=40", "--set", 'record.snapshots="all"'])
+    assert status == 0, capsys.readouterr()
+    lines = [json.loads(x) for x in (out / "metrics.jsonl").read_text().splitlines()]
+    assert [m["cycles"] for m in lines] == [40, 40]
+    assert all(m["robots"] == 4 for m in lines)
+    png = tmp_path / "frame.png"
+    assert main(["replay", str(out), "--trial", "1", "--out", str(png)]) == 0
+    assert png.stat().st_size > 1000
+
+
+def test_the_forager_delivers_and_the_trial_ends(ethogram_installed_pm):
+    """Block between the Pioneer and home: search, homing, drop — one P2 trial."""
+    env = foraging_v0.parallel_env(arena="pen-center", robots={"pioneer": ("pioneer", 1)},
+                                   block_places=[[1.5, 1.5]], end_on_delivery="pioneer_0",
+                                   max_cycles=600)
+    controllers = build_controllers(env, seed=0, pm=ethogram_installed_pm)
+    heading = math.atan2(0.15 - 1.5, 0.15 - 1.5)
+    start = {"poses": {"pioneer_0": (2.2, 2.2, heading + 0.3)}}
+    episode = run_episode(env, controllers, seed=0, symbols=True, options=start)
+    assert episode.deliveries == {"pioneer_0": 1}
+    assert episode.cycles < 600, "end_on_delivery ended the trial"
+    trace = "".join(episode.symbols["pioneer_0"])
+    assert "S" in trace and "H" in trace
+    assert trace.index("S") < trace.index("H")
