@@ -32,3 +32,12 @@ def ethogram_register_scenes(registry):
     registry.add(BlockStackingEnv, name="block_stacking")
     registry.add(MultiGoalGridEnv, name="multigoal_grid")
     registry.add(GridWorldEnv, name="grid_world")
+
+
+@hookimpl
+def ethogram_register_robots(registry):
+    from importlib.resources import files
+
+    robots = files("ethogram_reinforcement") / "robots"
+    for name in ("pioneer-q-learning", "pioneer-statistical", "pioneer-modular-q"):
+        registry.add(robots / f"{name}.toml", name=name)

@@ -10,8 +10,9 @@ the robot spec::
     options = ["search", "home", "rest"]
     state = [["carrying", []], ["sonar:min", [0.3, 1.0]], ["blob[0]", [0.5]]]
 
-Keys name a reading (``carrying``), an element of an array reading (``blob[0]``) or a
-reduction of one (``sonar:min``, ``sonar:max``, ``sonar:mean``). A value falls in bin
+Keys name a reading (``carrying``), an element of an array reading (``blob[0]``,
+``camera[0][0]``) or a reduction of one (``sonar:min``, ``camera[1]:max``; ``min``, ``max``,
+``mean``). A value falls in bin
 ``bisect_right(edges, value)`` (so ``edges = [0.3, 1.0]`` gives bins ``< 0.3``, ``[0.3, 1.0)``,
 ``>= 1.0``); empty edges take the value itself as a discrete level (booleans, small ints).
 
@@ -31,7 +32,8 @@ from ethogram.errors import UserError
 
 __all__ = ["Discretiser", "to_hashable", "from_plain", "to_plain"]
 
-_KEY = re.compile(r"^(?P<name>[^\[\]:]+)(?:\[(?P<index>-?\d+)\]|:(?P<reduce>min|max|mean))?$")
+_KEY = re.compile(r"^(?P<name>[^\[\]:]+)(?P<index>(?:\[-?\d+\])*)(?::(?P<reduce>min|max|mean))?$")
+_INDEX = re.compile(r"\[(-?\d+)\]")
 
 
 class Discretiser:
@@ -47,7 +49,7 @@ class Discretiser:
                  where: str = "state") -> None:
         self.where = where
         self.state_key = state_key
-        self.features: list[tuple[str, str, int | None, str | None, tuple[float, ...]]] = []
+        self.features: list[tuple[str, str, tuple[int, ...], str | None, tuple[float, ...]]] = []
         for i, item in enumerate(spec):
             if isinstance(item, Mapping):
                 key, edges = item.get("key"), item.get("edges", [])
@@ -60,8 +62,8 @@ class Discretiser:
                 raise ValueError(f"{where}[{i}]: the observation key must be a string, got {key!r}")
             match = _KEY.match(key)
             if match is None:
-                raise ValueError(f"{where}[{i}]: key {key!r} is not 'name', 'name[i]' or "
-                                 f"'name:min|max|mean'")
+                raise ValueError(f"{where}[{i}]: key {key!r} is not 'name', 'name[i]...' or "
+                                 f"'name[i]...:min|max|mean'")
             if not isinstance(edges, list | tuple) or not all(
                     isinstance(e, int | float) and not isinstance(e, bool) for e in edges):
                 raise ValueError(f"{where}[{i}]: edges of {key!r} must be a list of numbers, "
@@ -70,10 +72,8 @@ class Discretiser:
             if any(b <= a for a, b in zip(edges, edges[1:])):
                 raise ValueError(f"{where}[{i}]: edges of {key!r} must be strictly increasing, "
                                  f"got {list(edges)}")
-            index = match.group("index")
-            self.features.append((key, match.group("name"),
-                                  None if index is None else int(index),
-                                  match.group("reduce"), edges))
+            index = tuple(int(j) for j in _INDEX.findall(match.group("index")))
+            self.features.append((key, match.group("name"), index, match.group("reduce"), edges))
 
     def __call__(self, observation: Mapping[str, Any]) -> Hashable:
         """The discrete state of ``observation``."""
@@ -89,9 +89,9 @@ class Discretiser:
                     f"{self.where}: observation has no key {name!r} (from {key!r}); it has "
                     f"{', '.join(sorted(map(str, observation))) or 'no keys'}; fix the key "
                     f"in the learner's 'state' list") from None
-            if index is not None:
-                value = value[index]
-            elif reduce is not None:
+            for j in index:
+                value = value[j]
+            if reduce is not None:
                 values = [float(v) for v in value]
                 value = (min(values) if reduce == "min" else max(values) if reduce == "max"
                          else sum(values) / len(values))

@@ -9,6 +9,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import ethogram_reinforcement
+from ethogram.spec import RobotSpec
 from ethogram.testing import build_default, check_arbiter, check_learner, check_registered
 from ethogram_reinforcement import (
     GYMNASIUM_IDS,
@@ -24,8 +25,12 @@ LEARNERS = ["q_learning", "monolithic_q", "lion", "modular_q", "hybrid_q", "lec_
 SCENES = ["block_stacking", "multigoal_grid", "grid_world"]
 
 
+ROBOTS = ["pioneer-modular-q", "pioneer-q-learning", "pioneer-statistical"]
+
+
 def test_plugin_registers_everything(reinforcement_pm):
     assert reinforcement_pm.learners.by_plugin("reinforcement") == sorted(LEARNERS)
+    assert reinforcement_pm.robots.by_plugin("reinforcement") == ROBOTS
     assert reinforcement_pm.arbiters.by_plugin("reinforcement") == ["q_merging"]
     assert reinforcement_pm.scenes.by_plugin("reinforcement") == sorted(SCENES)
 
@@ -44,6 +49,22 @@ def test_scene_conforms(reinforcement_pm, name):
     check_registered(reinforcement_pm, "scene", name)
     env = reinforcement_pm.scenes.get(name)()
     check_env(env, skip_render_check=True)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_robot_specs_parse_and_use_this_plugins_learners(reinforcement_pm, name):
+    """The Pioneer forager specs (their behaviours come from ethogram-foraging, which this
+    plugin does not depend on, so they are parsed here, not built)."""
+    check_registered(reinforcement_pm, "robot", name)
+    spec = RobotSpec.from_toml(reinforcement_pm.robots.get(name))
+    (ref, options, when), = spec.learners.values()
+    assert when == "maintenance" and "observe" in options
+    learner = ref.build(reinforcement_pm, "learner")
+    learner.bind(options)
+    learner.reset(np.random.default_rng(0))
+    pioneer = {"block_in_front": 0, "camera": np.zeros((2, 4)), "sonar": np.full(7, 2.0),
+               "bump": 0, "since_drop": np.array([1e4])}
+    assert learner.choose(pioneer) in options
 
 
 @pytest.mark.parametrize("merge", ["nearest_neighbour", "greatest_mass", "lann"])

@@ -27,6 +27,12 @@ def test_keys_elements_and_reductions():
     assert d.levels() == [None, 2, 2, 2]
 
 
+def test_chained_indices_then_a_reduction():
+    camera = np.array([[1.0, 0.3, 2.0, 0.1], [0.0, -0.2, 4.0, 0.0]])
+    d = Discretiser([["camera[0][0]", []], ["camera[1][2]", [3.0]], ["camera[0]:max", [1.5]]])
+    assert d({"camera": camera}) == (1, 1, 1)
+
+
 def test_without_pairs_the_state_key_is_the_state():
     assert Discretiser()({"state": np.array([1, 2])}) == (1, 2)
     assert Discretiser(state_key="cell")({"cell": 7}) == 7
@@ -44,6 +50,7 @@ def test_missing_key_names_the_key_and_what_is_there():
     ([["x", [1.0, 0.5]]], "strictly increasing"),
     ([["x", ["a"]]], "list of numbers"),
     ([["x[a]", []]], "is not 'name'"),
+    ([["x:median", []]], "is not 'name'"),
     ([["x"]], "expected a pair"),
 ])
 def test_bad_specs_are_rejected(spec, message):
