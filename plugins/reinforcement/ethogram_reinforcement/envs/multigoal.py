@@ -33,7 +33,8 @@ Arguments:
     ``layout``: ``"food_water"`` (Fig. 3: food and water in the top corners, the robot at the
     bottom) or ``"cluster"`` (one goal worth 1 on the left, a cluster of three goals worth 0.7
     each on the right, slightly farther: where nearest neighbour and greatest mass disagree,
-    §4.4; on a 12 x 7 grid with gamma = 0.9 the cluster first is optimal); ``goals``: explicit ``[[name, [[x, y], ...], reward], ...]`` instead of a layout;
+    §4.4; on a 12 x 7 grid with gamma = 0.9 the cluster first is optimal); ``goals``:
+    explicit ``[[name, [[x, y], ...], reward], ...]`` instead of a layout;
     ``extra_goals``: more goals (worth 1, at cells fixed by ``layout_seed``); ``width``,
     ``height``, ``walls`` (cells), ``start`` (a cell, or ``None`` for a random free cell),
     ``activation_prob`` (0.05), ``initial_active`` (``"all"``, ``"random"``, ``"none"``),

@@ -1,4 +1,6 @@
-"""Reproductions of P3's claims, one command each (``python -m ethogram_reinforcement.experiments``).
+"""Reproductions of P3's claims, one command each.
+
+Run as ``python -m ethogram_reinforcement.experiments <name>``.
 
 ``aliasing``, ``multigoal``, ``social``, ``planning``: each writes a Markdown table and PNG
 figures to ``--out`` (default ``docs/reproductions/reinforcement``, relative to the current
