@@ -166,16 +166,17 @@ def prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound, circ
             edges[v, 4] = nx * qy - ny * qx
 
 
-@numba.njit(cache=True, error_model="numpy")
-def first_hit(ax, ay, bx, by, skip1, skip2, poly_body, poly_start, edges, pbound,
-              circ_body, circ_local, wcirc, box):
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def first_hit(ax, ay, bx, by, skip1, skip2, cand_p, n_p, cand_c, n_c, poly_body,
+              poly_start, edges, pbound, circ_body, circ_local, wcirc, box):
     """First shape the segment a->b meets, skipping body slots ``skip1`` and ``skip2``.
 
     Returns ``(alpha, slot)``: the fraction of the segment at the hit (1.0 and -2 when nothing
     is hit) and the body slot hit (-1 for static geometry). ``edges``, ``pbound`` and
     ``wcirc`` come from :func:`prepare`.
 
-    The arithmetic is Chipmunk's; the order is not: shapes whose bounding circle misses the
+    Only polygons ``cand_p[:n_p]`` and circles ``cand_c[:n_c]`` are tested (the caller may
+    have culled the rest). The arithmetic is Chipmunk's; the order is not: shapes whose bounding circle misses the
     segment, or lies wholly beyond the nearest hit so far, are skipped, and divisions and
     square roots are only taken for candidates that can still be nearer (they dominate the
     cost of a test).
@@ -211,7 +212,8 @@ def first_hit(ax, ay, bx, by, skip1, skip2, poly_body, poly_start, edges, pbound
             if t < best:
                 best = t
                 hit = -1
-    for p in range(poly_body.shape[0]):
+    for q in range(n_p):
+        p = cand_p[q]
         owner = poly_body[p]
         if owner >= 0 and (owner == skip1 or owner == skip2):
             continue
@@ -257,7 +259,8 @@ def first_hit(ax, ay, bx, by, skip1, skip2, poly_body, poly_start, edges, pbound
         if deepest <= 0.0:  # the segment starts inside (or on) the polygon: Chipmunk's alpha 0
             best = 0.0
             hit = owner
-    for c in range(circ_body.shape[0]):
+    for q in range(n_c):
+        c = cand_c[q]
         owner = circ_body[c]
         if owner >= 0 and (owner == skip1 or owner == skip2):
             continue
@@ -304,6 +307,8 @@ def cast(pose, trig, ray_robot, ray_local, ray_range, poly_body, poly_start, edg
     ``ray_local[k] = (x, y, angle, cos angle, sin angle)`` in the body frame. Needs
     :func:`prepare` for this step's poses first.
     """
+    all_p = np.arange(poly_body.shape[0])
+    all_c = np.arange(circ_body.shape[0])
     for k in range(ray_robot.shape[0]):
         r = ray_robot[k]
         x = pose[r, 0]
@@ -319,10 +324,106 @@ def cast(pose, trig, ray_robot, ray_local, ray_range, poly_body, poly_start, edg
         length = ray_range[k]
         ex = ox + length * (c * lc - s * ls)
         ey = oy + length * (s * lc + c * ls)
-        alpha, hit = first_hit(ox, oy, ex, ey, r, r, poly_body, poly_start, edges, pbound,
+        alpha, hit = first_hit(ox, oy, ex, ey, r, r, all_p, all_p.shape[0], all_c,
+                               all_c.shape[0], poly_body, poly_start, edges, pbound,
                                circ_body, circ_local, wcirc, box)
         out_dist[k] = alpha * length
         out_hit[k] = hit
+
+
+@numba.njit(cache=True, error_model="numpy")
+def cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,
+               poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc, box,
+               out_dist, out_hit):
+    """:func:`cast`, one reading (beam) at a time: the shapes that can meet any ray of a beam
+    are found once per beam, then only those are tested against its rays.
+
+    The rays of a reading share their origin; ``rd_cone[i] = (cos, sin, tan h, 1 / cos h)``
+    gives the beam's axis in the body frame and its half-opening ``h``. A shape's bounding
+    circle (centre ``v`` from the origin, radius ``R``) can meet the beam only if it holds the
+    origin, or lies within reach and ``perp <= along tan h + R / cos h`` with its projection on
+    the nearer edge of the cone ahead of the origin — a conservative test, so the result equals
+    :func:`cast`'s.
+    """
+    n_poly = poly_body.shape[0]
+    n_circ = circ_body.shape[0]
+    cand_p = np.empty(n_poly, dtype=np.int64)
+    near = np.empty(n_poly)
+    cand_c = np.empty(n_circ, dtype=np.int64)
+    for i in range(rd_first.shape[0]):
+        k0 = rd_first[i]
+        if rd_count[i] == 0:
+            continue
+        r = ray_robot[k0]
+        c = trig[r, 0]
+        s = trig[r, 1]
+        ox = pose[r, 0] + c * ray_local[k0, 0] - s * ray_local[k0, 1]
+        oy = pose[r, 1] + s * ray_local[k0, 0] + c * ray_local[k0, 1]
+        dx = c * rd_cone[i, 0] - s * rd_cone[i, 1]
+        dy = s * rd_cone[i, 0] + c * rd_cone[i, 1]
+        tan_h = rd_cone[i, 2]
+        sec_h = rd_cone[i, 3]
+        cos_h = 1.0 / sec_h
+        sin_h = tan_h * cos_h
+        reach = 0.0
+        for k in range(k0, k0 + rd_count[i]):
+            if ray_range[k] > reach:
+                reach = ray_range[k]
+        n_p = 0
+        for p in range(n_poly):
+            owner = poly_body[p]
+            if owner == r:
+                continue
+            vx = pbound[p, 0] - ox
+            vy = pbound[p, 1] - oy
+            if owner == -3 or _in_cone(vx, vy, pbound[p, 2], dx, dy, reach, tan_h, sec_h,
+                                       cos_h, sin_h):
+                # nearest first (insertion sort on the near side of the bounding circle),
+                # so that the nearest hit is found early and cuts the rest short
+                key = vx * dx + vy * dy - pbound[p, 2]
+                j = n_p
+                while j > 0 and near[j - 1] > key:
+                    near[j] = near[j - 1]
+                    cand_p[j] = cand_p[j - 1]
+                    j -= 1
+                near[j] = key
+                cand_p[j] = p
+                n_p += 1
+        n_c = 0
+        for q in range(n_circ):
+            if circ_body[q] == r:
+                continue
+            if _in_cone(wcirc[q, 0] - ox, wcirc[q, 1] - oy, circ_local[q, 2], dx, dy, reach,
+                        tan_h, sec_h, cos_h, sin_h):
+                cand_c[n_c] = q
+                n_c += 1
+        for k in range(k0, k0 + rd_count[i]):
+            lc = ray_local[k, 3]
+            ls = ray_local[k, 4]
+            length = ray_range[k]
+            ex = ox + length * (c * lc - s * ls)
+            ey = oy + length * (s * lc + c * ls)
+            alpha, hit = first_hit(ox, oy, ex, ey, r, r, cand_p, n_p, cand_c, n_c, poly_body,
+                                   poly_start, edges, pbound, circ_body, circ_local, wcirc,
+                                   box)
+            out_dist[k] = alpha * length
+            out_hit[k] = hit
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _in_cone(vx, vy, rad, dx, dy, reach, tan_h, sec_h, cos_h, sin_h):
+    """Whether a circle (centre ``v`` from the apex, radius ``rad``) may meet the cone of axis
+    ``d``, half-opening ``h`` and length ``reach`` (conservative)."""
+    vv = vx * vx + vy * vy
+    if vv <= rad * rad:
+        return True  # it holds the apex
+    along = vx * dx + vy * dy
+    if along - rad > reach:
+        return False
+    perp = abs(vx * dy - vy * dx)
+    if along * cos_h + perp * sin_h <= 0.0:
+        return False  # behind the apex, and the apex is outside it
+    return perp <= along * tan_h + rad * sec_h
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -355,12 +456,13 @@ def respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model,
 @numba.njit(cache=True, error_model="numpy")
 def sense(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
           edges, pbound, circ_body, circ_local, wcirc, trig, box, out_dist, out_hit, rd_first,
-          rd_count, rd_sensor, rd_index, s_model, s_params, s_key, step, out):
-    """:func:`prepare`, :func:`cast` then :func:`respond`, in one call."""
+          rd_count, rd_cone, rd_sensor, rd_index, s_model, s_params, s_key, step, out):
+    """:func:`prepare`, :func:`cast_beams` then :func:`respond`, in one call."""
     prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound, circ_body,
             circ_local, wcirc, trig)
-    cast(pose, trig, ray_robot, ray_local, ray_range, poly_body, poly_start, edges, pbound,
-         circ_body, circ_local, wcirc, box, out_dist, out_hit)
+    cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,
+               poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc, box,
+               out_dist, out_hit)
     respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model, s_params,
             s_key, step, out)
 
@@ -374,6 +476,8 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
     ``out[cam_off[k] + row] = (seen, bearing, distance, angular width)``. The prepared arrays
     must be current (call after :func:`sense` or :func:`prepare`).
     """
+    all_p = np.arange(poly_body.shape[0])
+    all_c = np.arange(circ_body.shape[0])
     for k in range(cam_robot.shape[0]):
         r = cam_robot[k]
         c = trig[r, 0]
@@ -408,8 +512,9 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
             bearing = _wrap(math.atan2(dy, dx) - ch)
             if bearing < -half or bearing > half:
                 continue
-            alpha, _hit = first_hit(cx, cy, tx, ty, r, b, poly_body, poly_start, edges,
-                                    pbound, circ_body, circ_local, wcirc, box)
+            alpha, _hit = first_hit(cx, cy, tx, ty, r, b, all_p, all_p.shape[0], all_c,
+                                    all_c.shape[0], poly_body, poly_start, edges, pbound,
+                                    circ_body, circ_local, wcirc, box)
             if alpha * dist < dist - tgt_r[j] - 1e-9:
                 continue
             if uniform(cam_key[k], step, j) < cam_miss[k, tgt_cls[j]]:

@@ -102,6 +102,7 @@ class SensorPlan:
     ray_range: np.ndarray
     rd_first: np.ndarray
     rd_count: np.ndarray
+    rd_cone: np.ndarray
     rd_sensor: np.ndarray
     rd_index: np.ndarray
     s_model: np.ndarray
@@ -160,7 +161,7 @@ class SensorPlan:
         cindex = {c: k for k, c in enumerate(classes)}
 
         ray_robot, ray_local, ray_range = [], [], []
-        rd_first, rd_count, rd_sensor, rd_index = [], [], [], []
+        rd_first, rd_count, rd_sensor, rd_index, rd_cone = [], [], [], [], []
         s_model, s_params, s_key = [], [], []
         cams: list[tuple[int, BlobCamera, int]] = []
         entries = []
@@ -178,6 +179,16 @@ class SensorPlan:
                     first = len(rd_first)
                     for reading in range(len(sensor.mounts)):
                         mine_rays = [ray for ray in rays if ray[4] == reading]
+                        if len({(x, y) for x, y, *_ in mine_rays}) > 1:
+                            raise ValueError(f"{key}: the rays of a reading must share their "
+                                             f"origin (sensor {type(sensor).__name__})")
+                        angles = [a for _, _, a, _, _ in mine_rays]
+                        axis = (max(angles) + min(angles)) / 2 if angles else 0.0
+                        half = (max(angles) - min(angles)) / 2 + 1e-9 if angles else 0.0
+                        wide = half > 1.4  # no useful cone: every shape is a candidate
+                        rd_cone.append((math.cos(axis), math.sin(axis),
+                                        1e12 if wide else math.tan(half),
+                                        1e12 if wide else 1.0 / math.cos(half)))
                         rd_first.append(len(ray_robot))
                         rd_count.append(len(mine_rays))
                         rd_sensor.append(s)
@@ -214,6 +225,7 @@ class SensorPlan:
             ray_range=np.array(ray_range, dtype=f),
             rd_first=np.array(rd_first, dtype=np.int64),
             rd_count=np.array(rd_count, dtype=np.int64),
+            rd_cone=np.array(rd_cone, dtype=f).reshape(-1, 4),
             rd_sensor=np.array(rd_sensor, dtype=np.int64),
             rd_index=np.array(rd_index, dtype=np.int64),
             s_model=np.array(s_model, dtype=np.int64),
@@ -253,8 +265,7 @@ class SensorPlan:
         return out
 
     def observe(self, world: World) -> dict[str, dict[str, Any]]:
-        from ethogram_world2d import _kernels
-
+        _kernels = world._k
         g = world._geometry
         pose = world.pose_array
         step = world.steps
@@ -264,8 +275,8 @@ class SensorPlan:
                            g.poly_start, g.poly_local, g.wverts, g.edges, g.pbound,
                            g.circ_body, g.circ_local, g.wcirc, g.trig, g.box,
                            self.out_dist, self.out_hit, self.rd_first, self.rd_count,
-                           self.rd_sensor, self.rd_index, self.s_model, self.s_params,
-                           self.s_key, step, readings)
+                           self.rd_cone, self.rd_sensor, self.rd_index, self.s_model,
+                           self.s_params, self.s_key, step, readings)
         else:
             _kernels.prepare(pose, g.poly_body, g.poly_start, g.poly_local, g.wverts, g.edges,
                              g.pbound, g.circ_body, g.circ_local, g.wcirc, g.trig)
@@ -300,8 +311,7 @@ class SensorPlan:
 
     def sweep(self, world: World) -> np.ndarray:
         """Distances along every ray (kernel path), in plan order."""
-        from ethogram_world2d import _kernels
-
+        _kernels = world._k
         g = world._geometry
         pose = world.pose_array
         _kernels.prepare(pose, g.poly_body, g.poly_start, g.poly_local, g.wverts, g.edges,

@@ -239,7 +239,9 @@ class World:
         return self.observe()
 
     def _build(self) -> None:
-        from ethogram_world2d import raycast
+        from ethogram_world2d import _kernels, raycast
+
+        self._k = _kernels  # imported here, at the first reset: importing numba takes a while
 
         arena = self.arena
         space = pymunk.Space()
@@ -369,26 +371,22 @@ class World:
         self._sync()
 
     def _poll_contacts(self, first: bool, final: bool) -> None:
-        from ethogram_world2d import _kernels
-
         buf = self._arb_buf
         buf.clear()
         pymunk.batch.get_space_arbiters(self._space, _ARB_FIELDS, buf)
         ints = np.frombuffer(buf.int_buf(), dtype=np.int64).reshape(-1, 4)
         floats = np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, 4)
-        _kernels.contacts(ints, floats, self._ids, self._id_slots, len(self._robots),
+        self._k.contacts(ints, floats, self._ids, self._id_slots, len(self._robots),
                           len(self._id_slots), first, final, self._touch_n, self._touch_pt,
                           self._touch_other, self._bump, self._block_bump)
 
     def _sync(self) -> None:
         """Read every body's pose from pymunk (one batched call)."""
-        from ethogram_world2d import _kernels
-
         buf = self._get_buf
         buf.clear()
         pymunk.batch.get_space_bodies(self._space, _BODY_FIELDS, buf)
         rows = np.frombuffer(buf.float_buf()).reshape(self._n_rows, 6)
-        _kernels.gather(rows, self._slot_row, self.pose_array, self._set_arr)
+        self._k.gather(rows, self._slot_row, self.pose_array, self._set_arr)
 
     def _plan(self) -> None:
         """Lay out the batched sensor arrays once per reset."""
@@ -408,7 +406,6 @@ class World:
         """
         if self._space is None:
             raise RuntimeError("call reset() before step()")
-        from ethogram_world2d import _kernels
 
         robots = self._robots
         n = len(robots)
@@ -443,7 +440,7 @@ class World:
         if n:
             if self._odometers:
                 self._prev_pose[:] = self.pose_array[:n]
-            bad = _kernels.control(array, self._queue, self._lat, self._head,
+            bad = self._k.control(array, self._queue, self._lat, self._head,
                                    self._freeze_left, self._freeze_len, self._freeze_p,
                                    self._applied, u, z, self._top, self._noise, self._base,
                                    self.pose_array, self._ctrl_row, self._robot_row,
