@@ -19,7 +19,7 @@ def foraging(
     max_cycles: int = 3000,
     render_mode: str | None = None,
     control_period: float = 0.1,
-    substeps: int = 4,
+    substeps: int = 2,
     action_type: str = "wheels",
     reward_delivery: float = 1.0,
     respawn: str = "start",

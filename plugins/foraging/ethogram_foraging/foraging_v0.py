@@ -105,7 +105,7 @@ behavior had an output).
 
 ```python
 foraging_v0.parallel_env(arena="pen-multi", robots=None, max_cycles=3000, render_mode=None,
-                         control_period=0.1, substeps=4, action_type="wheels",
+                         control_period=0.1, substeps=2, action_type="wheels",
                          reward_delivery=1.0, respawn="start", respawn_delay=5.0,
                          end_on_delivery="", repertoires=None, render_width=480)
 ```
