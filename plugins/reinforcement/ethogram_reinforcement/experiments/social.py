@@ -9,6 +9,9 @@ steps — while the grid grows from ``sizes[0]`` to ``sizes[-1]`` cells a side. 
   task in its own copy of the grid and watching all the others;
 * ``lbw_expert``: Learning By Watching an expert, who demonstrates one episode before each of
   the learner's own trials;
+* ``lbw_expert_backward``: the same demonstrations, learnt from last transition first — a
+  test of why watching an expert does not decouple with forward 1-step updates (each
+  demonstration then carries the goal's value back only one step);
 * ``lec_noisy`` / ``lbw_expert_noisy``: the same with a critic wrong 20 % of the time / 20 %
   of watched actions misinterpreted ("robust ... with respect to interpretation noise").
 
@@ -31,7 +34,8 @@ from ethogram_reinforcement.social import ExternalCriticQ, WatchingQ
 
 __all__ = ["LEARNERS", "learning_time", "run"]
 
-LEARNERS = ("q", "lec", "lbw_peers", "lbw_expert", "lec_noisy", "lbw_expert_noisy")
+LEARNERS = ("q", "lec", "lbw_peers", "lbw_expert", "lbw_expert_backward", "lec_noisy",
+            "lbw_expert_noisy")
 ACTIONS = ("north", "east", "south", "west")
 NOISE = 0.2
 
@@ -86,7 +90,8 @@ def learning_time(kind: str, size: int, seed: int, max_trials: int = 400, peers:
         return _peers(size, seed, rng, learner, max_trials, peers)
     for trial in range(max_trials):
         if kind.startswith("lbw_expert"):
-            for item in _demonstration(env):
+            demo = _demonstration(env)
+            for item in (reversed(demo) if kind == "lbw_expert_backward" else demo):
                 learner.watch(*item)
         total += _trial(env, learner, seed * 1_000_003 + trial)
         if _greedy_solves(learner, env):
@@ -166,7 +171,7 @@ def _slope(sizes, values) -> float:
 def _report(result, out: Path, seeds: int) -> None:
     sizes = result["sizes"]
     cells = [s * s for s in sizes]
-    fig, axes = figure(1, 1)
+    fig, axes = figure(1, 1, width=8.4)
     ax = axes[0, 0]
     for kind, data in result["steps"].items():
         m, h = mean_ci(data)
@@ -175,7 +180,7 @@ def _report(result, out: Path, seeds: int) -> None:
            ylabel="learner's own steps until its greedy path is optimal",
            title=f"Social learning, optimal path 6 steps, {seeds} seeds (mean, 95% CI)")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     save(fig, out, "social.png")
     rows, mean_rows = [], []
     for kind, data in result["steps"].items():
