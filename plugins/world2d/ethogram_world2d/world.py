@@ -3,7 +3,7 @@
 One :class:`World` simulates one arena with pymunk. Scenes (Gymnasium / PettingZoo) wrap it;
 it knows nothing of controllers. The loop is::
 
-    world = World(Arena.named("pen-multi"), control_period=0.1, substeps=4)
+    world = World(Arena.named("pen-multi"), control_period=0.1, substeps=2)
     world.add_robot("pioneer_0", PioneerBody(), "pioneer_0")     # a start pose name or a Pose
     observations = world.reset(seed=0)                            # {robot: {sensor key: reading}}
     world.step({"pioneer_0": Command(0.2, 0.2)})                  # wheel speeds, m/s
@@ -13,7 +13,8 @@ it knows nothing of controllers. The loop is::
 **Control period and sub-steps.** ``step`` advances ``control_period`` seconds in ``substeps``
 equal physics steps; commands are held over the period (zero-order hold). Each robot's drive
 is aimed once per period along the chord of the arc its command describes
-(:func:`ethogram_world2d._kernels.drive`), so a free robot ends the period where the arc ends.
+(:func:`ethogram_world2d._kernels.control`), so a free robot ends the period where the arc
+ends. Contacts are read from pymunk's arbiters after each sub-step, in one batched call.
 
 **Differential drive, physically.** Each robot body is dragged by a kinematic *control body*
 through a pivot joint and a gear joint whose forces are capped at the motors' force and torque
@@ -169,11 +170,7 @@ class World:
         """
         if name in self._index:
             raise ValueError(f"robot {name!r} is already in the world")
-        if isinstance(pose, str):
-            s = self.arena.start(pose)
-            pose = Pose(s.x, s.y, s.theta)
-        elif not isinstance(pose, Pose):
-            pose = Pose(*pose)
+        pose = self._start_pose(pose)
         params = drive_params(body)
         robot = _Robot(name, body, pose, params)
         robot.handle = RobotHandle(self, len(self._robots), name, body)
@@ -181,6 +178,12 @@ class World:
         self._robots.append(robot)
         self._space = None
         return robot.handle
+
+    def _start_pose(self, pose: Pose | str | tuple[float, ...]) -> Pose:
+        if isinstance(pose, str):
+            s = self.arena.start(pose)
+            return Pose(s.x, s.y, s.theta)
+        return pose if isinstance(pose, Pose) else Pose(*pose)
 
     @property
     def robots(self) -> list[str]:
@@ -197,17 +200,20 @@ class World:
 
         Args:
             seed: the episode seed (``None``: 0).
-            poses: start poses overriding the ones given to :meth:`add_robot`.
+            poses: start poses for this episode (a ``Pose``, ``(x, y, theta)`` or a start
+                name per robot), instead of the ones given to :meth:`add_robot`.
 
         Returns:
             The first observations, as :meth:`observe`.
         """
         self.seed = 0 if seed is None else int(seed)
         self._rng = np.random.default_rng(self.seed)
-        if poses:
-            for name, pose in poses.items():
-                r = self._robots[self._index[name]]
-                r.start = pose if isinstance(pose, Pose) else Pose(*pose)
+        poses = dict(poses or {})
+        unknown = [k for k in poses if k not in self._index]
+        if unknown:
+            raise KeyError(f"poses for unknown robots {sorted(unknown)}; "
+                           f"robots: {', '.join(self._index)}")
+        self._starts = [self._start_pose(poses.get(r.name, r.start)) for r in self._robots]
         self.steps = 0
         self.time = 0.0
         self._build()
@@ -232,7 +238,8 @@ class World:
                       for k, s in r.body.sensors().items()}
             for s in r.body.sensors().values():
                 s.reset(np.random.default_rng(noise.derive_key(self.seed, i, "reset")))
-            r.odometry = {id(s): [r.start.x, r.start.y, r.start.theta]
+            start = self._starts[i]
+            r.odometry = {id(s): [start.x, start.y, start.theta]
                           for s in r.body.sensors().values() if isinstance(s, OdometrySensor)}
         self._odometers = [(i, r) for i, r in enumerate(self._robots) if r.odometry]
         self._plan()
@@ -284,9 +291,10 @@ class World:
             else:
                 verts = ()
                 moment = pymunk.moment_for_circle(p.mass, 0.0, p.radius)
+            start = self._starts[i]
             b = pymunk.Body(p.mass, moment)
-            b.position = (r.start.x, r.start.y)
-            b.angle = r.start.theta
+            b.position = (start.x, start.y)
+            b.angle = start.theta
             shp = pymunk.Poly(b, verts) if verts else pymunk.Circle(b, p.radius)
             if verts:
                 geom.polygon(i, verts)
@@ -753,12 +761,3 @@ class World:
 
     def _robot_list(self) -> list[_Robot]:
         return self._robots
-
-    @staticmethod
-    def _is_batched(sensor: Any) -> str | None:
-        if isinstance(sensor, RangeSensor):
-            return "rays"
-        if isinstance(sensor, BlobCamera):
-            return "camera"
-        return None
-

@@ -172,3 +172,17 @@ def test_bad_commands_are_refused_with_the_robot_named():
     fresh = World(box_arena())
     with pytest.raises(RuntimeError, match="reset"):
         fresh.step([])
+
+
+def test_reset_poses_apply_to_one_episode():
+    arena = box_arena(3.0, 2.0, starts=[{"name": "s", "x": 2.0, "y": 1.0}])
+    world = World(arena)
+    world.add_robot("r", ProbeBody(), (1.0, 1.0, 0.0))
+    world.reset(0, poses={"r": (0.5, 0.5, 1.0)})
+    assert (world.pose("r").x, world.pose("r").theta) == (0.5, 1.0)
+    world.reset(0, poses={"r": "s"})
+    assert world.pose("r").x == 2.0
+    world.reset(0)
+    assert world.pose("r").x == 1.0
+    with pytest.raises(KeyError, match="unknown robots"):
+        world.reset(0, poses={"q": (1, 1, 0)})
