@@ -107,7 +107,8 @@ behavior had an output).
 foraging_v0.parallel_env(arena="pen-multi", robots=None, max_cycles=3000, render_mode=None,
                          control_period=0.1, substeps=2, action_type="wheels",
                          reward_delivery=1.0, respawn="start", respawn_delay=5.0,
-                         end_on_delivery="", repertoires=None, render_width=480)
+                         rescue_after=30.0, end_on_delivery="", repertoires=None,
+                         render_width=480, block_places=None)
 ```
 
 * `arena`: a registered arena name (`pen-corners`, `pen-center`, `pen-divided`, `pen-multi`)
@@ -120,9 +121,17 @@ foraging_v0.parallel_env(arena="pen-multi", robots=None, max_cycles=3000, render
 * `action_type`: `"wheels"` or `"behavior"`.
 * `reward_delivery`: reward per delivery.
 * `respawn`: `"start"` or `"random"`; `respawn_delay`: seconds a delivered block stays home.
+* `rescue_after`: seconds after which a block that has not moved 0.3 m, away from its place
+  (wedged in a corner or against a divider), is put back (0: never).
 * `end_on_delivery`: `""`, `"any"` or an agent name.
 * `repertoires`: `{body: [behavior names]}` for `action_type="behavior"`.
 * `render_width`: frame width in pixels.
+* `block_places`: `[[x, y], ...]` (or `[x, y, theta]`), one per arena block: start places
+  overriding the arena's.
+
+`reset(seed=None, options=None)`: the seed determines everything (sensor and wheel noise,
+random places); `options={"poses": {agent: (x, y, theta)}}` overrides start poses for the
+episode.
 
 ## Version history
 

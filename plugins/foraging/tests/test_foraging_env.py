@@ -228,3 +228,18 @@ def test_supersuit_vectorised_steps():
         total += 1
     assert total == 300
     vec.close()
+
+
+def test_documentation_page_is_the_module_docstring():
+    from pathlib import Path
+
+    page = Path(__file__).resolve().parents[3] / "docs" / "scenes" / "foraging.md"
+    if not page.is_file():
+        pytest.skip("not in the repository checkout")
+    text = page.read_text(encoding="utf-8")
+    first, rest = foraging_v0.__doc__.split("\n\n", 1)
+    assert first.strip() in text and rest.strip() in text, (
+        "docs/scenes/foraging.md is out of date: regenerate it from foraging_v0's docstring")
+    for heading in ("## Description", "## Agents", "## Observation space", "## Action space",
+                    "## Rewards", "## Episode end", "## Arguments", "## Version history"):
+        assert heading in text
