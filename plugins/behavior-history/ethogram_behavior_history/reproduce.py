@@ -230,12 +230,15 @@ def summarise(run_dir: str | Path) -> list[dict[str, Any]]:
     mean duration of the last 10 trials (TT) and the GOT."""
     rows = []
     for (seed, agent, lname), learner in learners_of(run_dir).items():
-        for task in learner.trees:
+        for task in sorted(learner.trees, key=_task_order):
             log = learner.trial_log(task)
             best, used = predominant(learner, task)
+            recommended = [c for c in learner.choice_trace(task) if c.criterion != "default"]
+            alternatives = sum(1 for c in recommended if c.option != "observe")
             rows.append({
                 "seed": seed, "agent": agent, "learner": lname, "task": task,
                 "trials": len(log),
+                "alternatives_per_trial": alternatives / len(log) if log else 0.0,
                 "nodes": log[-1]["nodes"] if log else 0,
                 "max_nodes": max((r["nodes"] for r in log), default=0),
                 "paths": log[-1]["paths"] if log else 0,
@@ -246,11 +249,28 @@ def summarise(run_dir: str | Path) -> list[dict[str, Any]]:
     return rows
 
 
+def _task_order(task: str) -> tuple[int, str]:
+    return ("SH".find(task) % 3, task)
+
+
 def delivery_times(run_dir: str | Path, group: str = "pioneer") -> dict[str, float]:
     """Simulated seconds per delivery over the run (all seeds), and deliveries per hour."""
     from ethogram.runner import rundir
 
     rows = list(rundir.read_jsonl(Path(run_dir) / rundir.METRICS))
+    return _deliveries(rows)
+
+
+def deliveries_by_seed(run_dir: str | Path) -> dict[int, dict[str, float]]:
+    """:func:`delivery_times` per seed."""
+    from ethogram.runner import rundir
+
+    rows = list(rundir.read_jsonl(Path(run_dir) / rundir.METRICS))
+    return {seed: _deliveries([r for r in rows if r["seed"] == seed])
+            for seed in sorted({r["seed"] for r in rows})}
+
+
+def _deliveries(rows: Sequence[Mapping[str, Any]]) -> dict[str, float]:
     sim = sum(float(r.get("sim_time", 0.0)) for r in rows)
     delivered = sum(int(r.get("events.delivered", 0)) for r in rows)
     return {"sim_time": sim, "deliveries": float(delivered),
@@ -301,14 +321,24 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
              f"P2 reports: {config.paper}.", ""]
     if command:
         lines += ["Produced by", "", "```", command, "```", ""]
-    lines += ["## Per seed", "", _table(
+    per_seed = deliveries_by_seed(run_dir)
+    lines += ["## Runs", "", "One run trial ends when the learning Pioneer delivers a block "
+              "(with two Pioneers, when either does) or after 300 s simulated. A trial of a "
+              "*task* (the learner's unit, below) is one uninterrupted period of Searching or "
+              "Homing: losing the block ends a Homing trial and starts a Searching one.", "",
+              _table([(seed, int(d["trials"]), int(d["deliveries"]), d["sim_time"],
+                       d["seconds_per_delivery"]) for seed, d in per_seed.items()],
+                     ["seed", "run trials", "deliveries", "simulated s",
+                      "s per delivery"]), ""]
+    lines += ["## Per seed and task", "", _table(
         [(r["seed"], r["agent"], TASK_NAMES.get(r["task"], r["task"]), r["trials"], r["nodes"],
-          r["max_nodes"], r["paths"], r["best_option"], r["most_recommended"], r["TT"])
+          r["max_nodes"], r["paths"], r["best_option"], r["most_recommended"],
+          r["alternatives_per_trial"], r["TT"])
          for r in rows],
-        ["seed", "robot", "task", "trials", "final nodes", "max nodes", "paths",
+        ["seed", "robot", "task", "task trials", "final nodes", "max nodes", "paths",
          "best E_i at first junction", "most recommended there (last 20 trials)",
-         "TT (cycles)"]), ""]
-    tasks = sorted({r["task"] for r in rows}, key=lambda t: "SH".find(t) % 3)
+         "alternatives recommended per trial", "TT (cycles)"]), ""]
+    tasks = sorted({r["task"] for r in rows}, key=_task_order)
     for task in tasks:
         tname = TASK_NAMES.get(task, task)
         logs = {f"seed {s} {a}": lr.trial_log(task) for (s, a, _n), lr in learners.items()
@@ -330,7 +360,6 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
                 continue
             lines += [f"GOT of seed {seed}, {agent} (like P2 Tables 1 and 2):", "",
                       learner.got[task].to_markdown(learner.options), ""]
-            break
     if comparison:
         lines += ["## Learner against no alternative behaviors and random choice", "",
                   "Same seeds and trials; time per delivery is simulated seconds over the "
@@ -381,6 +410,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="also run the forager without alternative behaviors and with "
                              "random choice on the same seeds")
     parser.add_argument("--resume", action="store_true", help="continue interrupted runs")
+    parser.add_argument("--report-only", action="store_true",
+                        help="run nothing: write the reports from the run directories in --out")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
     from ethogram.errors import UserError
@@ -393,11 +424,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             comparison = {}
             for variant in variants:
                 run_dir = args.out / f"{name}-{variant}"
-                resume = args.resume and (run_dir / "metadata.json").is_file()
-                run_configuration(name, run_dir, seeds=seeds, trials=args.trials,
-                                  variant=variant, max_cycles=args.max_cycles,
-                                  quiet=args.quiet, resume=resume)
-                comparison[variant] = delivery_times(run_dir)
+                if not args.report_only:
+                    resume = args.resume and (run_dir / "metadata.json").is_file()
+                    run_configuration(name, run_dir, seeds=seeds, trials=args.trials,
+                                      variant=variant, max_cycles=args.max_cycles,
+                                      quiet=args.quiet, resume=resume)
+                if (run_dir / "metrics.jsonl").is_file():
+                    comparison[variant] = delivery_times(run_dir)
             command = ("python -m ethogram_behavior_history.reproduce " + name
                        + f" --seeds {args.seeds}"
                        + (f" --trials {args.trials}" if args.trials else "")
@@ -405,7 +438,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                        + (" --compare" if args.compare else ""))
             written = write_report(name, args.out / f"{name}-history", args.docs,
                                    command=command,
-                                   comparison=comparison if args.compare else None)
+                                   comparison=comparison if len(comparison) > 1 else None)
             print(f"({name}): wrote {', '.join(str(p) for p in written)}")
     except UserError as exc:
         print(f"error: {exc}")

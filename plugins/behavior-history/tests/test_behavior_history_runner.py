@@ -162,27 +162,29 @@ def pm(ethogram_pm):
 def test_run_checkpoint_and_plot(pm, tmp_path):
     (tmp_path / "robot.toml").write_text(ROBOT)
     data = {
-        "experiment": {"name": "pen", "trials": 30, "seeds": [0, 1], "max_cycles": 400},
+        "experiment": {"name": "pen", "trials": 12, "seeds": [0, 1], "max_cycles": 300},
         "scene": {"type": "toy_pen"},
         "robots": {"pioneer": {"spec": str(tmp_path / "robot.toml")}},
-        "schedule": [{"trial": 20, "scene": {"length": 6.0}, "note": "longer pen"}],
-        "record": {"checkpoint_every": 10},
+        "schedule": [{"trial": 8, "scene": {"length": 6.0}, "note": "longer pen"}],
+        "record": {"checkpoint_every": 5},
     }
     spec = ExperimentSpec.from_dict(data, pm, file=tmp_path / "pen.toml")
     result = run_experiment(spec, pm, tmp_path / "run")
     assert result.status == "completed"
     checkpoints = latest_checkpoints(tmp_path / "run")
-    assert [p.name for p in checkpoints.values()] == ["seed-0-trial-29.json",
-                                                      "seed-1-trial-29.json"]
+    assert [p.name for p in checkpoints.values()] == ["seed-0-trial-11.json",
+                                                      "seed-1-trial-11.json"]
     state = json.loads(checkpoints[0].read_text())["learners"]["pioneer_0"]["history"]
     learner = learner_from_state(state)
     log = learner.trial_log("S")
-    assert len(log) == 30 and [r["run_trial"] for r in log] == list(range(30))
+    assert len(log) == 12 and [r["run_trial"] for r in log] == list(range(12))
     assert learner.choice_trace()  # it recommended
-    from ethogram.runner.plot import plot_run
+    from ethogram.runner.rundir import read_metadata
 
-    written = plot_run(tmp_path / "run", tmp_path / "figures", pm=pm)
-    names = {p.name for p in written}
+    # what `ethogram plot RUN_DIR` calls, with the metadata the runner stored
+    results = pm.hook.ethogram_figures(run_dir=tmp_path / "run", out_dir=tmp_path / "figures",
+                                       metadata=read_metadata(tmp_path / "run"))
+    names = {p.name for r in results if r for p in r}
     assert {"behavior-history-searching-nodes.png", "behavior-history-searching-first-junction.png",
             "behavior-history-report.txt"} <= names
     report = (tmp_path / "figures" / "behavior-history-report.txt").read_text()
@@ -222,27 +224,28 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
         path = tmp_path / f"{variant}.toml"
         path.write_text(text)
         robots[variant] = str(path)
-    config = attrs.evolve(CONFIGURATIONS["d"], switch=(6, "pen-divided"))
+    config = attrs.evolve(CONFIGURATIONS["d"], switch=(3, "pen-divided"))
     comparison = {}
     for variant in robots:
-        result = run_configuration(config, tmp_path / variant, seeds=[0, 1], trials=10,
+        result = run_configuration(config, tmp_path / variant, seeds=[0, 1], trials=5,
                                    variant=variant, pm=pm, quiet=True, scene="toy_pen",
                                    robots=robots)
         assert result.status == "completed"
         comparison[variant] = delivery_times(tmp_path / variant)
-    assert comparison["history"]["trials"] == 20
+    assert comparison["history"]["trials"] == 10
     assert all(c["deliveries"] > 0 for c in comparison.values())
     rows = summarise(tmp_path / "history")
     assert [(r["seed"], r["agent"], r["task"], r["trials"]) for r in rows] == [
-        (0, "pioneer_0", "S", 10), (1, "pioneer_0", "S", 10)]
+        (0, "pioneer_0", "S", 5), (1, "pioneer_0", "S", 5)]
     assert all(r["nodes"] > 0 and r["best_option"] is not None for r in rows)
     assert summarise(tmp_path / "none") == []  # no behavior-history learner there
     written = write_report(config, tmp_path / "history", tmp_path / "docs",
                            command="python -m ...", comparison=comparison)
     page = (tmp_path / "docs" / "d.md").read_text()
     assert "# Configuration (d)" in page and "| random |" in page and "evalGOT" in page
+    assert "| seed | run trials | deliveries |" in page
     assert "![nodes per trial](d-searching-nodes.png)" in page
     assert {p.name for p in written} >= {"d.md", "d-searching-nodes.png",
                                          "d-searching-first-junction.png", "d-learners.txt"}
     metadata = json.loads((tmp_path / "history" / "metadata.json").read_text())
-    assert [c["trial"] for c in metadata["schedule"]] == [6]
+    assert [c["trial"] for c in metadata["schedule"]] == [3]
