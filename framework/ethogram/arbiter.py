@@ -48,6 +48,11 @@ class Arbiter(abc.ABC):
         """Learners owned by the arbiter (e.g. one per task of a hierarchy), by name."""
         return {}
 
+    def feedback(self, reward: float = 0.0, *, failure: bool = False) -> None:
+        """A reward (or failure) from the scene; by default passed to :meth:`learners`."""
+        for learner in self.learners().values():
+            learner.feedback(reward, failure=failure)
+
     def reset(self, rng: np.random.Generator) -> None:  # noqa: B027 - optional hook
         """Forget per-trial state."""
 

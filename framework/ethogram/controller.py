@@ -154,9 +154,15 @@ class Controller:
             learner.end_trial(outcome)
 
     def feedback(self, reward: float = 0.0, *, failure: bool = False) -> None:
-        """A reward (or failure) for the decision-point learners' last choices."""
+        """A reward (or failure) from the scene for every learner's last choices.
+
+        Decision-point learners get it directly; the arbiter decides for the learners it owns
+        (a merging arbiter passes it on, a hierarchy ignores it: its tasks learn from their
+        constraints).
+        """
         for dp in self.decision_points:
             dp.learner.feedback(reward, failure=failure)
+        self.arbiter.feedback(reward, failure=failure)
 
     def activate(self, behavior: str, seconds: float | None = None) -> None:
         """Activate alternative ``behavior`` for ``seconds`` (default: its own duration)."""

@@ -193,6 +193,9 @@ class Hierarchy(Arbiter):
     def learners(self) -> Mapping[str, Learner]:
         return {n: t.learner for n, t in self._tasks.items() if t.learner is not None}
 
+    def feedback(self, reward: float = 0.0, *, failure: bool = False) -> None:
+        """Ignored: a hierarchy's tasks learn from their own constraints (the blame rule)."""
+
     def reset(self, rng: np.random.Generator) -> None:
         self._path = []
         self.blamed = None

@@ -172,3 +172,20 @@ def test_hierarchy_rejects_cycles_and_unknown_choices():
 
 def test_hierarchy_conformance():
     check_arbiter(*Hierarchy.conformance_case())
+
+
+def test_scene_feedback_reaches_arbiter_learners_but_not_hierarchy_tasks():
+    from ethogram import Controller
+
+    h, top, low = make_hierarchy(["A1"], ["seek"])
+    c = Controller({"forward": Forward(), "seek": Seek(), "wiggle": Wiggle()}, h)
+    c.feedback(1.0, failure=True)
+    assert (top.failures, low.failures) == (0, 0)
+
+    class Owning(Subsumption):
+        def learners(self):
+            return {"low": low}
+
+    c = Controller({"seek": Seek()}, Owning(layers=["seek"]))
+    c.feedback(1.0, failure=True)
+    assert low.failures == 1
