@@ -4,6 +4,10 @@ docs_dir: docs
 strict: true
 exclude_docs: |
   examples/
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
 nav:
   - Home: index.md
   - Tutorial — write a behavior plugin: tutorial.md
@@ -11,5 +15,22 @@ nav:
   - Specs (TOML): specs.md
   - Command line: cli.md
   - Experiments (run, sweep, plot, replay, compare): experiments.md
-  - Hook reference: hooks.md
-  - Testing your plugin: testing.md
+  - World and arenas:
+      - The 2-D world: world2d.md
+      - Arenas: arenas.md
+  - Scenes:
+      - Foraging (PettingZoo): scenes/foraging.md
+      - Navigation (Gymnasium): scenes/navigation.md
+  - Learners:
+      - Behavior history (Michaud & Mataric): learners/behavior-history.md
+      - Perceptive graph (Davesne & Barret): learners/perceptive-graph.md
+      - Reinforcement (Rochester): learners/reinforcement.md
+  - Paper reproductions:
+      - Perceptive graph, stage 1: reproductions/perceptive-graph/stage1-paper-criterion/results.md
+      - "Reinforcement: aliasing": reproductions/reinforcement/aliasing.md
+      - "Reinforcement: multiple goals": reproductions/reinforcement/multigoal.md
+      - "Reinforcement: social learning": reproductions/reinforcement/social.md
+      - "Reinforcement: planning with statistics": reproductions/reinforcement/planning.md
+  - Reference:
+      - Hook reference: hooks.md
+      - Testing your plugin: testing.md
