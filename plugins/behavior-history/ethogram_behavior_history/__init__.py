@@ -6,7 +6,10 @@ Register it in a robot spec as a decision point::
     [learners.history]
     type = "behavior_history"
     options = ["observe", "follow_side", "rest", "turn_randomly"]
-    when = "maintenance"
+    when = "cycle"          # P2 evaluates at every cycle spent at a maintenance node
+
+The learning Pioneer forager is the registered robot spec ``pioneer-history``; the
+reproduction of P2 §4 is ``python -m ethogram_behavior_history.reproduce``.
 """
 
 from __future__ import annotations
