@@ -24,4 +24,5 @@ def path(name: str) -> Path:
     try:
         return ARENAS[name]
     except KeyError:
-        raise KeyError(f"no arena {name!r} in ethogram-arenas; arenas: {', '.join(ARENAS)}") from None
+        raise KeyError(f"no arena {name!r} in ethogram-arenas; "
+                       f"arenas: {', '.join(ARENAS)}") from None

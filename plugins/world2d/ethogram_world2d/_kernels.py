@@ -176,10 +176,10 @@ def first_hit(ax, ay, bx, by, skip1, skip2, cand_p, n_p, cand_c, n_c, poly_body,
     ``wcirc`` come from :func:`prepare`.
 
     Only polygons ``cand_p[:n_p]`` and circles ``cand_c[:n_c]`` are tested (the caller may
-    have culled the rest). The arithmetic is Chipmunk's; the order is not: shapes whose bounding circle misses the
-    segment, or lies wholly beyond the nearest hit so far, are skipped, and divisions and
-    square roots are only taken for candidates that can still be nearer (they dominate the
-    cost of a test).
+    have culled the rest). The arithmetic is Chipmunk's; the order is not: shapes whose
+    bounding circle misses the segment, or lies wholly beyond the nearest hit so far, are
+    skipped, and divisions and square roots are only taken for candidates that can still be
+    nearer (they dominate the cost of a test).
     """
     best = 1.0
     hit = -2

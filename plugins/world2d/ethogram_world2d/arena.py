@@ -208,7 +208,10 @@ class Start:
 
 @attrs.frozen
 class Arena:
-    """A validated arena layout. Build it with :meth:`from_toml`, :meth:`from_dict` or :meth:`named`."""
+    """A validated arena layout.
+
+    Build it with :meth:`from_toml`, :meth:`from_dict` or :meth:`named`.
+    """
 
     name: str
     width: float
@@ -441,7 +444,7 @@ class _Context:
                     self.file, f"{key}.{coord}",
                     f"the object reaches {coord} = {value:.3f} m, outside the walls "
                     f"(0 .. {hi:g} m)",
-                    f"move it inside the arena or make it smaller")
+                    "move it inside the arena or make it smaller")
 
 
 def _convex(pts: list[tuple[float, float]]) -> bool:

@@ -186,9 +186,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ratio = step["steps_per_s"] / base["steps_per_s"]
     ok &= ratio >= STEP_TARGET
     print(f"world step ({args.robots} pioneers: 7 sonars x 3 rays, camera, bumper; "
-          f"pen-multi; {args.substeps} sub-steps): {step['steps_per_s']:,.0f} steps/s; baseline MPE simple_spread "
-          f"N={args.robots} {base['steps_per_s']:,.0f} steps/s; ratio {ratio:.1f}x; "
-          f"target >= {STEP_TARGET:g}x")
+          f"pen-multi; {args.substeps} sub-steps): {step['steps_per_s']:,.0f} steps/s; "
+          f"baseline MPE simple_spread N={args.robots} {base['steps_per_s']:,.0f} steps/s; "
+          f"ratio {ratio:.1f}x; target >= {STEP_TARGET:g}x")
     return 0 if ok else 1
 
 

@@ -49,7 +49,7 @@ from ethogram import Body, Command, Pose
 from ethogram_world2d import noise
 from ethogram_world2d.arena import Arena, Shape
 from ethogram_world2d.body import DriveParams, drive_params
-from ethogram_world2d.sensors import BlobCamera, OdometrySensor, RangeSensor
+from ethogram_world2d.sensors import OdometrySensor
 
 __all__ = ["World", "RobotHandle", "GRAVITY", "ROBOT", "BLOCK", "STATIC"]
 
