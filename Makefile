@@ -21,9 +21,17 @@ setup: $(STAMP)
 test: setup
 	$(PY) -m pytest -q
 
+DEMO := runs/demo
+
 demo: setup
-	$(VENV)/bin/ethogram plugins
-	$(VENV)/bin/ethogram validate docs/examples/*.toml
+	rm -rf $(DEMO)
+	$(VENV)/bin/ethogram run docs/examples/demo.toml --out $(DEMO)
+	$(VENV)/bin/ethogram plot $(DEMO) > /dev/null
+	$(VENV)/bin/ethogram replay $(DEMO) --trial 59 --out $(DEMO)/trial-59.gif > /dev/null
+	@echo
+	@echo "plots:  $(DEMO)/figures/ (learning curves, behavior-history trees and E(eval))"
+	@echo "video:  $(DEMO)/trial-59.gif (the last trial, behavior in control on each robot)"
+	@echo "learned trees and choice trace: $(DEMO)/figures/behavior-history-report.txt"
 
 bench: setup
 	$(PY) -m ethogram.bench
