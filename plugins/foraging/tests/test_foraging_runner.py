@@ -53,3 +53,23 @@ def test_the_forager_delivers_and_the_trial_ends(ethogram_installed_pm):
     trace = "".join(episode.symbols["pioneer_0"])
     assert "S" in trace and "H" in trace
     assert trace.index("S") < trace.index("H")
+
+
+def test_a_maintenance_decision_point_activates_the_alternatives(ethogram_installed_pm):
+    """What pioneer-history does with P2's learner, here with the kernel's random learner."""
+    from ethogram.spec import RobotSpec, load_toml
+    from ethogram_foraging import FORAGER_SPEC
+
+    data = load_toml(FORAGER_SPEC)
+    data["learners"] = {"random": {"type": "random_choice", "when": "maintenance",
+                                   "options": ["observe", "follow_side", "rest",
+                                               "turn_randomly"]}}
+    spec = RobotSpec.from_dict(data, file=FORAGER_SPEC)
+    env = foraging_v0.parallel_env(arena="pen-center", robots={"pioneer": ("pioneer", 1)},
+                                   max_cycles=1500)
+    controller = spec.build(ethogram_installed_pm, name="pioneer_0")
+    controller.reset(3)
+    episode = run_episode(env, {"pioneer_0": controller}, seed=3, symbols=True)
+    trace = set(episode.symbols["pioneer_0"])
+    assert {"A", "V"} <= trace
+    assert trace & {"F", "R", "T"}, "the learner's choices reach the robot"
