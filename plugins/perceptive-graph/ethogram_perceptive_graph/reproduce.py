@@ -198,10 +198,12 @@ def run_attempt(seed: int, stages: Sequence[str], *, criterion: int, max_trials:
             controller.load_state_dict(state)
         env = make_env(stage, seed)
         started = time.perf_counter()
+        cpu = time.process_time()
         records = train(controller, env, stage, criterion=criterion,
                         max_trials=a0_max_trials if stage.goal else max_trials,
                         max_steps=a0_max_steps, rng=rng, progress=progress)
         wall = time.perf_counter() - started
+        cpu = time.process_time() - cpu
         env.close()
         for agent_name, learner in controller.learners().items():
             learned[agent_name] = learner.state_dict()
@@ -215,6 +217,9 @@ def run_attempt(seed: int, stages: Sequence[str], *, criterion: int, max_trials:
             "steps": total,
             "wall_time": wall,
             "steps_per_second": total / wall if wall > 0 else 0.0,
+            # CPU time: on a shared machine, wall time says more about the neighbours
+            "cpu_time": cpu,
+            "steps_per_cpu_second": total / cpu if cpu > 0 else 0.0,
             "agents": agents,
             "blamed": _count(r["blamed"] for r in records),
         }
@@ -231,7 +236,7 @@ def _count(values) -> dict[str, int]:
 
 def _table(results: Sequence[Mapping[str, Any]], stages: Sequence[str], criterion: int) -> str:
     lines = ["| agent | successes | trials to success (min-median-max) | final nodes "
-             "(min-max) | losing choices (median) | blamed on (total) | steps/s | paper |",
+             "(min-max) | losing choices (median) | blamed on (total) | steps per CPU s | paper |",
              "|---|---|---|---|---|---|---|---|"]
     for name in stages:
         runs = [r["stages"][name] for r in results if name in r["stages"]]
@@ -245,7 +250,8 @@ def _table(results: Sequence[Mapping[str, Any]], stages: Sequence[str], criterio
         for r in runs:
             for k, v in r["blamed"].items():
                 blamed[k] = blamed.get(k, 0) + v
-        rate = statistics.median(r["steps_per_second"] for r in runs)
+        rate = statistics.median(r.get("steps_per_cpu_second", r["steps_per_second"])
+                                 for r in runs)
         span = (f"{trials[0]}-{statistics.median(trials):g}-{trials[-1]}" if trials else "-")
         paper = PAPER.get(name.removesuffix("_prime"), "")
         lines.append(f"| {name} | {len(wins)}/{len(runs)} | {span} | {min(nodes)}-{max(nodes)} "
