@@ -292,7 +292,7 @@ class SensorPlan:
             c32 = cams.astype(np.float32)
         else:
             c32 = None
-        touching = world._touch_n.tolist()
+        touching = (world._touch_n + world._bump).tolist()
         out = {}
         for name, rays, cameras, touches, others in self.rows:
             d = {key: r32[a:b] for key, a, b in rays}

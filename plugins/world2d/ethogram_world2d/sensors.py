@@ -362,11 +362,12 @@ CAM_DIST_BASE = 1 << 18
 
 @attrs.define(kw_only=True, slots=False)
 class ContactSensor(WorldSensor):
-    """Contact / bump switches: 1 when the body touched something within ``arc`` of a bearing.
+    """Contact / bump switches: 1 when the body touches something within ``arc`` of a bearing.
 
-    Reads 1 if, during the last control period, a contact began or persists whose contact
-    point lies within ``arc / 2`` of ``bearing`` (body frame). ``arc = 2 pi`` is a bumper all
-    round (P1's BUMP signal, Davesne & Barret 1999, sec. 3.2); the R1's are at the front.
+    Reads 1 when, at the end of the last control period, a contact point lies within
+    ``arc / 2`` of ``bearing`` (body frame). ``arc = 2 pi`` is a bumper all round (P1's BUMP
+    signal, Davesne & Barret 1999, sec. 3.2), which also reads 1 when a contact began during
+    the period and ended before its end; the R1's switches are at the front.
     """
 
     name: ClassVar[str] = "contact"

@@ -171,6 +171,10 @@ class World:
         if name in self._index:
             raise ValueError(f"robot {name!r} is already in the world")
         pose = self._start_pose(pose)
+        if not (0.0 <= pose.x <= self.arena.width and 0.0 <= pose.y <= self.arena.height):
+            raise ValueError(f"robot {name!r}: pose ({pose.x:g}, {pose.y:g}) is outside arena "
+                             f"{self.arena.name!r} (0..{self.arena.width:g} x "
+                             f"0..{self.arena.height:g} m)")
         params = drive_params(body)
         robot = _Robot(name, body, pose, params)
         robot.handle = RobotHandle(self, len(self._robots), name, body)
@@ -550,12 +554,14 @@ class World:
         return tuple(sorted(found))
 
     def touched(self, index: int, bearing: float = 0.0, arc: float = 2 * math.pi) -> bool:
-        """Whether robot ``index`` touches something within ``arc/2`` of ``bearing``."""
+        """Whether robot ``index`` touches something within ``arc/2`` of ``bearing`` at the
+        end of the last step; all round (``arc >= 2 pi``), also whether a contact began during
+        it (a bump that did not last the whole period)."""
         n = int(self._touch_n[index])
+        if arc >= 2 * math.pi:
+            return n > 0 or bool(self._bump[index])
         if n == 0:
             return False
-        if arc >= 2 * math.pi:
-            return True
         x, y, th = self.pose_array[index]
         half = arc / 2
         pts = self._touch_pt[index]
@@ -734,6 +740,8 @@ class World:
         pygame window (and returns ``None``)."""
         if mode not in ("rgb_array", "human"):
             raise ValueError(f"render mode {mode!r}: use 'rgb_array' or 'human'")
+        if self._space is None:
+            raise RuntimeError("call reset() before render()")
         frame = self.render_snapshot(self.snapshot(), labels, rays=rays)
         if mode == "rgb_array":
             return frame

@@ -186,3 +186,11 @@ def test_reset_poses_apply_to_one_episode():
     assert world.pose("r").x == 1.0
     with pytest.raises(KeyError, match="unknown robots"):
         world.reset(0, poses={"q": (1, 1, 0)})
+
+
+def test_robots_must_start_inside_the_arena():
+    world = World(box_arena(3.0, 2.0))
+    with pytest.raises(ValueError, match="outside arena 'test'"):
+        world.add_robot("r", ProbeBody(), (3.5, 1.0, 0.0))
+    with pytest.raises(RuntimeError, match="reset"):
+        world.render()
