@@ -108,3 +108,15 @@ def test_goal_bearing_in_the_goal_arena(ethogram_installed_pm):
     alpha = math.atan2(goal.y - start.y, goal.x - start.x) - start.theta
     assert obs["goal"][0] == pytest.approx(alpha, abs=1e-6)
     assert obs["goal"][1] == pytest.approx(math.hypot(goal.x - start.x, goal.y - start.y))
+
+
+def test_observations_fit_the_observation_space(ethogram_installed_pm):
+    for arena in ("khepera-free", "khepera-goal"):
+        world = World(Arena.named(arena, ethogram_installed_pm))
+        body = KheperaBody()
+        world.add_robot("k", body, "near_wall")
+        space = body.observation_space
+        assert space.contains(world.reset(1)["k"])
+        for _ in range(30):
+            world.step([Command(0.04, 0.03)])
+            assert space.contains(world.observe()["k"])

@@ -95,3 +95,14 @@ def test_freezes_are_optional_and_hold_the_last_command(ethogram_installed_pm):
     for _ in range(5):
         world.step([Command(0.3, 0.3)])
     assert world.pose("p").x == pytest.approx(1.0, abs=1e-9)  # frozen on the initial stop
+
+
+def test_observations_fit_the_observation_space(ethogram_installed_pm):
+    body = PioneerBody()
+    world = World(Arena.named("pen-multi", ethogram_installed_pm))
+    world.add_robot("p", body, "pioneer_0")
+    space = body.observation_space
+    assert space.contains(world.reset(1)["p"])
+    for _ in range(30):
+        world.step([Command(0.5, 0.3)])
+        assert space.contains(world.observe()["p"])

@@ -98,3 +98,14 @@ def test_wanderers_keep_out_of_the_dark_and_off_the_walls(ethogram_installed_pm)
     assert dark / (steps * 3) < 0.1  # dark floor is forbidden (noise lets them in at times)
     assert moved > 0.5  # they wander rather than sit against a wall
     assert all(controllers[n].cycle == steps for n in names)
+
+
+def test_observations_fit_the_observation_space(ethogram_installed_pm):
+    body = R1Body()
+    world = World(Arena.named("pen-multi", ethogram_installed_pm))
+    world.add_robot("r", body, "r1_0")
+    space = body.observation_space
+    assert space.contains(world.reset(1)["r"])
+    for _ in range(30):
+        world.step([Command(0.2, 0.25)])
+        assert space.contains(world.observe()["r"])
