@@ -413,8 +413,9 @@ class World:
 
         Args:
             commands: wheel speeds ``(left, right)`` in m/s per robot — a mapping by robot name
-                (robots left out stop) or a sequence in :attr:`robots` order. Speeds beyond a
-                body's ``max_wheel_speed`` are clipped.
+                (robots left out stop), a sequence in :attr:`robots` order, or an array of
+                shape ``(robots, 2)`` (``(2,)`` for a single robot). Speeds beyond a body's
+                ``max_wheel_speed`` are clipped.
         """
         if self._space is None:
             raise RuntimeError("call reset() before step()")
@@ -422,6 +423,8 @@ class World:
         robots = self._robots
         n = len(robots)
         if isinstance(commands, np.ndarray):
+            if n == 1 and commands.shape == (2,):  # a single robot's action
+                commands = commands.reshape(1, 2)
             if commands.shape != (n, 2):
                 raise ValueError(f"expected commands of shape ({n}, 2), one (left, right) row "
                                  f"per robot, got shape {commands.shape}")

@@ -194,3 +194,13 @@ def test_robots_must_start_inside_the_arena():
         world.add_robot("r", ProbeBody(), (3.5, 1.0, 0.0))
     with pytest.raises(RuntimeError, match="reset"):
         world.render()
+
+
+def test_commands_as_arrays():
+    world = world_with()
+    world.step(np.array([0.2, 0.2]))  # one robot: a (2,) action, as a Gymnasium env passes it
+    world.step(np.array([[0.2, 0.2]]))
+    world.step({"r": np.array([0.2, 0.2], dtype=np.float32)})
+    assert world.pose("r").x == pytest.approx(1.06, abs=1e-6)
+    with pytest.raises(ValueError, match="shape"):
+        world.step(np.zeros((2, 2)))
