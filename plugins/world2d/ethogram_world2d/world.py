@@ -381,6 +381,16 @@ class World:
         self.pose_array = np.zeros((len(slots), 3))
         self._prev_pose = np.zeros((n_robots, 3))
         self._sync()
+        self._poll_contacts(True, True)  # the touching state at the start, and
+        self._warm_control()  # every kernel of the step loaded now, not in the first step
+
+    def _warm_control(self) -> None:
+        """Call the command kernel once on no robots: numba loads (or, in a fresh environment,
+        compiles) it here, with the types of the real calls, instead of in the first step."""
+        f, i = np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
+        self._k.control(f, np.zeros((0, 1, 2)), i, i, i, i, np.zeros(0), f, np.zeros(0), f,
+                        np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 3)), i, i, i,
+                        self.control_period, np.zeros((0, 3)))
 
     def _poll_contacts(self, first: bool, final: bool) -> None:
         buf = self._arb_buf
