@@ -168,7 +168,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--substeps", type=int, default=2,
                         help="physics sub-steps per 0.1 s control period (default 2, the "
                              "world's default)")
+    parser.add_argument("--quick", action="store_true",
+                        help="a smoke run: 0.2 s of timing per side (figures are rough)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.budget = min(args.budget, 0.2)
     ok = True
 
     sweep = sweep_benchmark(args.budget, args.robots)
