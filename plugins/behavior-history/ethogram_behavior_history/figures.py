@@ -101,13 +101,19 @@ def plot_nodes(logs: Mapping[str, Sequence[Mapping[str, Any]]], path: str | Path
 def plot_first_junction(logs: Mapping[str, Sequence[Mapping[str, Any]]], path: str | Path, *,
                         task: str = "S", switch: float | None = None,
                         title: str | None = None) -> Path:
-    """E(eval) at the first junction per trial (Fig. 11); one run also gets E_i per option."""
+    """E(eval) at the first junction per trial (Fig. 11); one run also gets E_i per option.
+
+    Trials whose tree had no first junction (see :meth:`BehaviorHistory.first_junction`) are
+    gaps, not zeros.
+    """
     fig = _figure()
     ax = fig.add_subplot()
     for label, records in logs.items():
         if records:
-            ax.plot([r["trial"] for r in records], [r["E"] for r in records], label=label,
-                    linewidth=1.4 if len(logs) == 1 else 1.0)
+            # no junction yet (or the most used path has no maintenance node): a gap
+            ax.plot([r["trial"] for r in records],
+                    [np.nan if r["junction"] is None else r["E"] for r in records],
+                    label=label, linewidth=1.4 if len(logs) == 1 else 1.0)
     if len(logs) == 1:
         records = next(iter(logs.values()))
         options = list(dict.fromkeys(o for r in records for o in r["E_i"]))
