@@ -232,6 +232,9 @@ class ForagingEnv(ParallelEnv):
             self._behaviors = [[_behavior(name, self.control_period) for name in names]
                                for names in self._repertoires]
         self._n = n
+        #: every robot's and block's ``(x, y, theta)``, robots first (see :meth:`state`)
+        self.state_space = gymnasium.spaces.Box(-np.inf, np.inf, (n + len(self.arena.blocks), 3),
+                                                np.float32)
         self.agents: list[str] = []
         self._seed_rng: np.random.Generator | None = None
         self._obs: dict[str, dict[str, Any]] = {}

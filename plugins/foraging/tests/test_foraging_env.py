@@ -243,3 +243,10 @@ def test_documentation_page_is_the_module_docstring():
     for heading in ("## Description", "## Agents", "## Observation space", "## Action space",
                     "## Rewards", "## Episode end", "## Arguments", "## Version history"):
         assert heading in text
+
+
+def test_state():
+    from pettingzoo.test import state_test
+
+    state_test(foraging_v0.env(robots=SMALL, max_cycles=20),
+               foraging_v0.parallel_env(robots=SMALL, max_cycles=20))
