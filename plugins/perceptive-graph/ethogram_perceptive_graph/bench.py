@@ -51,8 +51,12 @@ def bench_decision(n: int = 200_000) -> tuple[float, float]:
     return decision, baseline
 
 
-def bench_learning_step(steps: int = 50_000) -> float | None:
-    """A2 learning steps per second on the navigation scene (``None``: scene not installed)."""
+def bench_learning_step(steps: int = 50_000) -> tuple[float, float] | None:
+    """A2 learning steps per wall-clock second and per CPU second (``None``: no scene).
+
+    CPU time is reported too because on a shared machine the wall clock measures the
+    neighbours as much as the code.
+    """
     try:
         import ethogram_navigation  # noqa: F401
     except ImportError:
@@ -67,13 +71,14 @@ def bench_learning_step(steps: int = 50_000) -> float | None:
     env = make_env(stage, 0)
     rng = np.random.default_rng(1)
     started = time.perf_counter()
+    cpu = time.process_time()
     done = 0
     while done < steps:
         records = train(controller, env, stage, criterion=steps - done, max_trials=1,
                         max_steps=0, rng=rng)
         done += max(records[-1]["steps"], 1)
     env.close()
-    return done / (time.perf_counter() - started)
+    return done / (time.perf_counter() - started), done / (time.process_time() - cpu)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -83,14 +88,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     decision, baseline = bench_decision()
     print(f"perceptive-graph decision (A2, 64 boxes): {decision:.2f} us, baseline table lookup "
           f"{baseline:.2f} us, ratio {decision / baseline:.1f}x")
-    rate = bench_learning_step(args.steps)
-    if rate is None:
+    rates = bench_learning_step(args.steps)
+    if rates is None:
         print("perceptive-graph learning step: skipped (ethogram-navigation not installed)")
     else:
-        verdict = "ok" if rate >= LEARNING_STEP_TARGET else "BELOW TARGET"
-        print(f"perceptive-graph learning step (A2 on navigation, Khepera): {rate:,.0f} steps/s, "
-              f"target >= {LEARNING_STEP_TARGET:,.0f} ({verdict}); one A2 attempt of "
-              f"~600,000 steps: {600_000 / rate:.0f} s")
+        wall, cpu = rates
+        verdict = "ok" if cpu >= LEARNING_STEP_TARGET else "BELOW TARGET"
+        print(f"perceptive-graph learning step (A2 on navigation, Khepera): {wall:,.0f} steps/s "
+              f"wall clock, {cpu:,.0f} per CPU second, target >= {LEARNING_STEP_TARGET:,.0f} per "
+              f"CPU second ({verdict}); one A2 attempt of ~600,000 steps: {600_000 / cpu:.0f} "
+              f"CPU s")
     return 0
 
 
