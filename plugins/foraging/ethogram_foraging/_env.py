@@ -37,6 +37,9 @@ DEFAULT_ROBOTS: dict[str, tuple[str, int]] = {"pioneer": ("pioneer", 2), "r1": (
 CREDIT_TIME = 3.0
 #: metres a block must move to count as moved (for ``rescue_after``)
 RESCUE_MOVE = 0.3
+#: a block whose centre is this near a wall or an obstacle lies against it (for
+#: ``rescue_after``: only wedged blocks are rescued; one left in the open stays there)
+WEDGE_GAP = 0.2
 #: a block touching a robot within this angle of the robot's heading is being pushed
 PUSH_ARC = math.radians(70.0)
 #: behavior repertoires for ``action_type="behavior"``, by body name (registry names)
@@ -502,9 +505,10 @@ class ForagingEnv(ParallelEnv):
             self._last_push[j] = (-1, -(1 << 30))
 
     def _rescue(self, cycle: int) -> None:
-        """A block that has not moved :data:`RESCUE_MOVE` in ``rescue_after`` seconds, away from
-        its place (wedged in a corner, against a divider), is put back, as an experimenter would
-        (P2's experimenters put the blocks back; how they handled a wedged block is not said)."""
+        """A block wedged against a wall or an obstacle, away from its place, that has not
+        moved :data:`RESCUE_MOVE` in ``rescue_after`` seconds is put back, as an experimenter
+        would (P2's experimenters put the blocks back; how they handled a wedged block is not
+        said)."""
         pose = self.world.pose_array
         n = self._n
         limit = self._rescue_cycles
@@ -519,7 +523,7 @@ class ForagingEnv(ParallelEnv):
             if cycle - since < limit:
                 continue
             start = self._block_starts[j]
-            if math.hypot(x - start.x, y - start.y) < 0.2:
+            if math.hypot(x - start.x, y - start.y) < 0.2 or not self._wedged(x, y):
                 self._anchor[j] = (x, y, cycle)
                 continue
             if self.respawn == "start":
@@ -532,6 +536,15 @@ class ForagingEnv(ParallelEnv):
             self._anchor[j] = (place.x, place.y, cycle)
             self._last_push[j] = (-1, -(1 << 30))
             self.rescues += 1
+
+    def _wedged(self, x: float, y: float) -> bool:
+        """Whether a block centred at ``(x, y)`` lies against a wall or an obstacle."""
+        arena = self.arena
+        gap = WEDGE_GAP
+        if arena.walls and (x < gap or y < gap or x > arena.width - gap
+                            or y > arena.height - gap):
+            return True
+        return any(_near_shape(o.shape, x, y, gap) for o in arena.obstacles)
 
     # --- free places --------------------------------------------------------------------------
 

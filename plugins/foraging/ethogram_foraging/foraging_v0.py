@@ -121,8 +121,8 @@ foraging_v0.parallel_env(arena="pen-multi", robots=None, max_cycles=3000, render
 * `action_type`: `"wheels"` or `"behavior"`.
 * `reward_delivery`: reward per delivery.
 * `respawn`: `"start"` or `"random"`; `respawn_delay`: seconds a delivered block stays home.
-* `rescue_after`: seconds after which a block that has not moved 0.3 m, away from its place
-  (wedged in a corner or against a divider), is put back (0: never).
+* `rescue_after`: seconds after which a block wedged against a wall or an obstacle (centre
+  within 0.2 m), away from its place, that has not moved 0.3 m is put back (0: never).
 * `end_on_delivery`: `""`, `"any"` or an agent name.
 * `repertoires`: `{body: [behavior names]}` for `action_type="behavior"`.
 * `render_width`: frame width in pixels.

@@ -158,6 +158,11 @@ def test_wedged_block_is_rescued():
         env.step({"pioneer_0": Command(0.0, 0.0)})
     assert env.world.block_pose(0).distance_to(Pose(1.8288, 1.6764)) < 1e-6
     assert env.rescues == 1
+    env.world.move_block(0, Pose(2.6, 2.4))  # in the open: an experimenter leaves it there
+    for _ in range(15):
+        env.step({"pioneer_0": Command(0.0, 0.0)})
+    assert env.world.block_pose(0).distance_to(Pose(2.6, 2.4)) < 1e-6
+    assert env.rescues == 1
 
 
 def test_block_memory_and_task_events():
