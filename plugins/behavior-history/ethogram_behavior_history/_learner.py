@@ -506,7 +506,8 @@ class BehaviorHistory(Learner):
     def first_junction(self, task: str) -> Node | None:
         """The first maintenance node with more than one option stored, following the most
         used sub-path from the root (the junction of Figs. 9 and 11); else the first
-        maintenance node on that walk."""
+        maintenance node on that walk. Paths that end before any maintenance node (a trial
+        without interference) are not followed: they hold no decision."""
         tree = self.trees.get(task)
         if tree is None or tree.root is None:
             return None
@@ -518,7 +519,7 @@ class BehaviorHistory(Learner):
                     first = node
                 if len(self._groups(node)) > 1:
                     return node
-            counted = node.counted_children()
+            counted = [c for c in node.children.values() if c.n > 0 and not c.is_end]
             if not counted:
                 break
             node = max(counted, key=lambda c: c.n)

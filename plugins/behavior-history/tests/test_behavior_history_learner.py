@@ -548,3 +548,12 @@ def test_the_activated_task_behavior_decides_the_task():
 def test_task_behaviors_validated():
     with pytest.raises(ValueError, match="task_behaviors.homing: the task is one letter"):
         BehaviorHistory(task_behaviors={"homing": "Home"})
+
+
+def test_first_junction_skips_trials_without_interference():
+    learner = make(symbols=SYMBOLS)
+    learner.adopt(HistoryTree.from_list_notation(
+        "((S 9) ((E 6 100)) ((A 3) ((S 2) (E 2 50)) ((R 1) (E 1 80))))"))
+    junction = learner.first_junction("S")
+    assert junction.path() == "SA"
+    assert learner.option_expectations(junction) == {OBSERVE: 50.0, "rest": 80.0}
