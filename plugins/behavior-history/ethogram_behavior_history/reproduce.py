@@ -380,6 +380,31 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
     return written
 
 
+def overview(out_dir: str | Path, names: Sequence[str]) -> str:
+    """A Markdown table over the configurations run in ``out_dir``: seeds, run trials,
+    deliveries, and per task the mean final node count and the options with the best E_i at
+    the first junction (one per seed and robot)."""
+    rows = []
+    for name in names:
+        run_dir = Path(out_dir) / f"{name}-history"
+        if not (run_dir / "metrics.jsonl").is_file():
+            continue
+        runs = deliveries_by_seed(run_dir)
+        summary = summarise(run_dir)
+        cells: list[Any] = [f"[({name})]({name}.md)", CONFIGURATIONS[name].arena, len(runs),
+                            int(sum(d["trials"] for d in runs.values())),
+                            int(sum(d["deliveries"] for d in runs.values()))]
+        for task in ("S", "H"):
+            these = [r for r in summary if r["task"] == task]
+            nodes = sum(r["nodes"] for r in these) / len(these) if these else None
+            best = ", ".join(str(r["best_option"]) for r in these) or None
+            cells += [nodes, best]
+        rows.append(cells)
+    return _table(rows, ["config", "arena", "seeds", "run trials", "deliveries",
+                         "Searching: final nodes (mean)", "Searching: best E_i at first junction",
+                         "Homing: final nodes (mean)", "Homing: best E_i at first junction"])
+
+
 # --- command line ------------------------------------------------------------------------------
 
 

@@ -214,6 +214,7 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
     from ethogram_behavior_history.reproduce import (
         CONFIGURATIONS,
         delivery_times,
+        overview,
         run_configuration,
         summarise,
         write_report,
@@ -227,19 +228,19 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
     config = attrs.evolve(CONFIGURATIONS["d"], switch=(3, "pen-divided"))
     comparison = {}
     for variant in robots:
-        result = run_configuration(config, tmp_path / variant, seeds=[0, 1], trials=5,
+        result = run_configuration(config, tmp_path / f"d-{variant}", seeds=[0, 1], trials=5,
                                    variant=variant, pm=pm, quiet=True, scene="toy_pen",
                                    robots=robots)
         assert result.status == "completed"
-        comparison[variant] = delivery_times(tmp_path / variant)
+        comparison[variant] = delivery_times(tmp_path / f"d-{variant}")
     assert comparison["history"]["trials"] == 10
     assert all(c["deliveries"] > 0 for c in comparison.values())
-    rows = summarise(tmp_path / "history")
+    rows = summarise(tmp_path / "d-history")
     assert [(r["seed"], r["agent"], r["task"], r["trials"]) for r in rows] == [
         (0, "pioneer_0", "S", 5), (1, "pioneer_0", "S", 5)]
     assert all(r["nodes"] > 0 and r["best_option"] is not None for r in rows)
-    assert summarise(tmp_path / "none") == []  # no behavior-history learner there
-    written = write_report(config, tmp_path / "history", tmp_path / "docs",
+    assert summarise(tmp_path / "d-none") == []  # no behavior-history learner there
+    written = write_report(config, tmp_path / "d-history", tmp_path / "docs",
                            command="python -m ...", comparison=comparison)
     page = (tmp_path / "docs" / "d.md").read_text()
     assert "# Configuration (d)" in page and "| random |" in page and "evalGOT" in page
@@ -247,5 +248,7 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
     assert "![nodes per trial](d-searching-nodes.png)" in page
     assert {p.name for p in written} >= {"d.md", "d-searching-nodes.png",
                                          "d-searching-first-junction.png", "d-learners.txt"}
-    metadata = json.loads((tmp_path / "history" / "metadata.json").read_text())
+    metadata = json.loads((tmp_path / "d-history" / "metadata.json").read_text())
     assert [c["trial"] for c in metadata["schedule"]] == [3]
+    table = overview(tmp_path, ["a", "d"]).splitlines()
+    assert len(table) == 3 and table[2].startswith("| [(d)](d.md) | pen-center | 2 | 10 |")
