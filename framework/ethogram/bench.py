@@ -115,6 +115,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"kernel controller cycle (8 behaviors, subsumption): {generic:.2f} us, "
               f"hand-written baseline {hand:.2f} us, ratio {ratio:.2f}x "
               f"(target <= {CONTROLLER_OVERHEAD_TARGET}x) {verdict}", flush=True)
+        status |= verdict == "FAIL"
     for package in _plugin_bench_modules():
         if args.only is not None and package not in args.only:
             continue
