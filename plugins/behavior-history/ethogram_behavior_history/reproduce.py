@@ -296,9 +296,15 @@ def _cell(value: Any) -> str:
 
 
 def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str | Path, *,
-                 command: str = "", comparison: Mapping[str, Mapping[str, float]] | None = None
-                 ) -> list[Path]:
-    """Markdown page and figures of configuration ``name`` from its run directory."""
+                 command: str = "", comparison: Mapping[str, Mapping[str, float]] | None = None,
+                 link: str = "") -> list[Path]:
+    """Figures, text report and Markdown section of configuration ``name`` from its run
+    directory, into ``docs_dir``.
+
+    The section goes to ``<name>.section`` and its overview row to ``<name>.overview`` (plain
+    text files, not pages: :func:`write_page` assembles them into the learner's page). ``link``
+    is the path from that page to ``docs_dir``, prefixed to the figures' file names.
+    """
     from ethogram_behavior_history.figures import (
         plot_first_junction,
         plot_nodes,
@@ -313,7 +319,8 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
     learners = learners_of(run_dir)
     rows = summarise(run_dir)
     written: list[Path] = []
-    lines = [f"# Configuration ({name}): {config.title}", "",
+    prefix = f"{link.rstrip('/')}/" if link else ""
+    lines = [f"### Configuration ({name}): {config.title}", "",
              f"Arena `{config.arena}`" + (f", {config.r1s} R1s" if config.r1s else "")
              + f", {config.pioneers} learning Pioneer{'s' if config.pioneers > 1 else ''}."
              + (f" Switched to `{config.switch[1]}` from trial {config.switch[0]}."
@@ -322,7 +329,7 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
     if command:
         lines += ["Produced by", "", "```", command, "```", ""]
     per_seed = deliveries_by_seed(run_dir)
-    lines += ["## Runs", "", "One run trial ends when the learning Pioneer delivers a block "
+    lines += ["#### Runs", "", "One run trial ends when the learning Pioneer delivers a block "
               "(with two Pioneers, when either does) or after 300 s simulated. A trial of a "
               "*task* (the learner's unit, below) is one uninterrupted period of Searching or "
               "Homing: losing the block ends a Homing trial and starts a Searching one.", "",
@@ -330,7 +337,7 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
                        d["seconds_per_delivery"]) for seed, d in per_seed.items()],
                      ["seed", "run trials", "deliveries", "simulated s",
                       "s per delivery"]), ""]
-    lines += ["## Per seed and task", "", _table(
+    lines += ["#### Per seed and task", "", _table(
         [(r["seed"], r["agent"], TASK_NAMES.get(r["task"], r["task"]), r["trials"], r["nodes"],
           r["max_nodes"], r["paths"], r["best_option"], r["most_recommended"],
           r["alternatives_per_trial"], r["TT"])
@@ -353,15 +360,15 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
                                        title=f"({name}) E(eval) at the first junction - "
                                              f"{tname} Task")
         written += [nodes, junction]
-        lines += [f"## {tname} task", "", f"![nodes per trial]({nodes.name})", "",
-                  f"![E(eval) at the first junction]({junction.name})", ""]
+        lines += [f"#### {tname} task", "", f"![nodes per trial]({prefix}{nodes.name})", "",
+                  f"![E(eval) at the first junction]({prefix}{junction.name})", ""]
         for (seed, agent, _n), learner in learners.items():
             if task not in learner.got:
                 continue
             lines += [f"GOT of seed {seed}, {agent} (like P2 Tables 1 and 2):", "",
                       learner.got[task].to_markdown(learner.options), ""]
     if comparison:
-        lines += ["## Learner against no alternative behaviors and random choice", "",
+        lines += ["#### Learner against no alternative behaviors and random choice", "",
                   "Same seeds and trials; time per delivery is simulated seconds over the "
                   "whole run divided by the deliveries.", "",
                   _table([(variant, c["trials"], c["deliveries"], c["seconds_per_delivery"],
@@ -373,36 +380,61 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
                                    for (s, a, n), lr in learners.items()), encoding="utf-8")
     written.append(text_path)
     lines += [f"Trees in list notation, GOTs and choice traces (Fig. 15 style): "
-              f"[{text_path.name}]({text_path.name}).", ""]
-    page = docs / f"{name}.md"
-    page.write_text("\n".join(lines), encoding="utf-8")
-    written.append(page)
+              f"[{text_path.name}]({prefix}{text_path.name}).", ""]
+    section = docs / f"{name}.section"
+    section.write_text("\n".join(lines), encoding="utf-8")
+    row = overview_row(name, run_dir)
+    (docs / f"{name}.overview").write_text(row + "\n", encoding="utf-8")
+    written += [section, docs / f"{name}.overview"]
     return written
 
 
-def overview(out_dir: str | Path, names: Sequence[str]) -> str:
-    """A Markdown table over the configurations run in ``out_dir``: seeds, run trials,
-    deliveries, and per task the mean final node count and the options with the best E_i at
-    the first junction (one per seed and robot)."""
-    rows = []
-    for name in names:
-        run_dir = Path(out_dir) / f"{name}-history"
-        if not (run_dir / "metrics.jsonl").is_file():
-            continue
-        runs = deliveries_by_seed(run_dir)
-        summary = summarise(run_dir)
-        cells: list[Any] = [f"[({name})]({name}.md)", CONFIGURATIONS[name].arena, len(runs),
-                            int(sum(d["trials"] for d in runs.values())),
-                            int(sum(d["deliveries"] for d in runs.values()))]
-        for task in ("S", "H"):
-            these = [r for r in summary if r["task"] == task]
-            nodes = sum(r["nodes"] for r in these) / len(these) if these else None
-            best = ", ".join(str(r["best_option"]) for r in these) or None
-            cells += [nodes, best]
-        rows.append(cells)
-    return _table(rows, ["config", "arena", "seeds", "run trials", "deliveries",
-                         "Searching: final nodes (mean)", "Searching: best E_i at first junction",
-                         "Homing: final nodes (mean)", "Homing: best E_i at first junction"])
+#: the marks between which :func:`write_page` puts the reproduction in the learner's page
+PAGE_START = "<!-- reproduction: generated by ethogram_behavior_history.reproduce -->"
+PAGE_END = "<!-- reproduction: end -->"
+
+
+def write_page(page: str | Path, docs_dir: str | Path) -> Path:
+    """Put the overview and the sections of every configuration reported in ``docs_dir``
+    between :data:`PAGE_START` and :data:`PAGE_END` of ``page`` (appended if absent)."""
+    page, docs = Path(page), Path(docs_dir)
+    names = [n for n in CONFIGURATIONS if (docs / f"{n}.section").is_file()]
+    rows = [(docs / f"{n}.overview").read_text(encoding="utf-8").strip() for n in names]
+    header = _table([], OVERVIEW_HEADER)
+    body = [PAGE_START, "", header, *rows, ""]
+    for n in names:
+        body += [(docs / f"{n}.section").read_text(encoding="utf-8").rstrip(), ""]
+    body.append(PAGE_END)
+    text = page.read_text(encoding="utf-8") if page.is_file() else ""
+    if PAGE_START in text and PAGE_END in text:
+        before = text[: text.index(PAGE_START)]
+        after = text[text.index(PAGE_END) + len(PAGE_END):]
+        text = before + "\n".join(body) + after
+    else:
+        text = text.rstrip() + "\n\n" + "\n".join(body) + "\n"
+    page.write_text(text, encoding="utf-8")
+    return page
+
+
+OVERVIEW_HEADER = ["config", "arena", "seeds", "run trials", "deliveries",
+                   "Searching: final nodes (mean)", "Searching: best E_i at first junction",
+                   "Homing: final nodes (mean)", "Homing: best E_i at first junction"]
+
+
+def overview_row(name: str, run_dir: str | Path) -> str:
+    """One Markdown table row of :data:`OVERVIEW_HEADER` for configuration ``name``: seeds, run
+    trials, deliveries, and per task the mean final node count and the options with the best
+    E_i at the first junction (one per seed and robot)."""
+    runs = deliveries_by_seed(run_dir)
+    summary = summarise(run_dir)
+    cells: list[Any] = [f"({name})", CONFIGURATIONS[name].arena, len(runs),
+                        int(sum(d["trials"] for d in runs.values())),
+                        int(sum(d["deliveries"] for d in runs.values()))]
+    for task in ("S", "H"):
+        these = [r for r in summary if r["task"] == task]
+        cells += [sum(r["nodes"] for r in these) / len(these) if these else None,
+                  ", ".join(str(r["best_option"]) for r in these) or None]
+    return _table([cells], OVERVIEW_HEADER).splitlines()[2]
 
 
 # --- command line ------------------------------------------------------------------------------
@@ -430,7 +462,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("runs/behavior-history"),
                         help="where run directories go")
     parser.add_argument("--docs", type=Path, default=Path("docs/reproductions/behavior-history"),
-                        help="where the tables and figures go")
+                        help="where the figures and text reports go")
+    parser.add_argument("--page", type=Path, default=Path("docs/learners/behavior-history.md"),
+                        help="the page the tables go to (between its reproduction marks)")
     parser.add_argument("--compare", action="store_true",
                         help="also run the forager without alternative behaviors and with "
                              "random choice on the same seeds")
@@ -461,10 +495,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                        + (f" --trials {args.trials}" if args.trials else "")
                        + (f" --max-cycles {args.max_cycles}" if args.max_cycles else "")
                        + (" --compare" if args.compare else ""))
+            import os
+
+            link = os.path.relpath(args.docs, args.page.parent).replace(os.sep, "/")
             written = write_report(name, args.out / f"{name}-history", args.docs,
-                                   command=command,
+                                   command=command, link=link,
                                    comparison=comparison if len(comparison) > 1 else None)
             print(f"({name}): wrote {', '.join(str(p) for p in written)}")
+        print(f"wrote {write_page(args.page, args.docs)}")
     except UserError as exc:
         print(f"error: {exc}")
         return 2

@@ -214,9 +214,11 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
     from ethogram_behavior_history.reproduce import (
         CONFIGURATIONS,
         delivery_times,
-        overview,
+        PAGE_END,
+        PAGE_START,
         run_configuration,
         summarise,
+        write_page,
         write_report,
     )
 
@@ -240,15 +242,25 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
         (0, "pioneer_0", "S", 5), (1, "pioneer_0", "S", 5)]
     assert all(r["nodes"] > 0 and r["best_option"] is not None for r in rows)
     assert summarise(tmp_path / "d-none") == []  # no behavior-history learner there
-    written = write_report(config, tmp_path / "d-history", tmp_path / "docs",
-                           command="python -m ...", comparison=comparison)
-    page = (tmp_path / "docs" / "d.md").read_text()
-    assert "# Configuration (d)" in page and "| random |" in page and "evalGOT" in page
-    assert "| seed | run trials | deliveries |" in page
-    assert "![nodes per trial](d-searching-nodes.png)" in page
-    assert {p.name for p in written} >= {"d.md", "d-searching-nodes.png",
+    written = write_report(config, tmp_path / "d-history", tmp_path / "docs" / "repro",
+                           command="python -m ...", comparison=comparison, link="../repro")
+    section = (tmp_path / "docs" / "repro" / "d.section").read_text()
+    assert "### Configuration (d)" in section and "| random |" in section
+    assert "evalGOT" in section and "| seed | run trials | deliveries |" in section
+    assert "![nodes per trial](../repro/d-searching-nodes.png)" in section
+    assert {p.name for p in written} >= {"d.section", "d.overview", "d-searching-nodes.png",
                                          "d-searching-first-junction.png", "d-learners.txt"}
+    assert (tmp_path / "docs" / "repro" / "d.overview").read_text().startswith(
+        "| (d) | pen-center | 2 | 10 |")
     metadata = json.loads((tmp_path / "d-history" / "metadata.json").read_text())
     assert [c["trial"] for c in metadata["schedule"]] == [3]
-    table = overview(tmp_path, ["a", "d"]).splitlines()
-    assert len(table) == 3 and table[2].startswith("| [(d)](d.md) | pen-center | 2 | 10 |")
+    # the page keeps its own text around the generated part, which is replaced, not appended
+    page = tmp_path / "docs" / "learner" / "page.md"
+    page.parent.mkdir()
+    page.write_text(f"# Learner\n\nintro\n\n{PAGE_START}\nold\n{PAGE_END}\n\nafter\n")
+    for _ in range(2):
+        write_page(page, tmp_path / "docs" / "repro")
+    text = page.read_text()
+    assert text.startswith("# Learner\n\nintro\n\n") and text.endswith("\n\nafter\n")
+    assert "old" not in text and text.count("### Configuration (d)") == 1
+    assert "| config | arena | seeds |" in text and "| (d) | pen-center |" in text
