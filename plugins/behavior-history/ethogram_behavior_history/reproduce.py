@@ -296,7 +296,7 @@ def _cell(value: Any) -> str:
 
 
 def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str | Path, *,
-                 command: str = "", comparison: Mapping[str, Mapping[str, float]] | None = None,
+                 command: str = "", comparison: Mapping[str, Mapping[str, Any]] | None = None,
                  link: str = "") -> list[Path]:
     """Figures, text report and Markdown section of configuration ``name`` from its run
     directory, into ``docs_dir``.
@@ -371,10 +371,13 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
         lines += ["#### Learner against no alternative behaviors and random choice", "",
                   "Same seeds and trials; time per delivery is simulated seconds over the "
                   "whole run divided by the deliveries.", "",
-                  _table([(variant, c["trials"], c["deliveries"], c["seconds_per_delivery"],
-                           c["deliveries_per_hour"]) for variant, c in comparison.items()],
-                         ["variant", "trials", "deliveries", "s per delivery",
-                          "deliveries per hour"]), ""]
+                  _table([(variant, int(c["trials"]), int(c["deliveries"]),
+                           c["seconds_per_delivery"], c["deliveries_per_hour"],
+                           ", ".join(f"{d['seconds_per_delivery']:.0f}"
+                                     for d in c.get("by_seed", {}).values()) or None)
+                          for variant, c in comparison.items()],
+                         ["variant", "run trials", "deliveries", "s per delivery",
+                          "deliveries per hour", "s per delivery, per seed"]), ""]
     text_path = docs / f"{name}-learners.txt"
     text_path.write_text("\n".join(report(lr, title=f"({name}) seed {s} {a} {n}")
                                    for (s, a, n), lr in learners.items()), encoding="utf-8")
@@ -489,7 +492,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                                       variant=variant, max_cycles=args.max_cycles,
                                       quiet=args.quiet, resume=resume)
                 if (run_dir / "metrics.jsonl").is_file():
-                    comparison[variant] = delivery_times(run_dir)
+                    comparison[variant] = {**delivery_times(run_dir),
+                                           "by_seed": deliveries_by_seed(run_dir)}
             command = ("python -m ethogram_behavior_history.reproduce " + name
                        + f" --seeds {args.seeds}"
                        + (f" --trials {args.trials}" if args.trials else "")
