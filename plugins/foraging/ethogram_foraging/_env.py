@@ -202,6 +202,10 @@ class ForagingEnv(ParallelEnv):
                            if end_on_delivery not in ("", "any") else -1)
         n = len(self.possible_agents)
         self._forager = [_is_forager(b) for b in self._bodies]
+        block_r = max((math.hypot(*_half_extent(b.shape)) for b in self.arena.blocks),
+                      default=0.0)
+        self._reach = [(float(b.radius) + block_r + 0.05) ** 2 for b in self._bodies]
+        self._pose: list[list[float]] = []
         self._memories = [BlockMemory(period=self.control_period) if f else None
                           for f in self._forager]
         self._forager_items = [(i, self.possible_agents[i], m)
@@ -346,6 +350,7 @@ class ForagingEnv(ParallelEnv):
                 happened.append("task_home" if what == "acquired" else "task_search")
             o["block_in_front"] = int(memory.block_in_front)
             o["since_drop"] = np.array([memory.since_drop], np.float32)
+        self._pose = world.pose_array.tolist()
         self._track_pushing(events, cycle)
         rewards = dict.fromkeys(self.agents, 0.0)
         end = self._deliver(events, rewards, cycle)
@@ -434,12 +439,21 @@ class ForagingEnv(ParallelEnv):
     def _track_pushing(self, events: dict[str, list[str]], cycle: int) -> None:
         """Ground truth: which robot pushes which block (for events and delivery credit)."""
         world = self.world
-        pose = world.pose_array
+        pose = self._pose
         n = self._n
+        reach = self._reach
+        blocks = range(n, n + len(self._block_state))
         for i, agent in enumerate(self.possible_agents):
             block = -1
-            if world.touched(i):
-                x, y, th = pose[i]
+            x, y, th = pose[i]
+            # only a robot with a block within reach can touch one: skip the contact query
+            near = False
+            for k in blocks:
+                bx, by, _ = pose[k]
+                if (bx - x) ** 2 + (by - y) ** 2 < reach[i]:
+                    near = True
+                    break
+            if near and world.touched(i):
                 for kind, j in world.touching(agent):
                     if kind != "block" or self._block_state[j]:
                         continue
@@ -465,7 +479,7 @@ class ForagingEnv(ParallelEnv):
     def _deliver(self, events: dict[str, list[str]], rewards: dict[str, float],
                  cycle: int) -> bool:
         """Blocks whose centre is in home are delivered; returns whether the episode ends."""
-        pose = self.world.pose_array
+        pose = self._pose
         n = self._n
         home = self._home
         end = False
@@ -473,7 +487,7 @@ class ForagingEnv(ParallelEnv):
             if state:
                 continue
             x, y, _ = pose[n + j]
-            if not home.contains(float(x), float(y)):
+            if not home.contains(x, y):
                 continue
             self._block_state[j] = cycle + max(1, self._respawn_cycles)
             pusher, when = self._last_push[j]
@@ -509,7 +523,7 @@ class ForagingEnv(ParallelEnv):
         moved :data:`RESCUE_MOVE` in ``rescue_after`` seconds is put back, as an experimenter
         would (P2's experimenters put the blocks back; how they handled a wedged block is not
         said)."""
-        pose = self.world.pose_array
+        pose = self._pose
         n = self._n
         limit = self._rescue_cycles
         for j, state in enumerate(self._block_state):
@@ -593,3 +607,9 @@ class ForagingEnv(ParallelEnv):
 def _near_shape(shape: Any, x: float, y: float, margin: float) -> bool:
     x0, y0, x1, y1 = shape.bounds()
     return x0 - margin <= x <= x1 + margin and y0 - margin <= y <= y1 + margin
+
+
+def _half_extent(shape: Any) -> tuple[float, float]:
+    """Half width and half height of a shape's bounding box."""
+    x0, y0, x1, y1 = shape.bounds()
+    return (x1 - x0) / 2, (y1 - y0) / 2
