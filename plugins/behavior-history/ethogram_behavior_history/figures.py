@@ -78,8 +78,23 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
+def _switch_lines(ax, switch: float | Mapping[str, float | None] | None) -> None:
+    """A dashed line where the conditions changed; per label (in its line's colour) when the
+    change fell on a different trial of the task for each run."""
+    if switch is None:
+        return
+    if not isinstance(switch, Mapping):
+        ax.axvline(switch, color="0.4", linestyle="--", linewidth=1)
+        return
+    colours = {line.get_label(): line.get_color() for line in ax.get_lines()}
+    for label, x in switch.items():
+        if x is not None:
+            ax.axvline(x, color=colours.get(label, "0.4"), linestyle="--", linewidth=0.9)
+
+
 def plot_nodes(logs: Mapping[str, Sequence[Mapping[str, Any]]], path: str | Path, *,
-               task: str = "S", switch: float | None = None, title: str | None = None) -> Path:
+               task: str = "S", switch: float | Mapping[str, float | None] | None = None,
+               title: str | None = None) -> Path:
     """Nodes in the tree of ``task`` per trial, one line per label (Figs. 10, 12, 16)."""
     fig = _figure()
     ax = fig.add_subplot()
@@ -87,8 +102,7 @@ def plot_nodes(logs: Mapping[str, Sequence[Mapping[str, Any]]], path: str | Path
         if records:
             ax.plot([r["trial"] for r in records], [r["nodes"] for r in records],
                     label=label, linewidth=1.2)
-    if switch is not None:
-        ax.axvline(switch, color="0.4", linestyle="--", linewidth=1)
+    _switch_lines(ax, switch)
     ax.set_xlabel("Trial number")
     ax.set_ylabel("Number of nodes")
     ax.set_title(title or f"Number of nodes in the tree - {TASK_NAMES.get(task, task)} Task")
@@ -99,7 +113,8 @@ def plot_nodes(logs: Mapping[str, Sequence[Mapping[str, Any]]], path: str | Path
 
 
 def plot_first_junction(logs: Mapping[str, Sequence[Mapping[str, Any]]], path: str | Path, *,
-                        task: str = "S", switch: float | None = None,
+                        task: str = "S",
+                        switch: float | Mapping[str, float | None] | None = None,
                         title: str | None = None) -> Path:
     """E(eval) at the first junction per trial (Fig. 11); one run also gets E_i per option.
 
@@ -121,8 +136,7 @@ def plot_first_junction(logs: Mapping[str, Sequence[Mapping[str, Any]]], path: s
             ax.plot([r["trial"] for r in records],
                     [r["E_i"].get(option, np.nan) for r in records],
                     linestyle=":", linewidth=1, label=f"E_i {option}")
-    if switch is not None:
-        ax.axvline(switch, color="0.4", linestyle="--", linewidth=1)
+    _switch_lines(ax, switch)
     ax.set_xlabel("Trial number")
     ax.set_ylabel("%")
     ax.set_ylim(0, 100)
@@ -193,8 +207,8 @@ def run_figures(run_dir: str | Path, out_dir: str | Path,
     changes = [int(c["trial"]) for c in (metadata or {}).get("schedule", []) if "trial" in c]
     for task in tasks:
         logs = {label: lr.trial_log(task) for label, lr in learners.items()}
-        first = next((records for records in logs.values() if records), [])
-        switch = task_trial_at(first, changes[0]) if changes else None
+        switch = ({label: task_trial_at(records, changes[0]) for label, records in logs.items()}
+                  if changes else None)
         stem = f"behavior-history-{TASK_NAMES.get(task, task).lower()}"
         written.append(plot_nodes(logs, out / f"{stem}-nodes.png", task=task, switch=switch))
         written.append(plot_first_junction(logs, out / f"{stem}-first-junction.png", task=task,

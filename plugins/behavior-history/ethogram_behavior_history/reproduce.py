@@ -350,8 +350,8 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
         tname = TASK_NAMES.get(task, task)
         logs = {f"seed {s} {a}": lr.trial_log(task) for (s, a, _n), lr in learners.items()
                 if task in lr.trees}
-        first = next((v for v in logs.values() if v), [])
-        switch = task_trial_at(first, config.switch[0]) if config.switch else None
+        switch = ({label: task_trial_at(records, config.switch[0])
+                   for label, records in logs.items()} if config.switch else None)
         stem = f"{name}-{tname.lower()}"
         nodes = plot_nodes(logs, docs / f"{stem}-nodes.png", task=task, switch=switch,
                            title=f"({name}) nodes in the tree - {tname} Task")
