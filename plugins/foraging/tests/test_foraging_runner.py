@@ -73,3 +73,14 @@ def test_a_maintenance_decision_point_activates_the_alternatives(ethogram_instal
     trace = set(episode.symbols["pioneer_0"])
     assert {"A", "V"} <= trace
     assert trace & {"F", "R", "T"}, "the learner's choices reach the robot"
+
+
+def test_closed_loop_is_deterministic_per_seed(ethogram_installed_pm):
+    def once(seed):
+        env = foraging_v0.parallel_env(max_cycles=300)
+        controllers = build_controllers(env, seed=seed, pm=ethogram_installed_pm)
+        episode = run_episode(env, controllers, seed=seed, symbols=True)
+        return episode.symbols, episode.events, env.world.pose_array.tolist()
+
+    assert once(5) == once(5)
+    assert once(5) != once(6)
