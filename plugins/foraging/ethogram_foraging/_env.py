@@ -239,6 +239,7 @@ class ForagingEnv(ParallelEnv):
             self._behaviors = [[_behavior(name, self.control_period) for name in names]
                                for names in self._repertoires]
         self._n = n
+        self._agent_set = frozenset(self.possible_agents)
         #: every robot's and block's ``(x, y, theta)``, robots first (see :meth:`state`)
         self.state_space = gymnasium.spaces.Box(-np.inf, np.inf, (n + len(self.arena.blocks), 3),
                                                 np.float32)
@@ -316,6 +317,10 @@ class ForagingEnv(ParallelEnv):
     def step(self, actions: Mapping[str, Any]):
         if not self.agents:
             raise RuntimeError("step() called on a finished episode; call reset() first")
+        if not actions.keys() <= self._agent_set:
+            unknown = sorted(set(actions) - self._agent_set)
+            raise KeyError(f"actions for unknown agents {unknown}; agents: "
+                           f"{', '.join(self.possible_agents)}")
         world = self.world
         names = self.possible_agents
         commands: list[Any] = []

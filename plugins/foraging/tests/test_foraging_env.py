@@ -212,6 +212,13 @@ def test_bad_arguments_say_what_and_how(kwargs, message):
         foraging_v0.parallel_env(**kwargs)
 
 
+def test_actions_for_unknown_agents_are_refused():
+    env = foraging_v0.parallel_env(robots=SMALL)
+    env.reset(seed=0)
+    with pytest.raises(KeyError, match="pioneer_7"):
+        env.step({"pioneer_7": Command(0.1, 0.1)})
+
+
 def test_supersuit_vectorised_steps():
     ss = pytest.importorskip("supersuit")
     from gymnasium.spaces import flatten, flatten_space
