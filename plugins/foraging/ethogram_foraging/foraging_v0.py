@@ -4,8 +4,9 @@ This environment is the foraging scene of Michaud & Mataric (1998), "Learning fr
 for Behavior-Based Mobile Robots in Non-Stationary Conditions" (Machine Learning 31), sec. 3
 and 4: a 12 ft x 11 ft pen, pink blocks, a home region in a corner marked by a green
 cylinder, Pioneer I robots with seven sonars and a colour-blob camera and no gripper (they
-push the block), and IS Robotics R1s that wander, avoid obstacles and stay out of dark tiles,
-"generating interference". Physics, sensors and noise come from ``ethogram-world2d``.
+push the block), and IS Robotics R1s that wander, avoid obstacles and stay out of dark tiles
+and "generated interference in the environment" (sec. 4.2). Physics, sensors and noise come
+from ``ethogram-world2d``.
 
 | Import | `from ethogram_foraging import foraging_v0` |
 |---|---|
