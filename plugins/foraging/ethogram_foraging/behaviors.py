@@ -222,31 +222,42 @@ class Homing(Behavior):
     search_turn: float = 0.2
     #: turn rate per radian of block bearing (1/s): keeps the block on the nose
     block_gain: float = 2.5
-    #: seconds of pushing without seeing home before backing off, and seconds backing off
-    patience: float = 8.0
+    #: seconds of pushing without seeing home before backing off, seconds backing off, and
+    #: seconds then turning in place (0: none; the direction is random)
+    patience: float = 20.0
     back_time: float = 1.5
     back_speed: float = 0.2
+    turn_time: float = 0.0
+    turn_speed: float = 0.25
     #: the robot's control period, seconds
     period: float = 0.1
     _side: float = attrs.field(init=False, default=1.0)
     _block: float = attrs.field(init=False, default=0.0)
     _blind: int = attrs.field(init=False, default=0)
     _back: int = attrs.field(init=False, default=0)
+    _rng: np.random.Generator = attrs.field(init=False, factory=lambda: np.random.default_rng(0))
 
     def __attrs_post_init__(self) -> None:
         if not self.period > 0:
             raise ValueError(f"period: must be positive, got {self.period}")
         self._patience = max(1, round(self.patience / self.period))
         self._back_cycles = max(1, round(self.back_time / self.period))
+        self._turn_cycles = max(0, round(self.turn_time / self.period))
         self._reverse = Command(-self.back_speed, -self.back_speed)
+        self._turns = {1.0: Command(-self.turn_speed, self.turn_speed),
+                       -1.0: Command(self.turn_speed, -self.turn_speed)}
+        self._direction = 1.0
 
     def reset(self, rng: np.random.Generator) -> None:
+        self._rng = rng
         self._side = 1.0
         self._block = 0.0
         self._blind = 0
         self._back = 0
 
     def applicable(self, observation: Mapping[str, Any]) -> bool:
+        if self._back > 0 and self._back <= self._turn_cycles:
+            return True  # the turn after backing off runs to its end
         if not observation["block_in_front"]:
             self._blind = 0
             self._back = 0
@@ -256,6 +267,8 @@ class Homing(Behavior):
     def command(self, observation: Mapping[str, Any]) -> Command:
         if self._back > 0:
             self._back -= 1
+            if self._back < self._turn_cycles:
+                return self._turns[self._direction]
             return self._reverse
         camera = observation["camera"]
         block = camera[BLOCK]
@@ -271,7 +284,9 @@ class Homing(Behavior):
             self._blind += 1
             if self._blind >= self._patience:
                 self._blind = 0
-                self._back = self._back_cycles - 1
+                self._back = self._back_cycles + self._turn_cycles - 1
+                if self._turn_cycles:
+                    self._direction = 1.0 if self._rng.random() < 0.5 else -1.0
                 return self._reverse
             turn = self._side * self.search_turn
         return _drive(self.speed, _clip(turn + self.block_gain * self._block, 0.8))
