@@ -11,8 +11,9 @@
 4. the trace entry is updated in place: behavior in use, its symbol, kind, the decision, the
    active behaviors, and the learner choices of this cycle;
 5. decision points due *after* arbitration (``when = "maintenance"``: control has just passed
-   to a maintenance behavior, Michaud & Mataric 1998, §2.3) ask their learner; every learner
-   then observes the trace entry.
+   to a maintenance behavior, Michaud & Mataric 1998, §2.3) ask their learner; while that
+   behavior keeps control the learner may ``reconsider`` and replace its choice (P2's
+   override); every learner then observes the trace entry.
 
 Nothing in a cycle allocates except the trace's tuple of active behaviors and the rare
 learner choice. A controller never imports a scene: it can drive a real robot as well.
@@ -227,9 +228,15 @@ class Controller:
             names = self._active_names[mask] = tuple(
                 n for i, n in enumerate(self._names) if mask >> i & 1)
         trace.active = names
-        if self._after and winner in self._maintenance and self._previous != winner:
-            for dp in self._after:
-                choices += (self._ask(dp, observation),)
+        if self._after and winner in self._maintenance:
+            if self._previous != winner:
+                for dp in self._after:
+                    choices += (self._ask(dp, observation),)
+            else:
+                for dp in self._after:
+                    option = dp.learner.reconsider(observation)
+                    if option is not None:
+                        choices += (self._replace(dp, option),)
         trace.choices = choices
         self._previous = winner
         for learner in self._observers:
@@ -243,6 +250,19 @@ class Controller:
         active = [bool(mask >> i & 1) for i in range(n)]
         proposals = [self._proposals[i] if pmask >> i & 1 else None for i in range(n)]
         return active, proposals
+
+    def _replace(self, dp: DecisionPoint, option: str) -> LearnerChoice:
+        """A learner's new choice replaces the running activation of its earlier ones."""
+        if option not in dp.options:
+            raise ValueError(f"learner {dp.name!r} reconsidered to {option!r}, not one of its "
+                             f"options {dp.options}")
+        for other in dp.options:
+            if other != OBSERVE:
+                self._timers[self._index[other]] = 0
+        if option != OBSERVE:
+            self.activate(option)
+        learner = dp.learner
+        return LearnerChoice(dp.name, option, learner.last_criterion, learner.last_values)
 
     def _any_running(self, dp: DecisionPoint) -> bool:
         return any(self._timers[self._index[o]] > 0 for o in dp.options if o != OBSERVE)

@@ -52,6 +52,17 @@ class Learner(abc.ABC):
     def choose(self, observation: Mapping[str, Any]) -> str:
         """Return one of the bound options for the situation ``observation``."""
 
+    def reconsider(self, observation: Mapping[str, Any]) -> str | None:
+        """Asked every further cycle the decision point's moment lasts (``when =
+        "maintenance"``: while the maintenance behavior keeps control).
+
+        Return ``None`` to keep the last choice, or an option to replace it: the activation of
+        the last choice is cancelled and the new option (if not :data:`OBSERVE`) activated —
+        P2's override of a TM recommendation when the condition flips (Michaud & Mataric
+        1998, §2.3).
+        """
+        return None
+
     def release(self) -> None:  # noqa: B027 - optional hook
         """The decision point lost control (e.g. the task above chose another child).
 

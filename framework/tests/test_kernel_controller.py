@@ -104,3 +104,36 @@ def test_stop_when_nobody_has_output():
     c.reset(0)
     assert c.act({}) == Command(0.0, 0.0)
     assert c.trace.behavior is None and c.trace.symbol == ""
+
+
+class Reconsidering(RandomChoice):
+    """Chooses rest on entering avoidance, then switches to observe on its third cycle."""
+
+    def choose(self, observation):
+        self.cycles = 0
+        self.last_criterion = "TM"
+        return "rest"
+
+    def reconsider(self, observation):
+        self.cycles += 1
+        if self.cycles == 2:
+            self.last_criterion = "UO"
+            return OBSERVE
+        return None
+
+
+def test_reconsider_replaces_the_running_activation():
+    behaviors = {"avoid": Avoid(), "rest": Rest(), "forward": Forward()}
+    c = Controller(behaviors, Subsumption(layers=["avoid", "rest", "forward"]),
+                   [DecisionPoint("pick", Reconsidering(), (OBSERVE, "rest"), "maintenance")])
+    c.reset(0)
+    c.act({"near": 0.1})
+    assert [(ch.option, ch.criterion) for ch in c.trace.choices] == [("rest", "TM")]
+    assert c.running("rest")
+    c.act({"near": 0.1})
+    assert c.trace.choices == () and c.running("rest")
+    c.act({"near": 0.1})
+    assert [(ch.option, ch.criterion) for ch in c.trace.choices] == [(OBSERVE, "UO")]
+    assert not c.running("rest")
+    c.act({"near": 1.0})
+    assert c.trace.behavior == "forward"
