@@ -26,7 +26,7 @@ def _pyplot():
 
 
 def plot_learning_curves(attempts: Sequence[Sequence[Mapping[str, Any]]], path: str | Path, *,
-                         agent: str, criterion: int) -> Path:
+                         agent: str, criterion: int, line: str = "success") -> Path:
     """P1 Fig. 8: consecutive learning steps without failure, per trial, one line per attempt.
 
     Args:
@@ -34,13 +34,14 @@ def plot_learning_curves(attempts: Sequence[Sequence[Mapping[str, Any]]], path: 
         path: the PNG to write.
         agent: the trained agent's name, for the title.
         criterion: the success criterion (drawn as a dashed line).
+        line: what the dashed line is (``"success"``, or ``"time-out"`` for the goal stage).
     """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 4), dpi=120)
     for i, trials in enumerate(attempts):
         ax.plot(range(1, len(trials) + 1), [max(t["steps"], 1) for t in trials], lw=1,
                 marker=".", ms=3, label=f"attempt {i + 1}" if len(attempts) <= 10 else None)
-    ax.axhline(criterion, color="k", ls="--", lw=0.8, label=f"success: {criterion:,} steps")
+    ax.axhline(criterion, color="k", ls="--", lw=0.8, label=f"{line}: {criterion:,} steps")
     ax.set_yscale("log")
     ax.set_xlabel("trial")
     ax.set_ylabel("consecutive learning steps without failure")

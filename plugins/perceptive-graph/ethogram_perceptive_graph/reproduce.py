@@ -278,7 +278,8 @@ def write_report(results: Sequence[Mapping[str, Any]], stages: Sequence[str], ou
         stage = STAGES[name]
         limit = criterion if not stage.goal else max(t["steps"] for a in attempts for t in a)
         figures.append(plot_learning_curves(attempts, out / f"fig8_{name}.png", agent=name,
-                                            criterion=limit))
+                                            criterion=limit,
+                                            line="time-out" if stage.goal else "success"))
         figures.append(plot_steps_vs_nodes(attempts, out / f"fig9_{name}.png", agent=name,
                                            max_nodes=None if stage.goal else MAX_LOWER_NODES))
     md = out / "results.md"
