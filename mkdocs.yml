@@ -26,7 +26,11 @@ nav:
       - Perceptive graph (Davesne & Barret): learners/perceptive-graph.md
       - Reinforcement (Rochester): learners/reinforcement.md
   - Paper reproductions:
-      - Perceptive graph, stage 1: reproductions/perceptive-graph/stage1-paper-criterion/results.md
+      - "Foraging without learning": reproductions/foraging/results.md
+      - "Foraging evidence, per seed": reproductions/foraging/evidence.md
+      - "Perceptive graph (P1)": reproductions/perceptive-graph/README.md
+      - "Perceptive graph: stage 1 at P1's criterion": reproductions/perceptive-graph/stage1-paper-criterion/results.md
+      - "Perceptive graph: the whole protocol": reproductions/perceptive-graph/protocol/results.md
       - "Reinforcement: aliasing": reproductions/reinforcement/aliasing.md
       - "Reinforcement: multiple goals": reproductions/reinforcement/multigoal.md
       - "Reinforcement: social learning": reproductions/reinforcement/social.md
