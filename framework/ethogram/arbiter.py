@@ -53,6 +53,11 @@ class Arbiter(abc.ABC):
         for learner in self.learners().values():
             learner.feedback(reward, failure=failure)
 
+    def conclude(self, observation: Mapping[str, Any]) -> None:  # noqa: B027 - optional hook
+        """The episode ended on ``observation``: draw any conclusion it allows (no more
+        ``select`` follows). A hierarchy assigns the blame for a failure it shows.
+        """
+
     def reset(self, rng: np.random.Generator) -> None:  # noqa: B027 - optional hook
         """Forget per-trial state."""
 

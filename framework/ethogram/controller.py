@@ -165,6 +165,12 @@ class Controller:
             dp.learner.feedback(reward, failure=failure)
         self.arbiter.feedback(reward, failure=failure)
 
+    def conclude(self, observation: Mapping[str, Any]) -> None:
+        """The episode ended on ``observation`` (no more ``act``): the arbiter may learn from it
+        (a hierarchy blames a failure the final observation shows, Davesne & Barret 1999, §2.3).
+        """
+        self.arbiter.conclude(observation)
+
     def activate(self, behavior: str, seconds: float | None = None) -> None:
         """Activate alternative ``behavior`` for ``seconds`` (default: its own duration)."""
         i = self._index[behavior]

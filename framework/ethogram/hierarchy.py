@@ -196,6 +196,18 @@ class Hierarchy(Arbiter):
     def feedback(self, reward: float = 0.0, *, failure: bool = False) -> None:
         """Ignored: a hierarchy's tasks learn from their own constraints (the blame rule)."""
 
+    def conclude(self, observation: Mapping[str, Any]) -> None:
+        """The episode ended: blame a failure the final observation shows, release every task."""
+        self.blamed = self._blame(observation)
+        for task in self._path:
+            if task.learner is not None:
+                task.learner.release()
+        self._path = []
+
+    def satisfied(self, task: str, observation: Mapping[str, Any]) -> bool:
+        """Whether ``task``'s constraint holds in ``observation``."""
+        return self._tasks[task].satisfied(observation)
+
     def reset(self, rng: np.random.Generator) -> None:
         self._path = []
         self.blamed = None

@@ -189,3 +189,15 @@ def test_scene_feedback_reaches_arbiter_learners_but_not_hierarchy_tasks():
     c = Controller({"seek": Seek()}, Owning(layers=["seek"]))
     c.feedback(1.0, failure=True)
     assert low.failures == 1
+
+
+def test_the_final_observation_of_an_episode_is_blamed_too():
+    from ethogram import Controller
+
+    h, top, low = make_hierarchy(["A1"], ["seek"])
+    c = Controller({"forward": Forward(), "seek": Seek(), "wiggle": Wiggle()}, h)
+    c.reset(0)
+    c.act(OK)
+    c.conclude({**OK, "bump": True})   # the bump ended the episode: no further act()
+    assert h.blamed == "A1" and low.failures == 1 and low.releases == 1
+    assert h.satisfied("A0", OK) and not h.satisfied("A1", {**OK, "fwl": False})

@@ -354,6 +354,8 @@ class Runner:
                 controllers[agent].feedback(reward, failure="failure" in happened)
                 if term.get(agent) or trunc.get(agent):
                     ended[agent] = (int(bool(term.get(agent))), int(bool(trunc.get(agent))))
+                    if agent in obs:
+                        controllers[agent].conclude(obs[agent])
             cycle += 1
             if snapshots is not None and cycle % every == 0:
                 labels = {a: controllers[a].trace.behavior for a in live}
@@ -363,6 +365,9 @@ class Runner:
                 live = list(env.agents)
             elif term[single] or trunc[single]:
                 live = []
+        for agent in live:  # stopped by experiment.max_cycles: the last observation counts too
+            if agent in obs:
+                controllers[agent].conclude(obs[agent])
         period = min(r.controller.control_period for r in active) if active else 0.0
         metrics: dict[str, Any] = {"seed": seed, "trial": trial, "trial_seed": ts,
                                    "cycles": cycle, "sim_time": round(cycle * period, 9),
