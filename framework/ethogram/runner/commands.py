@@ -122,6 +122,17 @@ def _run_args(p: argparse.ArgumentParser) -> None:
                    help="continue the interrupted run in --out (no trial lost or run twice)")
 
 
+def _single_sets(args: argparse.Namespace, name: str) -> dict[str, Any]:
+    """``--set`` values of a command that runs one spec: one value per path."""
+    overrides = {}
+    for path, values in _sets(args):
+        if len(values) != 1:
+            raise UserError(f"--set {path}: '{name}' takes one value per path, got "
+                            f"{len(values)}; use 'ethogram sweep' for a grid")
+        overrides[path] = values[0]
+    return overrides
+
+
 @command("run", "run an experiment: trials x seeds, into a resumable run directory", _run_args)
 def _run(args: argparse.Namespace) -> int:
     from ethogram.runner.experiment import Runner
@@ -133,12 +144,7 @@ def _run(args: argparse.Namespace) -> int:
     spec = _load(args, pm)
     if args.list_paths:
         return _list_paths(spec, pm)
-    overrides = {}
-    for path, values in _sets(args):
-        if len(values) != 1:
-            raise UserError(f"--set {path}: 'run' takes one value per path, got {len(values)}; "
-                            f"use 'ethogram sweep' for a grid")
-        overrides[path] = values[0]
+    overrides = _single_sets(args, "run")
     spec = apply_overrides(spec, overrides, pm)
     if args.resume and args.out is None:
         raise UserError("--resume needs --out DIR: the directory of the run to continue")
@@ -306,11 +312,7 @@ def _compare(args: argparse.Namespace) -> int:
     spec = _load(args, pm)
     if args.list_paths:
         return _list_paths(spec, pm)
-    overrides = {}
-    for path, values in _sets(args):
-        if len(values) != 1:
-            raise UserError(f"--set {path}: 'compare' takes one value per path")
-        overrides[path] = values[0]
+    overrides = _single_sets(args, "compare")
     spec = apply_overrides(spec, overrides, pm)
     group, point = find_point(spec, args.point)
     only = [s.strip() for s in args.learners.split(",")] if args.learners else None
