@@ -207,3 +207,30 @@ def test_compare_bad_input_is_one_line(tmp_path, cli, capsys):
     assert "has a [learners.<name>] decision point, so there is nothing to compare" in \
         capsys.readouterr().err
     assert not (tmp_path / "d").exists()
+
+
+def test_compare_skips_a_learner_that_cannot_read_the_scene(tmp_path):
+    from typing import ClassVar
+
+    from ethogram import hookimpl
+    from ethogram.learners import RandomChoice
+
+    class Blind(RandomChoice):
+        name: ClassVar[str] = "blind"
+
+        def choose(self, observation):
+            return self.options[int(observation["sonar"][0]) % len(self.options)]
+
+    class Plugin:
+        @staticmethod
+        @hookimpl
+        def ethogram_register_learners(registry):
+            registry.add(Blind)
+
+    pm = FACTORY()
+    pm.add_plugin(Plugin, "blind")
+    spec = ExperimentSpec.from_toml(toy.write_specs(tmp_path, trials=1), pm)
+    group, point = find_point(spec, None)
+    serving, rejected = candidates(spec, pm, group, point)
+    assert "blind" not in serving and "random_choice" in serving
+    assert rejected["blind"].startswith("fails on this scene's observations (KeyError: 'sonar')")

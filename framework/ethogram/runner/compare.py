@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import attrs
 
@@ -98,15 +98,63 @@ def candidates(spec: ExperimentSpec, pm: PluginManager, group: str, point: str,
         names = [n for n in names if n in only]
     serving: list[str | None] = [None] if only is None or BASELINE in only else []
     rejected: dict[str, str] = {}
+    observation = None
     for name in names:
         swapped = swap_learner(spec, pm, group, point, name)
         try:
-            swapped.robots[group].spec.build(pm)
+            controller = swapped.robots[group].spec.build(pm)
         except (SpecError, UserError, ValueError, TypeError) as exc:
             rejected[name] = str(exc)
             continue
+        if observation is None:
+            observation = _first_observation(spec, pm, group)
+        problem = _probe(controller, observation)
+        if problem:
+            rejected[name] = problem
+            continue
         serving.append(name)
     return serving, rejected
+
+
+#: control cycles a candidate is tried on the scene's first observation before it is run
+PROBE_CYCLES = 20
+
+
+def _first_observation(spec: ExperimentSpec, pm: PluginManager, group: str) -> Any:
+    """What the group's first robot observes at the start of trial 0 (seed 0)."""
+    from ethogram.runner.experiment import is_parallel, make_scene, scene_kwargs
+    from ethogram.runner.schedule import parse_schedule
+
+    factory = spec.scene.resolve(pm, "scene")
+    conditions = parse_schedule(spec, pm).at(0)
+    env = make_scene(spec.scene.type, factory, scene_kwargs(spec, factory, conditions),
+                     spec.file)
+    try:
+        if is_parallel(env):
+            observations, _ = env.reset(seed=0)
+            return observations[f"{group}_0"]
+        observation, _ = env.reset(seed=0)
+        return observation
+    finally:
+        env.close()
+
+
+def _probe(controller: Any, observation: Any) -> str | None:
+    """Why the controller cannot act on the scene's observations, or ``None``.
+
+    The controller is a throw-away: it acts a few cycles and each learner is asked once.
+    """
+    controller.reset(0)
+    controller.begin_trial(0)
+    try:
+        for _ in range(PROBE_CYCLES):
+            controller.act(observation)
+        for learner in controller.learners().values():  # its moment may not come in a probe
+            learner.choose(observation)
+    except (KeyError, IndexError, TypeError, ValueError) as exc:
+        return (f"fails on this scene's observations ({type(exc).__name__}: {exc}); "
+                f"it needs other inputs")
+    return None
 
 
 def compare_jobs(spec_file: str | Path, spec: ExperimentSpec, learners: Sequence[str | None],
