@@ -40,7 +40,7 @@ def test_robot_specs_are_registered_and_build(pm, name):
         assert isinstance(learner, BehaviorHistory)
         assert learner.task_behaviors == {"searching_block": "S", "homing": "H",
                                           "drop_block": "H"}
-        assert controller.decision_points[0].when == "cycle"
+        assert controller.decision_points[0].when == "maintenance"
 
 
 @pytest.mark.parametrize("name", list(CONFIGURATIONS))
