@@ -26,6 +26,7 @@ nav:
       - Perceptive graph (Davesne & Barret): learners/perceptive-graph.md
       - Reinforcement (Rochester): learners/reinforcement.md
   - Paper reproductions:
+      - "Every learner on one foraging task": reproductions/compare/results.md
       - "Foraging without learning": reproductions/foraging/results.md
       - "Foraging evidence, per seed": reproductions/foraging/evidence.md
       - "Perceptive graph (P1)": reproductions/perceptive-graph/README.md
