@@ -84,7 +84,11 @@ def bench_learning_step(steps: int = 50_000) -> tuple[float, float] | None:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m ethogram_perceptive_graph.bench")
     parser.add_argument("--steps", type=int, default=50_000, help="learning steps to time")
+    parser.add_argument("--quick", action="store_true",
+                        help="a smoke run of 5,000 learning steps (figures are rough)")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.steps = min(args.steps, 5_000)
     decision, baseline = bench_decision()
     print(f"perceptive-graph decision (A2, 64 boxes): {decision:.2f} us, baseline table lookup "
           f"{baseline:.2f} us, ratio {decision / baseline:.1f}x")
