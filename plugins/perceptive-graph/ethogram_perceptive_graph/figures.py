@@ -46,6 +46,11 @@ def plot_learning_curves(attempts: Sequence[Sequence[Mapping[str, Any]]], path: 
     ax.set_xlabel("trial")
     ax.set_ylabel("consecutive learning steps without failure")
     ax.set_title(f"{agent}: failure-free steps per trial (cf. P1 Fig. 8)")
+    return _finish(plt, fig, ax, path)
+
+
+def _finish(plt: Any, fig: Any, ax: Any, path: str | Path) -> Path:
+    """Legend, grid, layout; save to ``path`` and close the figure."""
     ax.legend(fontsize=6, ncol=2)
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -69,13 +74,7 @@ def plot_steps_vs_nodes(attempts: Sequence[Sequence[Mapping[str, Any]]], path: s
     ax.set_xlabel("nodes in the perceptive graph")
     ax.set_ylabel("consecutive learning steps without failure")
     ax.set_title(f"{agent}: trial length against graph size (cf. P1 Fig. 9)")
-    ax.legend(fontsize=6, ncol=2)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return _finish(plt, fig, ax, path)
 
 
 def draw_graph(graph: PerceptiveGraph, path: str | Path, *, choices: Sequence[str],
