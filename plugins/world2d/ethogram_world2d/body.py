@@ -35,6 +35,7 @@ class DriveParams:
     motor_force: float
     motor_torque: float
     footprint: tuple[tuple[float, float], ...]
+    low_parts: tuple[tuple[tuple[float, float], ...], ...]
     wheel_noise: float
     latency: float
     freeze_rate: float
@@ -56,6 +57,8 @@ def drive_params(body: Body) -> DriveParams:
         motor_torque=float(getattr(body, "motor_torque", 0.0)
                            or DEFAULT_ACCELERATION * mass * radius),
         footprint=tuple(tuple(map(float, p)) for p in getattr(body, "footprint", ()) or ()),
+        low_parts=tuple(tuple(tuple(map(float, p)) for p in part)
+                        for part in getattr(body, "low_parts", ()) or ()),
         wheel_noise=float(getattr(body, "wheel_noise", 0.0)),
         latency=float(getattr(body, "latency", 0.0)),
         freeze_rate=float(getattr(body, "freeze_rate", 0.0)),
@@ -90,6 +93,10 @@ class DriveBody(Body):
     motor_torque: float = 0.0
     #: convex polygon of the footprint in the body frame (x forward), metres; empty: a circle
     footprint: tuple[tuple[float, float], ...] = ()
+    #: convex polygons in the body frame mounted below the sensors' plane (a bumper, a plough):
+    #: they collide with walls, blocks and robots like the footprint, but range sensors and
+    #: cameras look over them, so they are not part of any sensor's geometry; massless
+    low_parts: tuple[tuple[tuple[float, float], ...], ...] = ()
     #: standard deviation of the multiplicative noise on each wheel speed, per control cycle
     wheel_noise: float = 0.02
     #: seconds between a command and its effect on the wheels (rounded to control periods)

@@ -118,8 +118,11 @@ class Renderer:
             x, y, th = pose
             p = world._robot_list()[i].params
             outline = _TOUCH if touching.get(name) else _TEXT
+            c, s = math.cos(th), math.sin(th)
+            for part in p.low_parts:
+                pts = [self.px(x + c * a - s * b, y + s * a + c * b) for a, b in part]
+                pygame.draw.polygon(surf, outline, pts)
             if p.footprint:
-                c, s = math.cos(th), math.sin(th)
                 pts = [self.px(x + c * a - s * b, y + s * a + c * b) for a, b in p.footprint]
                 pygame.draw.polygon(surf, p.color, pts)
                 pygame.draw.polygon(surf, outline, pts, 2)

@@ -57,6 +57,10 @@ __all__ = ["World", "RobotHandle", "GRAVITY", "ROBOT", "BLOCK", "STATIC"]
 GRAVITY = 9.81
 #: pymunk collision types
 STATIC, ROBOT, BLOCK = 1, 2, 3
+#: pymunk shape category of a body's low parts (:attr:`DriveBody.low_parts`): they collide
+#: with everything, but sensor rays (the reference queries) leave them out
+LOW_PART_CATEGORY = 0b10
+_SENSED = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ LOW_PART_CATEGORY)
 
 _BODY_FIELDS = (pymunk.batch.BodyFields.ANGLE | pymunk.batch.BodyFields.POSITION
                 | pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY)
@@ -317,6 +321,13 @@ class World:
             gear.max_bias = 0.0
             gear.max_force = p.motor_torque
             space.add(b, shp, control, pivot, gear)
+            for part in p.low_parts:
+                low = pymunk.Poly(b, raycast.counter_clockwise(part))
+                low.friction = shp.friction
+                low.elasticity = 0.0
+                low.collision_type = ROBOT
+                low.filter = pymunk.ShapeFilter(group=i + 1, categories=LOW_PART_CATEGORY)
+                space.add(low)
             r.pm_body, r.control, r.shape = b, control, shp
         self._blocks = []
         n_robots = len(self._robots)
@@ -693,7 +704,8 @@ class World:
         a = th + angle
         end = (ox + length * math.cos(a), oy + length * math.sin(a))
         hit = self._space.segment_query_first((ox, oy), end, 0.0,
-                                              pymunk.ShapeFilter(group=index + 1))
+                                              pymunk.ShapeFilter(group=index + 1,
+                                                                 mask=_SENSED.mask))
         return None if hit is None else hit.alpha * length
 
     def reference_sight(self, ax: float, ay: float, bx: float, by: float, skip1: int,
@@ -707,7 +719,7 @@ class World:
             elif slot >= len(self._robots):
                 bodies.add(self._blocks[slot - len(self._robots)])
         best = None
-        for info in self._space.segment_query((ax, ay), (bx, by), 0.0, pymunk.ShapeFilter()):
+        for info in self._space.segment_query((ax, ay), (bx, by), 0.0, _SENSED):
             if info.shape is None or info.shape.body in bodies:
                 continue
             if best is None or info.alpha < best:

@@ -52,7 +52,11 @@ def body(kind):
     if kind == "polygon":
         return ProbeBody(mounted=sensors, radius=0.13,
                          footprint=((-0.1, -0.08), (0.1, -0.08), (0.12, 0.0), (0.1, 0.08),
-                                    (-0.1, 0.08)))
+                                    (-0.1, 0.08)),
+                         # arms below the sensors' plane: no ray of either path may see them
+                         low_parts=(((0.1, 0.06), (0.25, 0.06), (0.25, 0.08), (0.1, 0.08)),
+                                    ((0.1, -0.08), (0.25, -0.08), (0.25, -0.06),
+                                     (0.1, -0.06))))
     return ProbeBody(mounted=sensors, radius=0.1)
 
 

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from ethogram import Command
-from ethogram_world2d import ContactSensor, World
+from ethogram_world2d import ContactSensor, InfraredSensor, World
+from ethogram_world2d.models import ir_response
 from ethogram_world2d.testing import ProbeBody, box_arena
 
 
@@ -63,6 +64,29 @@ def test_driving_into_a_wall_stops_the_robot_and_fires_contact():
     for _ in range(5):
         world.step([Command(-0.3, -0.3)])
     assert world.observe()["r"]["bump"] == 0 and world.touching("r") == ()
+
+
+def test_low_parts_collide_but_sensors_look_over_them():
+    # a plough 15 cm ahead of a 10 cm robot: the wall stops the plough, the bumper touches
+    plough = (((0.05, -0.1), (0.25, -0.1), (0.25, 0.1), (0.05, 0.1)),)
+    world = world_with(pose=(2.3, 1.0, 0.0), low_parts=plough)
+    for _ in range(30):
+        world.step([Command(0.3, 0.3)])
+    assert world.pose("r").x == pytest.approx(3.0 - 0.25, abs=0.005)
+    assert world.touching("r") == (("wall", -1),)
+    other = World(box_arena(3.0, 2.0))
+    other.add_robot("r", ProbeBody(mounted={"ir": InfraredSensor(mounts=[(0.1, 0.0, 0.0)],
+                                                                 d_max=0.5)},
+                                   low_parts=plough, wheel_noise=0.0), (1.0, 1.0, 0.0))
+    other.add_robot("s", ProbeBody(mounted={"ir": InfraredSensor(mounts=[(0.1, 0.0, 0.0)],
+                                                                 d_max=0.5, noise_rel=0.0,
+                                                                 noise_abs=0.0)},
+                                   wheel_noise=0.0), (1.6, 1.0, math.pi))
+    other.reset(0)
+    # s looks at r: its ray passes over r's plough (0.25 m ahead of r) to r's body at 0.1 m
+    seen = other.observe()["s"]["ir"][0]
+    assert seen == ir_response(1.5 - 1.1, 0.01, 0.5, 1023.0, 0.0, 0.0, 0.0)
+    assert seen == other.observe(reference=True)["s"]["ir"][0]
 
 
 def test_pushing_moves_a_block_and_it_stops_when_no_longer_pushed():
