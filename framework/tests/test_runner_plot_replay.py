@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -126,13 +125,31 @@ def test_replay_bad_input_is_one_line_exit_2(run, tmp_path, monkeypatch, capsys,
     assert err.count("\n") == 1 and re.search(message, err), err
 
 
-def test_mp4_without_an_ffmpeg_plugin_says_what_to_install(run, pm, tmp_path):
-    if importlib.util.find_spec("imageio_ffmpeg") or importlib.util.find_spec("av"):
-        out = replay(run, 1, tmp_path / "t.mp4", pm=pm)
-        assert out.stat().st_size > 0
-    else:
-        with pytest.raises(UserError, match="needs an ffmpeg plugin.*pip install imageio-ffmpeg"):
-            replay(run, 1, tmp_path / "t.mp4", pm=pm)
+def test_mp4_without_an_ffmpeg_plugin_says_what_to_install(run, pm, tmp_path, monkeypatch):
+    from ethogram.runner import replay as replay_module
+
+    monkeypatch.setattr(replay_module, "_has", lambda module: False)
+    with pytest.raises(UserError, match="needs an ffmpeg plugin.*pip install imageio-ffmpeg"):
+        replay(run, 1, tmp_path / "t.mp4", pm=pm)
+    assert not (tmp_path / "t.mp4").exists()
+
+
+def test_replay_writes_an_mp4_with_every_frame(run, pm, tmp_path):
+    pytest.importorskip("imageio_ffmpeg", reason="the [mp4] extra (in the dev group) is needed")
+    import imageio.v2 as iio2
+
+    frames, _ = render_frames(run, 1, pm=pm)
+    out = replay(run, 1, tmp_path / "t.mp4", fps=20, pm=pm)
+    reader = iio2.get_reader(out)
+    try:
+        video = [np.asarray(f) for f in reader]
+        assert reader.get_meta_data()["fps"] == pytest.approx(20)
+    finally:
+        reader.close()
+    height, width = frames[0].shape[0] // 2 * 2, frames[0].shape[1] // 2 * 2
+    assert len(video) == len(frames) and video[0].shape[:2] == (height, width)
+    # lossy, but the picture is the same: mean absolute error of a few levels out of 255
+    assert np.abs(video[0].astype(float) - frames[0][:height, :width, :3]).mean() < 8
 
 
 def test_recording_needs_a_scene_that_can_snapshot(tmp_path, pm):
