@@ -670,3 +670,114 @@ def gather(bodies, slot_row, pose, velocities):
         velocities[row, 0] = bodies[row, 3]
         velocities[row, 1] = bodies[row, 4]
         velocities[row, 2] = bodies[row, 5]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def darkness(px, py, reg_kind, reg_geom, reg_dark, reg_start, reg_pts):
+    """Darkness of the floor at ``(px, py)``: the darkest region holding the point, else 0.
+
+    The arithmetic is :meth:`ethogram_world2d.arena.Shape.contains`'s, in its order.
+    ``reg_kind[g]``: 0 circle, 1 box, 2 polygon; ``reg_geom[g] = (x, y, cos theta,
+    sin theta, w / 2 or radius, h / 2)``; a polygon's points (its own frame) are
+    ``reg_pts[reg_start[g]:reg_start[g + 1]]``.
+    """
+    v = 0.0
+    for g in range(reg_kind.shape[0]):
+        if not reg_dark[g] > v:
+            continue
+        dx = px - reg_geom[g, 0]
+        dy = py - reg_geom[g, 1]
+        kind = reg_kind[g]
+        if kind == 0:
+            r = reg_geom[g, 4]
+            inside = dx * dx + dy * dy <= r * r
+        else:
+            c = reg_geom[g, 2]
+            s = reg_geom[g, 3]
+            lx = c * dx + s * dy
+            ly = -s * dx + c * dy
+            if kind == 1:
+                inside = abs(lx) <= reg_geom[g, 4] and abs(ly) <= reg_geom[g, 5]
+            else:
+                inside = False
+                p0 = reg_start[g]
+                p1 = reg_start[g + 1]
+                j = p1 - 1
+                for i in range(p0, p1):
+                    xi = reg_pts[i, 0]
+                    yi = reg_pts[i, 1]
+                    xj = reg_pts[j, 0]
+                    yj = reg_pts[j, 1]
+                    if (yi > ly) != (yj > ly) and lx < (xj - xi) * (ly - yi) / (yj - yi) + xi:
+                        inside = not inside
+                    j = i
+        if inside:
+            v = reg_dark[g]
+    return v
+
+
+@numba.njit(cache=True, error_model="numpy")
+def floor(pose, trig, fl_robot, fl_mount, fl_noise, fl_key, reg_kind, reg_geom, reg_dark,
+          reg_start, reg_pts, step, out, first):
+    """Floor-darkness sensors: ``out[first + f]`` is sensor ``f``'s reading (before float32),
+    as :meth:`ethogram_world2d.FloorSensor.read` computes it. Needs :func:`prepare`'s
+    ``trig`` for this step."""
+    for f in range(fl_robot.shape[0]):
+        r = fl_robot[f]
+        c = trig[r, 0]
+        s = trig[r, 1]
+        mx = fl_mount[f, 0]
+        my = fl_mount[f, 1]
+        v = darkness(pose[r, 0] + c * mx - s * my, pose[r, 1] + s * mx + c * my, reg_kind,
+                     reg_geom, reg_dark, reg_start, reg_pts)
+        v += fl_noise[f] * normal(fl_key[f], step, 0)
+        out[first + f] = min(1.0, max(0.0, v))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def touches(pose, ct_robot, ct_arc, touch_n, touch_pt, bump, out):
+    """Contact sensors: ``out[k]`` is 1 when sensor ``k`` reads a contact, as
+    :meth:`ethogram_world2d.World.touched` decides; ``ct_arc[k] = (bearing, arc)``."""
+    two_pi = 2 * math.pi
+    for k in range(ct_robot.shape[0]):
+        i = ct_robot[k]
+        n = touch_n[i]
+        bearing = ct_arc[k, 0]
+        arc = ct_arc[k, 1]
+        if arc >= two_pi:
+            out[k] = 1 if (n > 0 or bump[i] != 0) else 0
+            continue
+        out[k] = 0
+        x = pose[i, 0]
+        y = pose[i, 1]
+        th = pose[i, 2]
+        half = arc / 2
+        for j in range(n):
+            rel = (math.atan2(touch_pt[i, j, 1] - y, touch_pt[i, j, 0] - x) - th - bearing
+                   + math.pi) % two_pi - math.pi
+            if -half <= rel <= half:
+                out[k] = 1
+                break
+
+
+@numba.njit(cache=True, error_model="numpy")
+def observe(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
+            edges, pbound, circ_body, circ_local, wcirc, trig, box, out_dist, out_hit,
+            rd_first, rd_count, rd_cone, rd_sensor, rd_index, s_model, s_params, s_key,
+            cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise, cam_key, cam_miss,
+            cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, fl_robot, fl_mount, fl_noise,
+            fl_key, reg_kind, reg_geom, reg_dark, reg_start, reg_pts, ct_robot, ct_arc,
+            touch_n, touch_pt, bump, step, out, cams, contact):
+    """Every batched reading of a step in one call: :func:`sense` (range readings into
+    ``out[:len(rd_first)]``), :func:`camera` (``cams``), :func:`floor` (``out`` after the
+    range readings) and :func:`touches` (``contact``)."""
+    sense(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
+          edges, pbound, circ_body, circ_local, wcirc, trig, box, out_dist, out_hit, rd_first,
+          rd_count, rd_cone, rd_sensor, rd_index, s_model, s_params, s_key, step, out)
+    if cam_robot.shape[0] > 0:
+        camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise, cam_key,
+               cam_miss, cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, poly_body,
+               poly_start, edges, pbound, circ_body, circ_local, wcirc, trig, box, step, cams)
+    floor(pose, trig, fl_robot, fl_mount, fl_noise, fl_key, reg_kind, reg_geom, reg_dark,
+          reg_start, reg_pts, step, out, rd_first.shape[0])
+    touches(pose, ct_robot, ct_arc, touch_n, touch_pt, bump, contact)

@@ -120,10 +120,10 @@ class Shape:
 
     def contains(self, x: float, y: float) -> bool:
         """Whether the point ``(x, y)`` lies inside (or on) the shape."""
-        if self.kind == "circle":
-            return (x - self.x) ** 2 + (y - self.y) ** 2 <= self.radius * self.radius
-        c, s = math.cos(self.theta), math.sin(self.theta)
         dx, dy = x - self.x, y - self.y
+        if self.kind == "circle":
+            return dx * dx + dy * dy <= self.radius * self.radius
+        c, s = math.cos(self.theta), math.sin(self.theta)
         lx, ly = c * dx + s * dy, -s * dx + c * dy
         if self.kind == "box":
             return abs(lx) <= self.w / 2 and abs(ly) <= self.h / 2

@@ -18,7 +18,13 @@ from typing import TYPE_CHECKING, Any
 import attrs
 import numpy as np
 
-from ethogram_world2d.sensors import RAW_MODEL, BlobCamera, ContactSensor, RangeSensor
+from ethogram_world2d.sensors import (
+    RAW_MODEL,
+    BlobCamera,
+    ContactSensor,
+    FloorSensor,
+    RangeSensor,
+)
 
 if TYPE_CHECKING:
     from ethogram_world2d.world import World
@@ -90,7 +96,30 @@ class GeometryBuilder:
 
 
 # observation entry kinds
-_RAYS, _CAMERA, _RAW, _READ, _TOUCH = 0, 1, 2, 3, 4
+_RAYS, _CAMERA, _RAW, _READ, _TOUCH, _FLOOR = 0, 1, 2, 3, 4, 5
+#: floor region shapes, as the kernel codes them
+_REGION_KINDS = {"circle": 0, "box": 1, "polygon": 2}
+
+
+def _regions(world: World) -> dict[str, np.ndarray]:
+    """The arena's floor regions as :func:`._kernels.darkness` reads them."""
+    kind, geom, dark, start, pts = [], [], [], [0], []
+    for region in world.arena.regions:
+        sd = region.shape
+        kind.append(_REGION_KINDS[sd.kind])
+        # cos and sin computed here as Shape.contains computes them, so that both paths agree
+        geom.append((sd.x, sd.y, math.cos(sd.theta), math.sin(sd.theta),
+                     sd.radius if sd.kind == "circle" else sd.w / 2, sd.h / 2))
+        dark.append(region.darkness)
+        if sd.kind == "polygon":
+            pts.extend(sd.points)
+        start.append(len(pts))
+    f = np.float64
+    return dict(reg_kind=np.array(kind, dtype=np.int64),
+                reg_geom=np.array(geom, dtype=f).reshape(-1, 6),
+                reg_dark=np.array(dark, dtype=f),
+                reg_start=np.array(start, dtype=np.int64),
+                reg_pts=np.array(pts, dtype=f).reshape(-1, 2))
 
 
 @attrs.define
@@ -122,23 +151,42 @@ class SensorPlan:
     tgt_xy: np.ndarray
     tgt_r: np.ndarray
     tgt_cls: np.ndarray
+    #: floor-darkness sensors: robot, mount ``(x, y)``, noise sd, noise key
+    fl_robot: np.ndarray
+    fl_mount: np.ndarray
+    fl_noise: np.ndarray
+    fl_key: np.ndarray
+    #: the arena's floor regions (:func:`_regions`)
+    reg_kind: np.ndarray
+    reg_geom: np.ndarray
+    reg_dark: np.ndarray
+    reg_start: np.ndarray
+    reg_pts: np.ndarray
+    #: contact sensors: robot, ``(bearing, arc)``
+    ct_robot: np.ndarray
+    ct_arc: np.ndarray
     classes: tuple[str, ...]
-    #: per robot: (name, [(key, kind, start, stop, sensor, handle, noise key), ...])
+    #: per robot: (name, [(key, kind, start, stop, sensor, handle, noise key), ...]); floor
+    #: readings are at ``start`` among the range readings, contacts at ``start`` of theirs
     entries: list[tuple[str, list[tuple[Any, ...]]]]
     out_dist: np.ndarray
     out_hit: np.ndarray
     #: per robot, the entries split by kind for :meth:`observe`:
-    #: (name, [(key, start, stop)] of rays, [(key, start, stop)] of cameras,
-    #: [(key, robot)] of all-round contact sensors, [entry] others)
+    #: (name, [(key, start, stop)] of range and floor readings, [(key, start, stop)] of
+    #: cameras, [(key, index)] of contact sensors, [entry] others)
     rows: list[tuple[str, list, list, list, list]] = attrs.field(init=False)
+    _n_readings: int = attrs.field(init=False, default=0)
+    _n_cam_rows: int = attrs.field(init=False, default=0)
 
     def __attrs_post_init__(self) -> None:
         self.rows = [
-            (name, [(e[0], e[2], e[3]) for e in mine if e[1] == _RAYS],
+            (name, [(e[0], e[2], e[3]) for e in mine if e[1] in (_RAYS, _FLOOR)],
              [(e[0], e[2], e[3]) for e in mine if e[1] == _CAMERA],
              [(e[0], e[2]) for e in mine if e[1] == _TOUCH],
              [e for e in mine if e[1] in (_RAW, _READ)])
             for name, mine in self.entries]
+        self._n_readings = len(self.rd_first) + len(self.fl_robot)
+        self._n_cam_rows = int(self.cam_off[-1])
 
     @classmethod
     def build(cls, world: World) -> SensorPlan:
@@ -164,6 +212,8 @@ class SensorPlan:
         rd_first, rd_count, rd_sensor, rd_index, rd_cone = [], [], [], [], []
         s_model, s_params, s_key = [], [], []
         cams: list[tuple[int, BlobCamera, int]] = []
+        floors: list[tuple[int, FloorSensor, int, Any]] = []
+        contacts: list[tuple[int, ContactSensor]] = []
         entries = []
         n_rows = 0
         for i, rob in enumerate(robots):
@@ -204,8 +254,13 @@ class SensorPlan:
                     mine.append((key, _CAMERA, n_rows, n_rows + len(sensor.classes), sensor,
                                  rob.handle, nkey))
                     n_rows += len(sensor.classes)
-                elif isinstance(sensor, ContactSensor) and sensor.arc >= 2 * math.pi:
-                    mine.append((key, _TOUCH, i, 0, sensor, rob.handle, nkey))  # all round
+                elif isinstance(sensor, ContactSensor) and type(sensor).read is ContactSensor.read:
+                    mine.append((key, _TOUCH, len(contacts), 0, sensor, rob.handle, nkey))
+                    contacts.append((i, sensor))
+                elif isinstance(sensor, FloorSensor) and type(sensor).read is FloorSensor.read:
+                    entry = [key, _FLOOR, len(floors), 0, sensor, rob.handle, nkey]
+                    mine.append(entry)  # start and stop: once the range readings are counted
+                    floors.append((i, sensor, nkey, entry))
                 else:
                     mine.append((key, _READ, 0, 0, sensor, rob.handle, nkey))
             entries.append((rob.name, mine))
@@ -218,6 +273,11 @@ class SensorPlan:
                 cam_row[k, cindex[c]] = row
                 cam_miss[k, cindex[c]] = cam.miss.get(c, 0.0)
             offs.append(offs[-1] + len(cam.classes))
+        for k, (_i, _sensor, _key, entry) in enumerate(floors):
+            entry[2] = len(rd_first) + k
+            entry[3] = len(rd_first) + k + 1
+        for _name, mine in entries:
+            mine[:] = [tuple(e) for e in mine]
         f = np.float64
         return cls(
             ray_robot=np.array(ray_robot, dtype=np.int64),
@@ -245,6 +305,14 @@ class SensorPlan:
             tgt_xy=np.array([(t[1], t[2]) for t in targets], dtype=f).reshape(-1, 2),
             tgt_r=np.array([t[3] for t in targets], dtype=f),
             tgt_cls=np.array([cindex[t[4]] for t in targets], dtype=np.int64),
+            fl_robot=np.array([fl[0] for fl in floors], dtype=np.int64),
+            fl_mount=np.array([tuple(fl[1].mount) for fl in floors], dtype=f).reshape(-1, 2),
+            fl_noise=np.array([fl[1].noise_sd for fl in floors], dtype=f),
+            fl_key=np.array([fl[2] for fl in floors], dtype=np.int64),
+            **_regions(world),
+            ct_robot=np.array([c[0] for c in contacts], dtype=np.int64),
+            ct_arc=np.array([(c[1].bearing, c[1].arc) for c in contacts],
+                            dtype=f).reshape(-1, 2),
             classes=tuple(classes),
             entries=entries,
             out_dist=np.zeros(len(ray_robot)),
@@ -265,41 +333,32 @@ class SensorPlan:
         return out
 
     def observe(self, world: World) -> dict[str, dict[str, Any]]:
-        _kernels = world._k
         g = world._geometry
-        pose = world.pose_array
         step = world.steps
-        readings = np.empty(len(self.rd_first))
-        if len(self.ray_robot):
-            _kernels.sense(pose, self.ray_robot, self.ray_local, self.ray_range, g.poly_body,
-                           g.poly_start, g.poly_local, g.wverts, g.edges, g.pbound,
-                           g.circ_body, g.circ_local, g.wcirc, g.trig, g.box,
-                           self.out_dist, self.out_hit, self.rd_first, self.rd_count,
-                           self.rd_cone, self.rd_sensor, self.rd_index, self.s_model,
-                           self.s_params, self.s_key, step, readings)
-        else:
-            _kernels.prepare(pose, g.poly_body, g.poly_start, g.poly_local, g.wverts, g.edges,
-                             g.pbound, g.circ_body, g.circ_local, g.wcirc, g.trig)
+        readings = np.empty(self._n_readings)
+        cams = np.empty((self._n_cam_rows, 4))
+        contact = np.empty(len(self.ct_robot), dtype=np.int64)
+        world._k.observe(
+            world.pose_array, self.ray_robot, self.ray_local, self.ray_range, g.poly_body,
+            g.poly_start, g.poly_local, g.wverts, g.edges, g.pbound, g.circ_body, g.circ_local,
+            g.wcirc, g.trig, g.box, self.out_dist, self.out_hit, self.rd_first, self.rd_count,
+            self.rd_cone, self.rd_sensor, self.rd_index, self.s_model, self.s_params,
+            self.s_key, self.cam_robot, self.cam_mount, self.cam_fov, self.cam_range,
+            self.cam_noise, self.cam_dnoise, self.cam_key, self.cam_miss, self.cam_row,
+            self.cam_off, self.tgt_body, self.tgt_xy, self.tgt_r, self.tgt_cls, self.fl_robot,
+            self.fl_mount, self.fl_noise, self.fl_key, self.reg_kind, self.reg_geom,
+            self.reg_dark, self.reg_start, self.reg_pts, self.ct_robot, self.ct_arc,
+            world._touch_n, world._touch_pt, world._bump, step, readings, cams, contact)
         r32 = readings.astype(np.float32)
-        n_rows = int(self.cam_off[-1])
-        if n_rows:
-            cams = np.empty((n_rows, 4))
-            _kernels.camera(pose, self.cam_robot, self.cam_mount, self.cam_fov, self.cam_range,
-                            self.cam_noise, self.cam_dnoise, self.cam_key, self.cam_miss,
-                            self.cam_row, self.cam_off, self.tgt_body, self.tgt_xy, self.tgt_r,
-                            self.tgt_cls, g.poly_body, g.poly_start, g.edges, g.pbound,
-                            g.circ_body, g.circ_local, g.wcirc, g.trig, g.box, step, cams)
-            c32 = cams.astype(np.float32)
-        else:
-            c32 = None
-        touching = (world._touch_n + world._bump).tolist()
+        c32 = cams.astype(np.float32)
+        touching = contact.tolist()
         out = {}
         for name, rays, cameras, touches, others in self.rows:
             d = {key: r32[a:b] for key, a, b in rays}
             for key, a, b in cameras:
                 d[key] = c32[a:b]
-            for key, i in touches:  # an all-round bumper: is anything touching?
-                d[key] = 1 if touching[i] else 0
+            for key, k in touches:
+                d[key] = touching[k]
             for key, kind, a, b, sensor, handle, nkey in others:
                 if kind == _RAW:
                     d[key] = sensor.respond(

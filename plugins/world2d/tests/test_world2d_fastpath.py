@@ -110,3 +110,53 @@ def test_sensor_read_on_a_handle_is_the_reference_path():
         for key, sensor in handle.body.sensors().items():
             assert np.allclose(np.asarray(sensor.read(handle), float),
                                np.asarray(obs[name][key], float), atol=1e-6)
+
+
+FLOOR_REGIONS = [
+    {"name": "grey", "kind": "floor", "shape": "box", "x": 1.0, "y": 1.0, "w": 1.2, "h": 0.6,
+     "theta": 0.5, "darkness": 0.4},
+    {"name": "black", "kind": "dark", "shape": "circle", "x": 1.3, "y": 1.2, "radius": 0.35},
+    {"name": "tape", "kind": "dark", "shape": "polygon", "x": 2.2, "y": 2.1, "theta": -0.7,
+     "points": [[-0.3, -0.2], [0.35, -0.1], [0.2, 0.3], [-0.25, 0.25]], "darkness": 0.7},
+]
+
+
+def floor_world(seed):
+    rng = np.random.default_rng(seed)
+    world = World(box_arena(3.0, 3.0, regions=FLOOR_REGIONS))
+    for i in range(5):
+        sensors = {
+            "floor": FloorSensor(mount=(0.08, 0.02 * i), noise_sd=0.1 * (i % 3)),
+            "front": ContactSensor(bearing=0.2 * i, arc=math.radians(40 + 30 * i)),
+            "bump": ContactSensor(),
+        }
+        world.add_robot(f"r{i}", ProbeBody(mounted=sensors, radius=0.1),
+                        (rng.uniform(0.2, 2.8), rng.uniform(0.2, 2.8), rng.uniform(-3, 3)))
+    world.reset(seed)
+    return world, rng
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_batched_floor_and_contact_sensors_equal_the_reference_bit_for_bit(seed):
+    world, rng = floor_world(seed)
+    levels, touches = set(), {"front": set(), "bump": set()}
+    for step in range(120):
+        if step % 10 == 0:  # scattered over every region, some against the walls
+            for k, name in enumerate(world.robots):
+                x, y = rng.uniform(0.2, 2.8), rng.uniform(0.2, 2.8)
+                if k % 2:
+                    x = 0.12
+                world.set_pose(name, (x, y, rng.uniform(-3.2, 3.2)))
+        world.step([Command(*rng.uniform(-0.1, 0.5, 2)) for _ in world.robots])
+        fast, slow = world.observe(), world.observe(reference=True)
+        for name in world.robots:
+            for key in ("floor", "front", "bump"):
+                a, b = np.asarray(fast[name][key]), np.asarray(slow[name][key])
+                assert a.dtype == b.dtype and a.shape == b.shape, (name, key)
+                assert np.array_equal(a, b), (name, key, a, b)
+            touches["front"].add(int(fast[name]["front"]))
+            touches["bump"].add(int(fast[name]["bump"]))
+            x, y, th = world.pose_tuple(world.robots.index(name))
+            levels.add(world.darkness_at(x + 0.08 * math.cos(th), y + 0.08 * math.sin(th)))
+    assert levels >= {0.0, 0.4, 1.0}  # the sensors did read bare, grey and black floor
+    assert touches == {"front": {0, 1}, "bump": {0, 1}}  # and contacts, in and out of the arc
