@@ -444,6 +444,11 @@ class Avoidance(Behavior):
     #: turning wheel speed (m/s) and forward speed while veering (m/s)
     turn_speed: float = 0.25
     veer_speed: float = 0.08
+    #: while a block is pushed: forward speed (m/s) and turn rate (rad/s) of the arc it turns
+    #: away on instead, one the Pioneer's cradle holds the block through (a 0.36 m radius;
+    #: turning in place or veering at 1.5 rad/s would leave the block behind)
+    carry_speed: float = 0.2
+    carry_turn: float = 0.55
     #: the robot's control period, seconds
     period: float = 0.1
     _direction: float = attrs.field(init=False, default=0.0)
@@ -461,6 +466,8 @@ class Avoidance(Behavior):
                        -1.0: Command(self.turn_speed, -self.turn_speed)}
         w = 2 * self.turn_speed / WHEEL_BASE
         self._veers = {1.0: _drive(self.veer_speed, w), -1.0: _drive(self.veer_speed, -w)}
+        self._carries = {1.0: _drive(self.carry_speed, self.carry_turn),
+                         -1.0: _drive(self.carry_speed, -self.carry_turn)}
 
     def reset(self, rng: np.random.Generator) -> None:
         self._rng = rng
@@ -497,6 +504,8 @@ class Avoidance(Behavior):
                 self._direction = 1.0
             else:
                 self._direction = _away(s, mask, self._rng, self.tie)
+        if observation["block_in_front"]:
+            return self._carries[self._direction]
         if front or (left and right):
             return self._turns[self._direction]
         return self._veers[self._direction]

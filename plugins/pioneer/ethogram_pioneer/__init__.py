@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ethogram_pioneer.body import (
     FREEZE_DURATION,
+    PIONEER_CRADLE,
     PIONEER_FOOTPRINT,
     PIONEER_SONAR_ANGLES,
     PIONEER_SONAR_MOUNTS,
@@ -13,6 +14,7 @@ from ethogram_pioneer.body import (
 
 __all__ = [
     "FREEZE_DURATION",
+    "PIONEER_CRADLE",
     "PIONEER_FOOTPRINT",
     "PIONEER_SONAR_ANGLES",
     "PIONEER_SONAR_MOUNTS",

@@ -23,6 +23,7 @@ from ethogram_world2d import BlobCamera, ContactSensor, DriveBody, SonarSensor
 __all__ = [
     "PioneerBody",
     "PIONEER_FOOTPRINT",
+    "PIONEER_CRADLE",
     "PIONEER_SONAR_ANGLES",
     "PIONEER_SONAR_MOUNTS",
     "SENSE_ACT_DELAY",
@@ -36,6 +37,18 @@ FREEZE_DURATION = 1.0
 #: footprint in the body frame (x forward), metres: 45 cm long, 36 cm wide, chamfered nose
 PIONEER_FOOTPRINT = (
     (-0.2, -0.18), (0.17, -0.18), (0.225, -0.1), (0.225, 0.1), (0.17, 0.18), (-0.2, 0.18),
+)
+#: the low front cradle (a plough of two short arms below the sensors' plane), body frame,
+#: metres: each arm runs from the chamfer (x = 0.17) to a tip 10.5 cm ahead of the nose, its
+#: inner face 10.5 cm off the axis (a 21 cm pocket for P2's 15 cm blocks), flaring 4 cm
+#: outwards at the tip to catch a block met off-centre. P2's Pioneer had no gripper and pushed
+#: the block (sec. 3); the shape of its front is not described. Without the cradle a block
+#: pushed by the flat nose slides off when the robot turns faster than about 0.1 rad/s; with
+#: it, a block stays through 0.8 rad/s at 0.25 m/s (plugin README, "Deviations and choices").
+#: The sonars and the camera look over the arms (``DriveBody.low_parts``).
+PIONEER_CRADLE = (
+    ((0.17, 0.105), (0.31, 0.105), (0.33, 0.145), (0.17, 0.175)),
+    ((0.17, -0.175), (0.33, -0.145), (0.31, -0.105), (0.17, -0.105)),
 )
 #: sonar axes, degrees from the heading, in reading order: left side, the five front
 #: transducers from left to right (15 degrees apart), right side
@@ -71,6 +84,8 @@ class PioneerBody(DriveBody):
     max_wheel_speed: float = 0.6
     mass: float = 8.0
     footprint: tuple[tuple[float, float], ...] = PIONEER_FOOTPRINT
+    #: the front cradle (:data:`PIONEER_CRADLE`); ``()`` for the bare flat nose
+    low_parts: tuple[tuple[tuple[float, float], ...], ...] = PIONEER_CRADLE
     wheel_noise: float = 0.03
     latency: float = SENSE_ACT_DELAY
     #: freezes per second; 0 switches them off (the paper gives no rate)
