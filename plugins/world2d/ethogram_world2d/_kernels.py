@@ -601,14 +601,14 @@ def control(cmd, queue, lat, head, freeze_left, freeze_len, freeze_p, applied, u
 
 
 @numba.njit(cache=True, error_model="numpy")
-def contacts(ints, floats, ids, slots, n_robots, n_slots, first, final, touch_n, touch_pt,
-             touch_other, bump, block_bump):
+def contacts(ints, floats, rows, ids, slots, n_robots, n_slots, first, final, touch_n,
+             touch_pt, touch_other, bump, block_bump):
     """Fold one physics sub-step's contacts into the robots' contact state.
 
     ``ints`` rows are pymunk arbiters ``(body A id, body B id, is first contact, contact
     count)`` and ``floats`` rows ``(point on A x, y, point on B x, y)``
-    (``pymunk.batch.get_space_arbiters``); ``ids`` (sorted) and ``slots`` map body ids to body
-    slots (absent: static). ``bump[i]`` / ``block_bump[i]`` become 1 when a contact of robot
+    (``pymunk.batch.get_space_arbiters``), of which the first ``rows`` are read; ``ids``
+    (sorted) and ``slots`` map body ids to body slots (absent: static). ``bump[i]`` / ``block_bump[i]`` become 1 when a contact of robot
     ``i`` (with a block) began in this sub-step; ``first`` clears them (the first sub-step of a
     control period). On the ``final`` sub-step ``touch_*`` record what each robot touches:
     up to ``touch_pt.shape[1]`` contact points and the slot of the other body (-1: static).
@@ -620,7 +620,7 @@ def contacts(ints, floats, ids, slots, n_robots, n_slots, first, final, touch_n,
     if final:
         for i in range(n_robots):
             touch_n[i] = 0
-    for k in range(ints.shape[0]):
+    for k in range(rows):
         if ints[k, 3] <= 0:
             continue
         sa = -1

@@ -102,6 +102,116 @@ class _Stepper:
             pass
 
 
+class _Batch:
+    """pymunk's batch API (``pymunk.batch``) without its per-call Python overhead.
+
+    ``pymunk.batch``'s functions allocate a ``pmBatchedData`` per call, and reading its
+    buffers back costs two ``np.frombuffer`` views more; together about 10 us per step, more
+    than the physics. Here the batched-data structs are made once per reset and their arrays
+    point at numpy arrays of this class, sized for the most records a call can produce (one
+    per body; one per pair of shapes that may touch, for the arbiters) so that pymunk never
+    grows them, and each call is one C call into the same iterator functions pymunk uses.
+    Falls back to ``pymunk.batch`` where pymunk's internals differ (``fast`` is then False).
+    """
+
+    #: spare elements past the most a call writes: pymunk grows an array (``realloc``, fatal
+    #: on numpy's memory) as soon as fewer than three elements are free
+    SLACK = 16
+
+    def __init__(self, space: pymunk.Space, n_bodies: int) -> None:
+        self.space = space
+        self.bodies = self._array(n_bodies, 6, np.float64)
+        self.velocities = self._array(n_bodies, 3, np.float64)
+        dynamic = sum(1 for s in space.shapes if s.body.body_type != pymunk.Body.STATIC)
+        # one cached arbiter per pair of shapes, and never two static shapes
+        pairs = dynamic * (dynamic - 1) // 2 + dynamic * (len(space.shapes) - dynamic)
+        self.arb_ints = self._array(pairs, 4, np.int64)
+        self.arb_floats = self._array(pairs, 4, np.float64)
+        self.fast = False
+        try:
+            self._setup()
+            self.fast = True
+        except (ImportError, AttributeError, TypeError):
+            self._get_buf = pymunk.batch.Buffer()
+            self._arb_buf = pymunk.batch.Buffer()
+            self._set_buf = pymunk.batch.Buffer()
+            self._set_buf.set_float_buf(self.velocities)
+
+    @classmethod
+    def _array(cls, rows: int, width: int, dtype: Any) -> np.ndarray:
+        """A ``(rows, width)`` view at the start of a buffer with :attr:`SLACK` spare
+        elements (its ``base``, which pymunk is given)."""
+        return np.zeros(rows * width + cls.SLACK, dtype=dtype)[:rows * width].reshape(rows,
+                                                                                     width)
+
+    def _setup(self) -> None:
+        from pymunk._chipmunk import ffi, lib
+
+        keep = []
+
+        def batched(fields: Any, floats: np.ndarray, ints: np.ndarray | None) -> Any:
+            fa = ffi.new("pmFloatArray *")
+            fa.arr = ffi.from_buffer("cpFloat[]", floats.base)
+            fa.max = floats.base.size
+            ia = ffi.new("pmIntArray *")
+            if ints is not None:
+                ia.arr = ffi.from_buffer("uintptr_t[]", ints.base)
+                ia.max = ints.base.size
+            data = ffi.new("pmBatchedData *")
+            data.fields = fields.value
+            data.floatArray = fa
+            data.intArray = ia
+            keep.extend((fa, fa.arr, ia, ia.arr, data))
+            return data, fa, ia
+
+        if ffi.sizeof("uintptr_t") != 8 or ffi.sizeof("cpFloat") != 8:
+            raise TypeError("unexpected pymunk buffer types")
+        self._get, self._get_f, _ = batched(_BODY_FIELDS, self.bodies, None)
+        self._set, self._set_f, _ = batched(_VEL_FIELDS, self.velocities, None)
+        self._arb, self._arb_f, self._arb_i = batched(_ARB_FIELDS, self.arb_floats,
+                                                      self.arb_ints)
+        self._keep = keep
+        self._each_body = lib.cpSpaceEachBody
+        self._each_arbiter = lib.cpSpaceEachCachedArbiter
+        self._get_fn = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
+        self._set_fn = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
+        self._arb_fn = ffi.addressof(lib, "pmSpaceArbiterIteratorFuncBatched")
+        self._ptr = self.space._space
+
+    def get_bodies(self) -> np.ndarray:
+        """Every body's ``(angle, x, y, vx, vy, w)``, pymunk's native order."""
+        if self.fast:
+            self._get_f.num = 0
+            self._each_body(self._ptr, self._get_fn, self._get)
+            return self.bodies
+        buf = self._get_buf
+        buf.clear()
+        pymunk.batch.get_space_bodies(self.space, _BODY_FIELDS, buf)
+        return np.frombuffer(buf.float_buf()).reshape(self.bodies.shape)
+
+    def set_velocities(self) -> None:
+        """Every body's velocity from :attr:`velocities` ``(vx, vy, w)``, native order."""
+        if self.fast:
+            self._set_f.num = 0
+            self._each_body(self._ptr, self._set_fn, self._set)
+        else:
+            pymunk.batch.set_space_bodies(self.space, _VEL_FIELDS, self._set_buf)
+
+    def get_arbiters(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """The space's arbiters: int rows ``(body A id, body B id, first contact, contact
+        count)``, float rows ``(point A x, y, point B x, y)`` and how many rows are valid."""
+        if self.fast:
+            self._arb_f.num = 0
+            self._arb_i.num = 0
+            self._each_arbiter(self._ptr, self._arb_fn, self._arb)
+            return self.arb_ints, self.arb_floats, self._arb_i.num >> 2
+        buf = self._arb_buf
+        buf.clear()
+        pymunk.batch.get_space_arbiters(self.space, _ARB_FIELDS, buf)
+        ints = np.frombuffer(buf.int_buf(), dtype=np.int64).reshape(-1, 4)
+        return ints, np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, 4), len(ints)
+
+
 @attrs.frozen(eq=False)
 class RobotHandle:
     """What a sensor's ``read`` receives: a robot of a world."""
@@ -369,7 +479,6 @@ class World:
         self._touch_other = np.zeros((n_robots, MAX_CONTACTS), dtype=np.int64)
         self._bump = np.zeros(n_robots, dtype=np.int64)
         self._block_bump = np.zeros(n_robots, dtype=np.int64)
-        self._arb_buf = pymunk.batch.Buffer()
         self._advance = _Stepper(space)
 
         # pymunk's native body order -> our slots
@@ -385,10 +494,8 @@ class World:
         self._robot_row = self._slot_row[:n_robots].copy()
         self._ctrl_row = np.array([row[r.control.id] for r in self._robots], dtype=np.int64)
         self._n_rows = len(ids)
-        self._get_buf = pymunk.batch.Buffer()
-        self._set_arr = np.zeros((self._n_rows, 3))
-        self._set_buf = pymunk.batch.Buffer()
-        self._set_buf.set_float_buf(self._set_arr)
+        self._batch = _Batch(space, self._n_rows)
+        self._set_arr = self._batch.velocities
         self.pose_array = np.zeros((len(slots), 3))
         self._prev_pose = np.zeros((n_robots, 3))
         self._sync()
@@ -404,22 +511,14 @@ class World:
                         self.control_period, np.zeros((0, 3)))
 
     def _poll_contacts(self, first: bool, final: bool) -> None:
-        buf = self._arb_buf
-        buf.clear()
-        pymunk.batch.get_space_arbiters(self._space, _ARB_FIELDS, buf)
-        ints = np.frombuffer(buf.int_buf(), dtype=np.int64).reshape(-1, 4)
-        floats = np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, 4)
-        self._k.contacts(ints, floats, self._ids, self._id_slots, len(self._robots),
+        ints, floats, rows = self._batch.get_arbiters()
+        self._k.contacts(ints, floats, rows, self._ids, self._id_slots, len(self._robots),
                           len(self._id_slots), first, final, self._touch_n, self._touch_pt,
                           self._touch_other, self._bump, self._block_bump)
 
     def _sync(self) -> None:
         """Read every body's pose from pymunk (one batched call)."""
-        buf = self._get_buf
-        buf.clear()
-        pymunk.batch.get_space_bodies(self._space, _BODY_FIELDS, buf)
-        rows = np.frombuffer(buf.float_buf()).reshape(self._n_rows, 6)
-        self._k.gather(rows, self._slot_row, self.pose_array, self._set_arr)
+        self._k.gather(self._batch.get_bodies(), self._slot_row, self.pose_array, self._set_arr)
 
     def _plan(self) -> None:
         """Lay out the batched sensor arrays once per reset."""
@@ -484,7 +583,7 @@ class World:
             if bad >= 0:
                 raise ValueError(f"robot {robots[bad].name!r}: non-finite command "
                                  f"{cmds[bad]!r}")
-            pymunk.batch.set_space_bodies(self._space, _VEL_FIELDS, self._set_buf)
+            self._batch.set_velocities()
         advance = self._advance
         dt = self.dt
         last = self.substeps - 1

@@ -160,3 +160,29 @@ def test_batched_floor_and_contact_sensors_equal_the_reference_bit_for_bit(seed)
             levels.add(world.darkness_at(x + 0.08 * math.cos(th), y + 0.08 * math.sin(th)))
     assert levels >= {0.0, 0.4, 1.0}  # the sensors did read bare, grey and black floor
     assert touches == {"front": {0, 1}, "bump": {0, 1}}  # and contacts, in and out of the arc
+
+
+def test_direct_batch_calls_equal_pymunk_batch_bit_for_bit(monkeypatch):
+    """World steps through its own batched-data structs; ``pymunk.batch`` is the fallback."""
+    from ethogram_world2d import world as world_module
+
+    def run():
+        world, rng = crowded_world(11)
+        poses, touching = [], []
+        for _ in range(40):  # six robots in a 3 m pen: they bump walls, blocks and each other
+            world.step([Command(*rng.uniform(-0.2, 0.5, 2)) for _ in world.robots])
+            poses.append(world.pose_array.copy())
+            touching.append((world._touch_n.copy(), world._bump.copy(),
+                             world._block_bump.copy()))
+        return world, np.array(poses), touching
+
+    fast_world, fast, fast_touch = run()
+    assert fast_world._batch.fast
+    monkeypatch.setattr(world_module._Batch, "_setup", lambda self: (_ for _ in ()).throw(
+        AttributeError("pymunk internals differ")))
+    slow_world, slow, slow_touch = run()
+    assert not slow_world._batch.fast
+    assert np.array_equal(fast, slow)
+    for a, b in zip(fast_touch, slow_touch, strict=True):
+        assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+    assert sum(int(t[1].sum()) for t in fast_touch) > 0  # contacts did begin
