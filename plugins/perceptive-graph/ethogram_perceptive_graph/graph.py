@@ -57,6 +57,8 @@ class PerceptiveGraph:
         b_quality: per ``N_B`` id, its quality (0 or 1).
         b_successors: per ``N_B`` id, the ``N_P`` ids (or :data:`P_ERR`) it has arcs to, in
             the order they were experienced.
+        b_failures: per ``N_B`` id, the failures blamed on it (:meth:`fail`); the arc to
+            ``P_err`` exists once, this counts every time.
         visits: nodes visited by back-propagation since the graph was created (work counter).
         changed: nodes whose quality back-propagation changed, since the graph was created.
     """
@@ -69,6 +71,7 @@ class PerceptiveGraph:
         self.p_quality: list[int] = []
         self.b_quality: list[int] = []
         self.b_successors: list[list[int]] = []
+        self.b_failures: list[int] = []
         self._index: dict[Any, int] = {}
         self._alive: list[int] = []  # per N_P: number of its N_B still winning
         self._predecessors: list[list[int]] = []  # per N_P: N_B ids with an arc into it
@@ -77,6 +80,7 @@ class PerceptiveGraph:
         self.arc_count = 0
         self.visits = 0
         self.changed = 0
+        self._depth: list[int] | None = None  # per N_B: loss depth (see loss_depths)
 
     # --- structure ----------------------------------------------------------------------------
 
@@ -101,6 +105,7 @@ class PerceptiveGraph:
             for _ in range(self.n_choices):
                 self.b_quality.append(Q_UNKNOWN)
                 self.b_successors.append([])
+                self.b_failures.append(0)
         return p
 
     def has_arc(self, b: int, p: int) -> bool:
@@ -120,6 +125,7 @@ class PerceptiveGraph:
             raise IndexError(f"N_P {p} does not exist ({len(self.states)} N_P nodes)")
         self._arcs.add(code)
         self.arc_count += 1
+        self._depth = None
         self.b_successors[b].append(p)
         if p != P_ERR:
             self._predecessors[p].append(b)
@@ -127,6 +133,11 @@ class PerceptiveGraph:
         if losing and self.b_quality[b]:
             self._lose(b)
         return True
+
+    def fail(self, b: int) -> bool:
+        """A failure blamed on ``N_B b``: the arc to ``P_err`` (if new) and its count."""
+        self.b_failures[b] += 1
+        return self.add_arc(b, P_ERR)
 
     def _lose(self, b: int) -> None:
         """``N_B b`` just became losing: back-propagate (the attractor grows backwards)."""
@@ -155,11 +166,45 @@ class PerceptiveGraph:
         self.visits += visits
         self.changed += changed
 
+    def loss_depths(self) -> list[int]:
+        """Per ``N_B``: in how many decisions the dynamics can force ``P_err`` (0: winning).
+
+        The attractor's rank: an ``N_B`` with an arc to ``P_err`` has depth 1; otherwise
+        ``1 + min`` over its losing successors ``N_P'`` of ``depth(N_P')``, where an ``N_P``'s
+        depth is the ``max`` of its choices' (the agent delays, the dynamics hurries - the
+        minimax of P1 §2.3 with the length of the game as the stake). Computed by a
+        breadth-first search backwards from ``P_err`` over the losing nodes, O(losing nodes +
+        arcs into them), and cached until the next new arc.
+        """
+        depth = self._depth
+        if depth is not None:
+            return depth
+        n = self.n_choices
+        b_quality = self.b_quality
+        preds = self._predecessors
+        depth = [0] * len(b_quality)
+        left = [n] * len(self.states)
+        queue = [b for b, successors in enumerate(self.b_successors) if P_ERR in successors]
+        for b in queue:
+            depth[b] = 1
+        for b in queue:  # the list grows while it is read: a FIFO queue
+            p = b // n
+            left[p] -= 1
+            if left[p] == 0:  # every choice of N_P loses; the last one found is the deepest
+                d = depth[b] + 1
+                for b2 in preds[p]:
+                    if not depth[b2] and not b_quality[b2]:
+                        depth[b2] = d
+                        queue.append(b2)
+        self._depth = depth
+        return depth
+
     # --- whole-graph views --------------------------------------------------------------------
 
     def recompute(self) -> None:
         """Recompute every quality from the arcs alone (the attractor from scratch)."""
         n = self.n_choices
+        self._depth = None
         self.p_quality = [Q_UNKNOWN] * len(self.states)
         self.b_quality = [Q_UNKNOWN] * len(self.b_successors)
         self._alive = [n] * len(self.states)
@@ -206,6 +251,7 @@ class PerceptiveGraph:
             "b_quality": list(self.b_quality),
             "visits": self.visits,
             "changed": self.changed,
+            "failures": list(self.b_failures),
         }
 
     @classmethod
@@ -247,6 +293,12 @@ class PerceptiveGraph:
                              "saved arcs; the state was edited or corrupted")
         graph.visits = int(data.get("visits", 0))
         graph.changed = int(data.get("changed", 0))
+        failures = data.get("failures")
+        if failures is not None:
+            if len(failures) != len(graph.b_failures):
+                raise ValueError(f"failures: expected {len(graph.b_failures)} counts (one per "
+                                 f"N_B), got {len(failures)}")
+            graph.b_failures = [int(f) for f in failures]
         return graph
 
     # --- export -------------------------------------------------------------------------------

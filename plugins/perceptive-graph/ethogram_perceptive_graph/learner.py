@@ -31,7 +31,7 @@ import numpy as np
 from ethogram.learner import Learner
 
 from ethogram_perceptive_graph.areas import DEFAULT_BINS, Area
-from ethogram_perceptive_graph.graph import P_ERR, PerceptiveGraph
+from ethogram_perceptive_graph.graph import PerceptiveGraph
 
 __all__ = ["PerceptiveGraphLearner", "LOWER_AGENT_INPUTS", "MASTER_AGENT_INPUTS", "STATE_FORMAT"]
 
@@ -41,6 +41,8 @@ LOWER_AGENT_INPUTS = ("d_left", "d_forward", "d_right")
 MASTER_AGENT_INPUTS = ("alpha", "d_left", "d_forward", "d_right")
 #: version tag of :meth:`PerceptiveGraphLearner.state_dict`
 STATE_FORMAT = "perceptive_graph/1"
+#: the values of the ``lost`` parameter
+LOST_RULES = ("priority", "delay")
 _AREA_KEYS = ("inputs", "bins", "ranges", "edges", "boxes")
 
 
@@ -66,6 +68,11 @@ class PerceptiveGraphLearner(Learner):
             ``edges``, ``boxes`` (P1 §2.1: each choice has its own area ``Z_ik``).
         priorities: ``{choice: positive integer}`` for every choice, the branching priorities
             (P1 §2.1); default: decreasing in the listed order (the first choice is preferred).
+        lost: what a state whose every choice is losing picks, where P1 is silent:
+            ``"priority"`` (P1 §2.5 step 2 read literally: all qualities are 0, so the
+            maximal priority) or ``"delay"`` (the choice whose loss the dynamics can force
+            latest, :meth:`PerceptiveGraph.loss_depths`, then priority). See the README,
+            "Deviations and choices".
     """
 
     name: ClassVar[str] = "perceptive_graph"
@@ -77,6 +84,7 @@ class PerceptiveGraphLearner(Learner):
     boxes: list[list[list[float]]] | None = None
     areas: dict[str, dict[str, Any]] = attrs.field(factory=dict)
     priorities: dict[str, int] = attrs.field(factory=dict)
+    lost: str = attrs.field(default="priority")
 
     #: the agent's graph (built at :meth:`bind`)
     graph: PerceptiveGraph = attrs.field(init=False, default=None)
@@ -91,6 +99,7 @@ class PerceptiveGraphLearner(Learner):
     _b: int = attrs.field(init=False, default=-1)
     _key_now: int = attrs.field(init=False, default=-1)
     _option: str = attrs.field(init=False, default="")
+    _delay: bool = attrs.field(init=False, default=False)
 
     def __attrs_post_init__(self) -> None:
         self._default = self._area({}, "learner")
@@ -99,6 +108,10 @@ class PerceptiveGraphLearner(Learner):
                 raise ValueError(f"areas.{choice}: expected a table with some of "
                                  f"{', '.join(_AREA_KEYS)}")
             self._area(table, f"areas.{choice}")
+        if self.lost not in LOST_RULES:
+            raise ValueError(f"lost: {self.lost!r} is not a rule for a losing state; use one "
+                             f"of {', '.join(map(repr, LOST_RULES))}")
+        self._delay = self.lost == "delay"
         for choice, priority in self.priorities.items():
             if isinstance(priority, bool) or not isinstance(priority, int) or priority < 1:
                 raise ValueError(f"priorities.{choice}: a branching priority is a positive "
@@ -188,6 +201,14 @@ class PerceptiveGraphLearner(Learner):
                 break
         else:
             k = order[0]
+            if self._delay:  # every choice loses: the one that loses latest, then least often
+                depth = graph.loss_depths()
+                failures = graph.b_failures
+                best = (depth[base + k], -failures[base + k])
+                for k2 in order:
+                    rank = (depth[base + k2], -failures[base + k2])
+                    if rank > best:
+                        k, best = k2, rank
         if not quality[base + k]:
             self.last_criterion = "lost"
         elif k == order[0]:
@@ -210,7 +231,7 @@ class PerceptiveGraphLearner(Learner):
             return
         self.failures += 1
         if self._b >= 0:
-            self.graph.add_arc(self._b, P_ERR)
+            self.graph.fail(self._b)
         self._b = -1  # the agent is in P_err; the next choice starts afresh
 
     # --- perception ---------------------------------------------------------------------------

@@ -311,18 +311,44 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, default=1, help="attempts run in parallel")
     parser.add_argument("--out", type=Path, default=Path("docs/reproductions/perceptive-graph"))
     parser.add_argument("--progress", action="store_true", help="one line per trial on stderr")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue the protocol in --out: every attempt of its results.json "
+                             "starts from the learned states saved in --out/states and gets "
+                             "the new --stages added to its record")
     args = parser.parse_args(argv)
     stages = [s.strip() for s in args.stages.split(",") if s.strip()]
     unknown = [s for s in stages if s not in STAGES]
     if unknown:
         parser.error(f"--stages: unknown stage {unknown[0]!r}; stages: {', '.join(STAGES)}")
     seeds = list(range(args.seed, args.seed + args.attempts))
+    states = args.out / "states"
     kwargs = {"criterion": args.criterion, "max_trials": args.max_trials,
               "a0_max_trials": args.a0_max_trials, "a0_max_steps": args.a0_max_steps,
-              "progress": args.progress}
+              "progress": args.progress, "states": states}
     command = "python -m ethogram_perceptive_graph.reproduce " + " ".join(
         sys.argv[1:] if argv is None else argv)
-    jobs = [(s, stages, kwargs) for s in seeds]
+    earlier: dict[int, dict[str, Any]] = {}
+    if args.resume:
+        try:
+            saved = json.loads((args.out / "results.json").read_text())
+        except FileNotFoundError:
+            parser.error(f"--resume: no results.json in {args.out}; run the earlier stages "
+                         f"with --out {args.out} first")
+        earlier = {a["seed"]: a for a in saved["attempts"]}
+        missing = [s for s in seeds if s not in earlier]
+        if missing:
+            parser.error(f"--resume: seed {missing[0]} is not in {args.out / 'results.json'} "
+                         f"(seeds there: {', '.join(map(str, earlier))})")
+        command = saved["command"] + "; then " + command
+        args.criterion = saved["criterion"]
+        kwargs["criterion"] = args.criterion
+        kept = []
+        for name in earlier[seeds[0]]["stages"]:
+            if name in stages:
+                break
+            kept.append(name)
+        stages = kept + stages
+    jobs = [(s, stages, dict(kwargs, earlier=earlier.get(s))) for s in seeds]
     results: list[dict[str, Any]] = []
     if args.jobs > 1:
         from concurrent.futures import ProcessPoolExecutor
@@ -343,11 +369,33 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _attempt(job: tuple[int, Sequence[str], Mapping[str, Any]]) -> dict[str, Any]:
     seed, stages, kwargs = job
+    kwargs = dict(kwargs)
+    states: Path = kwargs.pop("states")
+    earlier = kwargs.pop("earlier")
+    learned: dict[str, Any] = {}
+    if earlier is not None:
+        # keep the earlier stages up to the first one run again; start from their states
+        kept = {}
+        for name, record in earlier["stages"].items():
+            if name in stages:
+                break
+            kept[name] = record
+        stages = [s for s in stages if s not in kept]
+        if kept:
+            path = states / f"seed{seed}-{list(kept)[-1]}.json"
+            learned = json.loads(path.read_text())
+        earlier = dict(earlier, stages=kept)
     started = time.perf_counter()
-    result = run_attempt(seed, stages, **kwargs)
+    result = run_attempt(seed, stages, learned=learned, **kwargs)
+    if earlier is not None:
+        result = dict(earlier, stages={**earlier["stages"], **result["stages"]})
+    states.mkdir(parents=True, exist_ok=True)
+    # the learned state of every agent after the attempt's last stage (for --resume)
+    (states / f"seed{seed}-{stages[-1]}.json").write_text(
+        json.dumps(learned, separators=(",", ":")) + "\n")
     print(f"attempt seed {seed}: " + ", ".join(
         f"{n} {s['trials_to_success']} trials{'' if s['success'] else ' (no success)'}"
-        for n, s in result["stages"].items()) + f" ({time.perf_counter() - started:.0f} s)",
+        for n, s in result["stages"].items() if n in stages) + f" ({time.perf_counter() - started:.0f} s)",
         file=sys.stderr, flush=True)
     return result
 

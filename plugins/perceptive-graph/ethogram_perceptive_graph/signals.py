@@ -120,6 +120,7 @@ class ConflictDetector:
     patience: int = 500
     loop_states: int = 3
     goal_key: str = "goal_distance"
+    window: int = 0
     #: conflicts detected and BLK signals raised since the last reset
     conflicts: int = attrs.field(init=False, default=0)
     raised: int = attrs.field(init=False, default=0)
@@ -132,6 +133,7 @@ class ConflictDetector:
     _context: str | None = attrs.field(init=False, default=None)
     _pending: str | None = attrs.field(init=False, default=None)
     _waited: int = attrs.field(init=False, default=0)
+    _since: int = attrs.field(init=False, default=0)
 
     def reset(self) -> None:
         """A new trial."""
@@ -147,6 +149,7 @@ class ConflictDetector:
         self._trail = []
         self._switches = []
         self._cycles = 0
+        self._since = 0
 
     @property
     def pending(self) -> str | None:
@@ -167,6 +170,7 @@ class ConflictDetector:
         if distance < self._best - self.progress or self._best == float("inf"):
             self._best = distance
             self._forget()
+        self._since += 1
         if context != self._context:
             self._switches.append(context)
             self._context = context
@@ -181,7 +185,8 @@ class ConflictDetector:
                 if (mark < len(self._switches)
                         or len(set(self._trail[at:])) >= self.loop_states):
                     self._cycles += 1
-                    if self._cycles >= self.repeats and self._pending is None:
+                    if (self._cycles >= self.repeats and self._pending is None
+                            and self._since >= self.window):
                         self._pending = self._culprit(taking_part, observation)
                         self._waited = 0
                         self.conflicts += 1

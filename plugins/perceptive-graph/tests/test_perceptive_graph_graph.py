@@ -218,3 +218,53 @@ def test_dot_export_shows_every_node_arc_and_quality():
     assert "b0 -> p1;" in dot and "b1 -> perr;" in dot
     assert len(re.findall(r"^  b\d+ -> (?:p\d+|perr);$", dot, re.M)) == 2  # experienced
     assert len(re.findall(r"^  p\d+ -> b\d+ ", dot, re.M)) == 4  # N_P -> its N_B
+
+
+def naive_depths(graph: PerceptiveGraph) -> list[int]:
+    """Loss depths by plain iteration of their definition (the reference)."""
+    n = graph.n_choices
+    big = 10**9
+    db = [0 if q else big for q in graph.b_quality]
+    changed = True
+    while changed:
+        changed = False
+        for b, succ in enumerate(graph.b_successors):
+            if graph.b_quality[b]:
+                continue
+            options = [0 if s == P_ERR else max(db[s * n:(s + 1) * n])
+                       for s in succ if s == P_ERR or not graph.p_quality[s]]
+            d = 1 + min(options)
+            if d < db[b]:
+                db[b], changed = d, True
+    return db
+
+
+def test_loss_depth_counts_the_decisions_the_dynamics_needs_to_force_p_err():
+    graph = make(3, 2)
+    graph.add_arc(2 * 2 + 0, P_ERR), graph.add_arc(2 * 2 + 1, P_ERR)  # state 2 lost
+    graph.add_arc(1 * 2 + 0, 2), graph.add_arc(1 * 2 + 1, P_ERR)  # state 1: depths 2 and 1
+    graph.add_arc(0 * 2 + 0, 1)  # state 0, choice 0: forced to state 1, which holds out 2
+    assert graph.loss_depths() == [3, 0, 2, 1, 1, 1]
+    graph.add_arc(0 * 2 + 0, 2)  # a quicker way for the dynamics
+    assert graph.loss_depths()[0] == 2
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_loss_depths_equal_their_definition_after_every_arc(seed):
+    rng = np.random.default_rng(seed)
+    graph = make(12, 3)
+    for _ in range(120):
+        graph.add_arc(int(rng.integers(36)), P_ERR if rng.random() < 0.15 else
+                      int(rng.integers(12)))
+        assert graph.loss_depths() == naive_depths(graph)
+
+
+def test_failures_are_counted_beyond_the_single_arc_and_saved():
+    graph = make(2, 2)
+    assert graph.fail(1) is True and graph.fail(1) is False  # the arc exists once ...
+    assert graph.b_failures == [0, 2, 0, 0]  # ... the failures are counted
+    data = graph.to_data()
+    assert PerceptiveGraph.from_data(data).b_failures == [0, 2, 0, 0]
+    data["failures"] = [1]
+    with pytest.raises(ValueError, match="failures: expected 4 counts"):
+        PerceptiveGraph.from_data(data)

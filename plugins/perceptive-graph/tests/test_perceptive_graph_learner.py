@@ -276,3 +276,37 @@ def test_agents_export_and_summaries(tmp_path):
     assert sorted(p.name for p in files) == ["a1.dot", "a2.dot"]
     assert "-> perr;" in (tmp_path / "a2.dot").read_text()
     assert summaries(hierarchy)["a2"]["failure_arcs"] == 1
+
+
+def test_a_lost_state_delays_the_loss_then_spreads_the_failures():
+    learner = agent(lost="delay")
+    wall = obs(d_forward=900.0)
+    learner.choose(obs())  # free space: b1, then b1 leads to the wall
+    learner.choose(wall)
+    learner.feedback(failure=True)  # b1 at the wall: a direct failure
+    learner.choose(wall)
+    learner.feedback(failure=True)  # b2 too
+    learner.begin_trial(1)
+    assert learner.choose(wall) == "b4"  # still winning
+    learner.feedback(failure=True)
+    # every choice at the wall lost, each directly: the least failed, then priority
+    assert learner.choose(wall) == "b1" and learner.last_criterion == "lost"
+    learner.feedback(failure=True)
+    assert learner.choose(wall) == "b2"  # b1 has failed twice now
+    # free space is lost too (its b1 leads to the wall): b1 there loses in 2 decisions,
+    # the untried b2 and b4 are winning
+    learner.begin_trial(2)
+    assert learner.choose(obs()) == "b2" and learner.last_criterion == "quality"
+
+
+def test_a_lost_state_by_priority_repeats_the_same_choice():
+    learner = agent()  # lost="priority": P1 §2.5 step 2 read literally
+    wall = obs(d_forward=900.0)
+    for _ in range(3):
+        learner.choose(wall)
+        learner.feedback(failure=True)
+    for _ in range(3):
+        assert learner.choose(wall) == "b1"
+        learner.feedback(failure=True)
+    with pytest.raises(ValueError, match="lost: 'random' is not a rule"):
+        agent(lost="random")
