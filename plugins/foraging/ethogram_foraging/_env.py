@@ -295,6 +295,7 @@ class ForagingEnv(ParallelEnv):
             self._behavior_time = [[0] * len(b) for b in self._behaviors]
         nb = len(self.arena.blocks)
         self._block_state = [0] * nb  # 0 in play, > 0: cycle at which it comes back
+        self._any_due = False  # whether a block is out of play (waiting to come back)
         self._last_push = [(-1, -(1 << 30))] * nb
         if self._moved_starts:
             for j, place in enumerate(self._block_starts):
@@ -323,33 +324,33 @@ class ForagingEnv(ParallelEnv):
                            f"{', '.join(self.possible_agents)}")
         world = self.world
         names = self.possible_agents
-        commands: list[Any] = []
-        forward = self._forward
         behavior_mode = self.action_type == "behavior"
-        for i, agent in enumerate(names):
-            action = actions.get(agent)
-            if action is None:
-                cmd = _STOP
-            elif behavior_mode:
-                cmd = self._run_behavior(i, int(action))
-            else:
-                cmd = action
-            commands.append(cmd)
-            forward[i] = (float(cmd[0]) + float(cmd[1])) * 0.5
-        world.step(commands)
+        get = actions.get
+        if behavior_mode:
+            commands = [_STOP if (action := get(agent)) is None
+                        else self._run_behavior(i, int(action))
+                        for i, agent in enumerate(names)]
+        else:
+            commands = [_STOP if (action := get(agent)) is None else action for agent in names]
+        try:  # one conversion for all robots; the world explains a malformed command
+            array = np.array(commands, dtype=np.float64)
+        except (TypeError, ValueError):
+            array = None
+        if array is None or array.shape != (self._n, 2):
+            world.step(commands)
+            array = np.array(commands, dtype=np.float64)
+        else:
+            world.step(array)
+        self._forward = forward = [(left + right) * 0.5 for left, right in array.tolist()]
         obs = world.observe()
         self._cycles += 1
         cycle = self._cycles
-        events: dict[str, list[str]] = {}
-        for i, agent in enumerate(names):
-            happened = world.events(agent)
-            if happened:
-                events[agent] = list(happened)
+        events = world.events_list()
         for i, agent, memory in self._forager_items:
             o = obs[agent]
             what = memory.update(o["camera"], forward[i])
             if what:
-                happened = events.setdefault(agent, [])
+                happened = events[i]
                 if what == "dropped":
                     happened.append("dropped")
                 happened.append("task_home" if what == "acquired" else "task_search")
@@ -359,21 +360,29 @@ class ForagingEnv(ParallelEnv):
         self._track_pushing(events, cycle)
         rewards = dict.fromkeys(self.agents, 0.0)
         end = self._deliver(events, rewards, cycle)
-        self._respawn_due(cycle)
+        if self._any_due:
+            self._respawn_due(cycle)
         if self._rescue_cycles:
             self._rescue(cycle)
         self._obs = obs
         truncated = cycle >= self.max_cycles
         terminations = dict.fromkeys(self.agents, end)
         truncations = dict.fromkeys(self.agents, truncated and not end)
-        infos: dict[str, dict[str, Any]] = {}
-        for i, agent in enumerate(names):
-            info: dict[str, Any] = {"events": tuple(events[agent]) if agent in events else ()}
-            if self._memories[i] is not None:
-                info["task"] = "home" if self._memories[i].block_in_front else "search"
-            if behavior_mode:
-                info["behavior"] = self._chosen[i] if self._chosen else ""
-            infos[agent] = info
+        memories = self._memories
+        if behavior_mode:
+            chosen = self._chosen or [""] * self._n
+            infos = {}
+            for i, agent in enumerate(names):
+                info: dict[str, Any] = {"events": tuple(events[i])}
+                if memories[i] is not None:
+                    info["task"] = "home" if memories[i].block_in_front else "search"
+                info["behavior"] = chosen[i]
+                infos[agent] = info
+        else:
+            infos = {agent: {"events": tuple(events[i])} if memories[i] is None else
+                     {"events": tuple(events[i]),
+                      "task": "home" if memories[i].block_in_front else "search"}
+                     for i, agent in enumerate(names)}
         if end or truncated:
             if behavior_mode:
                 for i, agent in enumerate(names):
@@ -441,23 +450,25 @@ class ForagingEnv(ParallelEnv):
 
     _chosen: list[str] = []
 
-    def _track_pushing(self, events: dict[str, list[str]], cycle: int) -> None:
+    def _track_pushing(self, events: list[list[str]], cycle: int) -> None:
         """Ground truth: which robot pushes which block (for events and delivery credit)."""
         world = self.world
         pose = self._pose
         n = self._n
         reach = self._reach
-        blocks = range(n, n + len(self._block_state))
+        block_xy = [(p[0], p[1]) for p in pose[n:]]
+        pushing = self._pushing
         for i, agent in enumerate(self.possible_agents):
             block = -1
             x, y, th = pose[i]
             # only a robot with a block within reach can touch one: skip the contact query
             near = False
-            for k in blocks:
-                bx, by, _ = pose[k]
+            for bx, by in block_xy:
                 if (bx - x) ** 2 + (by - y) ** 2 < reach[i]:
                     near = True
                     break
+            if not near and pushing[i] < 0:
+                continue
             if near and world.touched(i):
                 for kind, j in world.touching(agent):
                     if kind != "block" or self._block_state[j]:
@@ -470,7 +481,7 @@ class ForagingEnv(ParallelEnv):
             if block >= 0:
                 self._last_push[block] = (i, cycle)
                 if self._pushing[i] < 0:
-                    events.setdefault(agent, []).append("block_acquired")
+                    events[i].append("block_acquired")
                 self._pushing[i] = block
                 self._push_gap[i] = 0
             elif self._pushing[i] >= 0:
@@ -479,9 +490,9 @@ class ForagingEnv(ParallelEnv):
                     j = self._pushing[i]
                     self._pushing[i] = -1
                     if not self._block_state[j]:
-                        events.setdefault(agent, []).append("block_lost")
+                        events[i].append("block_lost")
 
-    def _deliver(self, events: dict[str, list[str]], rewards: dict[str, float],
+    def _deliver(self, events: list[list[str]], rewards: dict[str, float],
                  cycle: int) -> bool:
         """Blocks whose centre is in home are delivered; returns whether the episode ends."""
         pose = self._pose
@@ -495,12 +506,13 @@ class ForagingEnv(ParallelEnv):
             if not home.contains(x, y):
                 continue
             self._block_state[j] = cycle + max(1, self._respawn_cycles)
+            self._any_due = True
             pusher, when = self._last_push[j]
             if pusher < 0 or cycle - when > self._credit_cycles:
                 continue
             agent = self.possible_agents[pusher]
             self.deliveries[pusher] += 1
-            events.setdefault(agent, []).append("delivered")
+            events[pusher].append("delivered")
             if agent in rewards:
                 rewards[agent] += self.reward_delivery
             if self._pushing[pusher] == j:
@@ -522,6 +534,7 @@ class ForagingEnv(ParallelEnv):
             self.world.move_block(j, pose)
             self._block_state[j] = 0
             self._last_push[j] = (-1, -(1 << 30))
+        self._any_due = any(self._block_state)
 
     def _rescue(self, cycle: int) -> None:
         """A block wedged against a wall or an obstacle, away from its place, that has not

@@ -649,6 +649,12 @@ class World:
             return ("block_contact", "bump")
         return ("bump",) if self._bump[i] else ()
 
+    def events_list(self) -> list[list[str]]:
+        """:meth:`events` of every robot, in :attr:`robots` order, as new lists (for a scene
+        to append its own events to)."""
+        return [["block_contact", "bump"] if block else ["bump"] if bump else []
+                for bump, block in zip(self._bump.tolist(), self._block_bump.tolist())]
+
     def all_events(self) -> dict[str, tuple[str, ...]]:
         """:meth:`events` of every robot."""
         return {r.name: self._events_of(i) for i, r in enumerate(self._robots)}
