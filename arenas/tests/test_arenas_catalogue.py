@@ -63,6 +63,15 @@ def test_pen_configurations():
                                      for o in divided.obstacles)
     (block,) = divided.blocks
     assert block.shape.x > divided.width / 2  # opposite home, across the boxes
+    # a passage at the top, and the block seen from the corner above home past the boxes'
+    # end (P2 sec. 4.1: the robot sees it from its 3rd corner until it hits the boxes)
+    top = max(o.shape.bounds()[3] for o in divided.obstacles)
+    assert 1.0 < divided.height - top < 1.5
+    corner = (0.4, divided.height - 0.4)
+    sight = [(corner[0] + (block.shape.x - corner[0]) * k / 200,
+              corner[1] + (block.shape.y - corner[1]) * k / 200) for k in range(201)]
+    assert not any(o.shape.contains(x, y) for o in divided.obstacles for x, y in sight)
+    assert any(abs(x - divided.width / 2) < 0.15 and y - top < 0.1 for x, y in sight)
     multi = Arena.from_toml(path("pen-multi"))
     (block,) = multi.blocks
     dark = multi.regions_of("dark")
