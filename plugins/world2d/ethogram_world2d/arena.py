@@ -95,6 +95,12 @@ class Shape:
     h: float = 0.0
     radius: float = 0.0
     points: tuple[tuple[float, float], ...] = ()
+    #: ``(cos theta, sin theta)``, computed once (``contains`` runs every step)
+    _trig: tuple[float, float] = attrs.field(init=False, eq=False, repr=False)
+
+    @_trig.default
+    def _compute_trig(self) -> tuple[float, float]:
+        return math.cos(self.theta), math.sin(self.theta)
 
     def local_vertices(self) -> tuple[tuple[float, float], ...]:
         """Polygon vertices in the shape's frame, counter-clockwise (empty for circles)."""
@@ -123,7 +129,7 @@ class Shape:
         dx, dy = x - self.x, y - self.y
         if self.kind == "circle":
             return dx * dx + dy * dy <= self.radius * self.radius
-        c, s = math.cos(self.theta), math.sin(self.theta)
+        c, s = self._trig
         lx, ly = c * dx + s * dy, -s * dx + c * dy
         if self.kind == "box":
             return abs(lx) <= self.w / 2 and abs(ly) <= self.h / 2

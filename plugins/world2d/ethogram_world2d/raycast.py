@@ -175,8 +175,10 @@ class SensorPlan:
     #: (name, [(key, start, stop)] of range and floor readings, [(key, start, stop)] of
     #: cameras, [(key, index)] of contact sensors, [entry] others)
     rows: list[tuple[str, list, list, list, list]] = attrs.field(init=False)
-    _n_readings: int = attrs.field(init=False, default=0)
-    _n_cam_rows: int = attrs.field(init=False, default=0)
+    #: the kernel's output buffers (each observation gets float32 copies)
+    _readings: np.ndarray = attrs.field(init=False, default=None)
+    _cams: np.ndarray = attrs.field(init=False, default=None)
+    _contact: np.ndarray = attrs.field(init=False, default=None)
 
     def __attrs_post_init__(self) -> None:
         self.rows = [
@@ -185,8 +187,9 @@ class SensorPlan:
              [(e[0], e[2]) for e in mine if e[1] == _TOUCH],
              [e for e in mine if e[1] in (_RAW, _READ)])
             for name, mine in self.entries]
-        self._n_readings = len(self.rd_first) + len(self.fl_robot)
-        self._n_cam_rows = int(self.cam_off[-1])
+        self._readings = np.zeros(len(self.rd_first) + len(self.fl_robot))
+        self._cams = np.zeros((int(self.cam_off[-1]), 4))
+        self._contact = np.zeros(len(self.ct_robot), dtype=np.int64)
 
     @classmethod
     def build(cls, world: World) -> SensorPlan:
@@ -335,9 +338,9 @@ class SensorPlan:
     def observe(self, world: World) -> dict[str, dict[str, Any]]:
         g = world._geometry
         step = world.steps
-        readings = np.empty(self._n_readings)
-        cams = np.empty((self._n_cam_rows, 4))
-        contact = np.empty(len(self.ct_robot), dtype=np.int64)
+        readings = self._readings
+        cams = self._cams
+        contact = self._contact
         world._k.observe(
             world.pose_array, self.ray_robot, self.ray_local, self.ray_range, g.poly_body,
             g.poly_start, g.poly_local, g.wverts, g.edges, g.pbound, g.circ_body, g.circ_local,

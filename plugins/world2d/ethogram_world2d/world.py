@@ -347,6 +347,8 @@ class World:
         self._freeze_p = np.array([r.params.freeze_rate * period for r in self._robots])
         self._any_freeze = bool(np.any(self._freeze_p > 0))
         self._no_draw = np.zeros(n)
+        self._z = np.zeros((n, 2))
+        self._u = np.zeros(n)
         self._applied = np.zeros((n, 2))
         self._top = np.array([r.params.max_wheel_speed for r in self._robots])
         self._noise = np.array([r.params.wheel_noise for r in self._robots])
@@ -570,8 +572,8 @@ class World:
                 raise ValueError(f"commands must be (left, right) pairs of numbers, got "
                                  f"{cmds!r}") from None
         rng = self._rng
-        z = rng.standard_normal((n, 2))
-        u = rng.random(n) if self._any_freeze else self._no_draw
+        z = rng.standard_normal(out=self._z)  # the same draws as standard_normal((n, 2))
+        u = rng.random(out=self._u) if self._any_freeze else self._no_draw
         if n:
             if self._odometers:
                 self._prev_pose[:] = self.pose_array[:n]
