@@ -456,21 +456,21 @@ class ForagingEnv(ParallelEnv):
         pose = self._pose
         n = self._n
         reach = self._reach
-        block_xy = [(p[0], p[1]) for p in pose[n:]]
         pushing = self._pushing
-        for i, agent in enumerate(self.possible_agents):
+        for i, count in enumerate(world.contact_counts()):
+            if not count and pushing[i] < 0:
+                continue  # touches nothing, pushes nothing
             block = -1
             x, y, th = pose[i]
             # only a robot with a block within reach can touch one: skip the contact query
             near = False
-            for bx, by in block_xy:
-                if (bx - x) ** 2 + (by - y) ** 2 < reach[i]:
-                    near = True
-                    break
-            if not near and pushing[i] < 0:
-                continue
-            if near and world.touched(i):
-                for kind, j in world.touching(agent):
+            if count:
+                for bx, by, _ in pose[n:]:
+                    if (bx - x) ** 2 + (by - y) ** 2 < reach[i]:
+                        near = True
+                        break
+            if near:
+                for kind, j in world.touching(self.possible_agents[i]):
                     if kind != "block" or self._block_state[j]:
                         continue
                     bx, by, _ = pose[n + j]

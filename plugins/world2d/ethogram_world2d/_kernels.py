@@ -92,7 +92,8 @@ def prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound, circ
 
     ``edges[v] = (nx, ny, d0, t_min, t_max)`` for the edge from vertex ``v`` to the next:
     outward unit normal, ``n . p`` on the edge, and the edge's extent along its tangent
-    (Chipmunk's splitting planes). ``pbound[p] = (cx, cy, r)`` bounds polygon ``p``.
+    (Chipmunk's splitting planes). ``pbound[p] = (cx, cy, r)`` bounds polygon ``p``. Static
+    polygons are done once: their ``pbound`` radius is then positive (the arrays start zeroed).
     """
     for b in range(pose.shape[0]):
         trig[b, 0] = math.cos(pose[b, 2])
@@ -112,6 +113,8 @@ def prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound, circ
         v0 = poly_start[p]
         v1 = poly_start[p + 1]
         if b < 0:
+            if pbound[p, 2] > 0.0:
+                continue  # static, and brought to the arena frame by an earlier call
             for v in range(v0, v1):
                 wverts[v, 0] = poly_local[v, 0]
                 wverts[v, 1] = poly_local[v, 1]
@@ -369,10 +372,13 @@ def cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, 
         for k in range(k0, k0 + rd_count[i]):
             if ray_range[k] > reach:
                 reach = ray_range[k]
+        # from inside the walled arena, first_hit meets the enclosing walls through its box
+        # test and skips their polygons: leave them out here
+        inside = box[2] > 0.0 and 0.0 < ox < box[0] and 0.0 < oy < box[1]
         n_p = 0
         for p in range(n_poly):
             owner = poly_body[p]
-            if owner == r:
+            if owner == r or (owner == -3 and inside):
                 continue
             vx = pbound[p, 0] - ox
             vy = pbound[p, 1] - oy

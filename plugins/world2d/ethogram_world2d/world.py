@@ -684,6 +684,11 @@ class World:
                 found.add(("wall" if on_wall else "obstacle", -1))
         return tuple(sorted(found))
 
+    def contact_counts(self) -> list[int]:
+        """Contact points of each robot at the end of the last step, in :attr:`robots` order
+        (0: it touches nothing; :meth:`touching` says what)."""
+        return self._touch_n.tolist()
+
     def touched(self, index: int, bearing: float = 0.0, arc: float = 2 * math.pi) -> bool:
         """Whether robot ``index`` touches something within ``arc/2`` of ``bearing`` at the
         end of the last step; all round (``arc >= 2 pi``), also whether a contact began during
