@@ -197,11 +197,12 @@ class SearchingBlock(Behavior):
 class Homing(Behavior):
     """Push the block towards home (the Homing task, P2 sec. 3).
 
-    Active while a block is pushed. A block pushed by a flat nose slides off as soon as the
-    robot turns (the Pioneer has no gripper), so the turn rate has two terms: one towards the
-    home cylinder (or, with home out of view, towards the side it was last seen on) and one
-    that keeps the block centred on the nose, from the block's bearing in the camera. The
-    second wins when the block drifts, so the robot turns home as fast as the block allows.
+    Active while a block is pushed. The Pioneer has no gripper: the block rides in its low
+    front cradle (``ethogram_pioneer.PIONEER_CRADLE``), which holds it through turns of radius
+    down to about 0.3 m (a flat nose loses it from about 0.2 rad/s). The turn rate has two
+    terms: one towards the home cylinder (or, with home out of view, towards the side it was
+    last seen on) and one that keeps the block centred, from the block's bearing in the camera.
+    The second wins when the block drifts, so the robot turns home as fast as the block allows.
 
     A robot that has pushed for ``patience`` seconds without seeing home is pushing the block
     into a wall or a corner: it backs off for ``back_time`` seconds, which leaves the block
@@ -414,8 +415,10 @@ class Avoidance(Behavior):
     Active except near home while a block is pushed ("allowing close approach of the home
     region"); has an output only when an obstacle is close: it turns in place away from an
     obstacle ahead, veers away (slowly moving on) from one on a side, and keeps turning the way
-    it started until the way is clear. The front transducers are ignored while they echo off
-    the block being pushed or approached.
+    it started until the way is clear. While a block is pushed it turns away on a wider arc
+    instead (``carry_speed``, ``carry_turn``), one the cradle holds the block through: the
+    robot keeps its block and slides it along the wall rather than leaving it there. The front
+    transducers are ignored while they echo off the block being pushed or approached.
     """
 
     name: ClassVar[str] = "avoidance"

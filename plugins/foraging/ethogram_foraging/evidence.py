@@ -11,8 +11,9 @@ the same seeds run again with three R1s (robot spec ``r1-wanderer``). Printed (a
 * deliveries per simulated hour: median and range over the seeds, per arena;
 * with and without the R1s: the Pioneer's share of control cycles in Avoidance, its mean time
   per delivery (simulated seconds per delivery, pooled over the seeds) and the deliveries;
-* a variant of ``pen-corners`` with the blocks moved 0.7 m from the walls (see the note printed
-  with it: the arena's corner blocks are wedged for a robot that can only push).
+* a variant of ``pen-corners`` with the blocks moved 0.7 m from the walls (the arena's blocks
+  lie 0.3 m from both walls, where a robot that can only push often wedges them deeper into
+  their corner).
 
 A run is one long episode (``max_cycles`` = the duration): the scene puts delivered blocks back
 after 5 s and wedged blocks back after 30 s, as the experimenters did.

@@ -43,8 +43,8 @@ PIONEER_FOOTPRINT = (
 #: inner face 10.5 cm off the axis (a 21 cm pocket for P2's 15 cm blocks), flaring 4 cm
 #: outwards at the tip to catch a block met off-centre. P2's Pioneer had no gripper and pushed
 #: the block (sec. 3); the shape of its front is not described. Without the cradle a block
-#: pushed by the flat nose slides off when the robot turns faster than about 0.1 rad/s; with
-#: it, a block stays through 0.8 rad/s at 0.25 m/s (plugin README, "Deviations and choices").
+#: pushed by the flat nose slides off when the robot turns at 0.2 rad/s; with it, a block
+#: stays through 0.8 rad/s at 0.25 m/s (plugin README, "Deviations and choices").
 #: The sonars and the camera look over the arms (``DriveBody.low_parts``).
 PIONEER_CRADLE = (
     ((0.17, 0.105), (0.31, 0.105), (0.33, 0.145), (0.17, 0.175)),
