@@ -787,3 +787,99 @@ def observe(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_l
     floor(pose, trig, fl_robot, fl_mount, fl_noise, fl_key, reg_kind, reg_geom, reg_dark,
           reg_start, reg_pts, step, out, rd_first.shape[0])
     touches(pose, ct_robot, ct_arc, touch_n, touch_pt, bump, contact)
+
+
+#: the arrays :func:`observe_packed` finds in its two buffers, in this order: the geometry's
+#: (:class:`ethogram_world2d.raycast.Geometry`), then the sensor plan's
+#: (:class:`ethogram_world2d.raycast.SensorPlan`)
+PACKED = (
+    "poly_body", "poly_start", "poly_local", "wverts", "edges", "pbound", "circ_body",
+    "circ_local", "wcirc", "trig", "box",
+    "ray_robot", "ray_local", "ray_range", "out_dist", "out_hit", "rd_first", "rd_count",
+    "rd_cone", "rd_sensor", "rd_index", "s_model", "s_params", "s_key",
+    "cam_robot", "cam_mount", "cam_fov", "cam_range", "cam_noise", "cam_dnoise", "cam_key",
+    "cam_miss", "cam_row", "cam_off", "tgt_body", "tgt_xy", "tgt_r", "tgt_cls",
+    "fl_robot", "fl_mount", "fl_noise", "fl_key", "reg_kind", "reg_geom", "reg_dark",
+    "reg_start", "reg_pts", "ct_robot", "ct_arc",
+)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _v1(buf, layout, k):
+    """Array ``k`` of a packed buffer, one-dimensional: ``layout[k] = (start, stop, _, _)``."""
+    return buf[layout[k, 0]:layout[k, 1]]
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _v2(buf, layout, k):
+    """Array ``k`` of a packed buffer, ``layout[k] = (start, stop, rows, columns)``."""
+    return buf[layout[k, 0]:layout[k, 1]].reshape(layout[k, 2], layout[k, 3])
+
+
+@numba.njit(cache=True, error_model="numpy")
+def observe_packed(pose, touch_n, touch_pt, bump, fbuf, ibuf, layout, step, out, cams,
+                   contact):
+    """:func:`observe` with its per-reset arrays packed into ``fbuf`` (float64) and ``ibuf``
+    (int64), laid out by ``layout`` in :data:`PACKED` order.
+
+    Why: a numba call costs about 0.1 us per argument to type-check and unbox, which at 58
+    arguments was more than the floor sensors and the contact sensors together; unpacking
+    views inside the compiled code is free.
+    """
+    # one line per PACKED entry, in its order
+    poly_body = _v1(ibuf, layout, 0)
+    poly_start = _v1(ibuf, layout, 1)
+    poly_local = _v2(fbuf, layout, 2)
+    wverts = _v2(fbuf, layout, 3)
+    edges = _v2(fbuf, layout, 4)
+    pbound = _v2(fbuf, layout, 5)
+    circ_body = _v1(ibuf, layout, 6)
+    circ_local = _v2(fbuf, layout, 7)
+    wcirc = _v2(fbuf, layout, 8)
+    trig = _v2(fbuf, layout, 9)
+    box = _v1(fbuf, layout, 10)
+    ray_robot = _v1(ibuf, layout, 11)
+    ray_local = _v2(fbuf, layout, 12)
+    ray_range = _v1(fbuf, layout, 13)
+    out_dist = _v1(fbuf, layout, 14)
+    out_hit = _v1(ibuf, layout, 15)
+    rd_first = _v1(ibuf, layout, 16)
+    rd_count = _v1(ibuf, layout, 17)
+    rd_cone = _v2(fbuf, layout, 18)
+    rd_sensor = _v1(ibuf, layout, 19)
+    rd_index = _v1(ibuf, layout, 20)
+    s_model = _v1(ibuf, layout, 21)
+    s_params = _v2(fbuf, layout, 22)
+    s_key = _v1(ibuf, layout, 23)
+    cam_robot = _v1(ibuf, layout, 24)
+    cam_mount = _v2(fbuf, layout, 25)
+    cam_fov = _v1(fbuf, layout, 26)
+    cam_range = _v1(fbuf, layout, 27)
+    cam_noise = _v1(fbuf, layout, 28)
+    cam_dnoise = _v1(fbuf, layout, 29)
+    cam_key = _v1(ibuf, layout, 30)
+    cam_miss = _v2(fbuf, layout, 31)
+    cam_row = _v2(ibuf, layout, 32)
+    cam_off = _v1(ibuf, layout, 33)
+    tgt_body = _v1(ibuf, layout, 34)
+    tgt_xy = _v2(fbuf, layout, 35)
+    tgt_r = _v1(fbuf, layout, 36)
+    tgt_cls = _v1(ibuf, layout, 37)
+    fl_robot = _v1(ibuf, layout, 38)
+    fl_mount = _v2(fbuf, layout, 39)
+    fl_noise = _v1(fbuf, layout, 40)
+    fl_key = _v1(ibuf, layout, 41)
+    reg_kind = _v1(ibuf, layout, 42)
+    reg_geom = _v2(fbuf, layout, 43)
+    reg_dark = _v1(fbuf, layout, 44)
+    reg_start = _v1(ibuf, layout, 45)
+    reg_pts = _v2(fbuf, layout, 46)
+    ct_robot = _v1(ibuf, layout, 47)
+    ct_arc = _v2(fbuf, layout, 48)
+    observe(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
+            edges, pbound, circ_body, circ_local, wcirc, trig, box, out_dist, out_hit,
+            rd_first, rd_count, rd_cone, rd_sensor, rd_index, s_model, s_params, s_key,
+            cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise, cam_key, cam_miss,
+            cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, fl_robot, fl_mount, fl_noise,
+            fl_key, reg_kind, reg_geom, reg_dark, reg_start, reg_pts, ct_robot, ct_arc,
+            touch_n, touch_pt, bump, step, out, cams, contact)

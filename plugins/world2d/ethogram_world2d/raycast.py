@@ -95,6 +95,38 @@ class GeometryBuilder:
         )
 
 
+def pack(holders: Sequence[Any], names: Sequence[str]) -> tuple[np.ndarray, np.ndarray,
+                                                                  np.ndarray]:
+    """Lay the arrays ``names`` (attributes of the first of ``holders`` that has each) end to
+    end in one float64 and one int64 buffer, and rebind each attribute to its view there, so
+    that every path keeps reading and writing the same memory.
+
+    Returns ``(floats, ints, layout)`` with ``layout[k] = (start, stop, rows, columns)`` of
+    array ``names[k]`` in its buffer (:func:`._kernels.observe_packed` unpacks them).
+    """
+    found = []
+    for name in names:
+        holder = next(h for h in holders if hasattr(h, name))
+        arr = getattr(holder, name)
+        if arr.dtype not in (np.float64, np.int64) or arr.ndim not in (1, 2):
+            raise TypeError(f"{name}: cannot pack a {arr.dtype} array of {arr.ndim} dimensions")
+        found.append((holder, name, arr))
+    size = {np.dtype(np.float64): 0, np.dtype(np.int64): 0}
+    layout = np.zeros((len(found), 4), dtype=np.int64)
+    for k, (_holder, _name, arr) in enumerate(found):
+        start = size[arr.dtype]
+        size[arr.dtype] = start + arr.size
+        layout[k] = (start, start + arr.size, arr.shape[0], arr.shape[1] if arr.ndim == 2 else 0)
+    floats = np.zeros(size[np.dtype(np.float64)])
+    ints = np.zeros(size[np.dtype(np.int64)], dtype=np.int64)
+    for k, (holder, name, arr) in enumerate(found):
+        buf = floats if arr.dtype == np.float64 else ints
+        view = buf[layout[k, 0]:layout[k, 1]].reshape(arr.shape)
+        view[...] = arr
+        setattr(holder, name, view)
+    return floats, ints, layout
+
+
 # observation entry kinds
 _RAYS, _CAMERA, _RAW, _READ, _TOUCH, _FLOOR = 0, 1, 2, 3, 4, 5
 #: floor region shapes, as the kernel codes them
@@ -175,6 +207,9 @@ class SensorPlan:
     #: (name, [(key, start, stop)] of range and floor readings, [(key, start, stop)] of
     #: cameras, [(key, index)] of contact sensors, [entry] others)
     rows: list[tuple[str, list, list, list, list]] = attrs.field(init=False)
+    #: the per-reset arrays of the geometry and the plan packed for the kernel (:func:`pack`)
+    _packed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = attrs.field(init=False,
+                                                                            default=None)
     #: the kernel's output buffers (each observation gets float32 copies)
     _readings: np.ndarray = attrs.field(init=False, default=None)
     _cams: np.ndarray = attrs.field(init=False, default=None)
@@ -282,7 +317,7 @@ class SensorPlan:
         for _name, mine in entries:
             mine[:] = [tuple(e) for e in mine]
         f = np.float64
-        return cls(
+        plan = cls(
             ray_robot=np.array(ray_robot, dtype=np.int64),
             ray_local=np.array(ray_local, dtype=f).reshape(-1, 5),
             ray_range=np.array(ray_range, dtype=f),
@@ -321,6 +356,8 @@ class SensorPlan:
             out_dist=np.zeros(len(ray_robot)),
             out_hit=np.zeros(len(ray_robot), dtype=np.int64),
         )
+        plan._packed = pack((world._geometry, plan), world._k.PACKED)
+        return plan
 
     def targets(self, world: World) -> list[tuple[int, float, float, float, str]]:
         """Camera targets with current positions (for the reference camera path)."""
@@ -336,22 +373,13 @@ class SensorPlan:
         return out
 
     def observe(self, world: World) -> dict[str, dict[str, Any]]:
-        g = world._geometry
         step = world.steps
         readings = self._readings
         cams = self._cams
         contact = self._contact
-        world._k.observe(
-            world.pose_array, self.ray_robot, self.ray_local, self.ray_range, g.poly_body,
-            g.poly_start, g.poly_local, g.wverts, g.edges, g.pbound, g.circ_body, g.circ_local,
-            g.wcirc, g.trig, g.box, self.out_dist, self.out_hit, self.rd_first, self.rd_count,
-            self.rd_cone, self.rd_sensor, self.rd_index, self.s_model, self.s_params,
-            self.s_key, self.cam_robot, self.cam_mount, self.cam_fov, self.cam_range,
-            self.cam_noise, self.cam_dnoise, self.cam_key, self.cam_miss, self.cam_row,
-            self.cam_off, self.tgt_body, self.tgt_xy, self.tgt_r, self.tgt_cls, self.fl_robot,
-            self.fl_mount, self.fl_noise, self.fl_key, self.reg_kind, self.reg_geom,
-            self.reg_dark, self.reg_start, self.reg_pts, self.ct_robot, self.ct_arc,
-            world._touch_n, world._touch_pt, world._bump, step, readings, cams, contact)
+        fbuf, ibuf, layout = self._packed
+        world._k.observe_packed(world.pose_array, world._touch_n, world._touch_pt, world._bump,
+                                fbuf, ibuf, layout, step, readings, cams, contact)
         r32 = readings.astype(np.float32)
         c32 = cams.astype(np.float32)
         touching = contact.tolist()
