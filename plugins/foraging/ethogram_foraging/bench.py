@@ -10,8 +10,10 @@ Run ``python -m ethogram_foraging.bench`` (``--quick`` for a smoke run). Three l
 * **simulated time / wall time** of the closed loop (P2's 80-trial multi-robot runs lasted
   1.5-2 hours of real time).
 
-Each figure is the fastest of five timed chunks (the least disturbed by other processes). The
-exit status is 0 when both targets are met, 1 otherwise.
+The three are timed in interleaved rounds (a chunk of MPE, a chunk of the env, a chunk of
+the closed loop, then again), so that a change in the machine's load hits every side alike;
+each figure is the fastest of its chunks (the least disturbed by other processes). The exit
+status is 0 when both targets are met, 1 otherwise.
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ import math
 import time
 from collections.abc import Callable, Sequence
 
-__all__ = ["main", "env_steps", "closed_loop_steps", "mpe_steps", "STEP_TARGET", "LOOP_TARGET"]
+__all__ = ["main", "env_steps", "closed_loop_steps", "mpe_steps", "interleaved", "STEP_TARGET",
+           "LOOP_TARGET"]
 
 #: env steps per second, as a multiple of MPE simple_spread N = 3 (issue target)
 STEP_TARGET = 5.0
@@ -44,8 +47,8 @@ def _timed(fn: Callable[[], None], budget: float, chunks: int = 5) -> float:
     return best
 
 
-def env_steps(budget: float) -> float:
-    """Steps per second of the default scene with random wheel commands."""
+def _env_stepper() -> Callable[[], None]:
+    """One env step of the default scene per call, random wheel commands."""
     from ethogram_foraging import foraging_v0
 
     env = foraging_v0.parallel_env(max_cycles=10**9)
@@ -63,11 +66,11 @@ def env_steps(budget: float) -> float:
 
     for _ in range(20):
         once()
-    return 1.0 / _timed(once, budget)
+    return once
 
 
-def closed_loop_steps(budget: float) -> float:
-    """Steps per second of the default scene with every robot driven by its controller."""
+def _loop_stepper() -> Callable[[], None]:
+    """One closed-loop cycle per call: every robot's controller acts, then the env steps."""
     from ethogram_foraging import foraging_v0
     from ethogram_foraging.drive import build_controllers
 
@@ -82,11 +85,11 @@ def closed_loop_steps(budget: float) -> float:
 
     for _ in range(20):
         once()
-    return 1.0 / _timed(once, budget)
+    return once
 
 
-def mpe_steps(budget: float) -> float:
-    """Steps per second of MPE ``simple_spread`` (N = 3), random actions."""
+def _mpe_stepper() -> Callable[[], None]:
+    """One step of MPE ``simple_spread`` (N = 3) per call, random actions."""
     from mpe2 import simple_spread_v3
 
     env = simple_spread_v3.parallel_env(N=3, max_cycles=10**9)
@@ -100,9 +103,42 @@ def mpe_steps(budget: float) -> float:
 
     for _ in range(20):
         once()
-    seconds = _timed(once, budget)
-    env.close()
-    return 1.0 / seconds
+    return once
+
+
+def env_steps(budget: float) -> float:
+    """Steps per second of the default scene with random wheel commands."""
+    return 1.0 / _timed(_env_stepper(), budget)
+
+
+def closed_loop_steps(budget: float) -> float:
+    """Steps per second of the default scene with every robot driven by its controller."""
+    return 1.0 / _timed(_loop_stepper(), budget)
+
+
+def mpe_steps(budget: float) -> float:
+    """Steps per second of MPE ``simple_spread`` (N = 3), random actions."""
+    return 1.0 / _timed(_mpe_stepper(), budget)
+
+
+def interleaved(fns: dict[str, Callable[[], None]], budget: float, rounds: int = 5
+                ) -> dict[str, float]:
+    """Calls per second of each function, timed in ``rounds`` interleaved rounds of one chunk
+    each, the fastest chunk of each; each function gets about ``budget`` seconds in all."""
+    per_chunk = {}
+    for name, fn in fns.items():
+        start = time.perf_counter()
+        fn()
+        once = max(time.perf_counter() - start, 1e-7)
+        per_chunk[name] = max(1, int(budget / rounds / once))
+    best = dict.fromkeys(fns, math.inf)
+    for _ in range(rounds):
+        for name, fn in fns.items():
+            t0 = time.perf_counter()
+            for _ in range(per_chunk[name]):
+                fn()
+            best[name] = min(best[name], (time.perf_counter() - t0) / per_chunk[name])
+    return {name: 1.0 / seconds for name, seconds in best.items()}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -116,9 +152,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     budget = 0.3 if args.quick else args.budget
     control_period = 0.1
 
-    base = mpe_steps(budget)
-    steps = env_steps(budget)
-    loop = closed_loop_steps(budget)
+    rates = interleaved({"mpe": _mpe_stepper(), "env": _env_stepper(),
+                         "loop": _loop_stepper()}, budget)
+    base, steps, loop = rates["mpe"], rates["env"], rates["loop"]
     ratio, loop_ratio = steps / base, loop / base
     print(f"foraging env step (pen-multi, 2 pioneers + 3 R1s, random wheel commands): "
           f"{steps:,.0f} steps/s; baseline MPE simple_spread N=3 random actions "
