@@ -2,8 +2,9 @@
 
 :class:`GeometryBuilder` turns the pymunk shapes into the arrays :mod:`._kernels` reads;
 :class:`SensorPlan` lays out, once per reset, every ray of every robot's range sensors and
-every camera, so that :meth:`World.observe <ethogram_world2d.World.observe>` is two compiled
-calls and a loop that slices the results into per-robot dicts.
+every camera, floor sensor and contact sensor, so that
+:meth:`World.observe <ethogram_world2d.World.observe>` is one compiled call and a loop that
+slices the results into per-robot dicts.
 
 :func:`batched_sweep` and :func:`reference_sweep` cast the same rays through the kernel and
 through one pymunk ``segment_query_first`` per ray; the benchmark and the tests compare them.
@@ -30,7 +31,7 @@ if TYPE_CHECKING:
     from ethogram_world2d.world import World
 
 __all__ = ["GeometryBuilder", "Geometry", "SensorPlan", "counter_clockwise", "batched_sweep",
-           "reference_sweep"]
+           "reference_sweep", "pack"]
 
 
 def counter_clockwise(points: Sequence[Sequence[float]]) -> tuple[tuple[float, float], ...]:

@@ -2,12 +2,13 @@
 
 Every sensor reads a :class:`~ethogram_world2d.world.RobotHandle`. ``read(handle)`` is the
 *reference* path: plain Python, one pymunk ``segment_query_first`` per ray. A world never calls
-it for ray and camera sensors in its step loop: it gathers every ray of every robot and
-casts them in one compiled call (:mod:`ethogram_world2d._kernels`), then applies the same
-response models (:mod:`ethogram_world2d.models`) with the same counter-based noise
-(:mod:`ethogram_world2d.noise`) — so the two paths give the same readings, which the tests
-check. Sensors with no rays (contact, floor, goal bearing, odometry) are cheap and are read
-through ``read`` in both paths.
+it for ray, camera, floor and contact sensors in its step loop: it gathers every ray of every
+robot and casts them in one compiled call (:mod:`ethogram_world2d._kernels`) that also computes
+the cameras, the floor darkness under each floor sensor and each contact sensor's arc test,
+then applies the same response models (:mod:`ethogram_world2d.models`) with the same
+counter-based noise (:mod:`ethogram_world2d.noise`) — so the two paths give the same readings,
+which the tests check. The other sensors (goal bearing, odometry, a subclass that overrides
+``read``) are read through ``read`` in both paths.
 
 Units: metres, radians; angles in the body frame are counter-clockwise from the heading.
 """

@@ -24,9 +24,11 @@ body — while a robot driving into a block pushes it with at most its motor for
 on the floor through the same kind of joints to the static body, capped at Coulomb friction
 ``mu m g``, so a pushed block slides and stops when no longer pushed.
 
-**Sensing.** ``observe`` casts every ray of every robot in one compiled call and computes every
-camera in another (:mod:`ethogram_world2d._kernels`); the plain ``Sensor.read`` path, one pymunk
-query per ray, is the reference the tests hold it to (``observe(reference=True)``).
+**Sensing.** ``observe`` casts every ray of every robot, and computes every camera, floor sensor
+and contact sensor, in one compiled call (:mod:`ethogram_world2d._kernels`); the plain
+``Sensor.read`` path, one pymunk query per ray, is the reference the tests hold it to
+(``observe(reference=True)``). Bodies and contacts cross from pymunk in one batched read each
+(:class:`_Batch`).
 
 **Determinism.** ``reset(seed)`` rebuilds the pymunk space from scratch, so no solver cache
 survives from one episode to the next; wheel noise, latency freezes and sensor noise come

@@ -149,6 +149,9 @@ def test_batched_floor_and_contact_sensors_equal_the_reference_bit_for_bit(seed)
                 world.set_pose(name, (x, y, rng.uniform(-3.2, 3.2)))
         world.step([Command(*rng.uniform(-0.1, 0.5, 2)) for _ in world.robots])
         fast, slow = world.observe(), world.observe(reference=True)
+        assert world.events_list() == [list(world.events(name)) for name in world.robots]
+        assert [bool(c) for c in world.contact_counts()] == [
+            bool(world.touching(name)) for name in world.robots]
         for name in world.robots:
             for key in ("floor", "front", "bump"):
                 a, b = np.asarray(fast[name][key]), np.asarray(slow[name][key])
