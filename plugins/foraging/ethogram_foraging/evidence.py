@@ -15,6 +15,10 @@ the same seeds run again with three R1s (robot spec ``r1-wanderer``). Printed (a
   lie 0.3 m from both walls, where a robot that can only push often wedges them deeper into
   their corner).
 
+``--figure ARENA:SEED --figure-out PNG`` draws the run up to the Pioneer's first delivery in
+that arena and seed instead: the last ``--figure-frames`` frames, one every
+``--figure-every`` simulated seconds, labelled with the behavior in control.
+
 A run is one long episode (``max_cycles`` = the duration): the scene puts delivered blocks back
 after 5 s and wedged blocks back after 30 s, as the experimenters did.
 """
@@ -30,7 +34,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-__all__ = ["main", "run_one", "ARENAS", "CORNER_INSET"]
+__all__ = ["main", "run_one", "delivery_figure", "ARENAS", "CORNER_INSET"]
 
 ARENAS = ("pen-corners", "pen-center", "pen-divided", "pen-multi")
 #: block places of the ``pen-corners`` variant: 0.7 m from both walls of each corner
@@ -66,6 +70,42 @@ def run_one(arena: str, seed: int, minutes: float, r1s: int = 0,
             "rescues": env.rescues, "wall": wall}
 
 
+def delivery_figure(arena: str, seed: int, out: Path, every: float = 1.1, frames: int = 12,
+                    columns: int = 4, width: int = 240) -> int:
+    """Write to ``out`` the last ``frames`` frames (one every ``every`` simulated seconds)
+    before the Pioneer's first delivery in ``arena`` with ``seed``, tiled ``columns`` wide;
+    returns the cycle of the delivery. Raises ``RuntimeError`` if none happens in an hour."""
+    from collections import deque
+
+    import numpy as np
+
+    from ethogram_foraging import foraging_v0
+    from ethogram_foraging.drive import build_controllers, run_episode
+    from ethogram_world2d.render import save_png
+
+    env = foraging_v0.parallel_env(arena=arena, robots={"pioneer": ("pioneer", 1)},
+                                   max_cycles=round(3600 / CONTROL_PERIOD),
+                                   control_period=CONTROL_PERIOD, end_on_delivery="pioneer_0",
+                                   render_mode="rgb_array", render_width=width)
+    kept: deque = deque(maxlen=frames)
+    episode = run_episode(env, build_controllers(env, seed=seed), seed=seed, frames=kept,
+                          frame_every=max(1, round(every / CONTROL_PERIOD)))
+    env.close()
+    if not episode.deliveries["pioneer_0"]:
+        raise RuntimeError(f"{arena}, seed {seed}: no delivery in a simulated hour; "
+                           f"pick another seed")
+    tiles = list(kept)
+    h, w, _ = tiles[0].shape
+    rows = -(-len(tiles) // columns)
+    pad = 4
+    sheet = np.full((rows * (h + pad) - pad, columns * (w + pad) - pad, 3), 60, np.uint8)
+    for k, tile in enumerate(tiles):
+        r, c = divmod(k, columns)
+        sheet[r * (h + pad):r * (h + pad) + h, c * (w + pad):c * (w + pad) + w] = tile
+    save_png(sheet, out)
+    return episode.cycles
+
+
 def _rate(rows: list[dict[str, Any]]) -> list[float]:
     return [r["deliveries"] / r["hours"] for r in rows]
 
@@ -90,7 +130,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=10, help="seeds 0..N-1 (default 10)")
     parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--out", type=Path, default=None, help="write the tables as Markdown")
+    parser.add_argument("--figure", default=None, metavar="ARENA:SEED",
+                        help="draw the run up to the first delivery instead (needs --figure-out)")
+    parser.add_argument("--figure-out", type=Path, default=None, help="PNG file of --figure")
+    parser.add_argument("--figure-every", type=float, default=1.1,
+                        help="simulated seconds between the figure's frames (default 1.1)")
+    parser.add_argument("--figure-frames", type=int, default=12,
+                        help="frames in the figure (default 12)")
     args = parser.parse_args(argv)
+    if args.figure is not None:
+        arena, _, seed = args.figure.rpartition(":")
+        if not arena or not seed.isdigit() or args.figure_out is None:
+            parser.error("--figure: give ARENA:SEED (e.g. pen-divided:2) and --figure-out PNG")
+        cycle = delivery_figure(arena, int(seed), args.figure_out, every=args.figure_every,
+                                frames=args.figure_frames)
+        print(f"{args.figure_out}: {arena}, seed {seed}, delivered at "
+              f"{cycle * CONTROL_PERIOD:.1f} s")
+        return 0
     seeds = list(range(args.seeds))
     jobs: list[tuple[str, tuple]] = []
     for arena in ARENAS:

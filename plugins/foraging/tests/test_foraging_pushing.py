@@ -98,3 +98,12 @@ def test_the_forager_delivers_within_minutes(arena, seed):
     episode = run_episode(env, build_controllers(env, seed=seed), seed=seed)
     assert episode.deliveries["pioneer_0"] == 1
     assert episode.cycles * env.control_period < 5 * 60
+
+
+def test_the_delivery_figure_tiles_the_frames_before_the_first_delivery(tmp_path):
+    from ethogram_foraging.evidence import delivery_figure
+
+    out = tmp_path / "delivery.png"
+    cycle = delivery_figure("pen-corners", 0, out, every=2.0, frames=6, columns=3, width=120)
+    assert 0 < cycle < 3000
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
