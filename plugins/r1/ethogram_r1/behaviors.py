@@ -109,7 +109,9 @@ class R1Escape(Behavior):
             self._left -= 1
             return True
         ir = observation["ir"]
-        left, centre, right = float(ir[0]), float(ir[1]), float(ir[2])
+        # one tolist() instead of three numpy scalar reads: the same float64 values
+        left, centre, right = (ir.tolist() if isinstance(ir, np.ndarray)
+                               else (float(ir[0]), float(ir[1]), float(ir[2])))
         threshold = self.ir_threshold
         obstacle = left > threshold or centre > threshold or right > threshold
         touched = bool(observation.get("contact", 0))
