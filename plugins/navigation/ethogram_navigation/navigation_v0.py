@@ -119,7 +119,8 @@ class NavigationEnv(gymnasium.Env):
                                           "render_fps": 10}
 
     def __init__(self, arena: str = "khepera-goal", robot: str = "khepera",
-                 start: str | Sequence[float] | None = None, goal: str | Sequence[float] = "goal",
+                 start: str | Sequence[float] | None = None,
+                 goal: str | Sequence[float] | None = "goal",
                  goal_radius: float | None = None, action_type: str = "wheels",
                  behaviors: Sequence[str] | None = None, max_steps: int | None = 10_000,
                  terminate_on_bump: bool = True, bump_when: str = "contact",
@@ -214,6 +215,8 @@ class NavigationEnv(gymnasium.Env):
         return Pose(self.arena.width / 2, self.arena.height / 2, 0.0)  # replaced at reset
 
     def _resolve_goal(self, goal: Any) -> tuple[tuple[float, float] | None, float]:
+        if goal is None:  # no goal: an arena's goal region is then just floor
+            return None, 0.0
         if not isinstance(goal, str):
             x, y = (float(v) for v in goal)
             return (x, y), 0.05

@@ -76,10 +76,12 @@ class Stage:
 
 
 STAGES: dict[str, Stage] = {
-    "a2": Stage("a2", "khepera-free", "random"),
-    "a2_prime": Stage("a2_prime", "khepera-free", "random"),
-    "a1": Stage("a1", "khepera-free", "wall_left", ("a2",)),
-    "a1_prime": Stage("a1_prime", "khepera-free", "wall_right", ("a2_prime",)),
+    # P1 §3.2: stage 1 starts "in the free space of the environment (fig. 7)" - the goal
+    # arena, its goal region then plain floor
+    "a2": Stage("a2", "khepera-goal", "random"),
+    "a2_prime": Stage("a2_prime", "khepera-goal", "random"),
+    "a1": Stage("a1", "khepera-goal", "wall_left", ("a2",)),
+    "a1_prime": Stage("a1_prime", "khepera-goal", "wall_right", ("a2_prime",)),
     "a0": Stage("a0", "khepera-goal", None, ("a1", "a1_prime", "a2", "a2_prime"), goal=True),
 }
 
@@ -115,7 +117,7 @@ def make_env(stage: Stage, seed: int) -> Any:
     from ethogram_navigation import NavigationEnv
 
     return NavigationEnv(arena=stage.arena, start=stage.start, max_steps=None,
-                         bump_when=BUMP_WHEN)
+                         goal="goal" if stage.goal else None, bump_when=BUMP_WHEN)
 
 
 def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials: int,
@@ -304,7 +306,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--max-trials", type=int, default=400,
                         help="stage-1 trials before an attempt is declared failed")
     parser.add_argument("--a0-max-trials", type=int, default=1500)
-    parser.add_argument("--a0-max-steps", type=int, default=5_000,
+    parser.add_argument("--a0-max-steps", type=int, default=10_000,
                         help="a stage-2 trial that has not reached the goal by then times out")
     parser.add_argument("--stages", default=",".join(STAGES),
                         help=f"comma-separated, in order (default: {','.join(STAGES)})")
@@ -342,13 +344,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         command = saved["command"] + "; then " + command
         args.criterion = saved["criterion"]
         kwargs["criterion"] = args.criterion
+    jobs = [(s, stages, dict(kwargs, earlier=earlier.get(s))) for s in seeds]
+    if args.resume:  # the report's stages: the earlier ones kept, then the new ones
         kept = []
         for name in earlier[seeds[0]]["stages"]:
             if name in stages:
                 break
             kept.append(name)
         stages = kept + stages
-    jobs = [(s, stages, dict(kwargs, earlier=earlier.get(s))) for s in seeds]
     results: list[dict[str, Any]] = []
     if args.jobs > 1:
         from concurrent.futures import ProcessPoolExecutor

@@ -24,7 +24,11 @@ A0"). In the paper a human sends it; here :class:`ConflictDetector` does, as fol
   context - is not a cycle;
 * progress - getting ``progress`` metres closer to the goal than ever before in the trial -
   forgets every cycle seen so far: circling that brings the robot closer is not a conflict;
-* ``repeats`` cycles make a conflict. The culprit follows P1 §3.3: "go to the goal" if it took
+* ``repeats`` cycles make a conflict, once the robot has gone ``window`` learning steps
+  without progress (the human of P1 waits to see the robot trapped; measured: with no wait,
+  A0's detours round the cul-de-sac, which must move away from the goal for several hundred
+  steps, were punished as conflicts and A0 never reached the goal in 150 trials, see the
+  README); The culprit follows P1 §3.3: "go to the goal" if it took
   part in the cycle; otherwise, in a conflict between the two wall followers, the left
   follower if the right side is nearer an obstacle (``d_right > d_left``), else the right
   one; a cycle under a single context blames that context;
@@ -49,8 +53,12 @@ __all__ = [
     "context_of",
     "WALL_LOST_DISTANCE",
     "WALL_LOST_STEPS",
+    "TRAPPED_STEPS",
 ]
 
+#: learning steps (100 s of simulated time) without progress toward the goal before BLK can
+#: be sent: P1 §3.3 leaves when to the human who sends it
+TRAPPED_STEPS = 1000
 #: P1 §3.1: FWL = 0 when d_left "has remained smaller 10 ...
 WALL_LOST_DISTANCE = 10.0
 #: ... for more than 30 learning steps"
@@ -109,6 +117,7 @@ class ConflictDetector:
         patience: steps a pending punishment waits for its culprit to be in control.
         loop_states: distinct states between two entries that make a cycle without a switch.
         goal_key: observation key of the distance to the goal (metres).
+        window: learning steps without progress before cycles can make a conflict.
     """
 
     agent: PerceptiveGraphLearner
@@ -120,7 +129,7 @@ class ConflictDetector:
     patience: int = 500
     loop_states: int = 3
     goal_key: str = "goal_distance"
-    window: int = 0
+    window: int = TRAPPED_STEPS
     #: conflicts detected and BLK signals raised since the last reset
     conflicts: int = attrs.field(init=False, default=0)
     raised: int = attrs.field(init=False, default=0)

@@ -97,11 +97,31 @@ def test_the_command_writes_table_json_and_figures(tmp_path, capsys):
     assert main(["--attempts", "1", "--criterion", "200", "--stages", "a2",
                  "--out", str(tmp_path)]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == ["fig8_a2.png", "fig9_a2.png", "results.json", "results.md"]
+    assert names == ["fig8_a2.png", "fig9_a2.png", "results.json", "results.md", "states"]
     data = json.loads((tmp_path / "results.json").read_text())
     assert data["criterion"] == 200 and len(data["attempts"]) == 1
     table = (tmp_path / "results.md").read_text()
     assert "| a2 | 1/1 |" in table and "32 to 56 trials" in table
+    saved = json.loads((tmp_path / "states" / "seed0-a2.json").read_text())
+    assert set(saved) == {"a2"} and saved["a2"]["format"] == "perceptive_graph/1"
+
+
+def test_resume_continues_the_protocol_from_the_saved_states(tmp_path):
+    out = str(tmp_path)
+    assert main(["--attempts", "1", "--criterion", "200", "--stages", "a2", "--out", out]) == 0
+    first = json.loads((tmp_path / "results.json").read_text())["attempts"][0]
+    assert main(["--attempts", "1", "--stages", "a1", "--resume", "--out", out]) == 0
+    data = json.loads((tmp_path / "results.json").read_text())
+    attempt = data["attempts"][0]
+    assert list(attempt["stages"]) == ["a2", "a1"]
+    assert attempt["stages"]["a2"] == first["stages"]["a2"]  # kept, not run again
+    assert data["criterion"] == 200 and "--resume" in data["command"]
+    # A1 started from the saved A2: A2's graph is at least as big as at the end of its stage
+    a2_nodes = attempt["stages"]["a2"]["agents"]["a2"]["nodes"]
+    assert attempt["stages"]["a1"]["agents"]["a2"]["nodes"] >= a2_nodes
+    assert "| a1 | 1/1 |" in (tmp_path / "results.md").read_text()
+    with pytest.raises(SystemExit):
+        main(["--attempts", "2", "--stages", "a1", "--resume", "--out", out])
 
 
 def test_unknown_stage_is_refused(capsys):

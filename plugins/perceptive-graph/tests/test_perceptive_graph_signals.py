@@ -45,7 +45,7 @@ NEAR, FREE = view(d_forward=900.0), view()
 
 
 def test_a_cycle_with_context_switches_and_no_progress_punishes_go_to_goal():
-    detector = ConflictDetector(a0(), repeats=2)
+    detector = ConflictDetector(a0(), window=0, repeats=2)
     sequence = [(FREE, "go_to_goal"), (NEAR, "a1"), (FREE, "go_to_goal"), (NEAR, "a1"),
                 (FREE, "go_to_goal")]
     raised = [detector.update(o, c) for o, c in sequence]
@@ -54,7 +54,7 @@ def test_a_cycle_with_context_switches_and_no_progress_punishes_go_to_goal():
 
 
 def test_the_punishment_waits_until_the_culprit_is_in_control():
-    detector = ConflictDetector(a0(), repeats=2)
+    detector = ConflictDetector(a0(), window=0, repeats=2)
     for o, c in [(FREE, "go_to_goal"), (NEAR, "a1"), (FREE, "go_to_goal"), (NEAR, "a1")]:
         detector.update(o, c)
     # the cycle closes while a1 runs: not a1's fault, go_to_goal took part
@@ -64,13 +64,13 @@ def test_the_punishment_waits_until_the_culprit_is_in_control():
 
 
 def test_noise_flicker_without_a_context_switch_is_not_a_conflict():
-    detector = ConflictDetector(a0(), repeats=2)
+    detector = ConflictDetector(a0(), window=0, repeats=2)
     assert not any(detector.update(o, "a1") for o in [FREE, NEAR] * 20)
     assert detector.conflicts == 0
 
 
 def test_progress_toward_the_goal_forgets_the_cycles():
-    detector = ConflictDetector(a0(), repeats=2, progress=0.02)
+    detector = ConflictDetector(a0(), window=0, repeats=2, progress=0.02)
     distance = 1.0
     for _ in range(10):
         for o, c in [(FREE, "go_to_goal"), (NEAR, "a1")]:
@@ -83,7 +83,7 @@ def test_progress_toward_the_goal_forgets_the_cycles():
                                                       (600.0, 100.0, "a1_prime")])
 def test_a_conflict_between_wall_followers_punishes_the_side_farther_from_the_wall(
         d_left, d_right, culprit):
-    detector = ConflictDetector(a0(), repeats=2)
+    detector = ConflictDetector(a0(), window=0, repeats=2)
     one = view(d_left=d_left, d_right=d_right)
     two = one | {"d_forward": 900.0}
     steps = [(one, "a1"), (two, "a1_prime")] * 4
@@ -93,7 +93,7 @@ def test_a_conflict_between_wall_followers_punishes_the_side_farther_from_the_wa
 
 
 def test_a_pending_punishment_expires():
-    detector = ConflictDetector(a0(), repeats=1, patience=3)
+    detector = ConflictDetector(a0(), window=0, repeats=1, patience=3)
     detector.update(FREE, "go_to_goal")
     detector.update(NEAR, "a1")
     detector.update(FREE, "a1")
@@ -118,3 +118,12 @@ def test_context_of_a_hierarchy_decision():
     assert context_of(SimpleNamespace(path=("a0", "a1", "a2"), winner="b1")) == "a1"
     assert context_of(SimpleNamespace(path=("a0",), winner="go_to_goal")) == "go_to_goal"
     assert context_of(None) is None
+
+
+def test_a_conflict_needs_window_steps_without_progress():
+    detector = ConflictDetector(a0(), repeats=2, window=50)
+    sequence = [(FREE, "go_to_goal"), (NEAR, "a1")] * 30
+    raised = [i for i, (o, c) in enumerate(sequence) if detector.update(o, c)]
+    # cycles from the 4th step on, but a conflict only once 50 steps went without progress
+    assert raised and raised[0] >= 49
+    assert ConflictDetector(a0()).window == 1000
