@@ -106,3 +106,19 @@ def test_observations_fit_the_observation_space(ethogram_installed_pm):
     for _ in range(30):
         world.step([Command(0.5, 0.3)])
         assert space.contains(world.observe()["p"])
+
+
+def test_the_front_cradle_meets_walls_but_the_sonars_look_over_it(ethogram_installed_pm):
+    from ethogram_pioneer import PIONEER_CRADLE
+
+    tip = max(x for part in PIONEER_CRADLE for x, _ in part)
+    world = pen("pen-center", ethogram_installed_pm, (3.6576 - 0.8, 1.6, 0.0))
+    before = world.observe()["p"]["sonar"][3]
+    assert before == pytest.approx(0.8 - 0.225, abs=0.05)  # the wall, not the arms 10 cm ahead
+    for _ in range(40):
+        world.step([Command(0.3, 0.3)])
+    assert world.pose("p").x == pytest.approx(3.6576 - tip, abs=0.01)  # the arms stop it
+    bare = pen("pen-center", ethogram_installed_pm, (3.6576 - 0.8, 1.6, 0.0), low_parts=())
+    for _ in range(40):
+        bare.step([Command(0.3, 0.3)])
+    assert bare.pose("p").x == pytest.approx(3.6576 - 0.225, abs=0.01)  # the nose does
