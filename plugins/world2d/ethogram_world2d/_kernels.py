@@ -614,10 +614,11 @@ def contacts(ints, floats, rows, ids, slots, n_robots, n_slots, first, final, to
     ``ints`` rows are pymunk arbiters ``(body A id, body B id, is first contact, contact
     count)`` and ``floats`` rows ``(point on A x, y, point on B x, y)``
     (``pymunk.batch.get_space_arbiters``), of which the first ``rows`` are read; ``ids``
-    (sorted) and ``slots`` map body ids to body slots (absent: static). ``bump[i]`` / ``block_bump[i]`` become 1 when a contact of robot
-    ``i`` (with a block) began in this sub-step; ``first`` clears them (the first sub-step of a
-    control period). On the ``final`` sub-step ``touch_*`` record what each robot touches:
-    up to ``touch_pt.shape[1]`` contact points and the slot of the other body (-1: static).
+    (sorted) and ``slots`` map body ids to body slots (absent: static). ``bump[i]`` /
+    ``block_bump[i]`` become 1 when a contact of robot ``i`` (with a block) began in this
+    sub-step; ``first`` clears them (the first sub-step of a control period). On the
+    ``final`` sub-step ``touch_*`` record what each robot touches: up to
+    ``touch_pt.shape[1]`` contact points and the slot of the other body (-1: static).
     """
     if first:
         for i in range(n_robots):
@@ -804,18 +805,6 @@ PACKED = (
 )
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
-def _v1(buf, layout, k):
-    """Array ``k`` of a packed buffer, one-dimensional: ``layout[k] = (start, stop, _, _)``."""
-    return buf[layout[k, 0]:layout[k, 1]]
-
-
-@numba.njit(cache=True, error_model="numpy", inline="always")
-def _v2(buf, layout, k):
-    """Array ``k`` of a packed buffer, ``layout[k] = (start, stop, rows, columns)``."""
-    return buf[layout[k, 0]:layout[k, 1]].reshape(layout[k, 2], layout[k, 3])
-
-
 @numba.njit(cache=True, error_model="numpy")
 def observe_packed(pose, touch_n, touch_pt, bump, fbuf, ibuf, layout, step, out, cams,
                    contact):
@@ -826,56 +815,56 @@ def observe_packed(pose, touch_n, touch_pt, bump, fbuf, ibuf, layout, step, out,
     arguments was more than the floor sensors and the contact sensors together; unpacking
     views inside the compiled code is free.
     """
-    # one line per PACKED entry, in its order
-    poly_body = _v1(ibuf, layout, 0)
-    poly_start = _v1(ibuf, layout, 1)
-    poly_local = _v2(fbuf, layout, 2)
-    wverts = _v2(fbuf, layout, 3)
-    edges = _v2(fbuf, layout, 4)
-    pbound = _v2(fbuf, layout, 5)
-    circ_body = _v1(ibuf, layout, 6)
-    circ_local = _v2(fbuf, layout, 7)
-    wcirc = _v2(fbuf, layout, 8)
-    trig = _v2(fbuf, layout, 9)
-    box = _v1(fbuf, layout, 10)
-    ray_robot = _v1(ibuf, layout, 11)
-    ray_local = _v2(fbuf, layout, 12)
-    ray_range = _v1(fbuf, layout, 13)
-    out_dist = _v1(fbuf, layout, 14)
-    out_hit = _v1(ibuf, layout, 15)
-    rd_first = _v1(ibuf, layout, 16)
-    rd_count = _v1(ibuf, layout, 17)
-    rd_cone = _v2(fbuf, layout, 18)
-    rd_sensor = _v1(ibuf, layout, 19)
-    rd_index = _v1(ibuf, layout, 20)
-    s_model = _v1(ibuf, layout, 21)
-    s_params = _v2(fbuf, layout, 22)
-    s_key = _v1(ibuf, layout, 23)
-    cam_robot = _v1(ibuf, layout, 24)
-    cam_mount = _v2(fbuf, layout, 25)
-    cam_fov = _v1(fbuf, layout, 26)
-    cam_range = _v1(fbuf, layout, 27)
-    cam_noise = _v1(fbuf, layout, 28)
-    cam_dnoise = _v1(fbuf, layout, 29)
-    cam_key = _v1(ibuf, layout, 30)
-    cam_miss = _v2(fbuf, layout, 31)
-    cam_row = _v2(ibuf, layout, 32)
-    cam_off = _v1(ibuf, layout, 33)
-    tgt_body = _v1(ibuf, layout, 34)
-    tgt_xy = _v2(fbuf, layout, 35)
-    tgt_r = _v1(fbuf, layout, 36)
-    tgt_cls = _v1(ibuf, layout, 37)
-    fl_robot = _v1(ibuf, layout, 38)
-    fl_mount = _v2(fbuf, layout, 39)
-    fl_noise = _v1(fbuf, layout, 40)
-    fl_key = _v1(ibuf, layout, 41)
-    reg_kind = _v1(ibuf, layout, 42)
-    reg_geom = _v2(fbuf, layout, 43)
-    reg_dark = _v1(fbuf, layout, 44)
-    reg_start = _v1(ibuf, layout, 45)
-    reg_pts = _v2(fbuf, layout, 46)
-    ct_robot = _v1(ibuf, layout, 47)
-    ct_arc = _v2(fbuf, layout, 48)
+    # one line per PACKED entry, in its order: ``layout[k] = (start, stop, rows, columns)``
+    poly_body = ibuf[layout[0, 0]:layout[0, 1]]
+    poly_start = ibuf[layout[1, 0]:layout[1, 1]]
+    poly_local = fbuf[layout[2, 0]:layout[2, 1]].reshape(layout[2, 2], layout[2, 3])
+    wverts = fbuf[layout[3, 0]:layout[3, 1]].reshape(layout[3, 2], layout[3, 3])
+    edges = fbuf[layout[4, 0]:layout[4, 1]].reshape(layout[4, 2], layout[4, 3])
+    pbound = fbuf[layout[5, 0]:layout[5, 1]].reshape(layout[5, 2], layout[5, 3])
+    circ_body = ibuf[layout[6, 0]:layout[6, 1]]
+    circ_local = fbuf[layout[7, 0]:layout[7, 1]].reshape(layout[7, 2], layout[7, 3])
+    wcirc = fbuf[layout[8, 0]:layout[8, 1]].reshape(layout[8, 2], layout[8, 3])
+    trig = fbuf[layout[9, 0]:layout[9, 1]].reshape(layout[9, 2], layout[9, 3])
+    box = fbuf[layout[10, 0]:layout[10, 1]]
+    ray_robot = ibuf[layout[11, 0]:layout[11, 1]]
+    ray_local = fbuf[layout[12, 0]:layout[12, 1]].reshape(layout[12, 2], layout[12, 3])
+    ray_range = fbuf[layout[13, 0]:layout[13, 1]]
+    out_dist = fbuf[layout[14, 0]:layout[14, 1]]
+    out_hit = ibuf[layout[15, 0]:layout[15, 1]]
+    rd_first = ibuf[layout[16, 0]:layout[16, 1]]
+    rd_count = ibuf[layout[17, 0]:layout[17, 1]]
+    rd_cone = fbuf[layout[18, 0]:layout[18, 1]].reshape(layout[18, 2], layout[18, 3])
+    rd_sensor = ibuf[layout[19, 0]:layout[19, 1]]
+    rd_index = ibuf[layout[20, 0]:layout[20, 1]]
+    s_model = ibuf[layout[21, 0]:layout[21, 1]]
+    s_params = fbuf[layout[22, 0]:layout[22, 1]].reshape(layout[22, 2], layout[22, 3])
+    s_key = ibuf[layout[23, 0]:layout[23, 1]]
+    cam_robot = ibuf[layout[24, 0]:layout[24, 1]]
+    cam_mount = fbuf[layout[25, 0]:layout[25, 1]].reshape(layout[25, 2], layout[25, 3])
+    cam_fov = fbuf[layout[26, 0]:layout[26, 1]]
+    cam_range = fbuf[layout[27, 0]:layout[27, 1]]
+    cam_noise = fbuf[layout[28, 0]:layout[28, 1]]
+    cam_dnoise = fbuf[layout[29, 0]:layout[29, 1]]
+    cam_key = ibuf[layout[30, 0]:layout[30, 1]]
+    cam_miss = fbuf[layout[31, 0]:layout[31, 1]].reshape(layout[31, 2], layout[31, 3])
+    cam_row = ibuf[layout[32, 0]:layout[32, 1]].reshape(layout[32, 2], layout[32, 3])
+    cam_off = ibuf[layout[33, 0]:layout[33, 1]]
+    tgt_body = ibuf[layout[34, 0]:layout[34, 1]]
+    tgt_xy = fbuf[layout[35, 0]:layout[35, 1]].reshape(layout[35, 2], layout[35, 3])
+    tgt_r = fbuf[layout[36, 0]:layout[36, 1]]
+    tgt_cls = ibuf[layout[37, 0]:layout[37, 1]]
+    fl_robot = ibuf[layout[38, 0]:layout[38, 1]]
+    fl_mount = fbuf[layout[39, 0]:layout[39, 1]].reshape(layout[39, 2], layout[39, 3])
+    fl_noise = fbuf[layout[40, 0]:layout[40, 1]]
+    fl_key = ibuf[layout[41, 0]:layout[41, 1]]
+    reg_kind = ibuf[layout[42, 0]:layout[42, 1]]
+    reg_geom = fbuf[layout[43, 0]:layout[43, 1]].reshape(layout[43, 2], layout[43, 3])
+    reg_dark = fbuf[layout[44, 0]:layout[44, 1]]
+    reg_start = ibuf[layout[45, 0]:layout[45, 1]]
+    reg_pts = fbuf[layout[46, 0]:layout[46, 1]].reshape(layout[46, 2], layout[46, 3])
+    ct_robot = ibuf[layout[47, 0]:layout[47, 1]]
+    ct_arc = fbuf[layout[48, 0]:layout[48, 1]].reshape(layout[48, 2], layout[48, 3])
     observe(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
             edges, pbound, circ_body, circ_local, wcirc, trig, box, out_dist, out_hit,
             rd_first, rd_count, rd_cone, rd_sensor, rd_index, s_model, s_params, s_key,
