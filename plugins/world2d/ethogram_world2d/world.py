@@ -108,8 +108,8 @@ class _Batch:
     """pymunk's batch API (``pymunk.batch``) without its per-call Python overhead.
 
     ``pymunk.batch``'s functions allocate a ``pmBatchedData`` per call, and reading its
-    buffers back costs two ``np.frombuffer`` views more; together about 10 us per step, more
-    than the physics. Here the batched-data structs are made once per reset and their arrays
+    buffers back costs two ``np.frombuffer`` views more; over the two body transfers and two
+    arbiter reads of a step that measured about 20 us, as much as the physics itself. Here the batched-data structs are made once per reset and their arrays
     point at numpy arrays of this class, sized for the most records a call can produce (one
     per body; one per pair of shapes that may touch, for the arbiters) so that pymunk never
     grows them, and each call is one C call into the same iterator functions pymunk uses.
@@ -133,7 +133,8 @@ class _Batch:
         try:
             self._setup()
             self.fast = True
-        except (ImportError, AttributeError, TypeError):
+        except Exception:  # noqa: BLE001 -- any change in pymunk's private API: the public one
+            self.fast = False
             self._get_buf = pymunk.batch.Buffer()
             self._arb_buf = pymunk.batch.Buffer()
             self._set_buf = pymunk.batch.Buffer()
