@@ -470,8 +470,8 @@ class ForagingEnv(ParallelEnv):
                         near = True
                         break
             if near:
-                for kind, j in world.touching(self.possible_agents[i]):
-                    if kind != "block" or self._block_state[j]:
+                for j in world.touched_blocks(i):
+                    if self._block_state[j]:
                         continue
                     bx, by, _ = pose[n + j]
                     rel = (math.atan2(by - y, bx - x) - th + math.pi) % (2 * math.pi) - math.pi

@@ -687,6 +687,16 @@ class World:
                 found.add(("wall" if on_wall else "obstacle", -1))
         return tuple(sorted(found))
 
+    def touched_blocks(self, index: int) -> list[int]:
+        """Indices of the blocks robot ``index`` touches now, ascending (the ``("block", i)``
+        entries of :meth:`touching`, without building the rest)."""
+        count = int(self._touch_n[index])
+        if not count:
+            return []
+        n = len(self._robots)
+        return sorted({other - n for other in self._touch_other[index, :count].tolist()
+                       if other >= n})
+
     def contact_counts(self) -> list[int]:
         """Contact points of each robot at the end of the last step, in :attr:`robots` order
         (0: it touches nothing; :meth:`touching` says what)."""

@@ -152,6 +152,8 @@ def test_batched_floor_and_contact_sensors_equal_the_reference_bit_for_bit(seed)
         assert world.events_list() == [list(world.events(name)) for name in world.robots]
         assert [bool(c) for c in world.contact_counts()] == [
             bool(world.touching(name)) for name in world.robots]
+        assert [world.touched_blocks(i) for i in range(len(world.robots))] == [
+            [j for kind, j in world.touching(name) if kind == "block"] for name in world.robots]
         for name in world.robots:
             for key in ("floor", "front", "bump"):
                 a, b = np.asarray(fast[name][key]), np.asarray(slow[name][key])
@@ -171,16 +173,24 @@ def test_direct_batch_calls_equal_pymunk_batch_bit_for_bit(monkeypatch):
 
     def run():
         world, rng = crowded_world(11)
+        world.set_pose("r0", (1.38, 1.6, 0.0))  # facing block "a", which it then pushes
         poses, touching = [], []
         for _ in range(40):  # six robots in a 3 m pen: they bump walls, blocks and each other
-            world.step([Command(*rng.uniform(-0.2, 0.5, 2)) for _ in world.robots])
+            world.step([Command(0.3, 0.3)] + [Command(*rng.uniform(-0.2, 0.5, 2))
+                                              for _ in world.robots[1:]])
             poses.append(world.pose_array.copy())
             touching.append((world._touch_n.copy(), world._bump.copy(),
                              world._block_bump.copy()))
+            blocks = [world.touched_blocks(i) for i in range(len(world.robots))]
+            assert blocks == [[j for kind, j in world.touching(name) if kind == "block"]
+                              for name in world.robots]
+            touched_blocks.update(j for b in blocks for j in b)
         return world, np.array(poses), touching
 
+    touched_blocks = set()
     fast_world, fast, fast_touch = run()
     assert fast_world._batch.fast
+    assert touched_blocks  # robots did push blocks
     monkeypatch.setattr(world_module._Batch, "_setup", lambda self: (_ for _ in ()).throw(
         AttributeError("pymunk internals differ")))
     slow_world, slow, slow_touch = run()
