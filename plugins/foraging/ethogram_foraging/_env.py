@@ -204,7 +204,9 @@ class ForagingEnv(ParallelEnv):
         self._forager = [_is_forager(b) for b in self._bodies]
         block_r = max((math.hypot(*_half_extent(b.shape)) for b in self.arena.blocks),
                       default=0.0)
-        self._reach = [(float(b.radius) + block_r + 0.05) ** 2 for b in self._bodies]
+        self._reach = [(_extent(b) + block_r + 0.05) ** 2 for b in self._bodies]
+        # no robot part may overlap a block put back in play
+        self._free = [max(_BLOCK_FREE, _extent(b) + block_r + 0.02) for b in self._bodies]
         self._pose: list[list[float]] = []
         self._memories = [BlockMemory(period=self.control_period) if f else None
                           for f in self._forager]
@@ -586,8 +588,9 @@ class ForagingEnv(ParallelEnv):
         n = self._n
         if live:  # robots and other blocks of the running episode
             pose = world.pose_array
+            free = self._free
             for i in range(n):
-                if math.hypot(pose[i][0] - x, pose[i][1] - y) < _BLOCK_FREE:
+                if math.hypot(pose[i][0] - x, pose[i][1] - y) < free[i]:
                     return False
             for j in range(len(self.arena.blocks)):
                 if j != skip_block and math.hypot(pose[n + j][0] - x,
@@ -620,6 +623,12 @@ class ForagingEnv(ParallelEnv):
             return self._block_starts[block]
         raise ValueError(f"arena {arena.name!r}: no free place found for another robot; "
                          f"add start poses or use fewer robots")
+
+
+def _extent(body: Any) -> float:
+    """Farthest point of a body (its ``radius``, its low parts) from its centre, metres."""
+    points = [p for part in getattr(body, "low_parts", ()) or () for p in part]
+    return max([float(body.radius)] + [math.hypot(x, y) for x, y in points])
 
 
 def _near_shape(shape: Any, x: float, y: float, margin: float) -> bool:
