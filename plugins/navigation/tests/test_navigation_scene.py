@@ -46,6 +46,16 @@ def test_observation_carries_p1_inputs():
     assert env.observation_space.contains(obs)
 
 
+def test_goal_none_makes_the_goal_region_plain_floor():
+    # P1 §3.2 trains the lower agents in the goal arena, where reaching the goal means nothing
+    env = NavigationEnv(arena="khepera-goal", goal=None, start=[0.88, 0.88, 0.0],
+                        max_steps=None)
+    obs, _ = env.reset(seed=0)
+    assert float(obs["alpha"]) == 0.0 and math.isinf(float(obs["goal_distance"]))
+    _, _, terminated, _, info = env.step((0.0, 0.0))
+    assert not terminated and "goal" not in info["events"]
+
+
 def test_random_free_start_sees_nothing_and_wall_start_sees_its_wall():
     free = NavigationEnv(arena="khepera-free", start="random")
     for seed in range(5):
