@@ -270,6 +270,18 @@ def deliveries_by_seed(run_dir: str | Path) -> dict[int, dict[str, float]]:
             for seed in sorted({r["seed"] for r in rows})}
 
 
+def deliveries_by_quarter(run_dir: str | Path) -> list[dict[str, float]]:
+    """:func:`delivery_times` over each quarter of the trials (all seeds): does it improve?"""
+    from ethogram.runner import rundir
+
+    rows = list(rundir.read_jsonl(Path(run_dir) / rundir.METRICS))
+    if not rows:
+        return []
+    trials = max(r["trial"] for r in rows) + 1
+    return [_deliveries([r for r in rows if q * trials <= 4 * r["trial"] < (q + 1) * trials])
+            for q in range(4)]
+
+
 def _deliveries(rows: Sequence[Mapping[str, Any]]) -> dict[str, float]:
     sim = sum(float(r.get("sim_time", 0.0)) for r in rows)
     delivered = sum(int(r.get("events.delivered", 0)) for r in rows)
@@ -369,15 +381,21 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
                       learner.got[task].to_markdown(learner.options), ""]
     if comparison:
         lines += ["#### Learner against no alternative behaviors and random choice", "",
-                  "Same seeds and trials; time per delivery is simulated seconds over the "
-                  "whole run divided by the deliveries.", "",
+                  "Same seeds and trials. The task is P2's foraging task, a search, a homing "
+                  "and a drop: time per delivery is simulated seconds over the whole run "
+                  "divided by the deliveries, also per seed and per quarter of the trials "
+                  "(all seeds; a learner that improves gets faster from quarter to quarter).",
+                  "",
                   _table([(variant, int(c["trials"]), int(c["deliveries"]),
                            c["seconds_per_delivery"], c["deliveries_per_hour"],
                            ", ".join(f"{d['seconds_per_delivery']:.0f}"
-                                     for d in c.get("by_seed", {}).values()) or None)
+                                     for d in c.get("by_seed", {}).values()) or None,
+                           ", ".join(f"{d['seconds_per_delivery']:.0f}"
+                                     for d in c.get("by_quarter", ())) or None)
                           for variant, c in comparison.items()],
                          ["variant", "run trials", "deliveries", "s per delivery",
-                          "deliveries per hour", "s per delivery, per seed"]), ""]
+                          "deliveries per hour", "s per delivery, per seed",
+                          "s per delivery, per quarter of the trials"]), ""]
     text_path = docs / f"{name}-learners.txt"
     text_path.write_text("\n".join(report(lr, title=f"({name}) seed {s} {a} {n}")
                                    for (s, a, n), lr in learners.items()), encoding="utf-8")
@@ -493,7 +511,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                                       quiet=args.quiet, resume=resume)
                 if (run_dir / "metrics.jsonl").is_file():
                     comparison[variant] = {**delivery_times(run_dir),
-                                           "by_seed": deliveries_by_seed(run_dir)}
+                                           "by_seed": deliveries_by_seed(run_dir),
+                                           "by_quarter": deliveries_by_quarter(run_dir)}
             command = ("python -m ethogram_behavior_history.reproduce " + name
                        + f" --seeds {args.seeds}"
                        + (f" --trials {args.trials}" if args.trials else "")

@@ -213,6 +213,7 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
 
     from ethogram_behavior_history.reproduce import (
         CONFIGURATIONS,
+        deliveries_by_quarter,
         delivery_times,
         PAGE_END,
         PAGE_START,
@@ -234,8 +235,13 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
                                    variant=variant, pm=pm, quiet=True, scene="toy_pen",
                                    robots=robots)
         assert result.status == "completed"
-        comparison[variant] = delivery_times(tmp_path / f"d-{variant}")
+        comparison[variant] = {**delivery_times(tmp_path / f"d-{variant}"),
+                               "by_quarter": deliveries_by_quarter(tmp_path / f"d-{variant}")}
     assert comparison["history"]["trials"] == 10
+    # 5 trials per seed: quarters of trials 0-1, 2, 3, 4, each over both seeds
+    assert [q["trials"] for q in comparison["history"]["by_quarter"]] == [4, 2, 2, 2]
+    assert (sum(q["deliveries"] for q in comparison["none"]["by_quarter"])
+            == comparison["none"]["deliveries"])
     assert all(c["deliveries"] > 0 for c in comparison.values())
     rows = summarise(tmp_path / "d-history")
     assert [(r["seed"], r["agent"], r["task"], r["trials"]) for r in rows] == [
@@ -246,6 +252,7 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
                            command="python -m ...", comparison=comparison, link="../repro")
     section = (tmp_path / "docs" / "repro" / "d.section").read_text()
     assert "### Configuration (d)" in section and "| random |" in section
+    assert "per quarter of the trials |" in section
     assert "evalGOT" in section and "| seed | run trials | deliveries |" in section
     assert "![nodes per trial](../repro/d-searching-nodes.png)" in section
     assert {p.name for p in written} >= {"d.section", "d.overview", "d-searching-nodes.png",
