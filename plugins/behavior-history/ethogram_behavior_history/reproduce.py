@@ -249,6 +249,34 @@ def summarise(run_dir: str | Path) -> list[dict[str, Any]]:
     return rows
 
 
+#: task trials the preferred option and the node count are taken over, before the switch of
+#: configuration (d) and at the end of the run
+SWITCH_WINDOW = 10
+
+
+def across_switch(log: Sequence[Mapping[str, Any]], switch: int) -> tuple[Any, ...] | None:
+    """Preferred option (most frequent best E_i at the first junction) and mean node count over
+    the last :data:`SWITCH_WINDOW` task trials before run trial ``switch`` and at the end, and
+    the most nodes after it: ``(before, end, changed, nodes before, most after, nodes end)``;
+    ``None`` without trials on both sides."""
+    from collections import Counter
+
+    before = [r for r in log if r["run_trial"] < switch][-SWITCH_WINDOW:]
+    after = [r for r in log if r["run_trial"] >= switch]
+    if not before or not after:
+        return None
+    end = after[-SWITCH_WINDOW:]
+
+    def preferred(records: Sequence[Mapping[str, Any]]) -> str | None:
+        best = Counter(max(r["E_i"], key=r["E_i"].get) for r in records if r["E_i"])
+        return best.most_common(1)[0][0] if best else None
+
+    first, last = preferred(before), preferred(end)
+    return (first, last, "yes" if first != last else "no",
+            sum(r["nodes"] for r in before) / len(before), max(r["nodes"] for r in after),
+            sum(r["nodes"] for r in end) / len(end))
+
+
 def _task_order(task: str) -> tuple[int, str]:
     return ("SH".find(task) % 3, task)
 
@@ -357,6 +385,19 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
         ["seed", "robot", "task", "task trials", "final nodes", "max nodes", "paths",
          "best E_i at first junction", "most recommended there (last 20 trials)",
          "alternatives recommended per trial", "TT (cycles)"]), ""]
+    if config.switch:
+        lines += [f"#### Across the switch (run trial {config.switch[0]})", "",
+                  f"Over the last {SWITCH_WINDOW} task trials before the switch and the last "
+                  f"{SWITCH_WINDOW} of the run: the option with the best E_i at the first "
+                  "junction (most often), and the mean node count; the highest node count "
+                  "after the switch in between.", "",
+                  _table([(seed, agent, TASK_NAMES.get(task, task), *values)
+                          for (seed, agent, _n), lr in learners.items()
+                          for task in sorted(lr.trees, key=_task_order)
+                          if (values := across_switch(lr.trial_log(task), config.switch[0]))],
+                         ["seed", "robot", "task", "preferred before", "preferred at the end",
+                          "changed", "nodes before", "most nodes after", "nodes at the end"]),
+                  ""]
     tasks = sorted({r["task"] for r in rows}, key=_task_order)
     for task in tasks:
         tname = TASK_NAMES.get(task, task)

@@ -253,6 +253,7 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
     section = (tmp_path / "docs" / "repro" / "d.section").read_text()
     assert "### Configuration (d)" in section and "| random |" in section
     assert "per quarter of the trials |" in section
+    assert "#### Across the switch (run trial 3)" in section and "| preferred before |" in section
     assert "evalGOT" in section and "| seed | run trials | deliveries |" in section
     assert "![nodes per trial](../repro/d-searching-nodes.png)" in section
     assert {p.name for p in written} >= {"d.section", "d.overview", "d-searching-nodes.png",
@@ -271,3 +272,21 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
     assert text.startswith("# Learner\n\nintro\n\n") and text.endswith("\n\nafter\n")
     assert "old" not in text and text.count("### Configuration (d)") == 1
     assert "| config | arena | seeds |" in text and "| (d) | pen-center |" in text
+
+
+def test_across_the_switch_the_preferred_option_and_node_counts_are_compared():
+    from ethogram_behavior_history.reproduce import SWITCH_WINDOW, across_switch
+
+    def record(run_trial, best, nodes):
+        return {"run_trial": run_trial, "nodes": nodes,
+                "E_i": {"observe": 50.0, best: 80.0} if best != "observe" else {"observe": 60.0}}
+
+    log = ([record(t, "rest", 100) for t in range(50)] + [record(50, "observe", 300)]
+           + [record(t, "rest", 120) for t in range(51, 60)]
+           + [record(t, "turn_randomly", 400) for t in range(60, 70)]
+           + [record(t, "follow_side", 200) for t in range(70, 70 + SWITCH_WINDOW)])
+    before, end, changed, nodes_before, most_after, nodes_end = across_switch(log, 60)
+    assert (before, end, changed) == ("rest", "follow_side", "yes")
+    assert nodes_before == pytest.approx((300 + 9 * 120) / 10)  # the last 10 before
+    assert (most_after, nodes_end) == (400, 200)
+    assert across_switch(log, 0) is None  # nothing before the switch
