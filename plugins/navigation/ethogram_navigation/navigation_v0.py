@@ -55,9 +55,10 @@ nothing else in sight). Random starts are drawn from the generator seeded by ``r
 ## Episode End
 
 Terminated when the goal is reached (the centre within ``goal_radius`` of the goal: the goal
-region's radius by default; ``goal=None``: no goal, the arena's goal region is plain floor) or, with ``terminate_on_bump`` (default), at a bump. Truncated
+region's radius by default) or, with ``terminate_on_bump`` (default), at a bump. Truncated
 after ``max_steps`` steps (``None``: never). ``info["events"]`` is a tuple of ``"bump"`` and
-``"goal"``.
+``"goal"``. ``goal=None``: no goal (``alpha`` 0, ``goal_distance`` infinite), the arena's goal
+region is plain floor.
 
 ``bump_when="contact"`` (default): ``bump`` is 1 whenever the robot touches something.
 ``bump_when="moving"``: only when it touches something while its command translates it

@@ -3,11 +3,12 @@ ethogram_perceptive_graph.reproduce --attempts 10``.
 
 The two-stage protocol, per attempt (one seed each):
 
-1. **stage 1** - A2 and A2' (avoid obstacles, ``!BUMP``) from free space; then A1 and A1'
-   (follow the wall on the left / right, ``!BUMP & FWL`` / ``!BUMP & FWR``) from a pose near a
-   wall, each using the A2 / A2' just trained (loaded from its saved state, and still learning);
-   a training period succeeds after ``criterion`` consecutive learning steps without a failure
-   (P1: 500,000);
+1. **stage 1** - in the goal arena with its goal switched off (P1 §3.2: "the free space of
+   the environment (fig. 7)"), A2 and A2' (avoid obstacles, ``!BUMP``) from free space; then
+   A1 and A1' (follow the wall on the left / right, ``!BUMP & FWL`` / ``!BUMP & FWR``) from a
+   pose near an outer wall, each using the A2 / A2' just trained (loaded from its saved
+   state, and still learning); a training period succeeds after ``criterion`` consecutive
+   learning steps without a failure (P1: 500,000);
 2. **stage 2** - A0 (``!BUMP & !BLK``) over "go to the goal", A1 and A1', from the start pose
    of the goal arena; it succeeds at the first trial that reaches the goal without a failure.
 
@@ -17,7 +18,9 @@ path the hierarchy blames for it - and the robot is placed again (free space, ne
 the start pose); the learners keep their graphs. A lower agent's own failure that leaves the
 trained agent's constraint intact (in stage 2: a wall follower losing its wall) is blamed on it
 and the trial goes on. Written to ``--out``: ``results.json`` (every trial of every
-attempt), ``results.md`` (the table), and ``fig8_<agent>.png`` / ``fig9_<agent>.png``.
+attempt), ``results.md`` (the table), ``fig8_<agent>.png`` / ``fig9_<agent>.png``, and
+``states/seed<N>-<stage>.json`` (every agent's learned state after the attempt's last stage,
+which ``--resume`` starts from).
 
 Rejected: driving it through the kernel's experiment runner. The runner never shows the
 controller the observation that ends an episode, so the hierarchy could not blame a bump that
@@ -396,10 +399,11 @@ def _attempt(job: tuple[int, Sequence[str], Mapping[str, Any]]) -> dict[str, Any
     # the learned state of every agent after the attempt's last stage (for --resume)
     (states / f"seed{seed}-{stages[-1]}.json").write_text(
         json.dumps(learned, separators=(",", ":")) + "\n")
-    print(f"attempt seed {seed}: " + ", ".join(
+    done = ", ".join(
         f"{n} {s['trials_to_success']} trials{'' if s['success'] else ' (no success)'}"
-        for n, s in result["stages"].items() if n in stages) + f" ({time.perf_counter() - started:.0f} s)",
-        file=sys.stderr, flush=True)
+        for n, s in result["stages"].items() if n in stages)
+    print(f"attempt seed {seed}: {done} ({time.perf_counter() - started:.0f} s)",
+          file=sys.stderr, flush=True)
     return result
 
 

@@ -31,6 +31,8 @@ def test_fig6_spec_is_registered_and_builds(ethogram_installed_pm):
     assert sorted(learners) == ["a0", "a1", "a1_prime", "a2", "a2_prime"]
     assert learners["a0"].inputs == list(MASTER_AGENT_INPUTS)
     assert learners["a0"].options == ("go_to_goal", "a1", "a1_prime")
+    # lost states: A0 delays the loss (README, "Deviations"); the lower agents as P1 reads
+    assert learners["a0"].lost == "delay" and learners["a2"].lost == "priority"
     assert learners["a2"].options == ("forward", "move_right", "turn_right")
     tasks = controller.arbiter.tasks
     assert tasks["a0"]["constraint"] == ["!bump", "!blk"]  # P1 Fig. 6
