@@ -136,7 +136,10 @@ class Renderer:
             if text:
                 img = self.font.render(str(text), True, _TEXT)
                 tx, ty = self.px(x + p.radius, y + p.radius)
-                surf.blit(img, (tx + 2, ty - img.get_height()))
+                # kept inside the picture: a robot at the right or top wall keeps its label
+                tx = min(tx + 2, surf.get_width() - img.get_width())
+                ty = max(ty - img.get_height(), 0)
+                surf.blit(img, (tx, ty))
         stamp = self.font.render(f"t = {snapshot.get('time', 0.0):.1f} s", True, (230, 230, 230))
         surf.blit(stamp, (4, 2))
         return np.ascontiguousarray(pygame.surfarray.array3d(surf).transpose(1, 0, 2))
