@@ -6,8 +6,9 @@ Two figures, each with a baseline measured in the same run:
   of a precomputed box -> choice table (the cheapest policy over the same boxes);
 * **learning step** - one full A2 learning step on the navigation scene: signals, the kernel
   controller with its hierarchy arbiter and the learner, physics and the 8 IR sensors; the
-  target is P1's criterion in two minutes for a whole A2 attempt (the issue's speed target),
-  about 500,000 failure-free steps plus the failing trials before, so >= 5,000 steps/s.
+  target is P1's criterion in two minutes for a whole A2 attempt (the issue's speed target):
+  in the arena of P1 Fig. 7 an attempt is 0.6 to 1.4 million learning steps (median 1.1
+  million, docs/reproductions/perceptive-graph), so >= 9,200 steps per CPU second.
   Skipped when the navigation scene is not installed.
 """
 
@@ -21,8 +22,10 @@ import numpy as np
 
 __all__ = ["main", "bench_decision", "bench_learning_step"]
 
-#: learning steps per second that bring one A2 attempt under two minutes (issue 5)
-LEARNING_STEP_TARGET = 5_000.0
+#: learning steps of a median A2 attempt to P1's criterion (4 attempts, 0.6 to 1.4 million)
+A2_ATTEMPT_STEPS = 1_100_000
+#: learning steps per CPU second that bring that attempt under two minutes (issue 5)
+LEARNING_STEP_TARGET = A2_ATTEMPT_STEPS / 120
 
 
 def bench_decision(n: int = 200_000) -> tuple[float, float]:
@@ -100,8 +103,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         verdict = "ok" if cpu >= LEARNING_STEP_TARGET else "BELOW TARGET"
         print(f"perceptive-graph learning step (A2 on navigation, Khepera): {wall:,.0f} steps/s "
               f"wall clock, {cpu:,.0f} per CPU second, target >= {LEARNING_STEP_TARGET:,.0f} per "
-              f"CPU second ({verdict}); one A2 attempt of ~600,000 steps: {600_000 / cpu:.0f} "
-              f"CPU s")
+              f"CPU second ({verdict}); a median A2 attempt of {A2_ATTEMPT_STEPS:,} steps: "
+              f"{A2_ATTEMPT_STEPS / cpu:.0f} CPU s")
     return 0
 
 
