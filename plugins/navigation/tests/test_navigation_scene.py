@@ -147,3 +147,15 @@ def test_bump_when_moving_ignores_turns_on_the_spot():
     assert any(moving.step((0.012, 0.012))[2] for _ in range(20))  # B1 into the wall
     with pytest.raises(ValueError, match="bump_when"):
         NavigationEnv(bump_when="sometimes")
+
+
+def test_the_docs_page_is_the_module_docstring():
+    from pathlib import Path
+
+    import ethogram_navigation.navigation_v0 as module
+
+    page = Path(__file__).resolve().parents[3] / "docs" / "scenes" / "navigation.md"
+    if not page.is_file():  # an installed copy of the plugin, outside the repository
+        pytest.skip("docs/scenes/navigation.md is not next to this plugin")
+    text = page.read_text(encoding="utf-8")
+    assert module.__doc__.strip() in text
