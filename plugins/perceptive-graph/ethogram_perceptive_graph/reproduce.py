@@ -320,7 +320,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="continue the protocol in --out: every attempt of its results.json "
                              "starts from the learned states saved in --out/states and gets "
                              "the new --stages added to its record")
+    parser.add_argument("--add", action="store_true",
+                        help="add these attempts to the ones in --out's results.json (other "
+                             "seeds, the same criterion and stages) and report them all")
     args = parser.parse_args(argv)
+    if args.add and args.resume:
+        parser.error("--add and --resume: one at a time (--add runs new attempts, --resume "
+                     "new stages of the attempts there)")
     stages = [s.strip() for s in args.stages.split(",") if s.strip()]
     unknown = [s for s in stages if s not in STAGES]
     if unknown:
@@ -347,6 +353,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         command = saved["command"] + "; then " + command
         args.criterion = saved["criterion"]
         kwargs["criterion"] = args.criterion
+    others: list[dict[str, Any]] = []
+    if args.add:
+        try:
+            saved = json.loads((args.out / "results.json").read_text())
+        except FileNotFoundError:
+            parser.error(f"--add: no results.json in {args.out} to add attempts to")
+        others = [a for a in saved["attempts"] if a["seed"] not in seeds]
+        if saved["criterion"] != args.criterion:
+            parser.error(f"--add: the attempts in {args.out} ran with --criterion "
+                         f"{saved['criterion']}; give the same")
+        theirs = list(others[0]["stages"]) if others else stages
+        if theirs != stages:
+            parser.error(f"--add: the attempts in {args.out} ran --stages {','.join(theirs)}; "
+                         f"give the same")
+        command = saved["command"] + "; then " + command
     jobs = [(s, stages, dict(kwargs, earlier=earlier.get(s))) for s in seeds]
     if args.resume:  # the report's stages: the earlier ones kept, then the new ones
         kept = []
@@ -362,15 +383,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         with ProcessPoolExecutor(args.jobs) as pool:
             for result in pool.map(_attempt, jobs):
                 results.append(result)  # the report is rewritten after every attempt
-                written = write_report(results, stages, args.out, args.criterion,
-                                       command.strip())
+                written = write_report(_by_seed(others, results), stages, args.out,
+                                       args.criterion, command.strip())
     else:
         for job in jobs:
             results.append(_attempt(job))
-            written = write_report(results, stages, args.out, args.criterion, command.strip())
+            written = write_report(_by_seed(others, results), stages, args.out,
+                                   args.criterion, command.strip())
     for path in written:
         print(path)
     return 0
+
+
+def _by_seed(*groups: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Attempts of several runs in one list, in the order of their seeds."""
+    return sorted((a for group in groups for a in group), key=lambda a: a["seed"])
 
 
 def _attempt(job: tuple[int, Sequence[str], Mapping[str, Any]]) -> dict[str, Any]:

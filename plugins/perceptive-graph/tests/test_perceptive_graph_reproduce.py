@@ -126,6 +126,24 @@ def test_resume_continues_the_protocol_from_the_saved_states(tmp_path):
         main(["--attempts", "2", "--stages", "a1", "--resume", "--out", out])
 
 
+def test_add_reports_new_attempts_with_the_earlier_ones(tmp_path, capsys):
+    out = str(tmp_path)
+    assert main(["--attempts", "1", "--criterion", "200", "--stages", "a2", "--out", out]) == 0
+    first = json.loads((tmp_path / "results.json").read_text())["attempts"][0]
+    assert main(["--seed", "1", "--attempts", "1", "--criterion", "200", "--stages", "a2",
+                 "--add", "--out", out]) == 0
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert [a["seed"] for a in data["attempts"]] == [0, 1]
+    assert data["attempts"][0] == first  # kept as it was
+    assert "; then " in data["command"] and "--add" in data["command"]
+    assert "| a2 | 2/2 |" in (tmp_path / "results.md").read_text()
+    for argv, message in ((["--criterion", "300", "--stages", "a2"], "--criterion 200"),
+                          (["--criterion", "200", "--stages", "a1"], "--stages a2")):
+        with pytest.raises(SystemExit):
+            main(["--seed", "2", "--attempts", "1", *argv, "--add", "--out", out])
+        assert message in capsys.readouterr().err
+
+
 def test_unknown_stage_is_refused(capsys):
     with pytest.raises(SystemExit):
         main(["--stages", "a3"])
