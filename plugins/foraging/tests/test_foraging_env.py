@@ -19,16 +19,22 @@ from ethogram import Command, Pose
 from ethogram_foraging import foraging_v0
 
 SMALL = {"pioneer": ("pioneer", 1), "r1": ("r1", 1)}
+#: the agents are named after their bodies, ``r1_2`` included (the issue's own example);
+#: PettingZoo's naming advice wants letters only before the ``_<number>`` and warns about it
+R1_NAMES = pytest.mark.filterwarnings(
+    "ignore:We recommend agents to be named in the format:UserWarning")
 
 
 def test_parallel_api():
     parallel_api_test(foraging_v0.parallel_env(max_cycles=60), num_cycles=60)
 
 
+@R1_NAMES
 def test_aec_api():
     api_test(foraging_v0.env(max_cycles=40), num_cycles=40)
 
 
+@R1_NAMES
 def test_aec_api_behavior_actions():
     api_test(foraging_v0.env(max_cycles=30, action_type="behavior"), num_cycles=30)
 
