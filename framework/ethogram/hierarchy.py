@@ -218,6 +218,24 @@ class Hierarchy(Arbiter):
         active: Sequence[bool],
         proposals: Sequence[Command | None],
     ) -> Decision:
+        return self._walk(observation)
+
+    def select_masked(
+        self,
+        observation: Mapping[str, Any],
+        active_mask: int,
+        proposal_mask: int,
+        lists: Callable[[int, int], tuple[list[bool], list[Command | None]]],
+    ) -> Decision:
+        """:meth:`select` on the controller's fast path: a task tree decides from the
+        observation alone (its rules and learners), so the lists are not built — unless a
+        subclass's own ``select`` may read them."""
+        if type(self).select is not Hierarchy.select:
+            return self.select(observation, *lists(active_mask, proposal_mask))
+        return self._walk(observation)
+
+    def _walk(self, observation: Mapping[str, Any]) -> Decision:
+        """Blame the last cycle's failure, then walk the tree from the root to a behavior."""
         self.blamed = self._blame(observation)
         previous = self._path
         path: list[Task] = []

@@ -201,3 +201,34 @@ def test_the_final_observation_of_an_episode_is_blamed_too():
     c.conclude({**OK, "bump": True})   # the bump ended the episode: no further act()
     assert h.blamed == "A1" and low.failures == 1 and low.releases == 1
     assert h.satisfied("A0", OK) and not h.satisfied("A1", {**OK, "fwl": False})
+
+
+def test_a_controller_does_not_build_lists_for_a_hierarchy_unless_its_select_reads_them():
+    from ethogram import Controller
+
+    class Counting(Controller):
+        built = 0
+
+        def _lists(self, mask, pmask):
+            Counting.built += 1
+            return super()._lists(mask, pmask)
+
+    behaviors = {"forward": Forward(), "seek": Seek(), "wiggle": Wiggle()}
+    h, _, _ = make_hierarchy(["A1"], ["wiggle"])
+    c = Counting(behaviors, h)
+    c.reset(0)
+    c.act(OK)
+    assert c.trace.behavior == "wiggle" and Counting.built == 0
+
+    class Reading(Hierarchy):
+        seen: ClassVar[list] = []
+
+        def select(self, observation, active, proposals):
+            Reading.seen.append(list(active))
+            return super().select(observation, active, proposals)
+
+    r = Reading(root="A0", tasks={"A0": {"choices": ["seek", "forward"]}})
+    c = Counting({"forward": Forward(), "seek": Seek()}, r)
+    c.reset(0)
+    c.act(OK)
+    assert Counting.built == 1 and len(Reading.seen) == 1 and len(Reading.seen[0]) == 2
