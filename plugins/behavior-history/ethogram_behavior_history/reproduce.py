@@ -281,28 +281,39 @@ def _task_order(task: str) -> tuple[int, str]:
     return ("SH".find(task) % 3, task)
 
 
-def delivery_times(run_dir: str | Path, group: str = "pioneer") -> dict[str, float]:
-    """Simulated seconds per delivery over the run (all seeds), and deliveries per hour."""
+def _metric_rows(run_dir: str | Path) -> list[dict[str, Any]]:
     from ethogram.runner import rundir
 
-    rows = list(rundir.read_jsonl(Path(run_dir) / rundir.METRICS))
-    return _deliveries(rows)
+    return list(rundir.read_jsonl(Path(run_dir) / rundir.METRICS))
+
+
+def delivery_times(run_dir: str | Path) -> dict[str, float]:
+    """Simulated seconds per delivery over the run (all seeds), and deliveries per hour."""
+    return _deliveries(_metric_rows(run_dir))
 
 
 def deliveries_by_seed(run_dir: str | Path) -> dict[int, dict[str, float]]:
     """:func:`delivery_times` per seed."""
-    from ethogram.runner import rundir
-
-    rows = list(rundir.read_jsonl(Path(run_dir) / rundir.METRICS))
-    return {seed: _deliveries([r for r in rows if r["seed"] == seed])
-            for seed in sorted({r["seed"] for r in rows})}
+    return _by_seed(_metric_rows(run_dir))
 
 
 def deliveries_by_quarter(run_dir: str | Path) -> list[dict[str, float]]:
     """:func:`delivery_times` over each quarter of the trials (all seeds): does it improve?"""
-    from ethogram.runner import rundir
+    return _by_quarter(_metric_rows(run_dir))
 
-    rows = list(rundir.read_jsonl(Path(run_dir) / rundir.METRICS))
+
+def delivery_summary(run_dir: str | Path) -> dict[str, Any]:
+    """:func:`delivery_times` with ``by_seed`` and ``by_quarter``, from one read of the run."""
+    rows = _metric_rows(run_dir)
+    return {**_deliveries(rows), "by_seed": _by_seed(rows), "by_quarter": _by_quarter(rows)}
+
+
+def _by_seed(rows: Sequence[Mapping[str, Any]]) -> dict[int, dict[str, float]]:
+    return {seed: _deliveries([r for r in rows if r["seed"] == seed])
+            for seed in sorted({r["seed"] for r in rows})}
+
+
+def _by_quarter(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, float]]:
     if not rows:
         return []
     trials = max(r["trial"] for r in rows) + 1
@@ -551,9 +562,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                                       variant=variant, max_cycles=args.max_cycles,
                                       quiet=args.quiet, resume=resume)
                 if (run_dir / "metrics.jsonl").is_file():
-                    comparison[variant] = {**delivery_times(run_dir),
-                                           "by_seed": deliveries_by_seed(run_dir),
-                                           "by_quarter": deliveries_by_quarter(run_dir)}
+                    comparison[variant] = delivery_summary(run_dir)
             command = ("python -m ethogram_behavior_history.reproduce " + name
                        + f" --seeds {args.seeds}"
                        + (f" --trials {args.trials}" if args.trials else "")
