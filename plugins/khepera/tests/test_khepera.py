@@ -17,7 +17,7 @@ from ethogram_khepera import (
     units_to_command,
 )
 from ethogram_world2d import Arena, World
-from ethogram_world2d.testing import box_arena
+from ethogram_world2d.testing import box_arena, check_observations_fit
 
 NAMES = ["khepera_move_forward", "khepera_move_left", "khepera_move_right",
          "khepera_turn_left", "khepera_turn_right"]
@@ -110,13 +110,7 @@ def test_goal_bearing_in_the_goal_arena(ethogram_installed_pm):
     assert obs["goal"][1] == pytest.approx(math.hypot(goal.x - start.x, goal.y - start.y))
 
 
-def test_observations_fit_the_observation_space(ethogram_installed_pm):
-    for arena in ("khepera-free", "khepera-goal"):
-        world = World(Arena.named(arena, ethogram_installed_pm))
-        body = KheperaBody()
-        world.add_robot("k", body, "near_wall")
-        space = body.observation_space
-        assert space.contains(world.reset(1)["k"])
-        for _ in range(30):
-            world.step([Command(0.04, 0.03)])
-            assert space.contains(world.observe()["k"])
+@pytest.mark.parametrize("arena", ["khepera-free", "khepera-goal"])
+def test_observations_fit_the_observation_space(ethogram_installed_pm, arena):
+    check_observations_fit(KheperaBody(), Arena.named(arena, ethogram_installed_pm), "near_wall",
+                           Command(0.04, 0.03))

@@ -11,6 +11,7 @@ from ethogram import Command
 from ethogram.testing import check_body, check_registered
 from ethogram_pioneer import PIONEER_SONAR_ANGLES, SENSE_ACT_DELAY, PioneerBody
 from ethogram_world2d import Arena, World
+from ethogram_world2d.testing import check_observations_fit
 
 
 def test_registered_and_conforming(ethogram_installed_pm):
@@ -98,14 +99,8 @@ def test_freezes_are_optional_and_hold_the_last_command(ethogram_installed_pm):
 
 
 def test_observations_fit_the_observation_space(ethogram_installed_pm):
-    body = PioneerBody()
-    world = World(Arena.named("pen-multi", ethogram_installed_pm))
-    world.add_robot("p", body, "pioneer_0")
-    space = body.observation_space
-    assert space.contains(world.reset(1)["p"])
-    for _ in range(30):
-        world.step([Command(0.5, 0.3)])
-        assert space.contains(world.observe()["p"])
+    check_observations_fit(PioneerBody(), Arena.named("pen-multi", ethogram_installed_pm),
+                           "pioneer_0", Command(0.5, 0.3))
 
 
 def test_the_front_cradle_meets_walls_but_the_sonars_look_over_it(ethogram_installed_pm):

@@ -11,6 +11,7 @@ from ethogram.spec import RobotSpec
 from ethogram.testing import check_behavior, check_body, check_registered
 from ethogram_r1 import WANDERER_SPEC, R1Body, R1Escape, R1Forward
 from ethogram_world2d import Arena, World
+from ethogram_world2d.testing import check_observations_fit
 
 
 def test_registered_and_conforming(ethogram_installed_pm):
@@ -101,11 +102,5 @@ def test_wanderers_keep_out_of_the_dark_and_off_the_walls(ethogram_installed_pm)
 
 
 def test_observations_fit_the_observation_space(ethogram_installed_pm):
-    body = R1Body()
-    world = World(Arena.named("pen-multi", ethogram_installed_pm))
-    world.add_robot("r", body, "r1_0")
-    space = body.observation_space
-    assert space.contains(world.reset(1)["r"])
-    for _ in range(30):
-        world.step([Command(0.2, 0.25)])
-        assert space.contains(world.observe()["r"])
+    check_observations_fit(R1Body(), Arena.named("pen-multi", ethogram_installed_pm), "r1_0",
+                           Command(0.2, 0.25))

@@ -13,13 +13,13 @@ from typing import ClassVar
 
 import attrs
 
-from ethogram import Sensor
+from ethogram import Command, Sensor
 from ethogram.testing import build_default
 from ethogram_world2d.arena import Arena
 from ethogram_world2d.body import DriveBody
 from ethogram_world2d.world import RobotHandle, World
 
-__all__ = ["probe_robot", "ProbeBody", "PROBE_ARENA", "box_arena"]
+__all__ = ["probe_robot", "ProbeBody", "PROBE_ARENA", "box_arena", "check_observations_fit"]
 
 #: the probe's arena, as a TOML-shaped dict
 PROBE_ARENA = {
@@ -60,3 +60,20 @@ def probe_robot(sensor_cls: type[Sensor], seed: int = 0) -> RobotHandle:
                              "probe")
     world.reset(seed)
     return handle
+
+
+def check_observations_fit(body: DriveBody, arena: Arena, start: str, command: Command,
+                           steps: int = 30, seed: int = 1) -> None:
+    """Drive ``body`` alone in ``arena`` from the start ``start`` with ``command`` for
+    ``steps`` periods; every observation, the first included, must lie in the body's
+    ``observation_space`` (AssertionError naming the step otherwise)."""
+    world = World(arena)
+    world.add_robot("robot", body, start)
+    space = body.observation_space
+    obs = world.reset(seed)["robot"]
+    for step in range(steps + 1):
+        if step:
+            world.step([command])
+            obs = world.observe()["robot"]
+        assert space.contains(obs), (f"{type(body).__name__} in {arena.name}: the observation "
+                                     f"of step {step} is outside its observation_space: {obs}")
