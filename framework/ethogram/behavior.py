@@ -20,7 +20,7 @@ import numpy as np
 
 from ethogram.types import BehaviorKind, Command
 
-__all__ = ["Behavior"]
+__all__ = ["Behavior", "always_applicable"]
 
 
 class Behavior(abc.ABC):
@@ -66,3 +66,15 @@ class Behavior(abc.ABC):
     def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
         """Observations the conformance checks feed the behavior (override for real inputs)."""
         return [{}]
+
+
+def always_applicable(behavior: Behavior) -> bool:
+    """Whether ``behavior``'s activation condition is :meth:`Behavior.applicable`'s default
+    (always true), so that a controller or arbiter need not ask it every cycle.
+
+    Decided from the method the instance resolves now (its class's, or one set on the
+    instance); a caller that precomputes it at build time assumes behaviors do not swap their
+    ``applicable`` afterwards.
+    """
+    method = getattr(behavior, "applicable", None)
+    return getattr(method, "__func__", None) is Behavior.applicable

@@ -28,7 +28,7 @@ import attrs
 import numpy as np
 
 from ethogram.arbiter import Arbiter
-from ethogram.behavior import Behavior
+from ethogram.behavior import Behavior, always_applicable
 from ethogram.learner import Learner
 from ethogram.types import OBSERVE, BehaviorKind, Command, LearnerChoice, TraceEntry
 
@@ -109,10 +109,22 @@ class Controller:
         self._after = tuple(dp for dp in self.decision_points if dp.when == "maintenance")
         self._observers = tuple(dp.learner for dp in self.decision_points)
         self._active_names: dict[int, tuple[str, ...]] = {}
-        self._table = tuple((i, 1 << i, b, alt) for i, (b, alt)
-                            in enumerate(zip(self._list, self._alternative, strict=True)))
-        self._proposals: list[Command | None] = [None] * len(self._list)
         self._uses_proposals = arbiter.uses_proposals
+        # A behavior with the default activation condition is not asked every cycle: a task,
+        # maintenance or basic one is always active (its bit is in _always, unless the arbiter
+        # wants proposals, which every active behavior is asked for), an alternative one while
+        # its activation runs.
+        checked = [not always_applicable(b) for b in self._list]
+        self._always = 0 if self._uses_proposals else sum(
+            1 << i for i, (alt, check) in enumerate(zip(self._alternative, checked, strict=True))
+            if not alt and not check)
+        self._table = tuple((i, 1 << i, b, alt, check) for i, (b, alt, check)
+                            in enumerate(zip(self._list, self._alternative, checked, strict=True))
+                            if not self._always >> i & 1)
+        #: per behavior name: index, behavior, symbol (or None: ask trace_symbol)
+        self._winners = {n: (i, b, self._symbols[i]) for i, (n, b)
+                         in enumerate(zip(self._names, self._list, strict=True))}
+        self._proposals: list[Command | None] = [None] * len(self._list)
         self._masked = getattr(arbiter, "select_masked", None)
         self._previous: str | None = None
         self._rng = np.random.default_rng()
@@ -194,10 +206,11 @@ class Controller:
         proposals = self._proposals
         timers = self._timers
         uses = self._uses_proposals
-        mask = 0
+        mask = self._always
         pmask = 0
-        for i, bit, behavior, alternative in self._table:
-            if (not alternative or timers[i] > 0) and behavior.applicable(observation):
+        for i, bit, behavior, alternative, check in self._table:
+            if ((not alternative or timers[i] > 0)
+                    and (not check or behavior.applicable(observation))):
                 mask |= bit
                 if uses:
                     proposal = proposals[i] = behavior.command(observation)
@@ -216,10 +229,8 @@ class Controller:
             trace.symbol = ""
             trace.kind = None
         else:
-            i = self._index[winner]
-            behavior = self._list[i]
+            i, behavior, symbol = self._winners[winner]
             command = proposals[i] if uses else behavior.command(observation)
-            symbol = self._symbols[i]
             trace.symbol = symbol if symbol is not None else behavior.trace_symbol(observation)
             trace.kind = behavior.kind
         for i in self._timed:

@@ -2,9 +2,15 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
+import attrs
+import numpy as np
 import pytest
 
-from ethogram import OBSERVE, BehaviorKind, Command, Controller, DecisionPoint, Subsumption
+from ethogram import (OBSERVE, Behavior, BehaviorKind, Command, Controller, DecisionPoint,
+                      Hierarchy, Subsumption)
+from ethogram.behavior import always_applicable
 from ethogram.learners import RandomChoice
 
 from .conftest import Avoid, Forward, Rest, Seek, Wiggle
@@ -137,3 +143,56 @@ def test_reconsider_replaces_the_running_activation():
     assert not c.running("rest")
     c.act({"near": 1.0})
     assert c.trace.behavior == "forward"
+
+
+@attrs.define
+class Gated(Behavior):
+    """An alternative behavior with its own activation condition (asked every cycle)."""
+
+    name: ClassVar[str] = "gated"
+    symbol: ClassVar[str] = "G"
+    kind: ClassVar[BehaviorKind] = BehaviorKind.ALTERNATIVE
+    duration: float | None = 0.3
+
+    def applicable(self, observation):
+        return observation.get("near", 1.0) > 0.3
+
+    def command(self, observation):
+        return Command(0.1, 0.0)
+
+
+def test_always_applicable_means_the_default_activation_condition():
+    assert always_applicable(Forward()) and always_applicable(Rest())
+    assert not always_applicable(Avoid()) and not always_applicable(Gated())
+
+
+def _repertoire():
+    return {"avoid": Avoid(), "gated": Gated(), "rest": Rest(), "seek": Seek(),
+            "wiggle": Wiggle(), "forward": Forward()}
+
+
+@pytest.mark.parametrize("arbiter", ["subsumption", "hierarchy"])
+def test_active_behaviors_follow_the_contract_whatever_the_fast_path_skips(arbiter):
+    """trace.active is every behavior whose condition holds (an alternative one only while its
+    activation runs), asked as the contract says, though the controller skips the calls whose
+    answer is known (default ``applicable``) — with and without proposals."""
+    behaviors = _repertoire()
+    if arbiter == "subsumption":
+        arb = Subsumption(layers=list(behaviors))
+    else:
+        arb = Hierarchy(root="top", tasks={"top": {"choices": list(behaviors)}})
+    c = Controller(behaviors, arb,
+                   [DecisionPoint("pick", RandomChoice(), (OBSERVE, "rest", "wiggle", "gated"),
+                                  "maintenance")])
+    c.reset(5)
+    rng = np.random.default_rng(5)
+    seen = set()
+    for _ in range(300):
+        obs = {"near": float(rng.uniform(0, 1)), "seen": bool(rng.integers(2))}
+        expected = tuple(n for n, b in behaviors.items()
+                         if (b.kind is not BehaviorKind.ALTERNATIVE or c.running(n))
+                         and b.applicable(obs))
+        c.act(obs)
+        assert c.trace.active == expected
+        seen.add(expected)
+    assert len(seen) >= 4  # alternatives ran and the conditions switched
