@@ -30,6 +30,7 @@ import attrs
 import numpy as np
 
 from ethogram.arbiter import Arbiter
+from ethogram.behavior import always_applicable
 from ethogram.learner import Learner
 from ethogram.types import Command, Decision
 
@@ -77,6 +78,16 @@ class Task:
     #: indices of ``choices`` that are behaviors, with the behavior object (priority rule)
     _behaviors: dict[int, Any] = attrs.field(factory=dict)
     _children: tuple[Any, ...] = ()
+    # compiled at bind time for the walk (Hierarchy._walk):
+    #: per choice, the sub-task, or ``None`` for a behavior
+    _subtasks: tuple[Task | None, ...] = ()
+    #: the index of each choice (of its first occurrence) for a learner's answer
+    _positions: dict[str, int] = attrs.field(factory=dict)
+    #: priority rule: the ``(index, behavior)`` pairs to ask in order, then the fallback index
+    _conditions: tuple[tuple[int, Any], ...] = ()
+    _fallback: int = 0
+    #: the constraint as ``(key, negated, literal)`` triples
+    _checks: tuple[tuple[str, bool, Literal], ...] = ()
 
     def satisfied(self, observation: Mapping[str, Any]) -> bool:
         for literal in self.constraint:
@@ -104,8 +115,17 @@ class Hierarchy(Arbiter):
     #: the task blamed for a failure at the start of the last cycle, or ``None``
     blamed: str | None = attrs.field(init=False, default=None)
     _tasks: dict[str, Task] = attrs.field(init=False, factory=dict)
-    _path: list[Task] = attrs.field(init=False, factory=list)
-    _cache: dict[tuple[str, ...], Decision] = attrs.field(init=False, factory=dict)
+    #: the tasks on the last cycle's path, root first, and the same deepest first
+    _path: tuple[Task, ...] = attrs.field(init=False, default=())
+    _upward: tuple[Task, ...] = attrs.field(init=False, default=())
+    #: per path (the choice indices from the root, as digits of a number in base ``_width``):
+    #: its decision, tasks root first and deepest first
+    _cache: dict[int, tuple[Decision, tuple[Task, ...], tuple[Task, ...]]] = attrs.field(
+        init=False, factory=dict)
+    _root: Task | None = attrs.field(init=False, default=None)
+    _width: int = attrs.field(init=False, default=2)
+    #: whether ``select`` is this class's (then the controller's fast path need not build lists)
+    _plain: bool = attrs.field(init=False, default=True)
 
     @classmethod
     def conformance_case(cls):
@@ -169,9 +189,32 @@ class Hierarchy(Arbiter):
             task._behaviors = {i: behaviors[c] for i, c in enumerate(task.choices) if c in behaviors}
             if task.learner is not None:
                 task.learner.bind(task.choices)
+            self._compile(task)
         self._check_acyclic(built)
         self._tasks = built
+        self._root = built[self.root]
+        self._width = 1 + max(len(t.choices) for t in built.values())
         self._cache = {}
+        self._plain = type(self).select is Hierarchy.select
+
+    @staticmethod
+    def _compile(task: Task) -> None:
+        """What the walk reads of ``task``, precomputed (the same answers as the plain rules)."""
+        task._subtasks = tuple(c if isinstance(c, Task) else None for c in task._children)
+        task._positions = {}
+        for i, c in enumerate(task.choices):
+            task._positions.setdefault(c, i)
+        # the priority rule stops at the first sub-task or always-applicable behavior
+        conditions = []
+        task._fallback = len(task.choices) - 1
+        for i in range(len(task.choices)):
+            behavior = task._behaviors.get(i)
+            if behavior is None or always_applicable(behavior):
+                task._fallback = i
+                break
+            conditions.append((i, behavior))
+        task._conditions = tuple(conditions)
+        task._checks = tuple((lit.key, lit.negated, lit) for lit in task.constraint)
 
     def _check_acyclic(self, tasks: Mapping[str, Task]) -> None:
         state: dict[str, int] = {}
@@ -202,14 +245,14 @@ class Hierarchy(Arbiter):
         for task in self._path:
             if task.learner is not None:
                 task.learner.release()
-        self._path = []
+        self._path = self._upward = ()
 
     def satisfied(self, task: str, observation: Mapping[str, Any]) -> bool:
         """Whether ``task``'s constraint holds in ``observation``."""
         return self._tasks[task].satisfied(observation)
 
     def reset(self, rng: np.random.Generator) -> None:
-        self._path = []
+        self._path = self._upward = ()
         self.blamed = None
 
     def select(
@@ -230,47 +273,76 @@ class Hierarchy(Arbiter):
         """:meth:`select` on the controller's fast path: a task tree decides from the
         observation alone (its rules and learners), so the lists are not built — unless a
         subclass's own ``select`` may read them."""
-        if type(self).select is not Hierarchy.select:
+        if not self._plain:
             return self.select(observation, *lists(active_mask, proposal_mask))
         return self._walk(observation)
 
     def _walk(self, observation: Mapping[str, Any]) -> Decision:
         """Blame the last cycle's failure, then walk the tree from the root to a behavior."""
         self.blamed = self._blame(observation)
-        previous = self._path
-        path: list[Task] = []
-        task = self._tasks[self.root]
+        task = self._root
+        width = self._width
+        key = 0
         while True:
-            path.append(task)
-            index = self._choose(task, observation)
-            child = task._children[index]
-            if not isinstance(child, Task):
+            if task.learner is not None:
+                option = task.learner.choose(observation)
+                try:
+                    index = task._positions[option]
+                except KeyError:
+                    raise ValueError(f"tasks.{task.name}.learner chose {option!r}, not one of "
+                                     f"the task's choices {task.choices}") from None
+            else:
+                index = task._fallback
+                for i, behavior in task._conditions:
+                    if behavior.applicable(observation):
+                        index = i
+                        break
+            key = key * width + index + 1
+            child = task._subtasks[index]
+            if child is None:
                 break
             task = child
-        for old in previous:
-            if old not in path and old.learner is not None:
-                old.learner.release()
-        self._path = path
-        key = tuple(t.name for t in path) + (task.choices[index],)
-        decision = self._cache.get(key)
-        if decision is None:
-            decision = self._cache[key] = Decision(key[-1], (), key[:-1])
+        entry = self._cache.get(key)
+        if entry is None:
+            entry = self._cache[key] = self._entry(key)
+        decision, path, upward = entry
+        previous = self._path
+        if previous is not path:
+            for old in previous:
+                if old not in path and old.learner is not None:
+                    old.learner.release()
+            self._path = path
+            self._upward = upward
         return decision
 
-    def _choose(self, task: Task, observation: Mapping[str, Any]) -> int:
-        if task.learner is not None:
-            option = task.learner.choose(observation)
-            return task.choices.index(option)
-        for i, child in enumerate(task._children):
-            behavior = task._behaviors.get(i)
-            if behavior is None or behavior.applicable(observation):
-                return i
-        return len(task.choices) - 1
+    def _entry(self, key: int) -> tuple[Decision, tuple[Task, ...], tuple[Task, ...]]:
+        """The decision and the tasks of the path whose choice indices ``key`` spells."""
+        indices = []
+        while key:
+            key, digit = divmod(key, self._width)
+            indices.append(digit - 1)
+        task = self._root
+        path = []
+        for index in reversed(indices):
+            path.append(task)
+            child = task._subtasks[index]
+            if child is None:
+                break
+            task = child
+        names = tuple(t.name for t in path)
+        return Decision(task.choices[index], (), names), tuple(path), tuple(reversed(path))
 
     def _blame(self, observation: Mapping[str, Any]) -> str | None:
-        for task in reversed(self._path):
-            if not task.satisfied(observation):
-                if task.learner is not None:
-                    task.learner.feedback(failure=True)
-                return task.name
+        """The deepest task of the last path whose constraint fails now blames its decision."""
+        for task in self._upward:
+            for key, negated, literal in task._checks:
+                try:
+                    value = observation[key]
+                except KeyError:
+                    literal.holds(observation)  # raises the error naming the missing key
+                    raise
+                if value if negated else not value:
+                    if task.learner is not None:
+                        task.learner.feedback(failure=True)
+                    return task.name
         return None

@@ -5,10 +5,12 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
+import attrs
 import numpy as np
 import pytest
 
-from ethogram import Command, Hierarchy, Learner, Subsumption
+from ethogram import Behavior, BehaviorKind, Command, Hierarchy, Learner, Subsumption
+from ethogram.learners import RandomChoice
 from ethogram.testing import check_arbiter
 
 from .conftest import Avoid, Forward, Rest, Seek, Wiggle
@@ -232,3 +234,142 @@ def test_a_controller_does_not_build_lists_for_a_hierarchy_unless_its_select_rea
     c.reset(0)
     c.act(OK)
     assert Counting.built == 1 and len(Reading.seen) == 1 and len(Reading.seen[0]) == 2
+
+
+@attrs.define
+class Gate(Behavior):
+    """A behavior with its own activation condition, for the priority rule."""
+
+    name: ClassVar[str] = "gate"
+    symbol: ClassVar[str] = "g"
+    kind: ClassVar[BehaviorKind] = BehaviorKind.BASIC
+    key: str = "near"
+
+    def applicable(self, observation):
+        return observation[self.key] < 0.5
+
+    def command(self, observation):
+        return GO
+
+
+class Logged(RandomChoice):
+    """A random learner that logs what the hierarchy tells it."""
+
+    def __init__(self, task, log):
+        super().__init__()
+        self.task, self.log = task, log
+
+    def choose(self, observation):
+        option = super().choose(observation)
+        self.log.append(("choose", self.task, option))
+        return option
+
+    def feedback(self, reward=0.0, *, failure=False):
+        self.log.append(("feedback", self.task, failure))
+
+    def release(self):
+        self.log.append(("release", self.task))
+
+
+#: priority tasks (one whose every behavior may be inapplicable: its last choice is taken),
+#: learner tasks, a task reached by two paths, constraints of both signs
+TREE = {
+    "top": {"choices": ["gate_a", "mid", "forward"], "constraint": ["!bump"]},
+    "mid": {"choices": ["low", "pri", "gate_b", "seek"], "constraint": ["!bump", "fwl"],
+            "learner": True},
+    "low": {"choices": ["wiggle", "pri", "forward"], "constraint": ["!blk"], "learner": True},
+    "pri": {"choices": ["gate_b", "gate_a"], "constraint": ["fwl", "!blk"]},
+}
+
+
+def _tree(log, seed):
+    tables = {}
+    for name, table in TREE.items():
+        table = dict(table)
+        if table.pop("learner", False):
+            table["learner"] = Logged(name, log)
+            table["learner"].bind(table["choices"])
+            table["learner"].reset(np.random.default_rng([seed, len(tables)]))
+        tables[name] = table
+    behaviors = {"gate_a": Gate("near"), "gate_b": Gate("far"), "forward": Forward(),
+                 "seek": Seek(), "wiggle": Wiggle()}
+    return tables, behaviors
+
+
+def _plain_walk(tables, behaviors, observations):
+    """P1's rules as plainly as they can be written: the reference for the fast walk."""
+    def holds(text, obs):
+        return not obs[text[1:]] if text.startswith("!") else bool(obs[text])
+
+    path, out = [], []
+    for obs in observations:
+        blamed = None
+        for name in reversed(path):
+            if not all(holds(x, obs) for x in tables[name].get("constraint", ())):
+                if "learner" in tables[name]:
+                    tables[name]["learner"].feedback(failure=True)
+                blamed = name
+                break
+        new, name = [], "top"
+        while True:
+            new.append(name)
+            table = tables[name]
+            if "learner" in table:
+                choice = table["learner"].choose(obs)
+            else:
+                choice = next((c for c in table["choices"]
+                               if c in tables or behaviors[c].applicable(obs)),
+                              table["choices"][-1])
+            if choice not in tables:
+                break
+            name = choice
+        for old in path:
+            if old not in new and "learner" in tables[old]:
+                tables[old]["learner"].release()
+        path = new
+        out.append((choice, tuple(new), blamed))
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("through", ["select", "controller"])
+def test_the_walk_follows_the_plain_rules(seed, through):
+    """Decisions, blame, and every call the tasks' learners get (choices, failures, releases)
+    are those of the rules written plainly, on a tree with both rules, a task on two paths and
+    a priority task whose behaviors may all be inapplicable; directly and on the controller's
+    fast path."""
+    from ethogram import Controller
+
+    rng = np.random.default_rng(seed)
+    observations = [{"near": rng.uniform(), "far": rng.uniform(), "bump": rng.uniform() < 0.1,
+                     "fwl": rng.uniform() < 0.8, "blk": rng.uniform() < 0.1}
+                    for _ in range(400)]
+    expected_log: list = []
+    expected = _plain_walk(*_tree(expected_log, seed), observations)
+    log: list = []
+    tables, behaviors = _tree(log, seed)
+    h = Hierarchy(root="top", tasks=tables)
+    got = []
+    if through == "select":
+        h.bind(behaviors)
+        h.reset(np.random.default_rng(0))
+        for obs in observations:
+            d = h.select(obs, [], [])
+            got.append((d.winner, d.path, h.blamed))
+    else:
+        c = Controller(behaviors, h)
+        for task, learner in h.learners().items():  # the seeds of the reference, not reset's
+            learner.reset(np.random.default_rng([seed, list(TREE).index(task)]))
+        for obs in observations:
+            c.act(obs)
+            d = c.trace.decision
+            got.append((c.trace.behavior, d.path, h.blamed))
+    assert got == expected
+    assert log == expected_log
+    assert len({g[1] for g in got}) >= 5 and {g[2] for g in got} >= {None, "top", "mid"}
+
+
+def test_a_learner_answer_outside_the_task_choices_is_named():
+    h, top, low = make_hierarchy(["A1"], ["fly"])
+    with pytest.raises(ValueError, match="tasks.A1.learner chose 'fly'"):
+        h.select(OK, [], [])
