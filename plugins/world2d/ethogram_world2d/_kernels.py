@@ -665,6 +665,41 @@ def contacts(ints, floats, rows, ids, slots, n_robots, n_slots, first, final, to
 
 
 @numba.njit(cache=True, error_model="numpy")
+def contacts_period(ints, floats, counts, idmap, cints, touch_pt, n_robots):
+    """:func:`contacts` over every sub-step of a control period, in one call.
+
+    Sub-step ``k``'s arbiters are the first ``counts[k] // 4`` rows of ``ints[k]`` and
+    ``floats[k]`` (flat, 4 per arbiter: ``counts[k]`` is pymunk's element count); the first
+    sub-step clears the bumps and the last one records the touches, as when :func:`contacts`
+    is called after each sub-step. ``idmap`` is ``(sorted body ids, their slots)``; ``cints``
+    holds ``touch_n``, ``bump`` and ``block_bump`` (``n_robots`` each) then ``touch_other``
+    (``n_robots x touch_pt.shape[1]``), end to end.
+
+    Why: a numba call costs about 0.3 us per argument, and 14 arguments after each of four
+    sub-steps was a tenth of a navigation step. Returns 1 when some robot is left with a bump
+    or a touch, 0 when the contact state is all clear (then a period without arbiters would
+    change nothing, and the caller may skip the call).
+    """
+    n = n_robots
+    touch_n = cints[0:n]
+    bump = cints[n:2 * n]
+    block_bump = cints[2 * n:3 * n]
+    touch_other = cints[3 * n:3 * n + n * touch_pt.shape[1]].reshape(n, touch_pt.shape[1])
+    ids = idmap[0]
+    slots = idmap[1]
+    last = counts.shape[0] - 1
+    for k in range(counts.shape[0]):
+        rows = counts[k] // 4
+        contacts(ints[k, :4 * rows].reshape(rows, 4), floats[k, :4 * rows].reshape(rows, 4),
+                 rows, ids, slots, n, ids.shape[0], k == 0, k == last, touch_n, touch_pt,
+                 touch_other, bump, block_bump)
+    for i in range(n):
+        if touch_n[i] != 0 or bump[i] != 0 or block_bump[i] != 0:
+            return 1
+    return 0
+
+
+@numba.njit(cache=True, error_model="numpy")
 def gather(bodies, slot_row, pose, velocities):
     """``pose[slot] = (x, y, theta)`` and ``velocities[row] = (vx, vy, w)`` from pymunk's
     native-order rows ``(angle, x, y, vx, vy, w)``."""

@@ -114,21 +114,29 @@ class _Batch:
     per body; one per pair of shapes that may touch, for the arbiters) so that pymunk never
     grows them, and each call is one C call into the same iterator functions pymunk uses.
     Falls back to ``pymunk.batch`` where pymunk's internals differ (``fast`` is then False).
+
+    The arbiters have one buffer per sub-step of a control period (rows of :attr:`arb_ints`
+    and :attr:`arb_floats`, flat, each with its own slack), so that a period's contacts can be
+    read after each sub-step and folded in one kernel call at its end
+    (:func:`._kernels.contacts_period`); :meth:`get_arbiters` reads into buffer 0.
     """
 
     #: spare elements past the most a call writes: pymunk grows an array (``realloc``, fatal
     #: on numpy's memory) as soon as fewer than three elements are free
     SLACK = 16
 
-    def __init__(self, space: pymunk.Space, n_bodies: int) -> None:
+    def __init__(self, space: pymunk.Space, n_bodies: int, substeps: int = 1) -> None:
         self.space = space
         self.bodies = self._array(n_bodies, 6, np.float64)
         self.velocities = self._array(n_bodies, 3, np.float64)
         dynamic = sum(1 for s in space.shapes if s.body.body_type != pymunk.Body.STATIC)
         # one cached arbiter per pair of shapes, and never two static shapes
         pairs = dynamic * (dynamic - 1) // 2 + dynamic * (len(space.shapes) - dynamic)
-        self.arb_ints = self._array(pairs, 4, np.int64)
-        self.arb_floats = self._array(pairs, 4, np.float64)
+        self.pairs = pairs
+        self.arb_ints = np.zeros((substeps, 4 * pairs + self.SLACK), dtype=np.int64)
+        self.arb_floats = np.zeros((substeps, 4 * pairs + self.SLACK))
+        #: elements pymunk wrote into each sub-step's buffers (4 per arbiter)
+        self.arb_counts = np.zeros(substeps, dtype=np.int64)
         self.fast = False
         try:
             self._setup()
@@ -153,13 +161,14 @@ class _Batch:
         keep = []
 
         def batched(fields: Any, floats: np.ndarray, ints: np.ndarray | None) -> Any:
+            """A batched-data struct writing into the 1-D buffers ``floats`` and ``ints``."""
             fa = ffi.new("pmFloatArray *")
-            fa.arr = ffi.from_buffer("cpFloat[]", floats.base)
-            fa.max = floats.base.size
+            fa.arr = ffi.from_buffer("cpFloat[]", floats)
+            fa.max = floats.size
             ia = ffi.new("pmIntArray *")
             if ints is not None:
-                ia.arr = ffi.from_buffer("uintptr_t[]", ints.base)
-                ia.max = ints.base.size
+                ia.arr = ffi.from_buffer("uintptr_t[]", ints)
+                ia.max = ints.size
             data = ffi.new("pmBatchedData *")
             data.fields = fields.value
             data.floatArray = fa
@@ -169,17 +178,19 @@ class _Batch:
 
         if ffi.sizeof("uintptr_t") != 8 or ffi.sizeof("cpFloat") != 8:
             raise TypeError("unexpected pymunk buffer types")
-        self._get, self._get_f, _ = batched(_BODY_FIELDS, self.bodies, None)
-        self._set, self._set_f, _ = batched(_VEL_FIELDS, self.velocities, None)
-        self._arb, self._arb_f, self._arb_i = batched(_ARB_FIELDS, self.arb_floats,
-                                                      self.arb_ints)
+        self._get, self._get_f, _ = batched(_BODY_FIELDS, self.bodies.base, None)
+        self._set, self._set_f, _ = batched(_VEL_FIELDS, self.velocities.base, None)
+        #: per sub-step: (batched data, its float array, its int array)
+        self.arb_structs = [batched(_ARB_FIELDS, self.arb_floats[k], self.arb_ints[k])
+                            for k in range(self.arb_ints.shape[0])]
+        self._arb, self._arb_f, self._arb_i = self.arb_structs[0]
         self._keep = keep
         self._each_body = lib.cpSpaceEachBody
-        self._each_arbiter = lib.cpSpaceEachCachedArbiter
+        self.each_arbiter = self._each_arbiter = lib.cpSpaceEachCachedArbiter
         self._get_fn = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
         self._set_fn = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
-        self._arb_fn = ffi.addressof(lib, "pmSpaceArbiterIteratorFuncBatched")
-        self._ptr = self.space._space
+        self.arb_fn = self._arb_fn = ffi.addressof(lib, "pmSpaceArbiterIteratorFuncBatched")
+        self.ptr = self._ptr = self.space._space
 
     def get_bodies(self) -> np.ndarray:
         """Every body's ``(angle, x, y, vx, vy, w)``, pymunk's native order."""
@@ -207,7 +218,12 @@ class _Batch:
             self._arb_f.num = 0
             self._arb_i.num = 0
             self._each_arbiter(self._ptr, self._arb_fn, self._arb)
-            return self.arb_ints, self.arb_floats, self._arb_i.num >> 2
+            rows = self._arb_i.num >> 2
+            self._arb_f.num = 0  # every read of buffer 0 starts empty (see World.step)
+            self._arb_i.num = 0
+            pairs = self.pairs
+            return (self.arb_ints[0, :4 * pairs].reshape(pairs, 4),
+                    self.arb_floats[0, :4 * pairs].reshape(pairs, 4), rows)
         buf = self._arb_buf
         buf.clear()
         pymunk.batch.get_space_arbiters(self.space, _ARB_FIELDS, buf)
@@ -478,13 +494,19 @@ class World:
                                     (arena.width, arena.height, arena.walls))
 
         # contacts: polled from pymunk's arbiters after every sub-step (one batched call),
-        # not through Python collision callbacks, which cost more than the physics
-        self._touch_n = np.zeros(n_robots, dtype=np.int64)
+        # not through Python collision callbacks, which cost more than the physics; the int
+        # arrays are views of one buffer, which the per-period kernel takes whole
+        self._contact_ints = np.zeros(n_robots * (3 + MAX_CONTACTS), dtype=np.int64)
+        self._touch_n = self._contact_ints[:n_robots]
+        self._bump = self._contact_ints[n_robots:2 * n_robots]
+        self._block_bump = self._contact_ints[2 * n_robots:3 * n_robots]
+        self._touch_other = self._contact_ints[3 * n_robots:].reshape(n_robots, MAX_CONTACTS)
         self._touch_pt = np.zeros((n_robots, MAX_CONTACTS, 2))
-        self._touch_other = np.zeros((n_robots, MAX_CONTACTS), dtype=np.int64)
-        self._bump = np.zeros(n_robots, dtype=np.int64)
-        self._block_bump = np.zeros(n_robots, dtype=np.int64)
+        #: whether some robot has a bump or a touch (else a period without arbiters is a
+        #: no-op for the contact state: :meth:`step` skips the kernel)
+        self._contact_set = True
         self._advance = _Stepper(space)
+        self._loop: tuple[Any, ...] | None = None
 
         # pymunk's native body order -> our slots
         buf = pymunk.batch.Buffer()
@@ -496,10 +518,11 @@ class World:
         order = sorted(range(len(slots)), key=lambda k: slots[k].id)
         self._ids = np.array([slots[k].id for k in order], dtype=np.int64)
         self._id_slots = np.array(order, dtype=np.int64)
+        self._idmap = np.stack([self._ids, self._id_slots])
         self._robot_row = self._slot_row[:n_robots].copy()
         self._ctrl_row = np.array([row[r.control.id] for r in self._robots], dtype=np.int64)
         self._n_rows = len(ids)
-        self._batch = _Batch(space, self._n_rows)
+        self._batch = _Batch(space, self._n_rows, self.substeps)
         self._set_arr = self._batch.velocities
         self.pose_array = np.zeros((len(slots), 3))
         self._prev_pose = np.zeros((n_robots, 3))
@@ -520,6 +543,7 @@ class World:
         self._k.contacts(ints, floats, rows, self._ids, self._id_slots, len(self._robots),
                           len(self._id_slots), first, final, self._touch_n, self._touch_pt,
                           self._touch_other, self._bump, self._block_bump)
+        self._contact_set = True
 
     def _sync(self) -> None:
         """Read every body's pose from pymunk (one batched call)."""
@@ -589,17 +613,50 @@ class World:
                 raise ValueError(f"robot {robots[bad].name!r}: non-finite command "
                                  f"{cmds[bad]!r}")
             self._batch.set_velocities()
-        advance = self._advance
-        dt = self.dt
-        last = self.substeps - 1
-        for k in range(self.substeps):
-            advance(dt)
-            self._poll_contacts(k == 0, k == last)
+        loop = self._loop
+        if loop is None or not self.period_contacts:
+            advance = self._advance
+            dt = self.dt
+            last = self.substeps - 1
+            for k in range(self.substeps):
+                advance(dt)
+                self._poll_contacts(k == 0, k == last)
+            if advance.fast is not None and self._batch.fast:
+                b = self._batch
+                self._loop = (advance.fast, b.ptr, dt, b.each_arbiter, b.arb_fn,
+                              [(d, f, i) for d, f, i in b.arb_structs], b.arb_counts)
+        else:
+            self._step_period(loop)
         self._sync()
         self.steps += 1
         self.time = self.steps * self.control_period
         for i, r in self._odometers:
             self._integrate_odometry(i, r)
+
+    #: fold a control period's contacts in one kernel call at its end (and none when there are
+    #: no arbiters and nothing to clear) instead of one call after each sub-step; the two give
+    #: the same state (False: the per-sub-step reference path, which the tests compare)
+    period_contacts = True
+
+    def _step_period(self, loop: tuple[Any, ...]) -> None:
+        """The sub-steps of :meth:`step` through Chipmunk directly, reading each one's
+        arbiters into its own buffer, then the contacts in one call (or none)."""
+        step, ptr, dt, each, fn, structs, counts = loop
+        found = 0
+        for k, (data, floats, ints) in enumerate(structs):
+            step(ptr, dt)
+            each(ptr, fn, data)
+            num = ints.num
+            counts[k] = num
+            if num:
+                ints.num = 0
+                floats.num = 0
+                found = 1
+        if found or self._contact_set:
+            b = self._batch
+            self._contact_set = self._k.contacts_period(
+                b.arb_ints, b.arb_floats, counts, self._idmap, self._contact_ints,
+                self._touch_pt, len(self._robots)) != 0
 
     def _integrate_odometry(self, i: int, r: _Robot) -> None:
         """Dead reckoning: this period's displacement in the body frame, measured with noise,

@@ -199,3 +199,82 @@ def test_direct_batch_calls_equal_pymunk_batch_bit_for_bit(monkeypatch):
     for a, b in zip(fast_touch, slow_touch, strict=True):
         assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
     assert sum(int(t[1].sum()) for t in fast_touch) > 0  # contacts did begin
+
+
+def _contact_state(world):
+    """The contact state after a step: counts, bumps, block bumps, the touch points with
+    what they touch (as sets: pymunk's arbiter order follows memory addresses) and poses."""
+    n = world._touch_n
+    touches = [sorted((*map(float, world._touch_pt[i, k]), int(world._touch_other[i, k]))
+                      for k in range(int(n[i]))) for i in range(len(n))]
+    return (n.tolist(), world._bump.tolist(), world._block_bump.tolist(), touches,
+            world.pose_array.tolist(), world.events_list())
+
+
+@pytest.mark.parametrize("seed", [11, 12])
+def test_period_contacts_equal_the_per_substep_poll(seed):
+    """One contacts call per control period (none when nothing touches) gives the state that
+    polling after every sub-step gives, contacts that begin and end within a period included."""
+
+    def run(period_contacts):
+        world, rng = crowded_world(seed)
+        world.period_contacts = period_contacts
+        world.set_pose("r0", (1.38, 1.6, 0.0))  # facing block "a", which it then pushes
+        states, brief = [], 0
+        for _ in range(300):
+            world.step([Command(0.3, 0.3)] + [Command(*rng.uniform(-0.3, 0.5, 2))
+                                              for _ in world.robots[1:]])
+            states.append(_contact_state(world))
+            brief += int(np.sum((world._bump == 1) & (world._touch_n == 0)))
+        return world, states, brief
+
+    fast_world, fast, brief = run(True)
+    slow_world, slow, slow_brief = run(False)
+    assert fast_world._loop is not None  # the per-period path did run
+    assert fast == slow
+    assert brief == slow_brief > 0  # some bumps began and ended within one control period
+    assert sum(sum(s[1]) for s in fast) > 0 and sum(sum(s[2]) for s in fast) > 0
+
+
+def test_period_contacts_skip_the_kernel_only_when_nothing_touches(monkeypatch):
+    from ethogram_world2d import _kernels
+
+    calls = []
+    kernel = _kernels.contacts_period
+
+    def counted(*args):
+        calls.append(1)
+        return kernel(*args)
+
+    monkeypatch.setattr(_kernels, "contacts_period", counted)
+    world = World(box_arena(1.0, 1.0), substeps=4)
+    world.add_robot("r", ProbeBody(mounted={"bump": ContactSensor()}, radius=0.05),
+                    (0.5, 0.5, 0.0))
+    world.reset(0)
+    for _ in range(5):  # free space: no arbiters, nothing to clear after the first period
+        world.step([Command(0.1, 0.1)])
+    free = len(calls)
+    assert free <= 1 and world.contact_counts() == [0]
+    for _ in range(60):  # up to the wall at x = 1: contacts, the kernel runs every period
+        world.step([Command(0.5, 0.5)])
+    assert world.contact_counts()[0] > 0 and world.touching("r") == (("wall", -1),)
+    touching = len(calls)
+    assert touching > free
+    for _ in range(3):  # backing away: one more call clears the state, then none
+        world.step([Command(-0.5, -0.5)])
+    assert world.contact_counts() == [0] and world.events("r") == ()
+    assert len(calls) <= touching + 2
+    world.set_pose("r", (0.5, 0.5, 0.0))
+    for _ in range(5):  # pymunk forgets the wall's cached arbiter: no more calls
+        world.step([Command(0.0, 0.0)])
+    quiet = len(calls)
+    world.step([Command(0.0, 0.0)])
+    assert len(calls) == quiet
+    # a state left set is cleared by the next period even without arbiters (pymunk keeps an
+    # ended contact's arbiter a few steps, so this is the guard, not the usual path)
+    world._bump[0] = 1
+    world._touch_n[0] = 1
+    world._contact_set = True
+    world.step([Command(0.0, 0.0)])
+    assert len(calls) == quiet + 1
+    assert world.events("r") == () and world.contact_counts() == [0]
