@@ -121,11 +121,12 @@ class Controller:
         self._table = tuple((i, 1 << i, b, alt, check) for i, (b, alt, check)
                             in enumerate(zip(self._list, self._alternative, checked, strict=True))
                             if not self._always >> i & 1)
-        #: per behavior name: index, behavior, symbol (or None: ask trace_symbol)
-        self._winners = {n: (i, b, self._symbols[i]) for i, (n, b)
+        #: per behavior name: index, behavior, symbol (or None: ask trace_symbol), kind
+        self._winners = {n: (i, b, self._symbols[i], b.kind) for i, (n, b)
                          in enumerate(zip(self._names, self._list, strict=True))}
         self._proposals: list[Command | None] = [None] * len(self._list)
         self._masked = getattr(arbiter, "select_masked", None)
+        self._lists_of = self._lists  # bound once: the fast path hands it on every cycle
         self._previous: str | None = None
         self._rng = np.random.default_rng()
         self.trace = TraceEntry()
@@ -218,7 +219,7 @@ class Controller:
                         pmask |= bit
         # proposals[i] is meaningful only where bit i of pmask is set
         if self._masked is not None:
-            decision = self._masked(observation, mask, pmask, self._lists)
+            decision = self._masked(observation, mask, pmask, self._lists_of)
         else:
             active, listed = self._lists(mask, pmask)
             decision = self.arbiter.select(observation, active, listed)
@@ -229,10 +230,9 @@ class Controller:
             trace.symbol = ""
             trace.kind = None
         else:
-            i, behavior, symbol = self._winners[winner]
+            i, behavior, symbol, trace.kind = self._winners[winner]
             command = proposals[i] if uses else behavior.command(observation)
             trace.symbol = symbol if symbol is not None else behavior.trace_symbol(observation)
-            trace.kind = behavior.kind
         for i in self._timed:
             if timers[i] > 0:
                 timers[i] -= 1
