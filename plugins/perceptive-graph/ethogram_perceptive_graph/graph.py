@@ -59,6 +59,9 @@ class PerceptiveGraph:
             the order they were experienced.
         b_failures: per ``N_B`` id, the failures blamed on it (:meth:`fail`); the arc to
             ``P_err`` exists once, this counts every time.
+        b_tries: per ``N_B`` id, the times its choice was taken while its ``N_P`` was losing
+            (:meth:`try_lost`: the learner's ``lost="delay"`` rule takes turns between
+            choices that are otherwise equally bad).
         visits: nodes visited by back-propagation since the graph was created (work counter).
         changed: nodes whose quality back-propagation changed, since the graph was created.
     """
@@ -72,6 +75,7 @@ class PerceptiveGraph:
         self.b_quality: list[int] = []
         self.b_successors: list[list[int]] = []
         self.b_failures: list[int] = []
+        self.b_tries: list[int] = []
         self._index: dict[Any, int] = {}
         self._alive: list[int] = []  # per N_P: number of its N_B still winning
         self._predecessors: list[list[int]] = []  # per N_P: N_B ids with an arc into it
@@ -106,6 +110,7 @@ class PerceptiveGraph:
                 self.b_quality.append(Q_UNKNOWN)
                 self.b_successors.append([])
                 self.b_failures.append(0)
+                self.b_tries.append(0)
         return p
 
     def has_arc(self, b: int, p: int) -> bool:
@@ -138,6 +143,10 @@ class PerceptiveGraph:
         """A failure blamed on ``N_B b``: the arc to ``P_err`` (if new) and its count."""
         self.b_failures[b] += 1
         return self.add_arc(b, P_ERR)
+
+    def try_lost(self, b: int) -> None:
+        """``N_B b`` is taken although its ``N_P`` is losing: count it (:attr:`b_tries`)."""
+        self.b_tries[b] += 1
 
     def _lose(self, b: int) -> None:
         """``N_B b`` just became losing: back-propagate (the attractor grows backwards)."""
@@ -252,6 +261,7 @@ class PerceptiveGraph:
             "visits": self.visits,
             "changed": self.changed,
             "failures": list(self.b_failures),
+            "tries": list(self.b_tries),
         }
 
     @classmethod
@@ -299,6 +309,12 @@ class PerceptiveGraph:
                 raise ValueError(f"failures: expected {len(graph.b_failures)} counts (one per "
                                  f"N_B), got {len(failures)}")
             graph.b_failures = [int(f) for f in failures]
+        tries = data.get("tries")  # absent from states saved before the count existed
+        if tries is not None:
+            if len(tries) != len(graph.b_tries):
+                raise ValueError(f"tries: expected {len(graph.b_tries)} counts (one per N_B), "
+                                 f"got {len(tries)}")
+            graph.b_tries = [int(t) for t in tries]
         return graph
 
     # --- export -------------------------------------------------------------------------------

@@ -71,7 +71,8 @@ class PerceptiveGraphLearner(Learner):
         lost: what a state whose every choice is losing picks, where P1 is silent:
             ``"priority"`` (P1 §2.5 step 2 read literally: all qualities are 0, so the
             maximal priority) or ``"delay"`` (the choice whose loss the dynamics can force
-            latest, :meth:`PerceptiveGraph.loss_depths`, then priority). See the README,
+            latest, :meth:`PerceptiveGraph.loss_depths`, then the one blamed least often, then
+            the one taken least often in that lost state, then priority). See the README,
             "Deviations and choices".
     """
 
@@ -201,14 +202,16 @@ class PerceptiveGraphLearner(Learner):
                 break
         else:
             k = order[0]
-            if self._delay:  # every choice loses: the one that loses latest, then least often
-                depth = graph.loss_depths()
+            if self._delay:  # every choice loses: the one that loses latest, blamed least,
+                depth = graph.loss_depths()  # then taken least in this lost state
                 failures = graph.b_failures
-                best = (depth[base + k], -failures[base + k])
+                tries = graph.b_tries
+                best = (depth[base + k], -failures[base + k], -tries[base + k])
                 for k2 in order:
-                    rank = (depth[base + k2], -failures[base + k2])
+                    rank = (depth[base + k2], -failures[base + k2], -tries[base + k2])
                     if rank > best:
                         k, best = k2, rank
+                graph.try_lost(base + k)
         if not quality[base + k]:
             self.last_criterion = "lost"
         elif k == order[0]:

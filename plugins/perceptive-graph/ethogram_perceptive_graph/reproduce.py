@@ -19,7 +19,7 @@ the start pose); the learners keep their graphs. A lower agent's own failure tha
 trained agent's constraint intact (in stage 2: a wall follower losing its wall) is blamed on it
 and the trial goes on. Written to ``--out``: ``results.json`` (every trial of every
 attempt), ``results.md`` (the table), ``fig8_<agent>.png`` / ``fig9_<agent>.png``, and
-``states/seed<N>-<stage>.json`` (every agent's learned state after the attempt's last stage,
+``states/seed<N>-<stage>.json`` (every agent's learned state after each stage of the attempt,
 which ``--resume`` starts from).
 
 Rejected: driving it through the kernel's experiment runner. The runner never shows the
@@ -35,7 +35,7 @@ import json
 import statistics
 import sys
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -182,11 +182,14 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
 
 def run_attempt(seed: int, stages: Sequence[str], *, criterion: int, max_trials: int,
                 a0_max_trials: int, a0_max_steps: int, progress: bool = False,
-                learned: dict[str, Any] | None = None) -> dict[str, Any]:
+                learned: dict[str, Any] | None = None,
+                saved: Callable[[str, dict[str, Any]], None] | None = None) -> dict[str, Any]:
     """One attempt of the protocol: every stage in order, each from the previous' learners.
 
     ``learned`` (a dict, filled in place) receives every agent's final ``state_dict``; agents
-    already in it start from that state.
+    already in it start from that state. ``saved(stage, learned)``, if given, is called after
+    each stage (the reproduction writes the states there, so that ``--resume`` can start again
+    from any stage).
     """
     from ethogram import get_plugin_manager
 
@@ -212,6 +215,8 @@ def run_attempt(seed: int, stages: Sequence[str], *, criterion: int, max_trials:
         env.close()
         for agent_name, learner in controller.learners().items():
             learned[agent_name] = learner.state_dict()
+        if saved is not None:
+            saved(name, learned)
         agents = {n: lr.summary() for n, lr in controller.learners().items()
                   if isinstance(lr, PerceptiveGraphLearner)}
         total = sum(r["steps"] for r in records)
@@ -418,14 +423,16 @@ def _attempt(job: tuple[int, Sequence[str], Mapping[str, Any]]) -> dict[str, Any
             path = states / f"seed{seed}-{list(kept)[-1]}.json"
             learned = json.loads(path.read_text())
         earlier = dict(earlier, stages=kept)
+    def save(stage: str, state: Mapping[str, Any]) -> None:
+        # every agent's learned state after each stage of the attempt (for --resume)
+        states.mkdir(parents=True, exist_ok=True)
+        (states / f"seed{seed}-{stage}.json").write_text(
+            json.dumps(state, separators=(",", ":")) + "\n")
+
     started = time.perf_counter()
-    result = run_attempt(seed, stages, learned=learned, **kwargs)
+    result = run_attempt(seed, stages, learned=learned, saved=save, **kwargs)
     if earlier is not None:
         result = dict(earlier, stages={**earlier["stages"], **result["stages"]})
-    states.mkdir(parents=True, exist_ok=True)
-    # the learned state of every agent after the attempt's last stage (for --resume)
-    (states / f"seed{seed}-{stages[-1]}.json").write_text(
-        json.dumps(learned, separators=(",", ":")) + "\n")
     done = ", ".join(
         f"{n} {s['trials_to_success']} trials{'' if s['success'] else ' (no success)'}"
         for n, s in result["stages"].items() if n in stages)

@@ -299,6 +299,29 @@ def test_a_lost_state_delays_the_loss_then_spreads_the_failures():
     assert learner.choose(obs()) == "b2" and learner.last_criterion == "quality"
 
 
+def test_a_lost_state_takes_turns_between_equally_bad_choices():
+    learner = agent(lost="delay")
+    wall = obs(d_forward=900.0)
+    for _ in range(3):  # each choice at the wall fails once, directly: all lose in 1 decision
+        learner.choose(wall)
+        learner.feedback(failure=True)
+    taken = []
+    for trial in range(1, 7):
+        learner.begin_trial(trial)  # the robot is placed again: no arc, a fresh decision
+        taken.append(learner.choose(wall))
+        assert learner.last_criterion == "lost"
+    # equal loss depth and blame: the choice taken least often in this lost state, by priority
+    assert taken == ["b1", "b2", "b4", "b1", "b2", "b4"]
+    p = learner.graph.find(learner.state_key(wall))
+    assert learner.graph.b_tries[3 * p:3 * p + 3] == [2, 2, 2]
+    # the counts are learned state: they survive a save / load exactly
+    clone = agent(lost="delay")
+    clone.load_state_dict(json.loads(json.dumps(learner.state_dict())))
+    assert clone.state_dict() == learner.state_dict()
+    clone.begin_trial(7), learner.begin_trial(7)
+    assert clone.choose(wall) == learner.choose(wall) == "b1"
+
+
 def test_a_lost_state_by_priority_repeats_the_same_choice():
     learner = agent()  # lost="priority": P1 §2.5 step 2 read literally
     wall = obs(d_forward=900.0)

@@ -126,6 +126,18 @@ def test_resume_continues_the_protocol_from_the_saved_states(tmp_path):
         main(["--attempts", "2", "--stages", "a1", "--resume", "--out", out])
 
 
+def test_a_stage_can_be_run_again_from_the_state_saved_before_it(tmp_path):
+    out = str(tmp_path)
+    assert main(["--attempts", "1", "--criterion", "200", "--stages", "a2,a1", "--out", out]) == 0
+    # a state is saved after every stage of the attempt, not only after the last one
+    assert sorted(p.name for p in (tmp_path / "states").iterdir()) == ["seed0-a1.json",
+                                                                      "seed0-a2.json"]
+    first = json.loads((tmp_path / "results.json").read_text())["attempts"][0]
+    assert main(["--attempts", "1", "--stages", "a1", "--resume", "--out", out]) == 0
+    again = json.loads((tmp_path / "results.json").read_text())["attempts"][0]
+    assert list(again["stages"]) == ["a2", "a1"] and again["stages"]["a2"] == first["stages"]["a2"]
+
+
 def test_add_reports_new_attempts_with_the_earlier_ones(tmp_path, capsys):
     out = str(tmp_path)
     assert main(["--attempts", "1", "--criterion", "200", "--stages", "a2", "--out", out]) == 0
