@@ -19,11 +19,13 @@ from typing import TYPE_CHECKING, Any
 import attrs
 import numpy as np
 
+from ethogram_world2d import models
 from ethogram_world2d.sensors import (
     RAW_MODEL,
     BlobCamera,
     ContactSensor,
     FloorSensor,
+    GoalBearingSensor,
     RangeSensor,
 )
 
@@ -129,7 +131,7 @@ def pack(holders: Sequence[Any], names: Sequence[str]) -> tuple[np.ndarray, np.n
 
 
 # observation entry kinds
-_RAYS, _CAMERA, _RAW, _READ, _TOUCH, _FLOOR = 0, 1, 2, 3, 4, 5
+_RAYS, _CAMERA, _RAW, _READ, _TOUCH, _FLOOR, _GOAL = 0, 1, 2, 3, 4, 5, 6
 #: floor region shapes, as the kernel codes them
 _REGION_KINDS = {"circle": 0, "box": 1, "polygon": 2}
 
@@ -200,10 +202,15 @@ class SensorPlan:
     ct_arc: np.ndarray
     classes: tuple[str, ...]
     #: per robot: (name, [(key, kind, start, stop, sensor, handle, noise key), ...]); floor
-    #: readings are at ``start`` among the range readings, contacts at ``start`` of theirs
+    #: readings are at ``start`` among the range readings, contacts at ``start`` of theirs,
+    #: goal bearings at ``start`` (2 values) after the range and floor readings
     entries: list[tuple[str, list[tuple[Any, ...]]]]
     out_dist: np.ndarray
     out_hit: np.ndarray
+    #: goal-bearing sensors computed in :meth:`observe` (not read one by one): ``(start in
+    #: the readings, robot, goal x, goal y)``, the goal found once per reset (``None`` when
+    #: the arena has none: the reading is then the constant ``(0, inf)``)
+    goals: list[tuple[int, int, float, float] | None] = attrs.field(factory=list)
     #: per robot, the entries split by kind for :meth:`observe`:
     #: (name, [(key, start, stop)] of range and floor readings, [(key, start, stop)] of
     #: cameras, [(key, index)] of contact sensors, [entry] others)
@@ -218,12 +225,17 @@ class SensorPlan:
 
     def __attrs_post_init__(self) -> None:
         self.rows = [
-            (name, [(e[0], e[2], e[3]) for e in mine if e[1] in (_RAYS, _FLOOR)],
+            (name, [(e[0], e[2], e[3]) for e in mine if e[1] in (_RAYS, _FLOOR, _GOAL)],
              [(e[0], e[2], e[3]) for e in mine if e[1] == _CAMERA],
              [(e[0], e[2]) for e in mine if e[1] == _TOUCH],
              [e for e in mine if e[1] in (_RAW, _READ)])
             for name, mine in self.entries]
-        self._readings = np.zeros(len(self.rd_first) + len(self.fl_robot))
+        self._readings = np.zeros(len(self.rd_first) + len(self.fl_robot) + 2 * len(self.goals))
+        for k, goal in enumerate(self.goals):
+            if goal is None:  # GoalBearingSensor.read without a goal; the kernel never
+                first = len(self.rd_first) + len(self.fl_robot) + 2 * k  # writes here
+                self._readings[first:first + 2] = (0.0, math.inf)
+        self.goals = [g for g in self.goals if g is not None]
         self._cams = np.zeros((int(self.cam_off[-1]), 4))
         self._contact = np.zeros(len(self.ct_robot), dtype=np.int64)
 
@@ -253,6 +265,7 @@ class SensorPlan:
         cams: list[tuple[int, BlobCamera, int]] = []
         floors: list[tuple[int, FloorSensor, int, Any]] = []
         contacts: list[tuple[int, ContactSensor]] = []
+        goals: list[tuple[int, Any, list[Any]]] = []
         entries = []
         n_rows = 0
         for i, rob in enumerate(robots):
@@ -300,6 +313,11 @@ class SensorPlan:
                     entry = [key, _FLOOR, len(floors), 0, sensor, rob.handle, nkey]
                     mine.append(entry)  # start and stop: once the range readings are counted
                     floors.append((i, sensor, nkey, entry))
+                elif (isinstance(sensor, GoalBearingSensor)
+                      and type(sensor).read is GoalBearingSensor.read):
+                    entry = [key, _GOAL, 0, 0, sensor, rob.handle, nkey]
+                    mine.append(entry)  # start and stop: after the floor readings
+                    goals.append((i, world.goal_point(sensor.goal), entry))
                 else:
                     mine.append((key, _READ, 0, 0, sensor, rob.handle, nkey))
             entries.append((rob.name, mine))
@@ -315,6 +333,11 @@ class SensorPlan:
         for k, (_i, _sensor, _key, entry) in enumerate(floors):
             entry[2] = len(rd_first) + k
             entry[3] = len(rd_first) + k + 1
+        goal_rows: list[tuple[int, int, float, float] | None] = []
+        for k, (i, point, entry) in enumerate(goals):
+            entry[2] = len(rd_first) + len(floors) + 2 * k
+            entry[3] = entry[2] + 2
+            goal_rows.append(None if point is None else (entry[2], i, *point))
         for _name, mine in entries:
             mine[:] = [tuple(e) for e in mine]
         f = np.float64
@@ -356,6 +379,7 @@ class SensorPlan:
             entries=entries,
             out_dist=np.zeros(len(ray_robot)),
             out_hit=np.zeros(len(ray_robot), dtype=np.int64),
+            goals=goal_rows,
         )
         plan._packed = pack((world._geometry, plan), world._k.PACKED)
         return plan
@@ -379,8 +403,13 @@ class SensorPlan:
         cams = self._cams
         contact = self._contact
         fbuf, ibuf, layout = self._packed
-        world._k.observe_packed(world.pose_array, world._touch_n, world._touch_pt, world._bump,
+        pose = world.pose_array
+        world._k.observe_packed(pose, world._touch_n, world._touch_pt, world._bump,
                                 fbuf, ibuf, layout, step, readings, cams, contact)
+        for a, i, gx, gy in self.goals:  # GoalBearingSensor.read's arithmetic, in its order
+            x, y, th = pose[i].tolist()
+            readings[a] = models.wrap_angle(math.atan2(gy - y, gx - x) - th)
+            readings[a + 1] = math.hypot(gx - x, gy - y)
         r32 = readings.astype(np.float32)
         c32 = cams.astype(np.float32)
         touching = contact.tolist()

@@ -112,6 +112,48 @@ def test_sensor_read_on_a_handle_is_the_reference_path():
                                np.asarray(obs[name][key], float), atol=1e-6)
 
 
+GOAL_REGIONS = [
+    {"name": "far", "kind": "goal", "shape": "circle", "x": 2.6, "y": 0.4, "radius": 0.1},
+    {"name": "near", "kind": "floor", "shape": "box", "x": 0.5, "y": 2.5, "w": 0.2, "h": 0.2},
+]
+
+
+@pytest.mark.parametrize("regions", [GOAL_REGIONS, []], ids=["goals", "no-goal"])
+def test_batched_goal_bearing_equals_its_read_bit_for_bit(regions):
+    """The plan computes goal bearings itself; they must equal ``GoalBearingSensor.read``:
+    by region name, by the first region of kind ``goal``, and ``(0, inf)`` without either."""
+    from ethogram_world2d import GoalBearingSensor, raycast
+
+    rng = np.random.default_rng(3)
+    world = World(box_arena(3.0, 3.0, regions=regions))
+    for i in range(3):
+        sensors = {"goal": GoalBearingSensor(), "named": GoalBearingSensor(goal="near"),
+                   "ir": InfraredSensor(mounts=ring(4, 0.1))}
+        world.add_robot(f"r{i}", ProbeBody(mounted=sensors, radius=0.1),
+                        (rng.uniform(0.2, 2.8), rng.uniform(0.2, 2.8), rng.uniform(-3, 3)))
+    seen = set()
+    for seed in range(2):
+        world.reset(seed)
+        # the fast path is taken: with goals each sensor is computed by the plan, and
+        # without a goal the reading is a constant of the plan
+        assert len(world._plan_data.goals) == (6 if regions else 0)
+        assert not any(e[1] == raycast._READ for _n, mine in world._plan_data.entries
+                       for e in mine)
+        for _ in range(40):
+            world.step([Command(*rng.uniform(-0.2, 0.4, 2)) for _ in world.robots])
+            fast, slow = world.observe(), world.observe(reference=True)
+            for name in world.robots:
+                for key in ("goal", "named"):
+                    a, b = fast[name][key], slow[name][key]
+                    assert a.dtype == b.dtype == np.float32 and a.shape == b.shape == (2,)
+                    assert np.array_equal(a, b), (name, key, a, b)
+                    seen.add((key, tuple(b.tolist())) if not regions else key)
+    if regions:
+        assert seen == {"goal", "named"}
+    else:
+        assert seen == {("goal", (0.0, math.inf)), ("named", (0.0, math.inf))}
+
+
 FLOOR_REGIONS = [
     {"name": "grey", "kind": "floor", "shape": "box", "x": 1.0, "y": 1.0, "w": 1.2, "h": 0.6,
      "theta": 0.5, "darkness": 0.4},
