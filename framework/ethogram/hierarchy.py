@@ -115,12 +115,14 @@ class Hierarchy(Arbiter):
     #: the task blamed for a failure at the start of the last cycle, or ``None``
     blamed: str | None = attrs.field(init=False, default=None)
     _tasks: dict[str, Task] = attrs.field(init=False, factory=dict)
-    #: the tasks on the last cycle's path, root first, and the same deepest first
+    #: the tasks on the last cycle's path, root first
     _path: tuple[Task, ...] = attrs.field(init=False, default=())
-    _upward: tuple[Task, ...] = attrs.field(init=False, default=())
+    #: the blame rule's checks of that path (see :meth:`_checks_of`)
+    _blame_checks: tuple[tuple[Task, str, bool, Literal], ...] = attrs.field(init=False,
+                                                                           default=())
     #: per path (the choice indices from the root, as digits of a number in base ``_width``):
-    #: its decision, tasks root first and deepest first
-    _cache: dict[int, tuple[Decision, tuple[Task, ...], tuple[Task, ...]]] = attrs.field(
+    #: its decision, tasks and blame checks
+    _cache: dict[int, tuple[Decision, tuple[Task, ...], tuple[Any, ...]]] = attrs.field(
         init=False, factory=dict)
     _root: Task | None = attrs.field(init=False, default=None)
     _width: int = attrs.field(init=False, default=2)
@@ -245,14 +247,14 @@ class Hierarchy(Arbiter):
         for task in self._path:
             if task.learner is not None:
                 task.learner.release()
-        self._path = self._upward = ()
+        self._path = self._blame_checks = ()
 
     def satisfied(self, task: str, observation: Mapping[str, Any]) -> bool:
         """Whether ``task``'s constraint holds in ``observation``."""
         return self._tasks[task].satisfied(observation)
 
     def reset(self, rng: np.random.Generator) -> None:
-        self._path = self._upward = ()
+        self._path = self._blame_checks = ()
         self.blamed = None
 
     def select(
@@ -305,18 +307,19 @@ class Hierarchy(Arbiter):
         entry = self._cache.get(key)
         if entry is None:
             entry = self._cache[key] = self._entry(key)
-        decision, path, upward = entry
+        decision, path, checks = entry
         previous = self._path
         if previous is not path:
             for old in previous:
                 if old not in path and old.learner is not None:
                     old.learner.release()
             self._path = path
-            self._upward = upward
+            self._blame_checks = checks
         return decision
 
-    def _entry(self, key: int) -> tuple[Decision, tuple[Task, ...], tuple[Task, ...]]:
-        """The decision and the tasks of the path whose choice indices ``key`` spells."""
+    def _entry(self, key: int) -> tuple[Decision, tuple[Task, ...], tuple[Any, ...]]:
+        """The decision, tasks and blame checks of the path whose choice indices ``key``
+        spells."""
         indices = []
         while key:
             key, digit = divmod(key, self._width)
@@ -330,19 +333,33 @@ class Hierarchy(Arbiter):
                 break
             task = child
         names = tuple(t.name for t in path)
-        return Decision(task.choices[index], (), names), tuple(path), tuple(reversed(path))
+        return Decision(task.choices[index], (), names), tuple(path), self._checks_of(path)
+
+    @staticmethod
+    def _checks_of(path: Sequence[Task]) -> tuple[tuple[Task, str, bool, Literal], ...]:
+        """The blame rule's literals for ``path``, one loop's worth: ``(task, key, negated,
+        literal)`` deepest task first, each task's in its order. A literal a deeper task
+        already checked is left out: had it failed, the deeper task would have been blamed
+        (observations are read, never changed, by a check)."""
+        checks = []
+        seen = set()
+        for task in reversed(path):
+            for key, negated, literal in task._checks:
+                if (key, negated) not in seen:
+                    seen.add((key, negated))
+                    checks.append((task, key, negated, literal))
+        return tuple(checks)
 
     def _blame(self, observation: Mapping[str, Any]) -> str | None:
         """The deepest task of the last path whose constraint fails now blames its decision."""
-        for task in self._upward:
-            for key, negated, literal in task._checks:
-                try:
-                    value = observation[key]
-                except KeyError:
-                    literal.holds(observation)  # raises the error naming the missing key
-                    raise
-                if value if negated else not value:
-                    if task.learner is not None:
-                        task.learner.feedback(failure=True)
-                    return task.name
+        for task, key, negated, literal in self._blame_checks:
+            try:
+                value = observation[key]
+            except KeyError:
+                literal.holds(observation)  # raises the error naming the missing key
+                raise
+            if value if negated else not value:
+                if task.learner is not None:
+                    task.learner.feedback(failure=True)
+                return task.name
         return None

@@ -272,12 +272,14 @@ class Logged(RandomChoice):
 
 
 #: priority tasks (one whose every behavior may be inapplicable: its last choice is taken),
-#: learner tasks, a task reached by two paths, constraints of both signs
+#: learner tasks, a task reached by two paths, literals repeated down a path with the same and
+#: with the opposite sign
 TREE = {
-    "top": {"choices": ["gate_a", "mid", "forward"], "constraint": ["!bump"]},
+    "top": {"choices": ["gate_a", "mid", "forward"], "constraint": ["!bump", "!blk"]},
     "mid": {"choices": ["low", "pri", "gate_b", "seek"], "constraint": ["!bump", "fwl"],
             "learner": True},
-    "low": {"choices": ["wiggle", "pri", "forward"], "constraint": ["!blk"], "learner": True},
+    "low": {"choices": ["wiggle", "pri", "forward"], "constraint": ["blk", "!bump"],
+            "learner": True},
     "pri": {"choices": ["gate_b", "gate_a"], "constraint": ["fwl", "!blk"]},
 }
 
@@ -366,7 +368,8 @@ def test_the_walk_follows_the_plain_rules(seed, through):
             got.append((c.trace.behavior, d.path, h.blamed))
     assert got == expected
     assert log == expected_log
-    assert len({g[1] for g in got}) >= 5 and {g[2] for g in got} >= {None, "top", "mid"}
+    assert len({g[1] for g in got}) >= 5
+    assert {g[2] for g in got} == {None, "top", "mid", "low", "pri"}
 
 
 def test_a_learner_answer_outside_the_task_choices_is_named():
