@@ -322,9 +322,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("docs/reproductions/perceptive-graph"))
     parser.add_argument("--progress", action="store_true", help="one line per trial on stderr")
     parser.add_argument("--resume", action="store_true",
-                        help="continue the protocol in --out: every attempt of its results.json "
-                             "starts from the learned states saved in --out/states and gets "
-                             "the new --stages added to its record")
+                        help="continue the protocol in --out: the attempts named by --seed / "
+                             "--attempts start from the learned states saved in --out/states "
+                             "and get the new --stages added to their records; the other "
+                             "attempts of its results.json are kept as they are")
     parser.add_argument("--add", action="store_true",
                         help="add these attempts to the ones in --out's results.json (other "
                              "seeds, the same criterion and stages) and report them all")
@@ -344,6 +345,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     command = "python -m ethogram_perceptive_graph.reproduce " + " ".join(
         sys.argv[1:] if argv is None else argv)
     earlier: dict[int, dict[str, Any]] = {}
+    others: list[dict[str, Any]] = []
     if args.resume:
         try:
             saved = json.loads((args.out / "results.json").read_text())
@@ -356,9 +358,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             parser.error(f"--resume: seed {missing[0]} is not in {args.out / 'results.json'} "
                          f"(seeds there: {', '.join(map(str, earlier))})")
         command = saved["command"] + "; then " + command
+        # the attempts not named are reported as they were
+        others = [a for a in saved["attempts"] if a["seed"] not in seeds]
         args.criterion = saved["criterion"]
         kwargs["criterion"] = args.criterion
-    others: list[dict[str, Any]] = []
     if args.add:
         try:
             saved = json.loads((args.out / "results.json").read_text())

@@ -138,6 +138,18 @@ def test_a_stage_can_be_run_again_from_the_state_saved_before_it(tmp_path):
     assert list(again["stages"]) == ["a2", "a1"] and again["stages"]["a2"] == first["stages"]["a2"]
 
 
+def test_resume_of_some_attempts_keeps_the_others(tmp_path):
+    out = str(tmp_path)
+    assert main(["--attempts", "2", "--criterion", "200", "--stages", "a2", "--out", out]) == 0
+    before = json.loads((tmp_path / "results.json").read_text())["attempts"]
+    assert main(["--seed", "1", "--attempts", "1", "--stages", "a1", "--resume",
+                 "--out", out]) == 0
+    after = json.loads((tmp_path / "results.json").read_text())["attempts"]
+    assert [a["seed"] for a in after] == [0, 1]
+    assert after[0] == before[0]  # not named: kept as it was
+    assert list(after[1]["stages"]) == ["a2", "a1"]
+
+
 def test_add_reports_new_attempts_with_the_earlier_ones(tmp_path, capsys):
     out = str(tmp_path)
     assert main(["--attempts", "1", "--criterion", "200", "--stages", "a2", "--out", out]) == 0
