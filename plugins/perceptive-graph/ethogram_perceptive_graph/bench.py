@@ -6,10 +6,11 @@ Two figures, each with a baseline measured in the same run:
   of a precomputed box -> choice table (the cheapest policy over the same boxes);
 * **learning step** - one full A2 learning step on the navigation scene: signals, the kernel
   controller with its hierarchy arbiter and the learner, physics and the 8 IR sensors; the
-  target is P1's criterion in two minutes for a whole A2 attempt (the issue's speed target):
-  in the arena of P1 Fig. 7 an attempt is 0.6 to 1.4 million learning steps (median 1.1
-  million, docs/reproductions/perceptive-graph), so >= 9,200 steps per CPU second.
-  Skipped when the navigation scene is not installed.
+  target is P1's criterion in at most two minutes for a whole A2 attempt (the issue's speed
+  target): in the arena of P1 Fig. 7 the 10 committed attempts took 0.60 to 1.78 million
+  learning steps (median 1.15 million, docs/reproductions/perceptive-graph/paper-criterion),
+  so the longest needs >= 14,900 steps per CPU second. Skipped when the navigation scene is
+  not installed.
 """
 
 from __future__ import annotations
@@ -22,10 +23,12 @@ import numpy as np
 
 __all__ = ["main", "bench_decision", "bench_learning_step"]
 
-#: learning steps of a median A2 attempt to P1's criterion (4 attempts, 0.6 to 1.4 million)
-A2_ATTEMPT_STEPS = 1_100_000
-#: learning steps per CPU second that bring that attempt under two minutes (issue 5)
-LEARNING_STEP_TARGET = A2_ATTEMPT_STEPS / 120
+#: learning steps of the median and of the longest A2 attempt to P1's criterion (10 attempts,
+#: docs/reproductions/perceptive-graph/paper-criterion)
+A2_ATTEMPT_STEPS = 1_152_955
+A2_LONGEST_ATTEMPT_STEPS = 1_783_389
+#: learning steps per CPU second that bring every attempt under two minutes (issue 5)
+LEARNING_STEP_TARGET = A2_LONGEST_ATTEMPT_STEPS / 120
 
 
 def bench_decision(n: int = 200_000) -> tuple[float, float]:
@@ -103,8 +106,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         verdict = "ok" if cpu >= LEARNING_STEP_TARGET else "BELOW TARGET"
         print(f"perceptive-graph learning step (A2 on navigation, Khepera): {wall:,.0f} steps/s "
               f"wall clock, {cpu:,.0f} per CPU second, target >= {LEARNING_STEP_TARGET:,.0f} per "
-              f"CPU second ({verdict}); a median A2 attempt of {A2_ATTEMPT_STEPS:,} steps: "
-              f"{A2_ATTEMPT_STEPS / cpu:.0f} CPU s")
+              f"CPU second ({verdict}); A2 attempts: the median ({A2_ATTEMPT_STEPS:,} steps) "
+              f"{A2_ATTEMPT_STEPS / cpu:.0f} CPU s, the longest ({A2_LONGEST_ATTEMPT_STEPS:,}) "
+              f"{A2_LONGEST_ATTEMPT_STEPS / cpu:.0f} CPU s")
     return 0
 
 
