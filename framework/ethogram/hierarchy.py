@@ -19,6 +19,11 @@ cycle the tasks that were on the path are checked against the new observation. *
 (P1 §2.3): the deepest task on the path whose constraint fails blames its own decision
 (``learner.feedback(failure=True)``); the tasks above it fail *because of* it and blame
 nobody. The blamed task of the last cycle is in :attr:`Hierarchy.blamed`.
+
+The walk runs every control cycle (P1's learning step), so :meth:`Hierarchy.bind` compiles
+what it reads: per task its sub-tasks and choice positions, the priority rule's conditions up
+to the first choice that always applies, the constraint's (key, sign) pairs; per path met so
+far its decision, its tasks and its blame checks. A cycle on last cycle's path builds nothing.
 """
 
 from __future__ import annotations
