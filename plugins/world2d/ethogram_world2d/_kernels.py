@@ -673,7 +673,8 @@ def contacts_period(ints, floats, counts, idmap, cints, touch_pt, n_robots):
     sub-step clears the bumps and the last one records the touches, as when :func:`contacts`
     is called after each sub-step. ``idmap`` is ``(sorted body ids, their slots)``; ``cints``
     holds ``touch_n``, ``bump`` and ``block_bump`` (``n_robots`` each) then ``touch_other``
-    (``n_robots x touch_pt.shape[1]``), end to end.
+    (``n_robots x touch_pt.shape[1]``), end to end. ``counts`` is zeroed once read, so that
+    the caller only writes the counts of sub-steps that had arbiters.
 
     Why: a numba call costs about 0.3 us per argument, and 14 arguments after each of four
     sub-steps was a tenth of a navigation step. Returns 1 when some robot is left with a bump
@@ -693,6 +694,7 @@ def contacts_period(ints, floats, counts, idmap, cints, touch_pt, n_robots):
         contacts(ints[k, :4 * rows].reshape(rows, 4), floats[k, :4 * rows].reshape(rows, 4),
                  rows, ids, slots, n, ids.shape[0], k == 0, k == last, touch_n, touch_pt,
                  touch_other, bump, block_bump)
+        counts[k] = 0
     for i in range(n):
         if touch_n[i] != 0 or bump[i] != 0 or block_bump[i] != 0:
             return 1

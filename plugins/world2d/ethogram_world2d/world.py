@@ -369,6 +369,7 @@ class World:
         self._z = np.zeros((n, 2))
         self._u = np.zeros(n)
         self._applied = np.zeros((n, 2))
+        self._cmd = np.zeros((n, 2))
         self._top = np.array([r.params.max_wheel_speed for r in self._robots])
         self._noise = np.array([r.params.wheel_noise for r in self._robots])
         self._base = np.array([r.params.wheel_base for r in self._robots])
@@ -571,7 +572,15 @@ class World:
 
         robots = self._robots
         n = len(robots)
-        if isinstance(commands, np.ndarray):
+        if (type(commands) is tuple and len(commands) == 1 == n
+                and type(c := commands[0]) is Command
+                and type(left := c[0]) is float and type(right := c[1]) is float):
+            # the common single-robot case, as the general path below converts it
+            cmds = commands
+            array = self._cmd
+            array[0, 0] = left
+            array[0, 1] = right
+        elif isinstance(commands, np.ndarray):
             if n == 1 and commands.shape == (2,):  # a single robot's action
                 commands = commands.reshape(1, 2)
             if commands.shape != (n, 2):
@@ -624,7 +633,8 @@ class World:
             if advance.fast is not None and self._batch.fast:
                 b = self._batch
                 self._loop = (advance.fast, b.ptr, dt, b.each_arbiter, b.arb_fn,
-                              [(d, f, i) for d, f, i in b.arb_structs], b.arb_counts)
+                              [(k, d, f, i) for k, (d, f, i) in enumerate(b.arb_structs)],
+                              b.arb_counts, b.arb_ints, b.arb_floats)
         else:
             self._step_period(loop)
         self._sync()
@@ -641,22 +651,21 @@ class World:
     def _step_period(self, loop: tuple[Any, ...]) -> None:
         """The sub-steps of :meth:`step` through Chipmunk directly, reading each one's
         arbiters into its own buffer, then the contacts in one call (or none)."""
-        step, ptr, dt, each, fn, structs, counts = loop
-        found = 0
-        for k, (data, floats, ints) in enumerate(structs):
+        step, ptr, dt, each, fn, structs, counts, arb_ints, arb_floats = loop
+        found = False
+        for k, data, floats, ints in structs:
             step(ptr, dt)
             each(ptr, fn, data)
             num = ints.num
-            counts[k] = num
-            if num:
+            if num:  # counts[k] is 0 otherwise: the kernel clears what it has read
+                counts[k] = num
                 ints.num = 0
                 floats.num = 0
-                found = 1
+                found = True
         if found or self._contact_set:
-            b = self._batch
             self._contact_set = self._k.contacts_period(
-                b.arb_ints, b.arb_floats, counts, self._idmap, self._contact_ints,
-                self._touch_pt, len(self._robots)) != 0
+                arb_ints, arb_floats, counts, self._idmap, self._contact_ints, self._touch_pt,
+                len(self._robots)) != 0
 
     def _integrate_odometry(self, i: int, r: _Robot) -> None:
         """Dead reckoning: this period's displacement in the body frame, measured with noise,

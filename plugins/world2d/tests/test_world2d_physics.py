@@ -228,3 +228,31 @@ def test_commands_as_arrays():
     assert world.pose("r").x == pytest.approx(1.06, abs=1e-6)
     with pytest.raises(ValueError, match="shape"):
         world.step(np.zeros((2, 2)))
+
+
+def test_every_command_form_drives_the_same_trajectory():
+    """A one-robot tuple of a float ``Command`` takes a shortcut; every other form goes
+    through the general conversion: all must give the same trajectory, bit for bit."""
+    rng = np.random.default_rng(4)
+    speeds = rng.uniform(-0.3, 0.5, (60, 2))
+    forms = {
+        "tuple of Command": lambda l, r: (Command(float(l), float(r)),),
+        "list of Command": lambda l, r: [Command(float(l), float(r))],
+        "tuple of pairs": lambda l, r: ((float(l), float(r)),),
+        "Command of numpy floats": lambda l, r: (Command(np.float64(l), np.float64(r)),),
+        "array": lambda l, r: np.array([l, r]),
+        "mapping": lambda l, r: {"r": Command(float(l), float(r))},
+    }
+    runs = {}
+    for name, form in forms.items():
+        world = world_with()
+        for left, right in speeds:
+            world.step(form(left, right))
+        runs[name] = world.pose_array.copy()
+    first = runs.pop("tuple of Command")
+    assert all(np.array_equal(first, other) for other in runs.values())
+    world = world_with()
+    with pytest.raises(ValueError, match="robot 'r': non-finite"):
+        world.step((Command(math.inf, 0.0),))
+    with pytest.raises(ValueError, match="pairs of numbers"):
+        world.step((Command("fast", 0.0),))
