@@ -17,7 +17,8 @@
 
 Nothing in a cycle allocates except the trace's tuple of active behaviors and the rare
 learner choice. A behavior that keeps the default activation condition (always true) is not
-asked for it: the controller knows the answer from the moment it is built. A controller never imports a scene: it can drive a real robot as well.
+asked for it: the controller knows the answer from the moment it is built. A controller never
+imports a scene: it can drive a real robot as well.
 """
 
 from __future__ import annotations
