@@ -168,6 +168,10 @@ class NavigationEnv(gymnasium.Env):
         self._range_key = range_key
         sides = dict(KHEPERA_SIDES if sides is None else sides)
         self._sides = tuple((k, tuple(int(i) for i in v)) for k, v in sides.items())
+        #: the sides of two readings (all of P1's), for :meth:`_observation`'s shortcut
+        self._pairs = tuple((k, v[0], v[1]) for k, v in self._sides if len(v) == 2)
+        if len(self._pairs) != len(self._sides):
+            self._pairs = None
         sensors = self.body.observation_space
         if self._sides and range_key not in sensors.spaces:
             raise ValueError(f"range_key: body {robot!r} has no reading {range_key!r} for the "
@@ -307,18 +311,24 @@ class NavigationEnv(gymnasium.Env):
         return obs, reward, terminated, truncated and not terminated, {"events": events}
 
     def _observation(self, readings: dict[str, Any]) -> dict[str, Any]:
-        x, y, theta = self.world.pose_array[0].tolist()
         goal = self._goal_point
         if goal is None:
             alpha, distance = 0.0, math.inf
         else:
+            x, y, theta = self.world.pose_array[0].tolist()
             dx, dy = goal[0] - x, goal[1] - y
             alpha = (math.atan2(dy, dx) - theta + math.pi) % (2 * math.pi) - math.pi
             distance = math.hypot(dx, dy)
         obs = readings
         obs["alpha"] = np.array(alpha)
         obs["goal_distance"] = np.array(distance)
-        if self._sides:
+        pairs = self._pairs
+        if pairs:  # max() of two: the second only when strictly greater, as max() does
+            values = readings[self._range_key].tolist()
+            for key, a, b in pairs:
+                first, second = values[a], values[b]
+                obs[key] = np.array(float(second if second > first else first))
+        elif self._sides:
             values = readings[self._range_key].tolist()
             for key, slots in self._sides:
                 obs[key] = np.array(float(max([values[i] for i in slots])))

@@ -46,6 +46,29 @@ def test_observation_carries_p1_inputs():
     assert env.observation_space.contains(obs)
 
 
+@pytest.mark.parametrize("sides", [None, {"d_left": (0, 1, 7), "d_back": (6,)}],
+                         ids=["pairs", "other sides"])
+def test_side_inputs_are_the_max_of_their_readings_along_a_run(sides):
+    """P1's d_* (pairs of readings) take a shortcut; any other sides the general max: both
+    give float64 0-d arrays equal to the max, near walls (ties at 1023 included) and away."""
+    env = NavigationEnv(arena="khepera-goal", start="wall_left", max_steps=None,
+                        terminate_on_bump=False, sides=sides)
+    want = sides or {"d_left": (0, 1), "d_forward": (2, 3), "d_right": (4, 5)}
+    rng = np.random.default_rng(2)
+    obs, _ = env.reset(seed=3)
+    lit = 0
+    for _ in range(300):
+        ir = obs["ir"].tolist()
+        for key, slots in want.items():
+            value = obs[key]
+            assert isinstance(value, np.ndarray) and value.shape == ()
+            assert value.dtype == np.float64
+            assert float(value) == max(ir[i] for i in slots), key
+        lit += any(ir)
+        obs, *_ = env.step(rng.uniform(-0.02, 0.04, 2))
+    assert lit > 50  # the sensors did see the wall
+
+
 def test_goal_none_makes_the_goal_region_plain_floor():
     # P1 §3.2 trains the lower agents in the goal arena, where reaching the goal means nothing
     env = NavigationEnv(arena="khepera-goal", goal=None, start=[0.88, 0.88, 0.0],
