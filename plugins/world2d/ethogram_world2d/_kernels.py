@@ -606,6 +606,38 @@ def control(cmd, queue, lat, head, freeze_left, freeze_len, freeze_p, applied, u
     return -1
 
 
+#: the arrays :func:`control_packed` unpacks, in its order (``World`` attributes)
+CONTROL_PACKED = ("_queue", "_lat", "_head", "_freeze_left", "_freeze_len", "_freeze_p",
+                  "_applied", "_u", "_z", "_top", "_noise", "_base", "_ctrl_row", "_robot_row")
+
+
+@numba.njit(cache=True, error_model="numpy")
+def control_packed(cmd, fbuf, ibuf, layout, pose, touch_n, period, out):
+    """:func:`control` with its per-reset arrays packed into ``fbuf`` (float64) and ``ibuf``
+    (int64) by :func:`ethogram_world2d.raycast.pack`, laid out by ``layout`` in
+    :data:`CONTROL_PACKED` order; the latency queue is packed as ``(robot, 2 x periods)``.
+
+    Why: 19 arguments cost about 2 us of numba's argument checks per control period, more
+    than the kernel itself (see :func:`observe_packed`).
+    """
+    queue = fbuf[layout[0, 0]:layout[0, 1]].reshape(layout[0, 2], layout[0, 3] // 2, 2)
+    lat = ibuf[layout[1, 0]:layout[1, 1]]
+    head = ibuf[layout[2, 0]:layout[2, 1]]
+    freeze_left = ibuf[layout[3, 0]:layout[3, 1]]
+    freeze_len = ibuf[layout[4, 0]:layout[4, 1]]
+    freeze_p = fbuf[layout[5, 0]:layout[5, 1]]
+    applied = fbuf[layout[6, 0]:layout[6, 1]].reshape(layout[6, 2], layout[6, 3])
+    u = fbuf[layout[7, 0]:layout[7, 1]]
+    z = fbuf[layout[8, 0]:layout[8, 1]].reshape(layout[8, 2], layout[8, 3])
+    top = fbuf[layout[9, 0]:layout[9, 1]]
+    noise = fbuf[layout[10, 0]:layout[10, 1]]
+    base = fbuf[layout[11, 0]:layout[11, 1]]
+    ctrl_row = ibuf[layout[12, 0]:layout[12, 1]]
+    robot_row = ibuf[layout[13, 0]:layout[13, 1]]
+    return control(cmd, queue, lat, head, freeze_left, freeze_len, freeze_p, applied, u, z,
+                   top, noise, base, pose, ctrl_row, robot_row, touch_n, period, out)
+
+
 @numba.njit(cache=True, error_model="numpy")
 def contacts(ints, floats, rows, ids, slots, n_robots, n_slots, first, final, touch_n,
              touch_pt, touch_other, bump, block_bump):

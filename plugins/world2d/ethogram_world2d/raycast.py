@@ -411,7 +411,7 @@ class SensorPlan:
             readings[a] = models.wrap_angle(math.atan2(gy - y, gx - x) - th)
             readings[a + 1] = math.hypot(gx - x, gy - y)
         r32 = readings.astype(np.float32)
-        c32 = cams.astype(np.float32)
+        c32 = cams.astype(np.float32) if cams.size else cams  # no camera: nothing to copy
         touching = contact.tolist()
         out = {}
         for name, rays, cameras, touches, others in self.rows:

@@ -358,14 +358,13 @@ class World:
         period = self.control_period
         lat = [round(r.params.latency / period) for r in self._robots]
         self._lat = np.array(lat, dtype=np.int64)
-        self._queue = np.zeros((n, max(lat, default=0) or 1, 2))
+        self._queue = np.zeros((n, 2 * (max(lat, default=0) or 1)))  # (left, right) per period
         self._head = np.zeros(n, dtype=np.int64)
         self._freeze_left = np.zeros(n, dtype=np.int64)
         self._freeze_len = np.array([max(1, round(r.params.freeze_duration / period))
                                      for r in self._robots], dtype=np.int64)
         self._freeze_p = np.array([r.params.freeze_rate * period for r in self._robots])
         self._any_freeze = bool(np.any(self._freeze_p > 0))
-        self._no_draw = np.zeros(n)
         self._z = np.zeros((n, 2))
         self._u = np.zeros(n)
         self._applied = np.zeros((n, 2))
@@ -373,6 +372,10 @@ class World:
         self._top = np.array([r.params.max_wheel_speed for r in self._robots])
         self._noise = np.array([r.params.wheel_noise for r in self._robots])
         self._base = np.array([r.params.wheel_base for r in self._robots])
+        from ethogram_world2d.raycast import pack
+
+        # the command kernel's per-reset arrays in two buffers (the attributes become views)
+        self._drive = pack((self,), self._k.CONTROL_PACKED)
         for i, r in enumerate(self._robots):
             r.keys = {id(s): noise.derive_key(self.seed, i, k)
                       for k, s in r.body.sensors().items()}
@@ -534,10 +537,10 @@ class World:
     def _warm_control(self) -> None:
         """Call the command kernel once on no robots: numba loads (or, in a fresh environment,
         compiles) it here, with the types of the real calls, instead of in the first step."""
-        f, i = np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
-        self._k.control(f, np.zeros((0, 1, 2)), i, i, i, i, np.zeros(0), f, np.zeros(0), f,
-                        np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 3)), i, i, i,
-                        self.control_period, np.zeros((0, 3)))
+        layout = np.zeros((len(self._k.CONTROL_PACKED), 4), dtype=np.int64)
+        self._k.control_packed(np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=np.int64),
+                               layout, np.zeros((0, 3)), np.zeros(0, dtype=np.int64),
+                               self.control_period, np.zeros((0, 3)))
 
     def _poll_contacts(self, first: bool, final: bool) -> None:
         ints, floats, rows = self._batch.get_arbiters()
@@ -608,16 +611,15 @@ class World:
                 raise ValueError(f"commands must be (left, right) pairs of numbers, got "
                                  f"{cmds!r}") from None
         rng = self._rng
-        z = rng.standard_normal(out=self._z)  # the same draws as standard_normal((n, 2))
-        u = rng.random(out=self._u) if self._any_freeze else self._no_draw
+        rng.standard_normal(out=self._z)  # the same draws as standard_normal((n, 2))
+        if self._any_freeze:  # else u is never read: no robot can freeze
+            rng.random(out=self._u)
         if n:
             if self._odometers:
                 self._prev_pose[:] = self.pose_array[:n]
-            bad = self._k.control(array, self._queue, self._lat, self._head,
-                                   self._freeze_left, self._freeze_len, self._freeze_p,
-                                   self._applied, u, z, self._top, self._noise, self._base,
-                                   self.pose_array, self._ctrl_row, self._robot_row,
-                                   self._touch_n, self.control_period, self._set_arr)
+            fbuf, ibuf, layout = self._drive
+            bad = self._k.control_packed(array, fbuf, ibuf, layout, self.pose_array,
+                                          self._touch_n, self.control_period, self._set_arr)
             if bad >= 0:
                 raise ValueError(f"robot {robots[bad].name!r}: non-finite command "
                                  f"{cmds[bad]!r}")
