@@ -185,10 +185,12 @@ class _Batch:
                             for k in range(self.arb_ints.shape[0])]
         self._arb, self._arb_f, self._arb_i = self.arb_structs[0]
         self._keep = keep
-        self._each_body = lib.cpSpaceEachBody
+        self.each_body = self._each_body = lib.cpSpaceEachBody
         self.each_arbiter = self._each_arbiter = lib.cpSpaceEachCachedArbiter
-        self._get_fn = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
-        self._set_fn = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
+        self.get_fn = self._get_fn = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
+        self.set_fn = self._set_fn = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
+        self.get_data, self.get_f = self._get, self._get_f
+        self.set_data, self.set_f = self._set, self._set_f
         self.arb_fn = self._arb_fn = ffi.addressof(lib, "pmSpaceArbiterIteratorFuncBatched")
         self.ptr = self._ptr = self.space._space
 
@@ -623,9 +625,12 @@ class World:
             if bad >= 0:
                 raise ValueError(f"robot {robots[bad].name!r}: non-finite command "
                                  f"{cmds[bad]!r}")
-            self._batch.set_velocities()
         loop = self._loop
-        if loop is None or not self.period_contacts:
+        if loop is not None and self.period_contacts:
+            self._step_period(loop, n > 0)
+        else:
+            if n:
+                self._batch.set_velocities()
             advance = self._advance
             dt = self.dt
             last = self.substeps - 1
@@ -636,10 +641,9 @@ class World:
                 b = self._batch
                 self._loop = (advance.fast, b.ptr, dt, b.each_arbiter, b.arb_fn,
                               [(k, d, f, i) for k, (d, f, i) in enumerate(b.arb_structs)],
-                              b.arb_counts, b.arb_ints, b.arb_floats)
-        else:
-            self._step_period(loop)
-        self._sync()
+                              b.arb_counts, b.arb_ints, b.arb_floats, b.each_body, b.set_fn,
+                              b.set_data, b.set_f, b.get_fn, b.get_data, b.get_f, b.bodies)
+            self._sync()
         self.steps += 1
         self.time = self.steps * self.control_period
         for i, r in self._odometers:
@@ -650,10 +654,16 @@ class World:
     #: the same state (False: the per-sub-step reference path, which the tests compare)
     period_contacts = True
 
-    def _step_period(self, loop: tuple[Any, ...]) -> None:
-        """The sub-steps of :meth:`step` through Chipmunk directly, reading each one's
-        arbiters into its own buffer, then the contacts in one call (or none)."""
-        step, ptr, dt, each, fn, structs, counts, arb_ints, arb_floats = loop
+    def _step_period(self, loop: tuple[Any, ...], drive: bool) -> None:
+        """The velocities set (``drive``), the sub-steps of :meth:`step` through Chipmunk
+        directly, reading each one's arbiters into its own buffer, the contacts in one call
+        (or none), then the poses read: :meth:`_Batch.set_velocities`, the sub-steps with
+        :meth:`_poll_contacts` and :meth:`_sync` with the calls made straight."""
+        (step, ptr, dt, each, fn, structs, counts, arb_ints, arb_floats, each_body, set_fn,
+         set_data, set_f, get_fn, get_data, get_f, bodies) = loop
+        if drive:
+            set_f.num = 0
+            each_body(ptr, set_fn, set_data)
         found = False
         for k, data, floats, ints in structs:
             step(ptr, dt)
@@ -668,6 +678,9 @@ class World:
             self._contact_set = self._k.contacts_period(
                 arb_ints, arb_floats, counts, self._idmap, self._contact_ints, self._touch_pt,
                 len(self._robots)) != 0
+        get_f.num = 0
+        each_body(ptr, get_fn, get_data)
+        self._k.gather(bodies, self._slot_row, self.pose_array, self._set_arr)
 
     def _integrate_odometry(self, i: int, r: _Robot) -> None:
         """Dead reckoning: this period's displacement in the body frame, measured with noise,
