@@ -460,27 +460,13 @@ def respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model,
 
 
 @numba.njit(cache=True, error_model="numpy")
-def sense(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
-          edges, pbound, circ_body, circ_local, wcirc, trig, box, out_dist, out_hit, rd_first,
-          rd_count, rd_cone, rd_sensor, rd_index, s_model, s_params, s_key, step, out):
-    """:func:`prepare`, :func:`cast_beams` then :func:`respond`, in one call."""
-    prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound, circ_body,
-            circ_local, wcirc, trig)
-    cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,
-               poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc, box,
-               out_dist, out_hit)
-    respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model, s_params,
-            s_key, step, out)
-
-
-@numba.njit(cache=True, error_model="numpy")
 def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise, cam_key,
            cam_miss, cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, poly_body, poly_start,
            edges, pbound, circ_body, circ_local, wcirc, trig, box, step, out):
     """Colour-blob camera: per camera and class, the nearest visible, unmissed target.
 
     ``out[cam_off[k] + row] = (seen, bearing, distance, angular width)``. The prepared arrays
-    must be current (call after :func:`sense` or :func:`prepare`).
+    must be current (call after :func:`prepare`).
     """
     all_p = np.arange(poly_body.shape[0])
     all_c = np.arange(circ_body.shape[0])
@@ -836,29 +822,6 @@ def touches(pose, ct_robot, ct_arc, touch_n, touch_pt, bump, out):
                 break
 
 
-@numba.njit(cache=True, error_model="numpy")
-def observe(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
-            edges, pbound, circ_body, circ_local, wcirc, trig, box, out_dist, out_hit,
-            rd_first, rd_count, rd_cone, rd_sensor, rd_index, s_model, s_params, s_key,
-            cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise, cam_key, cam_miss,
-            cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, fl_robot, fl_mount, fl_noise,
-            fl_key, reg_kind, reg_geom, reg_dark, reg_start, reg_pts, ct_robot, ct_arc,
-            touch_n, touch_pt, bump, step, out, cams, contact):
-    """Every batched reading of a step in one call: :func:`sense` (range readings into
-    ``out[:len(rd_first)]``), :func:`camera` (``cams``), :func:`floor` (``out`` after the
-    range readings) and :func:`touches` (``contact``)."""
-    sense(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
-          edges, pbound, circ_body, circ_local, wcirc, trig, box, out_dist, out_hit, rd_first,
-          rd_count, rd_cone, rd_sensor, rd_index, s_model, s_params, s_key, step, out)
-    if cam_robot.shape[0] > 0:
-        camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise, cam_key,
-               cam_miss, cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, poly_body,
-               poly_start, edges, pbound, circ_body, circ_local, wcirc, trig, box, step, cams)
-    floor(pose, trig, fl_robot, fl_mount, fl_noise, fl_key, reg_kind, reg_geom, reg_dark,
-          reg_start, reg_pts, step, out, rd_first.shape[0])
-    touches(pose, ct_robot, ct_arc, touch_n, touch_pt, bump, contact)
-
-
 #: the arrays :func:`observe_packed` finds in its two buffers, in this order: the geometry's
 #: (:class:`ethogram_world2d.raycast.Geometry`), then the sensor plan's
 #: (:class:`ethogram_world2d.raycast.SensorPlan`)
@@ -877,12 +840,17 @@ PACKED = (
 @numba.njit(cache=True, error_model="numpy")
 def observe_packed(pose, touch_n, touch_pt, bump, fbuf, ibuf, layout, step, out, cams,
                    contact):
-    """:func:`observe` with its per-reset arrays packed into ``fbuf`` (float64) and ``ibuf``
-    (int64), laid out by ``layout`` in :data:`PACKED` order.
+    """Every batched reading of a step in one call: :func:`prepare`, :func:`cast_beams` and
+    :func:`respond` (range readings into ``out[:len(rd_first)]``), :func:`camera` (``cams``),
+    :func:`floor` (``out`` after the range readings) and :func:`touches` (``contact``).
 
-    Why: a numba call costs about 0.1 us per argument to type-check and unbox, which at 58
-    arguments was more than the floor sensors and the contact sensors together; unpacking
-    views inside the compiled code is free.
+    The per-reset arrays come packed into ``fbuf`` (float64) and ``ibuf`` (int64), laid out
+    by ``layout`` in :data:`PACKED` order. Why: a numba call costs about 0.1 us per argument
+    to type-check and unbox, which at 58 arguments was more than the floor sensors and the
+    contact sensors together; unpacking views inside the compiled code is cheap. The stages
+    are called from here, and the arrays of the cameras and of the floor sensors unpacked
+    only when there are some: passing all 58 arrays down through an intermediate function
+    cost more than the ray casts of a Khepera's eight sensors (6.8 -> 4.7 us a call).
     """
     # one line per PACKED entry, in its order: ``layout[k] = (start, stop, rows, columns)``
     poly_body = ibuf[layout[0, 0]:layout[0, 1]]
@@ -909,35 +877,43 @@ def observe_packed(pose, touch_n, touch_pt, bump, fbuf, ibuf, layout, step, out,
     s_model = ibuf[layout[21, 0]:layout[21, 1]]
     s_params = fbuf[layout[22, 0]:layout[22, 1]].reshape(layout[22, 2], layout[22, 3])
     s_key = ibuf[layout[23, 0]:layout[23, 1]]
-    cam_robot = ibuf[layout[24, 0]:layout[24, 1]]
-    cam_mount = fbuf[layout[25, 0]:layout[25, 1]].reshape(layout[25, 2], layout[25, 3])
-    cam_fov = fbuf[layout[26, 0]:layout[26, 1]]
-    cam_range = fbuf[layout[27, 0]:layout[27, 1]]
-    cam_noise = fbuf[layout[28, 0]:layout[28, 1]]
-    cam_dnoise = fbuf[layout[29, 0]:layout[29, 1]]
-    cam_key = ibuf[layout[30, 0]:layout[30, 1]]
-    cam_miss = fbuf[layout[31, 0]:layout[31, 1]].reshape(layout[31, 2], layout[31, 3])
-    cam_row = ibuf[layout[32, 0]:layout[32, 1]].reshape(layout[32, 2], layout[32, 3])
-    cam_off = ibuf[layout[33, 0]:layout[33, 1]]
-    tgt_body = ibuf[layout[34, 0]:layout[34, 1]]
-    tgt_xy = fbuf[layout[35, 0]:layout[35, 1]].reshape(layout[35, 2], layout[35, 3])
-    tgt_r = fbuf[layout[36, 0]:layout[36, 1]]
-    tgt_cls = ibuf[layout[37, 0]:layout[37, 1]]
-    fl_robot = ibuf[layout[38, 0]:layout[38, 1]]
-    fl_mount = fbuf[layout[39, 0]:layout[39, 1]].reshape(layout[39, 2], layout[39, 3])
-    fl_noise = fbuf[layout[40, 0]:layout[40, 1]]
-    fl_key = ibuf[layout[41, 0]:layout[41, 1]]
-    reg_kind = ibuf[layout[42, 0]:layout[42, 1]]
-    reg_geom = fbuf[layout[43, 0]:layout[43, 1]].reshape(layout[43, 2], layout[43, 3])
-    reg_dark = fbuf[layout[44, 0]:layout[44, 1]]
-    reg_start = ibuf[layout[45, 0]:layout[45, 1]]
-    reg_pts = fbuf[layout[46, 0]:layout[46, 1]].reshape(layout[46, 2], layout[46, 3])
+    prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound, circ_body,
+            circ_local, wcirc, trig)
+    cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,
+               poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc, box,
+               out_dist, out_hit)
+    respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model, s_params,
+            s_key, step, out)
+    if layout[24, 1] > layout[24, 0]:  # cameras (cam_robot is not empty)
+        cam_robot = ibuf[layout[24, 0]:layout[24, 1]]
+        cam_mount = fbuf[layout[25, 0]:layout[25, 1]].reshape(layout[25, 2], layout[25, 3])
+        cam_fov = fbuf[layout[26, 0]:layout[26, 1]]
+        cam_range = fbuf[layout[27, 0]:layout[27, 1]]
+        cam_noise = fbuf[layout[28, 0]:layout[28, 1]]
+        cam_dnoise = fbuf[layout[29, 0]:layout[29, 1]]
+        cam_key = ibuf[layout[30, 0]:layout[30, 1]]
+        cam_miss = fbuf[layout[31, 0]:layout[31, 1]].reshape(layout[31, 2], layout[31, 3])
+        cam_row = ibuf[layout[32, 0]:layout[32, 1]].reshape(layout[32, 2], layout[32, 3])
+        cam_off = ibuf[layout[33, 0]:layout[33, 1]]
+        tgt_body = ibuf[layout[34, 0]:layout[34, 1]]
+        tgt_xy = fbuf[layout[35, 0]:layout[35, 1]].reshape(layout[35, 2], layout[35, 3])
+        tgt_r = fbuf[layout[36, 0]:layout[36, 1]]
+        tgt_cls = ibuf[layout[37, 0]:layout[37, 1]]
+        camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise, cam_key,
+               cam_miss, cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, poly_body,
+               poly_start, edges, pbound, circ_body, circ_local, wcirc, trig, box, step, cams)
+    if layout[38, 1] > layout[38, 0]:  # floor sensors (fl_robot is not empty)
+        fl_robot = ibuf[layout[38, 0]:layout[38, 1]]
+        fl_mount = fbuf[layout[39, 0]:layout[39, 1]].reshape(layout[39, 2], layout[39, 3])
+        fl_noise = fbuf[layout[40, 0]:layout[40, 1]]
+        fl_key = ibuf[layout[41, 0]:layout[41, 1]]
+        reg_kind = ibuf[layout[42, 0]:layout[42, 1]]
+        reg_geom = fbuf[layout[43, 0]:layout[43, 1]].reshape(layout[43, 2], layout[43, 3])
+        reg_dark = fbuf[layout[44, 0]:layout[44, 1]]
+        reg_start = ibuf[layout[45, 0]:layout[45, 1]]
+        reg_pts = fbuf[layout[46, 0]:layout[46, 1]].reshape(layout[46, 2], layout[46, 3])
+        floor(pose, trig, fl_robot, fl_mount, fl_noise, fl_key, reg_kind, reg_geom, reg_dark,
+              reg_start, reg_pts, step, out, rd_first.shape[0])
     ct_robot = ibuf[layout[47, 0]:layout[47, 1]]
     ct_arc = fbuf[layout[48, 0]:layout[48, 1]].reshape(layout[48, 2], layout[48, 3])
-    observe(pose, ray_robot, ray_local, ray_range, poly_body, poly_start, poly_local, wverts,
-            edges, pbound, circ_body, circ_local, wcirc, trig, box, out_dist, out_hit,
-            rd_first, rd_count, rd_cone, rd_sensor, rd_index, s_model, s_params, s_key,
-            cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise, cam_key, cam_miss,
-            cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, fl_robot, fl_mount, fl_noise,
-            fl_key, reg_kind, reg_geom, reg_dark, reg_start, reg_pts, ct_robot, ct_arc,
-            touch_n, touch_pt, bump, step, out, cams, contact)
+    touches(pose, ct_robot, ct_arc, touch_n, touch_pt, bump, contact)
