@@ -34,6 +34,10 @@ def test_is_registered_as_an_ethogram_scene(ethogram_installed_pm):
 def test_observation_carries_p1_inputs():
     env = NavigationEnv(arena="khepera-goal")
     obs, _ = env.reset(seed=0)
+    # the keys in the order of the documented table, after a reset and after a step
+    order = ["ir", "bump", "goal", "alpha", "goal_distance", "d_left", "d_forward", "d_right"]
+    assert list(obs) == order and list(env.step((0.01, 0.01))[0]) == order
+    obs, _ = env.reset(seed=0)
     ir = obs["ir"]
     assert float(obs["d_left"]) == max(ir[0], ir[1])  # P1 §3.1
     assert float(obs["d_forward"]) == max(ir[2], ir[3])

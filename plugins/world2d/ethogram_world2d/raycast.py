@@ -213,7 +213,8 @@ class SensorPlan:
     goals: list[tuple[int, int, float, float] | None] = attrs.field(factory=list)
     #: per robot, the entries split by kind for :meth:`observe`:
     #: (name, [(key, start, stop)] of range and floor readings, [(key, start, stop)] of
-    #: cameras, [(key, index)] of contact sensors, [entry] others)
+    #: cameras, [(key, index)] of contact sensors, [entry] others, goal bearings included:
+    #: the readings' keys keep the order they had when goal bearings were read one by one)
     rows: list[tuple[str, list, list, list, list]] = attrs.field(init=False)
     #: the per-reset arrays of the geometry and the plan packed for the kernel (:func:`pack`)
     _packed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = attrs.field(init=False,
@@ -225,10 +226,10 @@ class SensorPlan:
 
     def __attrs_post_init__(self) -> None:
         self.rows = [
-            (name, [(e[0], e[2], e[3]) for e in mine if e[1] in (_RAYS, _FLOOR, _GOAL)],
+            (name, [(e[0], e[2], e[3]) for e in mine if e[1] in (_RAYS, _FLOOR)],
              [(e[0], e[2], e[3]) for e in mine if e[1] == _CAMERA],
              [(e[0], e[2]) for e in mine if e[1] == _TOUCH],
-             [e for e in mine if e[1] in (_RAW, _READ)])
+             [e for e in mine if e[1] in (_RAW, _READ, _GOAL)])
             for name, mine in self.entries]
         self._readings = np.zeros(len(self.rd_first) + len(self.fl_robot) + 2 * len(self.goals))
         for k, goal in enumerate(self.goals):
@@ -415,13 +416,17 @@ class SensorPlan:
         touching = contact.tolist()
         out = {}
         for name, rays, cameras, touches, others in self.rows:
-            d = {key: r32[a:b] for key, a, b in rays}
+            d = {}
+            for key, a, b in rays:
+                d[key] = r32[a:b]
             for key, a, b in cameras:
                 d[key] = c32[a:b]
             for key, k in touches:
                 d[key] = touching[k]
             for key, kind, a, b, sensor, handle, nkey in others:
-                if kind == _RAW:
+                if kind == _GOAL:
+                    d[key] = r32[a:b]
+                elif kind == _RAW:
                     d[key] = sensor.respond(
                         [None if math.isinf(v) else float(v) for v in readings[a:b]], nkey, step)
                 else:
