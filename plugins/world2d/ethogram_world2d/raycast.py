@@ -107,24 +107,30 @@ def pack(holders: Sequence[Any], names: Sequence[str]) -> tuple[np.ndarray, np.n
     Returns ``(floats, ints, layout)`` with ``layout[k] = (start, stop, rows, columns)`` of
     array ``names[k]`` in its buffer (:func:`._kernels.observe_packed` unpacks them).
     """
+    f64, i64 = np.dtype(np.float64), np.dtype(np.int64)
     found = []
+    size = {f64: 0, i64: 0}
+    rows = []
     for name in names:
-        holder = next(h for h in holders if hasattr(h, name))
-        arr = getattr(holder, name)
-        if arr.dtype not in (np.float64, np.int64) or arr.ndim not in (1, 2):
-            raise TypeError(f"{name}: cannot pack a {arr.dtype} array of {arr.ndim} dimensions")
+        for holder in holders:
+            arr = getattr(holder, name, None)
+            if arr is not None:
+                break
+        else:
+            raise AttributeError(f"{name}: none of the holders has it")
+        dtype = arr.dtype
+        if (dtype != f64 and dtype != i64) or arr.ndim not in (1, 2):
+            raise TypeError(f"{name}: cannot pack a {dtype} array of {arr.ndim} dimensions")
+        start = size[dtype]
+        size[dtype] = start + arr.size
+        shape = arr.shape
+        rows.append((start, start + arr.size, shape[0], shape[1] if arr.ndim == 2 else 0))
         found.append((holder, name, arr))
-    size = {np.dtype(np.float64): 0, np.dtype(np.int64): 0}
-    layout = np.zeros((len(found), 4), dtype=np.int64)
-    for k, (_holder, _name, arr) in enumerate(found):
-        start = size[arr.dtype]
-        size[arr.dtype] = start + arr.size
-        layout[k] = (start, start + arr.size, arr.shape[0], arr.shape[1] if arr.ndim == 2 else 0)
-    floats = np.zeros(size[np.dtype(np.float64)])
-    ints = np.zeros(size[np.dtype(np.int64)], dtype=np.int64)
-    for k, (holder, name, arr) in enumerate(found):
-        buf = floats if arr.dtype == np.float64 else ints
-        view = buf[layout[k, 0]:layout[k, 1]].reshape(arr.shape)
+    layout = np.array(rows, dtype=np.int64).reshape(len(rows), 4)
+    floats = np.zeros(size[f64])
+    ints = np.zeros(size[i64], dtype=np.int64)
+    for (holder, name, arr), (a, b, _rows, _cols) in zip(found, rows):
+        view = (floats if arr.dtype == f64 else ints)[a:b].reshape(arr.shape)
         view[...] = arr
         setattr(holder, name, view)
     return floats, ints, layout
