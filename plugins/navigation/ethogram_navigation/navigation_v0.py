@@ -158,6 +158,7 @@ class NavigationEnv(gymnasium.Env):
         self.max_steps = max_steps
         self.terminate_on_bump = bool(terminate_on_bump)
         self.clearance = float(clearance)
+        self._reach: list[tuple[Any, float]] | None = None  # see _obstacle_reach
         self._start = start
         self._check_start(start)
         self._goal_point, radius = self._resolve_goal(goal)
@@ -237,8 +238,10 @@ class NavigationEnv(gymnasium.Env):
         arena = self.arena
         if not skip_walls and not (r <= x <= arena.width - r and r <= y <= arena.height - r):
             return False
-        for obstacle in arena.obstacles:
+        for obstacle, reach in self._obstacle_reach():
             shape = obstacle.shape
+            if math.hypot(x - shape.x, y - shape.y) > r + reach:
+                continue  # no point within r of (x, y) can be inside: the tests below all fail
             if shape.contains(x, y):
                 return False
             for k in range(24):
@@ -246,6 +249,22 @@ class NavigationEnv(gymnasium.Env):
                 if shape.contains(x + r * math.cos(a), y + r * math.sin(a)):
                     return False
         return True
+
+    def _obstacle_reach(self) -> list[tuple[Any, float]]:
+        """The arena's obstacles with how far each reaches from its centre (plus a margin
+        far above rounding), found once."""
+        if self._reach is None:
+            reach = []
+            for obstacle in self.arena.obstacles:
+                shape = obstacle.shape
+                if shape.kind == "circle":
+                    far = shape.radius
+                else:
+                    far = max((math.hypot(px, py) for px, py in shape.local_vertices()),
+                              default=0.0)
+                reach.append((obstacle, far + 1e-6))
+            self._reach = reach
+        return self._reach
 
     def _random_pose(self, rng: np.random.Generator) -> Pose:
         arena = self.arena

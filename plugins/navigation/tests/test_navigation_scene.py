@@ -186,3 +186,30 @@ def test_the_docs_page_is_the_module_docstring():
         pytest.skip("docs/scenes/navigation.md is not next to this plugin")
     text = page.read_text(encoding="utf-8")
     assert module.__doc__.strip() in text
+
+
+@pytest.mark.parametrize("arena", ["khepera-goal", "khepera-free"])
+def test_free_space_test_skips_far_obstacles_without_changing_a_decision(arena):
+    """Random and wall starts reject places near obstacles: the test skips the obstacles
+    out of reach, and must decide as testing every one of them does."""
+    env = NavigationEnv(arena=arena)
+    rng = np.random.default_rng(0)
+
+    def every_obstacle(x, y, clearance):
+        r = env.body.radius + clearance
+        for obstacle in env.arena.obstacles:
+            shape = obstacle.shape
+            if shape.contains(x, y) or any(
+                    shape.contains(x + r * math.cos(k * math.pi / 12),
+                                   y + r * math.sin(k * math.pi / 12)) for k in range(24)):
+                return False
+        return True
+
+    decisions = set()
+    for _ in range(3000):
+        x, y = rng.uniform(0, env.arena.width), rng.uniform(0, env.arena.height)
+        clearance = rng.choice([0.0, 0.01, 0.05])
+        want = every_obstacle(x, y, clearance)
+        assert env._free(x, y, clearance, skip_walls=True) == want, (x, y, clearance)
+        decisions.add(want)
+    assert decisions == {True, False}
