@@ -330,6 +330,7 @@ class NavigationEnv(gymnasium.Env):
         return obs, reward, terminated, truncated and not terminated, {"events": events}
 
     def _observation(self, readings: dict[str, Any]) -> dict[str, Any]:
+        array = np.array  # five 0-d arrays a step: the attribute looked up once
         goal = self._goal_point
         if goal is None:
             alpha, distance = 0.0, math.inf
@@ -339,18 +340,18 @@ class NavigationEnv(gymnasium.Env):
             alpha = (math.atan2(dy, dx) - theta + math.pi) % (2 * math.pi) - math.pi
             distance = math.hypot(dx, dy)
         obs = readings
-        obs["alpha"] = np.array(alpha)
-        obs["goal_distance"] = np.array(distance)
+        obs["alpha"] = array(alpha)
+        obs["goal_distance"] = array(distance)
         pairs = self._pairs
         if pairs:  # max() of two: the second only when strictly greater, as max() does
             values = readings[self._range_key].tolist()
             for key, a, b in pairs:
                 first, second = values[a], values[b]
-                obs[key] = np.array(float(second if second > first else first))
+                obs[key] = array(float(second if second > first else first))
         elif self._sides:
             values = readings[self._range_key].tolist()
             for key, slots in self._sides:
-                obs[key] = np.array(float(max([values[i] for i in slots])))
+                obs[key] = array(float(max([values[i] for i in slots])))
         self._obs = obs
         return obs
 
