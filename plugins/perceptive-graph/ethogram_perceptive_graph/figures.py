@@ -1,5 +1,6 @@
-"""Figures in the manner of P1: Fig. 8 (failure-free steps per trial), Fig. 9 (against nodes),
-and a drawing of one agent's perceptive graph for people without Graphviz.
+"""Figures in the manner of P1: Fig. 7 (the goal-reaching paths), Fig. 8 (failure-free steps
+per trial), Fig. 9 (against nodes), and a drawing of one agent's perceptive graph for people
+without Graphviz.
 
 Matplotlib is imported inside each function (headless ``Agg`` backend), so importing this
 module costs nothing.
@@ -13,7 +14,7 @@ from typing import Any
 
 from ethogram_perceptive_graph.graph import P_ERR, PerceptiveGraph
 
-__all__ = ["plot_learning_curves", "plot_steps_vs_nodes", "draw_graph"]
+__all__ = ["plot_goal_paths", "plot_learning_curves", "plot_steps_vs_nodes", "draw_graph"]
 
 
 def _pyplot():
@@ -58,6 +59,55 @@ def _finish(plt: Any, fig: Any, ax: Any, path: str | Path) -> Path:
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def plot_goal_paths(paths: Mapping[Any, Sequence[Sequence[float]]], arena: str,
+                    path: str | Path) -> Path:
+    """P1 Fig. 7: the path of each attempt's goal-reaching trial, drawn on the arena.
+
+    Args:
+        paths: per attempt (its label, e.g. the seed), the robot's ``[x, y]`` points.
+        arena: the registered arena the trials ran in (walls, obstacles, goal, starts drawn).
+        path: the PNG to write.
+    """
+    from ethogram_world2d import Arena
+
+    plt = _pyplot()
+    from matplotlib.patches import Circle, Polygon, Rectangle
+
+    world = Arena.named(arena)
+    fig, ax = plt.subplots(figsize=(5.2, 5.2 * world.height / world.width + 0.4), dpi=120)
+    grey = "#7f7f7f"
+
+    def patch(shape: Any, **style: Any) -> Any:
+        if shape.kind == "circle":
+            return Circle((shape.x, shape.y), shape.radius, **style)
+        return Polygon(shape.vertices(), closed=True, **style)
+
+    for region in world.regions:
+        ax.add_patch(patch(region.shape, fc="#ffd54f" if region.kind == "goal" else "#ddd",
+                           ec="none", zorder=0))
+    for obstacle in world.obstacles:
+        ax.add_patch(patch(obstacle.shape, fc=grey, ec="none", zorder=1))
+    if world.walls:
+        ax.add_patch(Rectangle((0, 0), world.width, world.height, fill=False, ec="#5d4037",
+                               lw=2.5, zorder=1))
+    for k, (label, points) in enumerate(paths.items()):
+        xs = [p[0] for p in points]
+        ys = [p[1] for p in points]
+        ax.plot(xs, ys, lw=1, alpha=0.85, zorder=2, label=f"seed {label}" if len(paths) <= 10
+                else None)
+        ax.plot(xs[-1:], ys[-1:], marker="o", ms=3, color=ax.lines[-1].get_color(), zorder=3)
+    firsts = {tuple(points[0]) for points in paths.values() if points}
+    for x, y in firsts:  # where the trials started
+        ax.plot([x], [y], marker="s", ms=5, color="k", zorder=3)
+    ax.set_xlim(0, world.width)
+    ax.set_ylim(0, world.height)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"goal-reaching trials in {arena} (cf. P1 Fig. 7)")
+    return _finish(plt, fig, ax, path)
 
 
 def plot_steps_vs_nodes(attempts: Sequence[Sequence[Mapping[str, Any]]], path: str | Path, *,

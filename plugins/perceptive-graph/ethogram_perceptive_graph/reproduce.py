@@ -57,6 +57,8 @@ PAPER = {
     "a1": "20 to 25 trials",
     "a0": "about 300 trials to reach the goal without a failure",
 }
+#: learning steps between two points of a goal trial's recorded path
+PATH_EVERY = 10
 #: the maximal node count of a lower agent (P1 §3.3: 64 + 3 x 64 + 1)
 MAX_LOWER_NODES = 257
 ROBOT = "khepera-goal-seeker"
@@ -130,7 +132,9 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
 
     Each record: ``trial``, ``steps`` (consecutive learning steps without failure),
     ``outcome`` (``failure``, ``success``, ``goal`` or ``timeout``), ``blamed`` (the agent
-    the hierarchy blamed), ``nodes`` (the trained agent's node count at the end of the trial).
+    the hierarchy blamed), ``nodes`` (the trained agent's node count at the end of the trial);
+    a trial that reaches the goal also has ``path``, the robot's ``[x, y]`` every
+    :data:`PATH_EVERY` learning steps from the start (as drawn in P1 Fig. 7).
     """
     from ethogram.hierarchy import Literal
 
@@ -153,7 +157,11 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
         steps = 0
         outcome = "timeout"
         limit = max_steps if stage.goal else criterion
+        path: list[list[float]] | None = [] if stage.goal else None
         while True:
+            if path is not None and steps % PATH_EVERY == 0:
+                pose = env.pose
+                path.append([round(pose.x, 4), round(pose.y, 4)])
             signals(obs, context)
             command = act(obs)
             if hierarchy.blamed is not None and not all(lit.holds(obs) for lit in root):
@@ -171,6 +179,9 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
         blamed = hierarchy.blamed if outcome == "failure" else None
         records.append({"trial": trial + 1, "steps": steps, "outcome": outcome,
                         "blamed": blamed, "nodes": len(agent.graph)})
+        if outcome == "goal" and path is not None:
+            pose = env.pose
+            records[-1]["path"] = path + [[round(pose.x, 4), round(pose.y, 4)]]
         if progress:
             print(f"  {stage.agent} trial {trial + 1}: {steps} steps, {outcome}"
                   f"{' (' + blamed + ')' if blamed else ''}, "
@@ -274,7 +285,8 @@ def _table(results: Sequence[Mapping[str, Any]], stages: Sequence[str], criterio
 def write_report(results: Sequence[Mapping[str, Any]], stages: Sequence[str], out: Path,
                  criterion: int, command: str) -> list[Path]:
     """results.json, results.md and the Fig. 8 / Fig. 9 style plots."""
-    from ethogram_perceptive_graph.figures import plot_learning_curves, plot_steps_vs_nodes
+    from ethogram_perceptive_graph.figures import (plot_goal_paths, plot_learning_curves,
+                                                   plot_steps_vs_nodes)
 
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "results.json"]
@@ -292,6 +304,10 @@ def write_report(results: Sequence[Mapping[str, Any]], stages: Sequence[str], ou
                                             line="time-out" if stage.goal else "success"))
         figures.append(plot_steps_vs_nodes(attempts, out / f"fig9_{name}.png", agent=name,
                                            max_nodes=None if stage.goal else MAX_LOWER_NODES))
+        paths = {r["seed"]: t["path"] for r in results if name in r["stages"]
+                 for t in r["stages"][name]["trials"] if "path" in t}
+        if paths:
+            figures.append(plot_goal_paths(paths, stage.arena, out / f"fig7_{name}.png"))
     md = out / "results.md"
     md.write_text(
         "# P1 reproduction: results\n\n"

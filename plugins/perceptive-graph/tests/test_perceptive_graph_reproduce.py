@@ -11,12 +11,17 @@ from ethogram.testing import check_behavior
 
 from ethogram_perceptive_graph import MASTER_AGENT_INPUTS
 from ethogram_perceptive_graph.behaviors import GoToGoal
+from ethogram_perceptive_graph.figures import plot_goal_paths
 from ethogram_perceptive_graph.reproduce import (
     MAX_LOWER_NODES,
+    PATH_EVERY,
     STAGES,
+    Stage,
     build_controller,
     main,
+    make_env,
     run_attempt,
+    train,
 )
 
 pytest.importorskip("ethogram_navigation")
@@ -93,6 +98,23 @@ def test_stage_two_runs_a0_over_the_contexts(attempt):
     assert 1 <= stage["trials_to_success"] <= SHORT["a0_max_trials"]
     assert all(t["outcome"] in ("failure", "goal", "timeout") for t in stage["trials"])
     assert stage["agents"]["a0"]["perceptive_nodes"] >= 1
+
+
+def test_a_goal_trial_keeps_the_robots_path_for_fig7(ethogram_installed_pm, rng, tmp_path):
+    # above the wall before the goal of khepera-goal (0.88, 0.88): "go to the goal" gets there
+    stage = Stage("a0", "khepera-goal", [0.68, 0.9, 0.0], goal=True)
+    controller = build_controller(ethogram_installed_pm, "a0")
+    controller.reset(rng)
+    env = make_env(stage, 0)
+    [record] = train(controller, env, stage, criterion=0, max_trials=1, max_steps=3000, rng=rng)
+    assert record["outcome"] == "goal"
+    path = record["path"]
+    assert len(path) == record["steps"] // PATH_EVERY + 2  # one point every PATH_EVERY, and the end
+    assert math.dist(path[0], (0.68, 0.9)) < 1e-3
+    assert math.dist(path[-1], (0.88, 0.88)) <= 0.06 + 1e-3  # inside the goal region
+    figure = plot_goal_paths({0: path, 1: path[: len(path) // 2]}, "khepera-goal",
+                             tmp_path / "fig7.png")
+    assert figure.read_bytes().startswith(b"\x89PNG")
 
 
 def test_the_command_writes_table_json_and_figures(tmp_path, capsys):
