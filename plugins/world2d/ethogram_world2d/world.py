@@ -14,7 +14,9 @@ it knows nothing of controllers. The loop is::
 equal physics steps; commands are held over the period (zero-order hold). Each robot's drive
 is aimed once per period along the chord of the arc its command describes
 (:func:`ethogram_world2d._kernels.control`), so a free robot ends the period where the arc
-ends. Contacts are read from pymunk's arbiters after each sub-step, in one batched call.
+ends. Contacts are read from pymunk's arbiters after each sub-step (one batched read each)
+and folded into the contact state by one compiled call per period, none when there were no
+arbiters and nothing is left to clear (:meth:`World._step_period`).
 
 **Differential drive, physically.** Each robot body is dragged by a kinematic *control body*
 through a pivot joint and a gear joint whose forces are capped at the motors' force and torque
