@@ -833,19 +833,20 @@ PACKED = (
     "cam_robot", "cam_mount", "cam_fov", "cam_range", "cam_noise", "cam_dnoise", "cam_key",
     "cam_miss", "cam_row", "cam_off", "tgt_body", "tgt_xy", "tgt_r", "tgt_cls",
     "fl_robot", "fl_mount", "fl_noise", "fl_key", "reg_kind", "reg_geom", "reg_dark",
-    "reg_start", "reg_pts", "ct_robot", "ct_arc",
+    "reg_start", "reg_pts", "ct_robot", "ct_arc", "_readings", "_cams", "_contact",
 )
 
 
 @numba.njit(cache=True, error_model="numpy")
-def observe_packed(pose, touch_n, touch_pt, bump, fbuf, ibuf, layout, step, out, cams,
-                   contact):
+def observe_packed(pose, contact_ints, touch_pt, fbuf, ibuf, layout, step):
     """Every batched reading of a step in one call: :func:`prepare`, :func:`cast_beams` and
     :func:`respond` (range readings into ``out[:len(rd_first)]``), :func:`camera` (``cams``),
     :func:`floor` (``out`` after the range readings) and :func:`touches` (``contact``).
 
-    The per-reset arrays come packed into ``fbuf`` (float64) and ``ibuf`` (int64), laid out
-    by ``layout`` in :data:`PACKED` order. Why: a numba call costs about 0.1 us per argument
+    The per-reset arrays, the output buffers ``out``, ``cams`` and ``contact`` included, come
+    packed into ``fbuf`` (float64) and ``ibuf`` (int64), laid out by ``layout`` in
+    :data:`PACKED` order; ``contact_ints`` holds the robots' ``touch_n`` then ``bump`` (the
+    world's contact buffer, ``touch_pt.shape[0]`` robots). Why: a numba call costs about 0.1 us per argument
     to type-check and unbox, which at 58 arguments was more than the floor sensors and the
     contact sensors together; unpacking views inside the compiled code is cheap. The stages
     are called from here, and the arrays of the cameras and of the floor sensors unpacked
@@ -877,6 +878,10 @@ def observe_packed(pose, touch_n, touch_pt, bump, fbuf, ibuf, layout, step, out,
     s_model = ibuf[layout[21, 0]:layout[21, 1]]
     s_params = fbuf[layout[22, 0]:layout[22, 1]].reshape(layout[22, 2], layout[22, 3])
     s_key = ibuf[layout[23, 0]:layout[23, 1]]
+    out = fbuf[layout[49, 0]:layout[49, 1]]
+    n_robots = touch_pt.shape[0]
+    touch_n = contact_ints[:n_robots]
+    bump = contact_ints[n_robots:2 * n_robots]
     prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound, circ_body,
             circ_local, wcirc, trig)
     cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,
@@ -885,6 +890,7 @@ def observe_packed(pose, touch_n, touch_pt, bump, fbuf, ibuf, layout, step, out,
     respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model, s_params,
             s_key, step, out)
     if layout[24, 1] > layout[24, 0]:  # cameras (cam_robot is not empty)
+        cams = fbuf[layout[50, 0]:layout[50, 1]].reshape(layout[50, 2], layout[50, 3])
         cam_robot = ibuf[layout[24, 0]:layout[24, 1]]
         cam_mount = fbuf[layout[25, 0]:layout[25, 1]].reshape(layout[25, 2], layout[25, 3])
         cam_fov = fbuf[layout[26, 0]:layout[26, 1]]
@@ -916,4 +922,5 @@ def observe_packed(pose, touch_n, touch_pt, bump, fbuf, ibuf, layout, step, out,
               reg_start, reg_pts, step, out, rd_first.shape[0])
     ct_robot = ibuf[layout[47, 0]:layout[47, 1]]
     ct_arc = fbuf[layout[48, 0]:layout[48, 1]].reshape(layout[48, 2], layout[48, 3])
+    contact = ibuf[layout[51, 0]:layout[51, 1]]
     touches(pose, ct_robot, ct_arc, touch_n, touch_pt, bump, contact)

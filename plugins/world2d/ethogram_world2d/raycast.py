@@ -225,7 +225,8 @@ class SensorPlan:
     #: the per-reset arrays of the geometry and the plan packed for the kernel (:func:`pack`)
     _packed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = attrs.field(init=False,
                                                                             default=None)
-    #: the kernel's output buffers (each observation gets float32 copies)
+    #: the kernel's output buffers (each observation gets float32 copies); packed with the
+    #: rest (:func:`pack`), so that the kernel finds them in its two buffers
     _readings: np.ndarray = attrs.field(init=False, default=None)
     _cams: np.ndarray = attrs.field(init=False, default=None)
     _contact: np.ndarray = attrs.field(init=False, default=None)
@@ -406,13 +407,13 @@ class SensorPlan:
 
     def observe(self, world: World) -> dict[str, dict[str, Any]]:
         step = world.steps
-        readings = self._readings
-        cams = self._cams
-        contact = self._contact
         fbuf, ibuf, layout = self._packed
         pose = world.pose_array
-        world._k.observe_packed(pose, world._touch_n, world._touch_pt, world._bump,
-                                fbuf, ibuf, layout, step, readings, cams, contact)
+        world._k.observe_packed(pose, world._contact_ints, world._touch_pt, fbuf, ibuf, layout,
+                                step)
+        readings = self._readings  # views of fbuf / ibuf, rebound by pack()
+        cams = self._cams
+        contact = self._contact
         for a, i, gx, gy in self.goals:  # GoalBearingSensor.read's arithmetic, in its order
             x, y, th = pose[i].tolist()
             readings[a] = models.wrap_angle(math.atan2(gy - y, gx - x) - th)
