@@ -45,7 +45,7 @@ import numpy as np
 from ethogram_perceptive_graph.learner import PerceptiveGraphLearner
 from ethogram_perceptive_graph.signals import ConflictDetector, P1Signals, context_of
 
-__all__ = ["Stage", "STAGES", "build_controller", "train", "run_attempt", "main",
+__all__ = ["Stage", "STAGES", "build_controller", "train", "run_attempt", "stage_rng", "main",
            "PAPER_CRITERION", "PAPER"]
 
 #: P1 §3.2: "A training period is considered successful when 500000 consecutive learning
@@ -191,6 +191,13 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
     return records
 
 
+def stage_rng(seed: int, stage: str) -> np.random.Generator:
+    """The random numbers of one stage of an attempt: its own stream, seeded by the attempt's
+    seed and the stage, so that a stage draws the same whether the stages before it ran in the
+    same process or were resumed from their saved states."""
+    return np.random.default_rng([seed, list(STAGES).index(stage)])
+
+
 def run_attempt(seed: int, stages: Sequence[str], *, criterion: int, max_trials: int,
                 a0_max_trials: int, a0_max_steps: int, progress: bool = False,
                 learned: dict[str, Any] | None = None,
@@ -205,11 +212,11 @@ def run_attempt(seed: int, stages: Sequence[str], *, criterion: int, max_trials:
     from ethogram import get_plugin_manager
 
     pm = get_plugin_manager()
-    rng = np.random.default_rng(seed)
     learned = {} if learned is None else learned
     out: dict[str, Any] = {"seed": seed, "stages": {}}
     for name in stages:
         stage = STAGES[name]
+        rng = stage_rng(seed, name)
         controller = build_controller(pm, stage.agent)
         controller.reset(rng.spawn(1)[0])
         state = {a: learned[a] for a in stage.uses if a in learned}

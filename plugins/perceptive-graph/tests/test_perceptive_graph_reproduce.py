@@ -158,6 +158,9 @@ def test_a_stage_can_be_run_again_from_the_state_saved_before_it(tmp_path):
     assert main(["--attempts", "1", "--stages", "a1", "--resume", "--out", out]) == 0
     again = json.loads((tmp_path / "results.json").read_text())["attempts"][0]
     assert list(again["stages"]) == ["a2", "a1"] and again["stages"]["a2"] == first["stages"]["a2"]
+    # each stage has its own random numbers: resumed, A1 learns exactly as it did the first time
+    for key in ("trials", "agents", "blamed", "steps"):
+        assert again["stages"]["a1"][key] == first["stages"]["a1"][key]
 
 
 def test_resume_of_some_attempts_keeps_the_others(tmp_path):
