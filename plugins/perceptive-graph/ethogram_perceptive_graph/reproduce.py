@@ -132,7 +132,9 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
 
     Each record: ``trial``, ``steps`` (consecutive learning steps without failure),
     ``outcome`` (``failure``, ``success``, ``goal`` or ``timeout``), ``blamed`` (the agent
-    the hierarchy blamed), ``nodes`` (the trained agent's node count at the end of the trial);
+    the hierarchy blamed), ``broke`` (for a failure: the literals of the trained agent's
+    constraint that failed, e.g. ``["!bump"]`` or ``["!blk"]``), ``nodes`` (the trained
+    agent's node count at the end of the trial);
     a trial that reaches the goal also has ``path``, the robot's ``[x, y]`` every
     :data:`PATH_EVERY` learning steps from the start (as drawn in P1 Fig. 7).
     """
@@ -166,6 +168,7 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
             command = act(obs)
             if hierarchy.blamed is not None and not all(lit.holds(obs) for lit in root):
                 outcome = "failure"  # the trained agent's own constraint broke
+                broke = [str(lit) for lit in root if not lit.holds(obs)]
                 break
             if steps >= limit:
                 outcome = "timeout" if stage.goal else "success"
@@ -179,6 +182,8 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
         blamed = hierarchy.blamed if outcome == "failure" else None
         records.append({"trial": trial + 1, "steps": steps, "outcome": outcome,
                         "blamed": blamed, "nodes": len(agent.graph)})
+        if outcome == "failure":
+            records[-1]["broke"] = broke
         if outcome == "goal" and path is not None:
             pose = env.pose
             records[-1]["path"] = path + [[round(pose.x, 4), round(pose.y, 4)]]
@@ -264,8 +269,9 @@ def _count(values) -> dict[str, int]:
 
 def _table(results: Sequence[Mapping[str, Any]], stages: Sequence[str], criterion: int) -> str:
     lines = ["| agent | successes | trials to success (min-median-max) | final nodes "
-             "(min-max) | losing choices (median) | blamed on (total) | steps per CPU s | paper |",
-             "|---|---|---|---|---|---|---|---|"]
+             "(min-max) | losing choices (median) | blamed on (total) | constraint broken "
+             "(total) | steps per CPU s | paper |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for name in stages:
         runs = [r["stages"][name] for r in results if name in r["stages"]]
         if not runs:
@@ -278,6 +284,7 @@ def _table(results: Sequence[Mapping[str, Any]], stages: Sequence[str], criterio
         for r in runs:
             for k, v in r["blamed"].items():
                 blamed[k] = blamed.get(k, 0) + v
+        broke = _count(lit for r in runs for t in r["trials"] for lit in t.get("broke", ()))
         rate = statistics.median(r.get("steps_per_cpu_second", r["steps_per_second"])
                                  for r in runs)
         span = (f"{trials[0]}-{statistics.median(trials):g}-{trials[-1]}" if trials else "-")
@@ -285,6 +292,7 @@ def _table(results: Sequence[Mapping[str, Any]], stages: Sequence[str], criterio
         lines.append(f"| {name} | {len(wins)}/{len(runs)} | {span} | {min(nodes)}-{max(nodes)} "
                      f"| {statistics.median(losing):g} | "
                      f"{', '.join(f'{k} {v}' for k, v in sorted(blamed.items()))} | "
+                     f"{', '.join(f'{k} {v}' for k, v in sorted(broke.items())) or '-'} | "
                      f"{rate:,.0f} | {paper} |")
     return "\n".join(lines) + "\n"
 

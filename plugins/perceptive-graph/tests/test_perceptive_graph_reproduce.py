@@ -78,6 +78,11 @@ def test_stage_one_agents_reach_the_criterion(attempt):
         trials = stage["trials"]
         assert trials[-1]["steps"] == SHORT["criterion"]
         assert all(t["outcome"] == "failure" and t["blamed"] for t in trials[:-1])
+        # a failure names the literals of the trained agent's constraint that broke
+        allowed = {"a2": {"!bump"}, "a1": {"!bump", "fwl"}}[name.removesuffix("_prime")]
+        allowed = {"fwr" if x == "fwl" and name == "a1_prime" else x for x in allowed}
+        assert all(t["broke"] and set(t["broke"]) <= allowed for t in trials[:-1])
+        assert "broke" not in trials[-1]
         assert stage["agents"][name]["nodes"] <= MAX_LOWER_NODES  # P1 §3.3 bound
         # P1 Fig. 9: failures add nodes, trial after trial
         nodes = [t["nodes"] for t in trials]
