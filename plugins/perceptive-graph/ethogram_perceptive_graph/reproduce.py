@@ -43,7 +43,8 @@ import attrs
 import numpy as np
 
 from ethogram_perceptive_graph.learner import PerceptiveGraphLearner
-from ethogram_perceptive_graph.signals import ConflictDetector, P1Signals, context_of
+from ethogram_perceptive_graph.signals import (TRAPPED_STEPS, ConflictDetector, P1Signals,
+                                               context_of)
 
 __all__ = ["Stage", "STAGES", "build_controller", "train", "run_attempt", "stage_rng", "main",
            "PAPER_CRITERION", "PAPER"]
@@ -126,9 +127,12 @@ def make_env(stage: Stage, seed: int) -> Any:
 
 
 def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials: int,
-          max_steps: int, rng: np.random.Generator, progress: bool = False
-          ) -> list[dict[str, Any]]:
+          max_steps: int, rng: np.random.Generator, progress: bool = False,
+          blk_window: int = TRAPPED_STEPS) -> list[dict[str, Any]]:
     """Trials until success (or ``max_trials``); one record per trial.
+
+    In a goal stage BLK is sent once the robot has gone ``blk_window`` learning steps without
+    progress toward the goal (:class:`ConflictDetector`'s ``window``).
 
     Each record: ``trial``, ``steps`` (consecutive learning steps without failure),
     ``outcome`` (``failure``, ``success``, ``goal`` or ``timeout``), ``blamed`` (the agent
@@ -147,7 +151,7 @@ def train(controller: Any, env: Any, stage: Stage, *, criterion: int, max_trials
     signals = P1Signals()
     if stage.goal:
         signals.blk = ConflictDetector(agent, goal_context="go_to_goal", left_context="a1",
-                                       right_context="a1_prime")
+                                       right_context="a1_prime", window=blk_window)
     records = []
     act = controller.act
     step = env.step
@@ -205,6 +209,7 @@ def stage_rng(seed: int, stage: str) -> np.random.Generator:
 
 def run_attempt(seed: int, stages: Sequence[str], *, criterion: int, max_trials: int,
                 a0_max_trials: int, a0_max_steps: int, progress: bool = False,
+                blk_window: int = TRAPPED_STEPS,
                 learned: dict[str, Any] | None = None,
                 saved: Callable[[str, dict[str, Any]], None] | None = None) -> dict[str, Any]:
     """One attempt of the protocol: every stage in order, each from the previous' learners.
@@ -232,7 +237,8 @@ def run_attempt(seed: int, stages: Sequence[str], *, criterion: int, max_trials:
         cpu = time.process_time()
         records = train(controller, env, stage, criterion=criterion,
                         max_trials=a0_max_trials if stage.goal else max_trials,
-                        max_steps=a0_max_steps, rng=rng, progress=progress)
+                        max_steps=a0_max_steps, rng=rng, progress=progress,
+                        blk_window=blk_window)
         wall = time.perf_counter() - started
         cpu = time.process_time() - cpu
         env.close()
@@ -256,6 +262,8 @@ def run_attempt(seed: int, stages: Sequence[str], *, criterion: int, max_trials:
             "agents": agents,
             "blamed": _count(r["blamed"] for r in records),
         }
+        if stage.goal:
+            out["stages"][name]["blk_window"] = blk_window
     return out
 
 
@@ -323,13 +331,19 @@ def write_report(results: Sequence[Mapping[str, Any]], stages: Sequence[str], ou
                  for t in r["stages"][name]["trials"] if "path" in t}
         if paths:
             figures.append(plot_goal_paths(paths, stage.arena, out / f"fig7_{name}.png"))
+    # runs from before the window was an option used the default
+    windows = sorted({stage.get("blk_window", TRAPPED_STEPS) for r in results
+                      for name, stage in r["stages"].items() if STAGES[name].goal})
+    blk = (f" (BLK after {' / '.join(f'{w:,}' for w in windows)} learning "
+           f"step{'s' if windows != [1] else ''} without progress toward the goal)"
+           if windows else "")
     md = out / "results.md"
     md.write_text(
         "# P1 reproduction: results\n\n"
         f"Command: `{command}`\n\n"
         f"{len(results)} attempts (seeds {', '.join(str(r['seed']) for r in results)}); "
         f"stage-1 criterion: {criterion:,} consecutive learning steps without failure; "
-        "stage 2: the first trial that reaches the goal without failure.\n\n"
+        f"stage 2: the first trial that reaches the goal without failure{blk}.\n\n"
         + _table(results, stages, criterion) + "\n"
         + "".join(f"![{p.stem}]({p.name})\n\n" for p in figures))
     return [*written, md, *figures]
@@ -347,6 +361,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--a0-max-trials", type=int, default=1500)
     parser.add_argument("--a0-max-steps", type=int, default=10_000,
                         help="a stage-2 trial that has not reached the goal by then times out")
+    parser.add_argument("--blk-window", type=int, default=TRAPPED_STEPS, metavar="STEPS",
+                        help="stage 2: BLK is sent once the robot has gone this many learning "
+                             f"steps without progress toward the goal (default {TRAPPED_STEPS}; "
+                             "P1's experimenter sent it by hand)")
     parser.add_argument("--stages", default=",".join(STAGES),
                         help=f"comma-separated, in order (default: {','.join(STAGES)})")
     parser.add_argument("--jobs", type=int, default=1, help="attempts run in parallel")
@@ -361,6 +379,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="add these attempts to the ones in --out's results.json (other "
                              "seeds, the same criterion and stages) and report them all")
     args = parser.parse_args(argv)
+    if args.blk_window < 1:
+        parser.error(f"--blk-window: {args.blk_window} is not a number of steps; give 1 or "
+                     f"more (default {TRAPPED_STEPS})")
     if args.add and args.resume:
         parser.error("--add and --resume: one at a time (--add runs new attempts, --resume "
                      "new stages of the attempts there)")
@@ -372,7 +393,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     states = args.out / "states"
     kwargs = {"criterion": args.criterion, "max_trials": args.max_trials,
               "a0_max_trials": args.a0_max_trials, "a0_max_steps": args.a0_max_steps,
-              "progress": args.progress, "states": states}
+              "progress": args.progress, "blk_window": args.blk_window, "states": states}
     command = "python -m ethogram_perceptive_graph.reproduce " + " ".join(
         sys.argv[1:] if argv is None else argv)
     earlier: dict[int, dict[str, Any]] = {}

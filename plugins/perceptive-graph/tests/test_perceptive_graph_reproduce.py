@@ -198,6 +198,24 @@ def test_add_reports_new_attempts_with_the_earlier_ones(tmp_path, capsys):
         assert message in capsys.readouterr().err
 
 
+def test_blk_window_sets_when_a_trap_is_punished(tmp_path, capsys):
+    runs = {}
+    for window in (1, 10**6):
+        out = tmp_path / str(window)
+        assert main(["--attempts", "1", "--stages", "a0", "--a0-max-trials", "4",
+                     "--a0-max-steps", "3000", "--blk-window", str(window),
+                     "--out", str(out)]) == 0
+        runs[window] = json.loads((out / "results.json").read_text())["attempts"][0]
+        assert runs[window]["stages"]["a0"]["blk_window"] == window
+        assert f"BLK after {window:,} learning step" in (out / "results.md").read_text()
+    broke = {w: [t.get("broke") for t in r["stages"]["a0"]["trials"]] for w, r in runs.items()}
+    assert ["!blk"] in broke[1]  # sent as soon as a cycle is seen
+    assert ["!blk"] not in broke[10**6]  # never within a trial of 3,000 steps
+    with pytest.raises(SystemExit) as exit_:
+        main(["--stages", "a0", "--blk-window", "0", "--out", str(tmp_path / "x")])
+    assert exit_.value.code == 2 and "--blk-window: 0" in capsys.readouterr().err
+
+
 def test_unknown_stage_is_refused(capsys):
     with pytest.raises(SystemExit):
         main(["--stages", "a3"])
