@@ -60,6 +60,8 @@ PAPER = {
 }
 #: learning steps between two points of a goal trial's recorded path
 PATH_EVERY = 10
+#: learning steps after which a stage-2 trial that has not reached the goal times out
+A0_MAX_STEPS = 10_000
 #: the maximal node count of a lower agent (P1 §3.3: 64 + 3 x 64 + 1)
 MAX_LOWER_NODES = 257
 ROBOT = "khepera-goal-seeker"
@@ -263,7 +265,7 @@ def run_attempt(seed: int, stages: Sequence[str], *, criterion: int, max_trials:
             "blamed": _count(r["blamed"] for r in records),
         }
         if stage.goal:
-            out["stages"][name]["blk_window"] = blk_window
+            out["stages"][name].update(blk_window=blk_window, max_steps=a0_max_steps)
     return out
 
 
@@ -321,7 +323,11 @@ def write_report(results: Sequence[Mapping[str, Any]], stages: Sequence[str], ou
         if not attempts:
             continue
         stage = STAGES[name]
-        limit = criterion if not stage.goal else max(t["steps"] for a in attempts for t in a)
+        # the goal stage's dashed line is its time-out (records from before it was kept: the
+        # default)
+        limit = criterion if not stage.goal else max(
+            r["stages"][name].get("max_steps", A0_MAX_STEPS) for r in results
+            if name in r["stages"])
         figures.append(plot_learning_curves(attempts, out / f"fig8_{name}.png", agent=name,
                                             criterion=limit,
                                             line="time-out" if stage.goal else "success"))
@@ -359,7 +365,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--max-trials", type=int, default=400,
                         help="stage-1 trials before an attempt is declared failed")
     parser.add_argument("--a0-max-trials", type=int, default=1500)
-    parser.add_argument("--a0-max-steps", type=int, default=10_000,
+    parser.add_argument("--a0-max-steps", type=int, default=A0_MAX_STEPS,
                         help="a stage-2 trial that has not reached the goal by then times out")
     parser.add_argument("--blk-window", type=int, default=TRAPPED_STEPS, metavar="STEPS",
                         help="stage 2: BLK is sent once the robot has gone this many learning "

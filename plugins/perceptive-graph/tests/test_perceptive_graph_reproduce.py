@@ -207,6 +207,7 @@ def test_blk_window_sets_when_a_trap_is_punished(tmp_path, capsys):
                      "--out", str(out)]) == 0
         runs[window] = json.loads((out / "results.json").read_text())["attempts"][0]
         assert runs[window]["stages"]["a0"]["blk_window"] == window
+        assert runs[window]["stages"]["a0"]["max_steps"] == 3000  # the fig8 time-out line
         assert f"BLK after {window:,} learning step" in (out / "results.md").read_text()
     broke = {w: [t.get("broke") for t in r["stages"]["a0"]["trials"]] for w, r in runs.items()}
     assert ["!blk"] in broke[1]  # sent as soon as a cycle is seen
