@@ -31,6 +31,7 @@ nav:
       - "Foraging evidence, per seed": reproductions/foraging/evidence.md
       - "Perceptive graph (P1)": reproductions/perceptive-graph/README.md
       - "Perceptive graph: the whole protocol at P1's criterion": reproductions/perceptive-graph/paper-criterion/results.md
+      - "Perceptive graph: when BLK is sent": reproductions/perceptive-graph/blk-window/results.md
       - "Perceptive graph: A2 attempts timed on the current code": reproductions/perceptive-graph/a2-speed/results.md
       - "Perceptive graph: stage 1 at P1's criterion": reproductions/perceptive-graph/stage1-paper-criterion/results.md
       - "Perceptive graph: the whole protocol": reproductions/perceptive-graph/protocol/results.md
