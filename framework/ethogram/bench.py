@@ -58,19 +58,19 @@ class _Always(Behavior):
         return self.command_
 
 
-def bench_controller(cycles: int = 200_000) -> tuple[float, float]:
-    """Microseconds per cycle: (generic controller, hand-written controller)."""
+def bench_controller(cycles: int = 200_000, rounds: int = 5) -> tuple[float, float]:
+    """Microseconds per cycle: (generic controller, hand-written controller).
+
+    The two are timed in alternating rounds of ``cycles // rounds`` cycles and each keeps its
+    fastest round (as ``timeit`` does): a sub-microsecond cycle timed once on a shared machine
+    measures the neighbours and the clock speed as much as the code.
+    """
     behaviors = {f"t{i}": _Threshold(key=f"k{i}") for i in range(7)}
     behaviors["cruise"] = _Always()
     controller = Controller(behaviors, Subsumption(layers=list(behaviors)))
     controller.reset(0)
     observations = [{f"k{i}": (0.1 if (c + i) % 11 == 0 else 1.0) for i in range(7)}
                     for c in range(64)]
-    start = time.perf_counter()
-    for c in range(cycles):
-        controller.act(observations[c & 63])
-    generic = (time.perf_counter() - start) / cycles * 1e6
-
     listed = list(behaviors.values())
 
     def by_hand(obs):
@@ -79,10 +79,17 @@ def bench_controller(cycles: int = 200_000) -> tuple[float, float]:
                 return b.command(obs)
         return None
 
-    start = time.perf_counter()
-    for c in range(cycles):
-        by_hand(observations[c & 63])
-    hand = (time.perf_counter() - start) / cycles * 1e6
+    def timed(cycle, n: int) -> float:
+        start = time.perf_counter()
+        for c in range(n):
+            cycle(observations[c & 63])
+        return (time.perf_counter() - start) / n * 1e6
+
+    n = max(cycles // rounds, 1)
+    generic = hand = float("inf")
+    for _ in range(rounds):
+        generic = min(generic, timed(controller.act, n))
+        hand = min(hand, timed(by_hand, n))
     return generic, hand
 
 
