@@ -10,8 +10,8 @@ Two figures, each with a baseline measured in the same run:
   target): in the arena of P1 Fig. 7 the 10 committed attempts took 0.60 to 1.78 million
   learning steps (median 1.15 million, docs/reproductions/perceptive-graph/paper-criterion),
   so the longest needs >= 14,900 steps per CPU second. Timed twice: from an empty graph,
-  and after a warm-up of learning (which should, and does, differ little: within 10 % on
-  the committed runs' machine). Skipped when the navigation scene is not installed.
+  and after a warm-up of learning (the two differ little once the scene's compiled kernels
+  are built, which is done before timing). Skipped when the navigation scene is not installed.
 
 ``--attempt SEED`` checks the target itself: it runs that seed's A2 attempt of the
 reproduction to P1's criterion and prints its wall-clock and CPU time against two minutes.
@@ -66,12 +66,11 @@ def bench_learning_step(steps: int = 50_000, warmup: int = 0) -> tuple[float, fl
     """A2 learning steps per wall-clock second and per CPU second (``None``: no scene).
 
     CPU time is reported too because on a shared machine the wall clock measures the
-    neighbours as much as the code. ``warmup`` learning steps are run first, untimed: the
-    first steps of an attempt are dearer than its average (the robot still bumps and is
-    placed again often, near walls more), so a rate to compare with a whole attempt is
-    measured after a warm-up. The scene is reset once before anything is timed: its first
-    reset compiles the world's numba kernels (or loads them from numba's cache), which is
-    set-up, not learning.
+    neighbours as much as the code. ``warmup`` learning steps are run first, untimed, so that
+    the rate is that of a graph that has learned, as over most of an attempt (the two rates
+    differ little: by 3 to 18 % in the runs of the committed docs). The scene is reset once
+    before anything is timed: its first reset builds the world's numba kernels (or loads them
+    from numba's cache), which is set-up, not learning.
     """
     try:
         import ethogram_navigation  # noqa: F401
