@@ -90,9 +90,9 @@ def _loop_stepper() -> Callable[[], None]:
 
 def _mpe_stepper() -> Callable[[], None]:
     """One step of MPE ``simple_spread`` (N = 3) per call, random actions."""
-    from mpe2 import simple_spread_v3
+    from ethogram_world2d.bench import mpe_simple_spread
 
-    env = simple_spread_v3.parallel_env(N=3, max_cycles=10**9)
+    env = mpe_simple_spread(N=3, max_cycles=10**9)
     env.reset(seed=0)
     spaces = {a: env.action_space(a) for a in env.agents}
     for i, space in enumerate(spaces.values()):

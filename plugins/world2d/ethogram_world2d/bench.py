@@ -23,12 +23,15 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
-__all__ = ["main", "sweep_benchmark", "step_benchmark", "mpe_baseline", "bench_world"]
+__all__ = ["main", "sweep_benchmark", "step_benchmark", "mpe_baseline", "mpe_simple_spread",
+           "bench_world"]
 
 SWEEP_TARGET = 5.0
 STEP_TARGET = 20.0
@@ -139,11 +142,26 @@ def step_benchmark(budget: float = 1.0, robots: int = 10, substeps: int = 2
     return {"steps_per_s": 1.0 / seconds, "steps": float(count)}
 
 
+def mpe_simple_spread(**kwargs: Any) -> Any:
+    """MPE ``simple_spread_v3``'s parallel env, the baseline of the scene benchmarks.
+
+    A clear exit (status 2) when ``mpe2`` is missing or too new: mpe2 1.2 renamed the
+    environment ``simple_spread_v4`` and changed its episode end and observation filtering,
+    and a benchmark ratio is only meaningful against the baseline its target was set on.
+    """
+    try:
+        from mpe2 import simple_spread_v3
+    except ImportError as exc:
+        print(f"benchmark baseline: MPE simple_spread_v3 is not importable ({exc}); install "
+              "it with: pip install 'mpe2<1.2'  (or the plugin's [bench] extra)",
+              file=sys.stderr)
+        raise SystemExit(2) from None
+    return simple_spread_v3.parallel_env(**kwargs)
+
+
 def mpe_baseline(budget: float = 1.0, agents: int = 10) -> dict[str, float]:
     """Steps per second of MPE ``simple_spread`` (N agents), random actions."""
-    from mpe2 import simple_spread_v3
-
-    env = simple_spread_v3.parallel_env(N=agents, max_cycles=10**9, continuous_actions=False)
+    env = mpe_simple_spread(N=agents, max_cycles=10**9, continuous_actions=False)
     env.reset(seed=0)
     for agent in env.possible_agents:
         env.action_space(agent).seed(0)

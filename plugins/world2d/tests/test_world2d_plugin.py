@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import types
 
 import pytest
 
@@ -47,6 +48,15 @@ def test_bad_sensor_parameters_are_refused():
         sensors.InfraredSensor(d_min=0.05, d_max=0.01)
     with pytest.raises(ValueError, match="miss: classes"):
         sensors.BlobCamera(classes=("block",), miss={"home": 0.1})
+
+
+def test_bench_baseline_too_new_or_missing_is_a_clear_exit(monkeypatch, capsys):
+    # mpe2 1.2 has simple_spread_v4 only; a module without v3 stands for it
+    monkeypatch.setitem(sys.modules, "mpe2", types.ModuleType("mpe2"))
+    with pytest.raises(SystemExit) as exit_:
+        bench.mpe_simple_spread(N=3)
+    assert exit_.value.code == 2
+    assert "pip install 'mpe2<1.2'" in capsys.readouterr().err
 
 
 def test_bench_smoke(capsys):
