@@ -13,7 +13,9 @@ the event types ``()`` (any situation), ``(f1,)``, ``(f1, f2)``, ..., the full t
 the ``state`` features from the most to the least important. For each action, the interval is
 computed on the *most specific* event type holding at least ``min_evidence`` instances of that
 action (the narrowest reference class with evidence), then the non-dominated set is formed,
-then one action of it is taken by ``tie_break``.
+then one action of it is taken by ``tie_break`` — by default P3's rule, "the module then
+chooses the most specific of these actions": the action answered from the most specific event
+type (equally specific ones uniformly at random, which P3 leaves open).
 
 Interval: the Wilson score interval at ``confidence``. Why Wilson: it is closed-form (no beta
 quantiles on the decision path), stays inside [0, 1], keeps close to its nominal coverage at the
@@ -82,12 +84,13 @@ class StatisticalPlanner(Learner):
     state_key: str = "state"
     #: instances an event type needs before it is used as the reference class
     min_evidence: int = 1
-    #: how one action is taken from the non-dominated set: "random" (uniformly: every action
-    #: the evidence cannot rule out keeps being tried, so the set tightens — successive
-    #: elimination), "upper" (highest upper bound, optimistic), "likelihood" (highest
-    #: frequency, untried ones at 1/2), "specific" (most specific reference class, then
-    #: highest upper bound)
-    tie_break: str = "random"
+    #: how one action is taken from the non-dominated set: "specific" (P3 §2: "the module
+    #: then chooses the most specific of these actions": the action whose interval comes from
+    #: the most specific event type; equally specific ones uniformly at random), "random"
+    #: (uniformly: every action the evidence cannot rule out keeps being tried, so the set
+    #: tightens — successive elimination), "upper" (highest upper bound, optimistic),
+    #: "likelihood" (highest frequency, untried ones at 1/2)
+    tie_break: str = "specific"
     #: observation key saying whether the desired effect happened (empty: a positive
     #: reward fed back since the choice means it did; a failure means it did not)
     effect_key: str = ""
@@ -223,19 +226,14 @@ class StatisticalPlanner(Learner):
             keys = [(intervals[o][1], intervals[o][0]) for o in chosen]
         elif self.tie_break == "likelihood":
             keys = [(self._frequency(situation, o, intervals[o][2]),) for o in chosen]
-        else:
-            keys = [(len(intervals[o][2]) if self._has(intervals[o][2], o) else -1,
-                     intervals[o][1]) for o in chosen]
+        else:  # "specific": an action without evidence answers from the empty event type
+            keys = [len(intervals[o][2]) for o in chosen]
         best = max(keys)
         ties = [o for o, k in zip(chosen, keys) if k == best]
         option = ties[int(self._rng.random() * len(ties))] if len(ties) > 1 else ties[0]
         lo, hi, _t = intervals[option]
         self.last_values = (("lower", lo), ("upper", hi), ("set", float(len(chosen))))
         return option
-
-    def _has(self, event_type: tuple, option: str) -> bool:
-        cell = self.counts.get((event_type, option))
-        return cell is not None and cell[0] >= self.min_evidence
 
     def _frequency(self, situation, option, event_type) -> float:
         cell = self.counts.get((event_type, option))

@@ -90,3 +90,36 @@ def test_bandit_sets_are_non_dominated_and_tighten():
     assert all(run["agrees"]) and all(run["best_in"])
     assert run["set_size"][0] == 5 and run["set_size"][-1] == 1
     assert run["width"][0] > run["width"][1] > run["width"][-1]
+
+
+def test_the_default_takes_the_most_specific_action_of_the_set():
+    """P3 §2: "the module then chooses the most specific of these actions"."""
+    assert StatisticalPlanner().tie_break == "specific"
+    planner = make(state=[["room", []]], monitor_threshold=1.1)
+    planner.counts = {((), "a"): [3, 2], ((), "b"): [3, 2], ((1,), "b"): [2, 1]}
+    # both intervals overlap: the set is {a, b}; only b answers from the room's own type
+    assert [planner.request((1,)) for _ in range(20)] == ["b"] * 20
+    assert planner.last_set == ("a", "b")
+    # equally specific (no situation evidence for either): both are taken
+    assert {planner.request((2,)) for _ in range(40)} == {"a", "b"}
+    uniform = make(state=[["room", []]], monitor_threshold=1.1, tie_break="random")
+    uniform.counts = dict(planner.counts)
+    assert {uniform.request((1,)) for _ in range(40)} == {"a", "b"}
+
+
+def test_most_common_set_does_not_depend_on_hash_order():
+    sets = [("a2", "a4"), ("a3", "a4"), ("a3", "a4"), ("a2", "a4")]
+    assert planning.most_common(sets) == ("a2", "a4")      # tied: the first met
+    assert planning.most_common(list(reversed(sets))) == ("a2", "a4")
+    assert planning.most_common(sets[1:]) == ("a3", "a4")
+
+
+def test_the_specific_rule_stays_on_the_first_action_a_uniform_choice_explores():
+    """The measured cost of P3's rule on the two-situation task (planning.md)."""
+    for seed in range(3):
+        specific = planning.contextual(seed=seed, pulls=1000)
+        uniform = planning.contextual(seed=seed, pulls=1000, tie_break="random")
+        # an action not tried first in a situation is rarely tried there again: its
+        # interval stays the general one and the set does not shrink to one action
+        assert len(specific["final"][0]) + len(specific["final"][1]) > 2
+        assert uniform["final"] == {0: ["left"], 1: ["right"]} and uniform["better"] > 0.9
