@@ -92,6 +92,19 @@ class Learner(abc.ABC):
         return f"{type(self).__name__}"
 
     @classmethod
+    def settings_for(cls, scene: str, observation: Mapping[str, Any]
+                     ) -> Mapping[str, Any] | None:
+        """Parameters under which this learner can learn at a decision point of a robot of
+        scene ``scene`` that observes ``observation`` (its first observation), or ``None``.
+
+        A learner whose defaults cannot see a scene's state (a tabular learner without a
+        discretiser, a modular one without goal activations) returns the configuration it
+        ships for that scene or observation layout; ``ethogram compare`` swaps it in with these
+        parameters and prints them. ``None`` (the default): its own defaults.
+        """
+        return None
+
+    @classmethod
     def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
         """Observations the conformance checks feed the learner (override for real inputs)."""
         return [{}]

@@ -137,8 +137,9 @@ def test_learners_are_swapped_at_the_decision_point(tmp_path, pm):
         "toy_tally", {}, ("observe", "dash", "wait"), "maintenance")
     removed = swap_learner(spec, pm, "walker", "pick", None)
     assert "pick" not in removed.robots["walker"].spec.learners
-    serving, rejected = candidates(spec, pm, "walker", "pick")
+    serving, rejected, used = candidates(spec, pm, "walker", "pick")
     assert serving == [None, "random_choice", "toy_tally"] and rejected == {}
+    assert used == {"random_choice": {}, "toy_tally": {}}
 
 
 def test_a_learner_that_cannot_serve_is_skipped_with_the_reason(tmp_path, pm):
@@ -167,7 +168,7 @@ def test_a_learner_that_cannot_serve_is_skipped_with_the_reason(tmp_path, pm):
 
     pm.add_plugin(Extra(), "extra")
     spec = ExperimentSpec.from_toml(toy.write_specs(tmp_path), pm)
-    serving, rejected = candidates(spec, pm, "walker", "pick")
+    serving, rejected, _used = candidates(spec, pm, "walker", "pick")
     assert "picky" not in serving and "missing required parameter" in rejected["picky"]
     with pytest.raises(UserError, match="unknown learner 'toy_taly'; did you mean 'toy_tally'"):
         candidates(spec, pm, "walker", "pick", ["toy_taly"])
@@ -179,6 +180,8 @@ def test_compare_ranks_every_learner_and_the_baseline(tmp_path, cli, capsys):
                "--jobs", "2", "--quiet", "--out", tmp_path / "cmp") == 0
     out = capsys.readouterr().out
     assert "decision point walker.pick, 3 learners x 2 seeds, ranked by events.bump" in out
+    assert "events.bump 95% CI" in out and "p vs none" in out
+    assert "differ from no learning at p < 0.05: " in out  # 2 seeds each: p >= 1/3, none
     ranking = read_csv(tmp_path / "cmp" / "compare.csv")
     assert [r["rank"] for r in ranking] == ["1", "2", "3"]
     assert {r["learner"] for r in ranking} == {BASELINE, "random_choice", "toy_tally"}
@@ -231,6 +234,84 @@ def test_compare_skips_a_learner_that_cannot_read_the_scene(tmp_path):
     pm.add_plugin(Plugin, "blind")
     spec = ExperimentSpec.from_toml(toy.write_specs(tmp_path, trials=1), pm)
     group, point = find_point(spec, None)
-    serving, rejected = candidates(spec, pm, group, point)
+    serving, rejected, _used = candidates(spec, pm, group, point)
     assert "blind" not in serving and "random_choice" in serving
     assert rejected["blind"].startswith("fails on this scene's observations (KeyError: 'sonar')")
+
+
+class _Tuned:
+    """A learner that needs parameters to learn on the toy line scene and ships them."""
+
+    @staticmethod
+    def make():
+        from typing import ClassVar
+
+        import attrs
+
+        from ethogram import hookimpl
+        from ethogram.learners import RandomChoice
+
+        @attrs.define
+        class Tuned(RandomChoice):
+            name: ClassVar[str] = "tuned"
+            depth: int = 0
+
+            def __attrs_post_init__(self):
+                if self.depth < 1:
+                    raise ValueError("depth: must be at least 1; tuned learns nothing without")
+
+            @classmethod
+            def settings_for(cls, scene, observation):
+                return {"depth": 3} if scene == "toy_line" else None
+
+        @attrs.define
+        class Mute(RandomChoice):
+            name: ClassVar[str] = "mute"
+
+            @classmethod
+            def settings_for(cls, scene, observation):
+                raise ValueError("this scene has no critic for mute to listen to")
+
+        class Plugin:
+            @staticmethod
+            @hookimpl
+            def ethogram_register_learners(registry):
+                registry.add(Tuned)
+                registry.add(Mute)
+
+        return Plugin
+
+
+def test_compare_runs_a_learner_with_the_settings_it_ships_for_the_scene(tmp_path):
+    from ethogram.runner.compare import compare_jobs, describe_settings
+
+    pm = FACTORY()
+    pm.add_plugin(_Tuned.make(), "tuned")
+    spec = ExperimentSpec.from_toml(toy.write_specs(tmp_path, trials=1), pm)
+    group, point = find_point(spec, None)
+    serving, rejected, used = candidates(spec, pm, group, point)
+    # without its settings "tuned" would not build; with them it serves
+    assert "tuned" in serving and used["tuned"] == {"depth": 3}
+    assert rejected["mute"] == "this scene has no critic for mute to listen to"
+    assert describe_settings(used) == ["tuned ran with depth = 3"]
+    jobs = compare_jobs(tmp_path / "line.toml", spec, serving, group, point, [0],
+                        tmp_path / "out", 1, {}, used)
+    job = next(j for j in jobs if j.labels["learner"] == "tuned")
+    assert job.learner == (group, point, "tuned", {"depth": 3})
+    ref = swap_learner(spec, pm, *job.learner).robots[group].spec.learners[point][0]
+    assert (ref.type, dict(ref.params)) == ("tuned", {"depth": 3})
+
+
+def test_confidence_intervals_and_permutation_test():
+    import math
+
+    from ethogram.runner.stats import permutation_p, t_interval
+
+    mean, low, high = t_interval([1.0, 2.0, 3.0])
+    assert mean == 2.0 and high - 2.0 == pytest.approx(4.303 * 1.0 / math.sqrt(3))
+    assert math.isnan(t_interval([5.0])[1])
+    # 3 against 3 fully separated: 2 of the C(6, 3) = 20 labellings are as extreme
+    assert permutation_p([1, 2, 3], [10, 11, 12]) == pytest.approx(2 / 20)
+    assert permutation_p([1, 2, 3], [1, 2, 3]) == 1.0
+    big = permutation_p(list(range(15)), [v + 20 for v in range(15)])   # sampled
+    assert 0 < big < 0.001

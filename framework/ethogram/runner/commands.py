@@ -298,16 +298,29 @@ def _compare_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--metric", default="reward", metavar="NAME",
                    help="the metric ranked by (default reward; e.g. events.delivered)")
     p.add_argument("--minimize", action="store_true", help="lower --metric is better")
+    p.add_argument("--last", type=float, default=None, metavar="FRACTION",
+                   help="score each run by the mean over this share of its last trials "
+                        "(default 0.1; 1 = every trial)")
 
 
 @command("compare", "run every installed learner (and no learning) on the same seeds, ranked",
          _compare_args)
 def _compare(args: argparse.Namespace) -> int:
-    from ethogram.runner.compare import candidates, compare_jobs, find_point
+    from ethogram.runner.compare import (
+        candidates,
+        compare_jobs,
+        describe_settings,
+        find_point,
+        significance,
+    )
     from ethogram.runner.overrides import apply_overrides
     from ethogram.runner.plot import plot_sweep
-    from ethogram.runner.sweep import format_table, gather, summarise, write_csv
+    from ethogram.runner.sweep import LAST_FRACTION, format_table, gather, summarise, write_csv
 
+    last = LAST_FRACTION if args.last is None else args.last
+    if not 0.0 < last <= 1.0:
+        raise UserError(f"--last {args.last}: expected a share of the trials in (0, 1], e.g. "
+                        f"0.1 for the last tenth or 1 for every trial")
     pm = plugin_manager()
     spec = _load(args, pm)
     if args.list_paths:
@@ -316,7 +329,7 @@ def _compare(args: argparse.Namespace) -> int:
     spec = apply_overrides(spec, overrides, pm)
     group, point = find_point(spec, args.point)
     only = [s.strip() for s in args.learners.split(",")] if args.learners else None
-    learners, rejected = candidates(spec, pm, group, point, only)
+    learners, rejected, used = candidates(spec, pm, group, point, only)
     if not learners:
         raise UserError("no learner can serve decision point "
                         f"{group}.{point}: " + "; ".join(f"{k}: {v}" for k, v in rejected.items()))
@@ -327,11 +340,11 @@ def _compare(args: argparse.Namespace) -> int:
     seeds = args.seeds or list(spec.seeds)
     out = args.out or _default_out("compare-", spec.name)
     jobs = compare_jobs(args.spec, spec, learners, group, point, seeds, out,
-                        _positive("--trials", args.trials), overrides)
+                        _positive("--trials", args.trials), overrides, used)
     _write_sweep_info(out, spec.name, str(args.spec), ["learner"], jobs)
     _execute(jobs, args, pm, spec.name)
     rows = gather(jobs)
-    summary = summarise(rows, ["learner"])
+    summary = summarise(rows, ["learner"], last)
     if not any(args.metric in s for s in summary):
         names = sorted({k for s in summary for k in s if not k.endswith(".std")} - {"learner",
                                                                                    "runs"})
@@ -341,15 +354,25 @@ def _compare(args: argparse.Namespace) -> int:
     summary.sort(key=lambda s: (sign * s[args.metric], s["learner"]))
     for rank, s in enumerate(summary, 1):
         s["rank"] = rank
+    significance(summary, rows, args.metric, last)
     write_csv(out / "results.csv", rows, ["learner", "seed", "trial"])
     write_csv(out / "compare.csv", summary, ["rank", "learner", "runs"])
     columns = _summary_columns(summary, ["rank", "learner"])
     columns.remove(args.metric) if args.metric in columns else None
-    columns.insert(3, args.metric)
+    for extra in (f"{args.metric} 95% CI", "p vs none"):
+        columns.remove(extra) if extra in columns else None
+    columns[3:3] = [args.metric, f"{args.metric} 95% CI"] + (
+        ["p vs none"] if any("p vs none" in s for s in summary) else [])
+    window = "every trial" if last >= 1.0 else f"the last {last:g} of the trials"
     print(f"{spec.name}: decision point {group}.{point}, {len(learners)} learners x "
           f"{len(seeds)} seeds, ranked by {args.metric} "
-          f"({'lower' if args.minimize else 'higher'} is better, mean over the last trials):")
+          f"({'lower' if args.minimize else 'higher'} is better, mean over {window}; 95 % t "
+          f"interval over seeds; p: two-sided permutation test against no learning):")
     print(format_table(summary, columns))
+    apart = [str(s["learner"]) for s in summary if s.get("p vs none", 1.0) < 0.05]
+    print("differ from no learning at p < 0.05: " + (", ".join(apart) or "none"))
+    for line in describe_settings(used):
+        print(line)
     for name, why in sorted(rejected.items()):
         print(f"skipped {name}: cannot serve {group}.{point} ({why})")
     try:

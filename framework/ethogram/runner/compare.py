@@ -3,9 +3,12 @@
 **How a learner is swapped in.** The spec names a decision point — a ``[learners.<name>]``
 table of a robot spec: its ``options`` and ``when`` stay, only the learner changes. A candidate
 replaces the table's ``type``; it keeps the table's parameters only if it is the same type as
-the spec's (the spec's parameters belong to its learner), otherwise it gets its defaults. A
-candidate *can serve* the point when the robot builds with it (it takes no required
-parameter, binds to the options); the others are listed with the reason and skipped.
+the spec's (the spec's parameters belong to its learner), otherwise it gets the parameters its
+class ships for this scene (:meth:`ethogram.Learner.settings_for`: a discretiser for a tabular
+learner, goal activations for a modular one — the configuration under which it can learn here)
+or, without any, its defaults; ``compare`` prints which. A candidate *can serve* the point when
+the robot builds with them (it takes no required parameter, binds to the options, acts on the
+scene's observations); the others are listed with the reason and skipped.
 
 The **no-learning baseline** removes the decision point: no learner ever activates an
 alternative behavior, which is the no-learning forager of the behavior-history comparison
@@ -14,12 +17,16 @@ candidate, so every comparison has a "chooses at random" reference too.
 
 Runs are ordinary run directories under ``OUT/<index>-<learner>/seed-<s>`` (the sweep
 machinery runs them, on any backend). The ranking score is the mean, over seeds, of each run's
-mean ``--metric`` over its last trials (:data:`~ethogram.runner.sweep.LAST_FRACTION`).
+mean ``--metric`` over its last trials (``--last``, default
+:data:`~ethogram.runner.sweep.LAST_FRACTION`; 1 = every trial). Each learner's score gets its
+95 % t interval over seeds and the two-sided permutation p-value of its difference from the
+no-learning baseline (:mod:`ethogram.runner.stats`): a rank is worth reading only where the
+intervals part.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -31,8 +38,8 @@ from ethogram.spec import ExperimentSpec, RobotGroup
 if TYPE_CHECKING:
     from ethogram.plugins import PluginManager
 
-__all__ = ["BASELINE", "decision_points", "find_point", "swap_learner", "candidates",
-           "compare_jobs"]
+__all__ = ["BASELINE", "decision_points", "find_point", "swap_learner", "settings",
+           "candidates", "compare_jobs", "seed_scores", "significance", "describe_settings"]
 
 #: the label of the no-learning baseline
 BASELINE = "none"
@@ -68,8 +75,10 @@ def find_point(spec: ExperimentSpec, point: str | None) -> tuple[str, str]:
 
 
 def swap_learner(spec: ExperimentSpec, pm: PluginManager, group: str, point: str,
-                 learner: str | None) -> ExperimentSpec:
-    """``spec`` with the learner at ``group``'s ``point`` replaced (``None``: removed)."""
+                 learner: str | None, params: Mapping[str, Any] | None = None
+                 ) -> ExperimentSpec:
+    """``spec`` with the learner at ``group``'s ``point`` replaced (``None``: removed), with
+    ``params`` (default: none) unless it is the spec's own learner type."""
     grp = spec.robots[group]
     rs = grp.spec
     ref, options, when = rs.learners[point]
@@ -77,16 +86,35 @@ def swap_learner(spec: ExperimentSpec, pm: PluginManager, group: str, point: str
     if learner is None:
         del learners[point]
     elif learner != ref.type:
-        learners[point] = (attrs.evolve(ref, type=learner, params={}), options, when)
+        learners[point] = (attrs.evolve(ref, type=learner, params=dict(params or {})),
+                           options, when)
     robots = dict(spec.robots)
     robots[group] = RobotGroup(grp.name, attrs.evolve(rs, learners=learners), grp.count)
     return attrs.evolve(spec, robots=robots)
 
 
+def settings(spec: ExperimentSpec, pm: PluginManager, group: str, point: str, learner: str,
+             observation: Any) -> dict[str, Any]:
+    """The parameters ``learner`` runs with at the point: none for the spec's own learner
+    type (it keeps the spec's), else what its class ships for the scene
+    (:meth:`ethogram.Learner.settings_for`), else none (its defaults).
+
+    Raises:
+        ValueError: the learner says it cannot learn in this scene (the message says why).
+    """
+    ref = spec.robots[group].spec.learners[point][0]
+    if learner == ref.type:
+        return {}
+    ship = getattr(pm.learners.get(learner), "settings_for", None)
+    shipped = ship(spec.scene.type, observation) if ship is not None else None
+    return dict(shipped or {})
+
+
 def candidates(spec: ExperimentSpec, pm: PluginManager, group: str, point: str,
                only: Sequence[str] | None = None
-               ) -> tuple[list[str | None], dict[str, str]]:
-    """The learners that can serve the point (``None`` = baseline first), and why others not."""
+               ) -> tuple[list[str | None], dict[str, str], dict[str, dict[str, Any]]]:
+    """The learners that can serve the point (``None`` = baseline first), why the others
+    cannot, and the parameters each serving learner runs with (see :func:`settings`)."""
     names = pm.learners.names()
     if only is not None:
         for name in only:
@@ -98,22 +126,27 @@ def candidates(spec: ExperimentSpec, pm: PluginManager, group: str, point: str,
         names = [n for n in names if n in only]
     serving: list[str | None] = [None] if only is None or BASELINE in only else []
     rejected: dict[str, str] = {}
-    observation = None
+    used: dict[str, dict[str, Any]] = {}
+    observation = _first_observation(spec, pm, group) if names else None
     for name in names:
-        swapped = swap_learner(spec, pm, group, point, name)
+        try:
+            params = settings(spec, pm, group, point, name, observation)
+        except ValueError as exc:  # the learner says it cannot learn in this scene
+            rejected[name] = str(exc)
+            continue
+        swapped = swap_learner(spec, pm, group, point, name, params)
         try:
             controller = swapped.robots[group].spec.build(pm)
         except (SpecError, UserError, ValueError, TypeError) as exc:
             rejected[name] = str(exc)
             continue
-        if observation is None:
-            observation = _first_observation(spec, pm, group)
         problem = _probe(controller, observation)
         if problem:
             rejected[name] = problem
             continue
         serving.append(name)
-    return serving, rejected
+        used[name] = params
+    return serving, rejected, used
 
 
 #: control cycles a candidate is tried on the scene's first observation before it is run
@@ -159,15 +192,63 @@ def _probe(controller: Any, observation: Any) -> str | None:
 
 def compare_jobs(spec_file: str | Path, spec: ExperimentSpec, learners: Sequence[str | None],
                  group: str, point: str, seeds: Sequence[int], out: Path,
-                 trials: int | None, overrides: dict) -> list:
-    """One job per learner and seed."""
+                 trials: int | None, overrides: dict,
+                 params: Mapping[str, Mapping[str, Any]] | None = None) -> list:
+    """One job per learner and seed; ``params`` are the parameters each learner runs with
+    (the third value of :func:`candidates`)."""
     from ethogram.runner.sweep import Job
 
+    params = params or {}
     jobs = []
     for index, learner in enumerate(learners):
         label = BASELINE if learner is None else learner
+        given = dict(params.get(label, {}))
         for seed in seeds:
             jobs.append(Job(str(spec_file), dict(overrides), int(seed),
                             str(out / f"{index:03d}-{label}" / f"seed-{seed}"), trials,
-                            (group, point, learner), {"learner": label}))
+                            (group, point, learner, given), {"learner": label}))
     return jobs
+
+
+def seed_scores(rows: Sequence[Mapping[str, Any]], metric: str, last_fraction: float
+                ) -> dict[str, list[float]]:
+    """Per learner label, one score per seed: the run's mean ``metric`` over its last
+    ``ceil(last_fraction x trials)`` trials (the score the ranking averages)."""
+    import math
+
+    runs: dict[str, dict[int, list[Mapping[str, Any]]]] = {}
+    for row in rows:
+        runs.setdefault(str(row["learner"]), {}).setdefault(int(row["seed"]), []).append(row)
+    out = {}
+    for label, seeds in runs.items():
+        out[label] = []
+        for seed in sorted(seeds):
+            trials = sorted(seeds[seed], key=lambda r: r["trial"])
+            tail = trials[-max(1, math.ceil(last_fraction * len(trials))):]
+            out[label].append(sum(float(r.get(metric, 0.0)) for r in tail) / len(tail))
+    return out
+
+
+def significance(summary: Sequence[dict[str, Any]], rows: Sequence[Mapping[str, Any]],
+                 metric: str, last_fraction: float) -> None:
+    """Add to each summary row ``<metric> 95% CI`` (t interval over seeds) and ``p vs none``
+    (permutation test against the baseline's seeds, when the baseline ran)."""
+    from ethogram.runner.stats import permutation_p, t_interval
+
+    scores = seed_scores(rows, metric, last_fraction)
+    base = scores.get(BASELINE)
+    for s in summary:
+        mine = scores.get(str(s["learner"]), [])
+        _m, low, high = t_interval(mine)
+        s[f"{metric} 95% CI"] = f"{low:.4g} .. {high:.4g}"
+        if base is not None and s["learner"] != BASELINE:
+            s["p vs none"] = permutation_p(mine, base)
+
+
+def describe_settings(used: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """One line per learner that runs with shipped parameters: ``q_learning ran with state =
+    [...]`` (TOML-like values), for the command's output."""
+    from ethogram.runner import rundir
+
+    return [f"{name} ran with " + ", ".join(f"{k} = {rundir.dumps(v)}" for k, v in p.items())
+            for name, p in used.items() if p]

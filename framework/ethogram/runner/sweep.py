@@ -93,8 +93,9 @@ class Job:
     seed: int
     run_dir: str
     trials: int | None = None
-    #: ``(group, decision point, learner type or None)``: swap a learner (``compare``)
-    learner: tuple[str, str, str | None] | None = None
+    #: ``(group, decision point, learner type or None, its parameters)``: swap a learner
+    #: (``compare``)
+    learner: tuple[str, str, str | None, Mapping[str, Any]] | None = None
     #: labels for the results table (``--set`` values, or the learner compared)
     labels: Mapping[str, Any] = attrs.field(factory=dict)
 

@@ -24,6 +24,7 @@ from ethogram.errors import UserError
 from ethogram.learner import Learner
 
 from ethogram_reinforcement._random import UniformStream
+from ethogram_reinforcement._settings import SceneSettings
 from ethogram_reinforcement.discretise import Discretiser, from_plain, to_plain
 
 __all__ = ["TabularLearner", "QLearner", "MonolithicQ", "greedy", "table_to_plain",
@@ -70,7 +71,7 @@ def _probability(name: str, value: float) -> None:
 
 
 @attrs.define(eq=False)
-class TabularLearner(Learner):
+class TabularLearner(SceneSettings, Learner):
     """What every tabular learner of this plugin shares: parameters, state, rng, the table.
 
     Subclasses implement :meth:`choose` and the update rule.

@@ -43,6 +43,7 @@ import numpy as np
 from ethogram.learner import Learner
 
 from ethogram_reinforcement._random import UniformStream
+from ethogram_reinforcement._settings import SceneSettings
 from ethogram_reinforcement.discretise import Discretiser, from_plain, to_plain
 
 __all__ = ["wilson_interval", "non_dominated", "StatisticalPlanner", "TIE_BREAKS"]
@@ -72,7 +73,7 @@ def non_dominated(intervals: Mapping[str, tuple[float, float]]) -> list[str]:
 
 
 @attrs.define(eq=False)
-class StatisticalPlanner(Learner):
+class StatisticalPlanner(SceneSettings, Learner):
     """Chooses among options from counted experience and confidence intervals (P3 §2)."""
 
     name: ClassVar[str] = "statistical_planner"
