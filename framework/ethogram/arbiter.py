@@ -44,6 +44,11 @@ class Arbiter(abc.ABC):
         self.behaviors = dict(behaviors)
         self.order = tuple(self.behaviors)
 
+    def observes(self) -> tuple[str, ...]:
+        """Observation keys :meth:`select` reads (its own, not its learners'), so that
+        ``ethogram validate`` can check the scene provides them; default: none declared."""
+        return ()
+
     def learners(self) -> Mapping[str, Learner]:
         """Learners owned by the arbiter (e.g. one per task of a hierarchy), by name."""
         return {}

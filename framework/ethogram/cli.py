@@ -62,18 +62,20 @@ def _validate_args(p: argparse.ArgumentParser) -> None:
 @command("validate", "check robot and experiment specs without running them", _validate_args)
 def _validate(args: argparse.Namespace) -> int:
     from ethogram.plugins import get_plugin_manager
+    from ethogram.runner.experiment import Runner
     from ethogram.spec import ExperimentSpec, load_spec
 
     pm = get_plugin_manager()
     for path in args.files:
         spec = load_spec(path, pm)
         if isinstance(spec, ExperimentSpec):
-            spec.validate(pm)
+            Runner(spec, pm, ".").preflight()  # every check of `run` before its first trial
             robots = sum(g.count for g in spec.robots.values())
             print(f"{path}: ok (experiment {spec.name!r}: scene {spec.scene.type!r}, "
                   f"{robots} robots, {spec.trials} trials x {len(spec.seeds)} seeds)")
         else:
             controller = spec.build(pm)
+            spec.build_body(pm)
             print(f"{path}: ok (robot {spec.name!r}: {len(controller.behaviors)} behaviors, "
                   f"arbiter {spec.arbiter.type!r}, {len(controller.learners())} learners)")
     return 0

@@ -15,6 +15,17 @@
    behavior keeps control the learner may ``reconsider`` and replace its choice (P2's
    override); every learner then observes the trace entry.
 
+The behaviors' lifecycle (:class:`~ethogram.Behavior`): in step 3 a behavior that takes
+control is told (``gain_control``) before its command is asked for, and the one that lost it
+(``lose_control``); an activation that starts or ends tells its behavior (``activated``,
+``deactivated``); the end of a trial ends control and activations. Only behaviors that
+override these methods are called, and only when something changes.
+
+Before the first cycle every learner is given the robot's behaviors (``bind_behaviors``), so
+that it can check the names its parameters give and derive what it can from the behaviors'
+kinds; its complaint (``ValueError("<parameter>: ...")``) is reported at
+``<decision point>.<parameter>``.
+
 Nothing in a cycle allocates except the trace's tuple of active behaviors and the rare
 learner choice. A behavior that keeps the default activation condition (always true) is not
 asked for it: the controller knows the answer from the moment it is built. A controller never
@@ -23,6 +34,7 @@ imports a scene: it can drive a real robot as well.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -30,11 +42,13 @@ import attrs
 import numpy as np
 
 from ethogram.arbiter import Arbiter
-from ethogram.behavior import Behavior, always_applicable
+from ethogram.behavior import Behavior, always_applicable, overrides
 from ethogram.learner import Learner
 from ethogram.types import OBSERVE, BehaviorKind, Command, LearnerChoice, TraceEntry
 
 __all__ = ["Controller", "DecisionPoint", "WHEN"]
+
+_KEYED = re.compile(r"^[A-Za-z_][\w.\-]*: ")
 
 #: When a decision point asks its learner.
 WHEN = ("maintenance", "idle", "cycle")
@@ -101,8 +115,25 @@ class Controller:
                     raise ValueError(f"{dp.name}.options: {option!r} is a "
                                      f"{self.behaviors[option].kind} behavior; a learner "
                                      f"activates alternative behaviors only (or {OBSERVE!r})")
-            dp.learner.bind(dp.options)
+            try:
+                dp.learner.bind_behaviors(self.behaviors)
+                dp.learner.bind(dp.options)
+            except ValueError as exc:
+                text = str(exc)
+                if _KEYED.match(text) and not text.startswith(f"{dp.name}."):
+                    text = f"{dp.name}.{text}"
+                raise ValueError(text) from None
         self._timers = [0] * len(self._list)
+        #: lifecycle methods the behaviors override (the others are never called)
+        self._gains = {n: b.gain_control for n, b in self.behaviors.items()
+                       if overrides(b, "gain_control")}
+        self._loses = {n: b.lose_control for n, b in self.behaviors.items()
+                       if overrides(b, "lose_control")}
+        self._activated = [b.activated if overrides(b, "activated") else None
+                           for b in self._list]
+        self._deactivated = [b.deactivated if overrides(b, "deactivated") else None
+                             for b in self._list]
+        self._lifecycle = bool(self._gains or self._loses)
         #: the symbol of behaviors that do not compute it per situation (saves a call a cycle)
         self._symbols = [b.symbol if type(b).trace_symbol is Behavior.trace_symbol else None
                          for b in self._list]
@@ -152,6 +183,7 @@ class Controller:
 
     def begin_trial(self, trial: int) -> None:
         """Start trial ``trial``: behaviors and arbiter forget, learners are told."""
+        self._end_lifecycle()
         rngs = self._rng.spawn(len(self._list) + 1)
         for behavior, rng in zip(self._list, rngs, strict=False):
             behavior.reset(rng)
@@ -165,7 +197,9 @@ class Controller:
                 learner.begin_trial(trial)
 
     def end_trial(self, outcome: Mapping[str, float]) -> None:
-        """The trial ended with ``outcome``; every learner is told."""
+        """The trial ended with ``outcome``; every learner is told (and the behavior in
+        control, and those activated, that it is over)."""
+        self._end_lifecycle()
         for learner in self.learners().values():
             learner.end_trial(outcome)
 
@@ -192,6 +226,19 @@ class Controller:
         if seconds is None:
             seconds = self._list[i].duration
         self._timers[i] = _FOREVER if seconds is None else max(1, round(seconds / self.control_period))
+        if self._activated[i] is not None:
+            self._activated[i]()
+
+    def _end_lifecycle(self) -> None:
+        """Control and every activation end (a trial is over)."""
+        if self._previous is not None and self._previous in self._loses:
+            self._loses[self._previous]()
+        self._previous = None
+        for i, left in enumerate(self._timers):
+            if left > 0:
+                self._timers[i] = 0
+                if self._deactivated[i] is not None:
+                    self._deactivated[i]()
 
     def running(self, behavior: str) -> bool:
         """Whether ``behavior``'s activation is running."""
@@ -226,6 +273,11 @@ class Controller:
             active, listed = self._lists(mask, pmask)
             decision = self.arbiter.select(observation, active, listed)
         winner = decision.winner
+        if self._lifecycle and winner != self._previous:
+            if self._previous in self._loses:
+                self._loses[self._previous]()
+            if winner in self._gains:
+                self._gains[winner](observation)
         trace = self.trace
         if winner is None:
             command = None
@@ -238,6 +290,8 @@ class Controller:
         for i in self._timed:
             if timers[i] > 0:
                 timers[i] -= 1
+                if not timers[i] and self._deactivated[i] is not None:
+                    self._deactivated[i]()
 
         trace.cycle = self.cycle
         trace.behavior = winner
@@ -277,7 +331,10 @@ class Controller:
                              f"options {dp.options}")
         for other in dp.options:
             if other != OBSERVE:
-                self._timers[self._index[other]] = 0
+                i = self._index[other]
+                if self._timers[i] > 0 and self._deactivated[i] is not None:
+                    self._deactivated[i]()
+                self._timers[i] = 0
         if option != OBSERVE:
             self.activate(option)
         learner = dp.learner
@@ -295,6 +352,24 @@ class Controller:
         if option != OBSERVE:
             self.activate(option)
         return LearnerChoice(dp.name, option, learner.last_criterion, learner.last_values)
+
+    # --- what the robot needs of a scene ------------------------------------------------------
+
+    def missing_observations(self, keys: set[str] | frozenset[str]) -> list[tuple[str, str]]:
+        """``(where, key)`` for every observation key a component reads that ``keys`` lack.
+
+        ``where`` is the component's spec key (``behaviors.<name>``, ``arbiter``,
+        ``learners.<name>``); a learner's ``key[i]`` counts as ``key``.
+        """
+        wanted: list[tuple[str, str]] = []
+        for name, behavior in self.behaviors.items():
+            wanted += [(f"behaviors.{name}", k) for k in getattr(behavior, "observes", ())]
+        wanted += [("arbiter", k) for k in self.arbiter.observes()]
+        for dp in self.decision_points:
+            wanted += [(f"learners.{dp.name}", k) for k in dp.learner.observes()]
+        for name, learner in self.arbiter.learners().items():
+            wanted += [(f"arbiter.{name}", k) for k in learner.observes()]
+        return [(where, key) for where, key in wanted if key.split("[", 1)[0] not in keys]
 
     # --- learned state ------------------------------------------------------------------------
 

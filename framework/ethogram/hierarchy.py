@@ -160,6 +160,11 @@ class Hierarchy(Arbiter):
             params["tasks"] = resolved
         return cls(**params)
 
+    def observes(self) -> tuple[str, ...]:
+        """The keys of every task's constraint literals."""
+        return tuple(dict.fromkeys(lit.key for task in getattr(self, "_tasks", {}).values()
+                                   for lit in task.constraint))
+
     def bind(self, behaviors: Mapping[str, Any]) -> None:
         super().bind(behaviors)
         if not isinstance(self.tasks, Mapping) or not self.tasks:

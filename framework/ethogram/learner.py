@@ -15,11 +15,14 @@ from __future__ import annotations
 
 import abc
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from ethogram.types import TraceEntry
+
+if TYPE_CHECKING:
+    from ethogram.behavior import Behavior
 
 __all__ = ["Learner"]
 
@@ -37,6 +40,23 @@ class Learner(abc.ABC):
     name: ClassVar[str]
     last_criterion: str = ""
     last_values: tuple[tuple[str, float], ...] = ()
+
+    def bind_behaviors(self, behaviors: Mapping[str, Behavior]) -> None:  # noqa: B027
+        """See the robot's behaviors, by name in arbitration order; called once, before
+        :meth:`bind`.
+
+        The place to check every behavior name the learner's parameters give and to derive
+        what can be derived from the behaviors' kinds and symbols, so that a misconfiguration
+        fails when the robot is built (``ethogram validate``), not as a wrong result. Raise
+        ``ValueError("<parameter>: <problem>; <fix>")``: the controller reports it at
+        ``<decision point>.<parameter>``.
+        """
+
+    def observes(self) -> tuple[str, ...]:
+        """Observation keys :meth:`choose` reads (a key, or ``key[i]`` for one element), so
+        that ``ethogram validate`` can check the scene provides them; default: none
+        declared."""
+        return ()
 
     def bind(self, options: Sequence[str]) -> None:
         """Learn the options this learner chooses among (behavior or task names)."""

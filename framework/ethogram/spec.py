@@ -4,10 +4,17 @@ A **robot spec** composes one robot from installed components::
 
     [robot]
     name = "pioneer-forager"
-    control_period = 0.1            # seconds per control cycle
+    control_period = 0.1            # seconds per control cycle (behaviors' `period`)
+    # roles = ["forager"]           # optional: override the body's roles
+    # repertoire = ["homing", ...]  # optional: override the body's behaviors-as-actions
 
-    [body]                          # optional: the body it is meant for
+    [body]                          # the body it is meant for, and its parameters
     type = "pioneer"
+    color = [200, 60, 40]
+
+    [sensors.rear]                  # optional: one more sensor, read as observation "rear"
+    type = "sonar"                  # a registered sensor; its placement is its parameter
+    mounts = [[-0.2, 0.0, 3.14159]]
 
     [behaviors.avoidance]           # instance name; `type` defaults to it
     type = "avoidance"
@@ -67,7 +74,8 @@ __all__ = [
     "parse_seeds",
 ]
 
-ROBOT_KEYS = ("robot", "body", "behaviors", "arbiter", "learners")
+ROBOT_KEYS = ("robot", "body", "sensors", "behaviors", "arbiter", "learners")
+ROBOT_TABLE_KEYS = ("name", "description", "control_period", "roles", "repertoire")
 EXPERIMENT_KEYS = ("experiment", "scene", "robots", "schedule", "record")
 
 
@@ -109,6 +117,16 @@ def _unknown_keys(data: Mapping[str, Any], allowed: tuple[str, ...], file: objec
                             fix + f"allowed here: {', '.join(allowed)}")
 
 
+def _name_list(table: Mapping[str, Any], key: str, file: object) -> tuple[str, ...] | None:
+    value = table.get(key)
+    if value is None:
+        return None
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise SpecError(file, f"robot.{key}", f"expected a list of names, got {value!r}",
+                        f'write {key} = ["<name>", ...]')
+    return tuple(value)
+
+
 @attrs.frozen
 class ComponentRef:
     """A reference to a registered component: its type name and parameters, and where it was."""
@@ -145,15 +163,30 @@ class ComponentRef:
         except UserError as exc:
             raise SpecError(self.file, f"{self.key}.type", str(exc)) from None
 
-    def build(self, pm: PluginManager, kind: str) -> Any:
-        """Resolve and instantiate with the parameters checked."""
+    def build(self, pm: PluginManager, kind: str, *, control_period: float | None = None
+              ) -> Any:
+        """Resolve and instantiate with the parameters checked.
+
+        Args:
+            control_period: for a behavior, the robot's control period, handed to it as its
+                ``period`` parameter if it takes one (a spec that sets ``period`` is an error).
+        """
         component = self.resolve(pm, kind)
+        params = self.params
+        if control_period is not None:
+            from ethogram.behavior import PERIOD, with_period
+
+            try:
+                params = with_period(component, params, control_period)
+            except ValueError as exc:
+                raise SpecError(self.file, f"{self.key}.{PERIOD}",
+                                str(exc).split(": ", 1)[1]) from None
 
         def create(sub_kind: str, table: Any, sub_key: str) -> Any:
             ref = ComponentRef.from_table(table, f"{self.key}.{sub_key}", self.file)
             return ref.build(pm, sub_kind)
 
-        return build(kind, self.type, component, self.params, file=self.file, key=self.key,
+        return build(kind, self.type, component, params, file=self.file, key=self.key,
                      create=create)
 
 
@@ -181,6 +214,11 @@ class RobotSpec:
     control_period: float = 0.1
     description: str = ""
     file: str | None = None
+    #: extra sensors by observation key (``[sensors.<key>]``)
+    sensors: Mapping[str, ComponentRef] = attrs.field(factory=dict)
+    #: ``[robot] roles`` / ``repertoire``: override the body's (``None``: the body's)
+    roles: tuple[str, ...] | None = None
+    repertoire: tuple[str, ...] | None = None
 
     @classmethod
     def from_toml(cls, path: str | Path) -> RobotSpec:
@@ -190,7 +228,7 @@ class RobotSpec:
     def from_dict(cls, data: Mapping[str, Any], file: object = None) -> RobotSpec:
         _unknown_keys(data, ROBOT_KEYS, file)
         robot = _table(data, "robot", file)
-        _unknown_keys(robot, ("name", "description", "control_period"), file, "robot.")
+        _unknown_keys(robot, ROBOT_TABLE_KEYS, file, "robot.")
         name = robot.get("name", Path(str(file)).stem if file else "robot")
         period = robot.get("control_period", 0.1)
         if isinstance(period, bool) or not isinstance(period, int | float) or period <= 0:
@@ -200,6 +238,15 @@ class RobotSpec:
         body = None
         if "body" in data:
             body = ComponentRef.from_table(data["body"], "body", file)
+        sensors = {
+            key: ComponentRef.from_table(table, f"sensors.{key}", file)
+            for key, table in _table(data, "sensors", file).items()
+        }
+        if sensors and body is None:
+            raise SpecError(file, "sensors", "sensors need a body to be mounted on",
+                            'add [body] with type = "<registered body>"')
+        roles = _name_list(robot, "roles", file)
+        repertoire = _name_list(robot, "repertoire", file)
         behaviors_table = _table(data, "behaviors", file, required=True)
         if not behaviors_table:
             raise SpecError(file, "behaviors", "no behaviors",
@@ -233,14 +280,14 @@ class RobotSpec:
         return cls(
             name=str(name), behaviors=behaviors, arbiter=arbiter, learners=learners, body=body,
             control_period=float(period), description=str(robot.get("description", "")),
-            file=None if file is None else str(file),
+            file=None if file is None else str(file), sensors=sensors, roles=roles,
+            repertoire=repertoire,
         )
 
     def build(self, pm: PluginManager, name: str | None = None) -> Controller:
         """A new controller with freshly built components (the spec is validated on the way)."""
-        if self.body is not None:
-            self.body.resolve(pm, "body")
-        behaviors = {n: ref.build(pm, "behavior") for n, ref in self.behaviors.items()}
+        behaviors = {n: ref.build(pm, "behavior", control_period=self.control_period)
+                     for n, ref in self.behaviors.items()}
         arbiter = self.arbiter.build(pm, "arbiter")
         points = []
         for lname, (ref, options, when) in self.learners.items():
@@ -256,8 +303,44 @@ class RobotSpec:
             raise _spec_error_from(exc, self.file, "arbiter") from None
 
     def build_body(self, pm: PluginManager) -> Any:
-        """The body this robot is meant for, or ``None``."""
-        return None if self.body is None else self.body.build(pm, "body")
+        """The body this robot is meant for, with its parameters and extra sensors (``None``
+        without a ``[body]`` table); every parameter is checked on the way."""
+        if self.body is None:
+            return None
+        body = self.body.build(pm, "body")
+        for key, ref in self.sensors.items():
+            sensor = ref.build(pm, "sensor")
+            try:
+                body.attach(key, sensor)
+            except ValueError as exc:
+                raise SpecError(self.file, f"sensors.{key}", str(exc).split(": ", 1)[-1],
+                                "choose another observation key") from None
+        for name in self.repertoire or ():
+            try:
+                pm.registry("behavior").get(name)
+            except UserError as exc:
+                raise SpecError(self.file, "robot.repertoire", str(exc)) from None
+        return body
+
+    def validate(self, pm: PluginManager) -> None:
+        """Build the controller and the body once (every name and parameter checked)."""
+        self.build(pm)
+        self.build_body(pm)
+
+    def robot_request(self, group: str, count: int) -> dict[str, Any]:
+        """The scene's ``robots`` entry for ``count`` robots of this spec (plain data, see
+        :mod:`ethogram.scene`): the body by name with its parameters and extra sensors."""
+        out: dict[str, Any] = {"body": self.body.type if self.body is not None else group,
+                               "count": count}
+        if self.body is not None and self.body.params:
+            out["params"] = dict(self.body.params)
+        if self.sensors:
+            out["sensors"] = {k: {"type": r.type, **r.params} for k, r in self.sensors.items()}
+        if self.repertoire is not None:
+            out["repertoire"] = list(self.repertoire)
+        if self.roles is not None:
+            out["roles"] = list(self.roles)
+        return out
 
 
 @attrs.frozen
@@ -267,6 +350,16 @@ class RobotGroup:
     name: str
     spec: RobotSpec
     count: int = 1
+
+
+def resolve_paths(params: Mapping[str, Any], base: Path) -> dict[str, Any]:
+    """Scene parameters with every relative ``*.toml`` path (an arena file) made relative to
+    ``base``, the spec's own directory, rather than to wherever the command runs."""
+    out = dict(params)
+    for name, value in params.items():
+        if isinstance(value, str) and value.endswith(".toml") and not Path(value).is_absolute():
+            out[name] = str(base / value)
+    return out
 
 
 def parse_seeds(value: Any, file: object = None, key: str = "experiment.seeds") -> list[int]:
@@ -327,6 +420,7 @@ class ExperimentSpec:
         scene.resolve(pm, "scene")
         robots = {}
         base = Path(str(file)).parent if file is not None else Path.cwd()
+        scene = attrs.evolve(scene, params=resolve_paths(scene.params, base))
         for gname, table in _table(data, "robots", file).items():
             key = f"robots.{gname}"
             if not isinstance(table, Mapping):

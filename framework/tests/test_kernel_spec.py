@@ -81,7 +81,7 @@ CASES = [
      "robot.control_period: expected a positive number of seconds, got -1; write "
      "control_period = 0.1"),
     ('[robot]', '[robto]',
-     "robto: unknown key; did you mean 'robot'? allowed here: robot, body, behaviors, arbiter, "
+     "robto: unknown key; did you mean 'robot'? allowed here: robot, body, sensors, behaviors, arbiter, "
      "learners"),
     ('type = "random_choice"', 'type = "random_choise"',
      "learners.pick.type: unknown learner 'random_choise'; did you mean 'random_choice'? "

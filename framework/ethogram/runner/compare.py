@@ -128,7 +128,7 @@ def _first_observation(spec: ExperimentSpec, pm: PluginManager, group: str) -> A
     factory = spec.scene.resolve(pm, "scene")
     conditions = parse_schedule(spec, pm).at(0)
     env = make_scene(spec.scene.type, factory, scene_kwargs(spec, factory, conditions),
-                     spec.file)
+                     spec.file, pm=pm)
     try:
         if is_parallel(env):
             observations, _ = env.reset(seed=0)

@@ -43,6 +43,7 @@ from ethogram.runner.schedule import (
     parse_schedule,
 )
 from ethogram.runner.seeding import generator_state, restore_generator, robot_generator, trial_seed
+from ethogram.scene import using_plugins
 from ethogram.spec import ExperimentSpec, RobotSpec
 
 if TYPE_CHECKING:
@@ -76,22 +77,32 @@ def scene_kwargs(spec: ExperimentSpec, factory: Any, conditions: Conditions) -> 
     declared = parameters(factory)
     kwargs = dict(conditions.scene)
     if "robots" in declared or "**" in declared:
-        kwargs["robots"] = {g: list(bn) for g, bn in conditions.robots_arg().items()}
+        kwargs["robots"] = conditions.robots_arg()
     if spec.max_cycles is not None and "max_cycles" in declared and "max_cycles" not in kwargs:
         kwargs["max_cycles"] = spec.max_cycles
     return kwargs
 
 
 def make_scene(scene_type: str, factory: Callable[..., Any], kwargs: Mapping[str, Any],
-               file: object = None, key: str = "scene", render_mode: str | None = None) -> Any:
-    """Call the scene factory; its complaints become a SpecError at ``key``."""
+               file: object = None, key: str = "scene", render_mode: str | None = None,
+               pm: PluginManager | None = None) -> Any:
+    """Call the scene factory (building its bodies and behaviors from ``pm``'s registries,
+    see :func:`ethogram.scene.using_plugins`); its complaints become a SpecError at ``key``."""
     call = dict(kwargs)
-    if "robots" in call:
-        call["robots"] = {g: tuple(v) for g, v in call["robots"].items()}
     if render_mode is not None:
         call["render_mode"] = render_mode
     try:
-        return factory(**call)
+        if pm is None:
+            return factory(**call)
+        with using_plugins(pm):
+            return factory(**call)
+    except SpecError as exc:
+        if exc.file is not None:
+            raise
+        raise SpecError(file, f"{key}.{exc.key}" if exc.key else key, exc.problem,
+                        exc.fix) from None
+    except UserError as exc:
+        raise SpecError(file, key, f"scene {scene_type!r}: {exc}") from None
     except (TypeError, ValueError, KeyError) as exc:
         raise SpecError(file, key, f"scene {scene_type!r} rejected its parameters: {exc}",
                         "see the scene's documentation for valid values") from None
@@ -150,6 +161,73 @@ class Runner:
         self.progress = progress
         self.metadata = build_metadata(spec, pm, self.schedule, self.record, list(spec.seeds),
                                        spec.trials, overrides or {})
+
+    # --- before the first trial ---------------------------------------------------------------
+
+    def preflight(self) -> None:
+        """Every check the run makes before its first trial, without stepping anything.
+
+        Each distinct scene of the schedule is built (its factory's own checks), and each
+        robot is checked against it: the agents it names, a single-robot scene's one robot,
+        recording support, the roles the scene knows, and every observation key the robot's
+        behaviors, arbiter and learners read. ``ethogram validate`` runs exactly this, so what
+        it calls ok, ``run`` accepts.
+        """
+        done: list[dict[str, Any]] = []
+        for trial in sorted({0} | {c.trial for c in self.schedule.changes}):
+            conditions = self.schedule.at(trial)
+            kwargs = scene_kwargs(self.spec, self.factory, conditions)
+            if kwargs in done:
+                continue
+            done.append(kwargs)
+            env = make_scene(self.spec.scene.type, self.factory, kwargs, self.spec.file,
+                             pm=self.pm)
+            try:
+                self._check_fits(env, conditions, trial)
+            finally:
+                env.close()
+
+    def _check_fits(self, env: Any, conditions: Conditions, trial: int) -> None:
+        scene = self.spec.scene.type
+        agents = conditions.agents()
+        parallel = is_parallel(env)
+        if parallel:
+            unknown = [a for a in env.possible_agents if a not in agents]
+            if unknown:
+                raise UserError(f"scene {scene!r} made agents {unknown} that the experiment "
+                                f"has no robots for (robots: {sorted(agents)}); the scene must "
+                                f"name agents <group>_<i>")
+        elif len(agents) != 1:
+            raise SpecError(self.spec.file, "robots",
+                            f"scene {scene!r} is a single-robot Gymnasium env, but trial "
+                            f"{trial} has {len(agents)} robots", "give exactly one robot "
+                            "(count = 1)")
+        if self.record.snapshots != frozenset() and not (
+                hasattr(env, "snapshot") and hasattr(env, "render_snapshot")):
+            raise SpecError(self.spec.file, "record.snapshots",
+                            f"scene {scene!r} cannot record trials (it has no snapshot() and "
+                            f"render_snapshot())", 'set snapshots = "none" for this scene')
+        known_roles = tuple(getattr(env, "known_roles", ()))
+        for group, (spec, count) in conditions.groups.items():
+            if not count:
+                continue
+            for role in spec.roles or ():
+                if role not in known_roles:
+                    raise SpecError(spec.file, "robot.roles",
+                                    f"scene {scene!r} knows no role {role!r}",
+                                    f"roles it knows: {', '.join(known_roles) or 'none'}")
+            agent = f"{group}_0"
+            space = env.observation_space(agent) if parallel else env.observation_space
+            keys = set(getattr(space, "spaces", {}) or {})
+            missing = spec.build(self.pm, name=agent).missing_observations(keys)
+            if missing:
+                where, key = missing[0]
+                raise SpecError(spec.file, where,
+                                f"reads observation {key!r}, which scene {scene!r} does not "
+                                f"give {agent} (it gives: {', '.join(sorted(keys)) or 'none'})",
+                                f"use a body with that sensor, attach one with "
+                                f"[sensors.{key.split('[', 1)[0]}], or a robot spec meant for "
+                                f"this scene")
 
     @property
     def total(self) -> int:
@@ -226,6 +304,7 @@ class Runner:
 
     def run(self, *, resume: bool = False) -> RunResult:
         """Run every remaining trial of every seed; returns when done or interrupted."""
+        self.preflight()
         point = self._prepare(resume)
         d = self.run_dir
         run_info = {**self.metadata, "run_dir": str(d), "resumed": resume}
@@ -251,7 +330,7 @@ class Runner:
                         if env is not None:
                             env.close()
                         env = make_scene(self.spec.scene.type, self.factory, kwargs,
-                                         self.spec.file)
+                                         self.spec.file, pm=self.pm)
                         env_kwargs = kwargs
                     active = self._robots_for(seed, trial, conditions, robots)
                     t0 = time.perf_counter()

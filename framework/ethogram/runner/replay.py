@@ -73,9 +73,9 @@ def render_frames(run_dir: str | Path, trial: int, *, seed: int | None = None,
         raise UserError(f"replay needs the scene that recorded the run: {exc}") from None
     kwargs = header["kwargs"]
     try:
-        env = make_scene(header["scene"], factory, kwargs, render_mode="rgb_array")
+        env = make_scene(header["scene"], factory, kwargs, render_mode="rgb_array", pm=pm)
     except UserError:
-        env = make_scene(header["scene"], factory, kwargs)
+        env = make_scene(header["scene"], factory, kwargs, pm=pm)
     env.reset(seed=header["trial_seed"])
     frames = []
     for line in lines:

@@ -38,7 +38,7 @@ import attrs
 
 from ethogram.errors import SpecError, suggest
 from ethogram.params import check_params
-from ethogram.spec import ExperimentSpec, RobotSpec, resolve_robot
+from ethogram.spec import ExperimentSpec, RobotSpec, resolve_paths, resolve_robot
 
 if TYPE_CHECKING:
     from ethogram.plugins import PluginManager
@@ -59,10 +59,10 @@ class Conditions:
     #: group name -> (robot spec, count), in spec order (agents are ``<group>_<i>``)
     groups: Mapping[str, tuple[RobotSpec, int]]
 
-    def robots_arg(self) -> dict[str, tuple[str, int]]:
-        """The scene factory's ``robots`` argument: prefix -> (body, count)."""
-        return {g: (spec.body.type if spec.body is not None else g, n)
-                for g, (spec, n) in self.groups.items() if n > 0}
+    def robots_arg(self) -> dict[str, dict[str, Any]]:
+        """The scene factory's ``robots`` argument: prefix -> robot group table (plain data,
+        see :mod:`ethogram.scene`)."""
+        return {g: spec.robot_request(g, n) for g, (spec, n) in self.groups.items() if n > 0}
 
     def agents(self) -> list[str]:
         return [f"{g}_{i}" for g, (_s, n) in self.groups.items() for i in range(n)]
@@ -192,7 +192,7 @@ def parse_schedule(spec: ExperimentSpec, pm: PluginManager) -> Schedule:
             groups.add(group)
             robots[group] = (robot, count)
         note = entry.get("note", "")
-        changes.append(Change(trial, dict(scene), robots, str(note)))
+        changes.append(Change(trial, resolve_paths(scene, base_dir), robots, str(note)))
     return Schedule(base, tuple(changes))
 
 

@@ -41,6 +41,8 @@ from typing import Any, ClassVar, Literal, NamedTuple
 import attrs
 import numpy as np
 
+from ethogram.behavior import Behavior, task_of
+from ethogram.errors import suggest
 from ethogram.learner import Learner
 from ethogram.types import OBSERVE, BehaviorKind, TraceEntry
 
@@ -216,6 +218,39 @@ class BehaviorHistory(Learner):
         return (OBSERVE, "follow_side", "rest", "turn_randomly")
 
     # --- protocol -----------------------------------------------------------------------------
+
+    def bind_behaviors(self, behaviors: Mapping[str, Behavior]) -> None:
+        """Check ``task_behaviors`` and ``tasks`` against the robot, or derive them.
+
+        Given ``task_behaviors``, each must name a task-behavior of the robot. Given neither,
+        the task each task-behavior activates is derived from the behaviors
+        (:func:`ethogram.behavior.task_of`: its declared ``task``, else its symbol if it has an
+        activation condition of its own) — for P2's forager that is Searching-block -> S,
+        Homing and Drop-block -> H, Velocity-control serving either (§3). Without any
+        task-behavior that activates a task (hand-made streams), every task-behavior symbol
+        is a task, as before.
+        """
+        tasks = {n: b for n, b in behaviors.items() if b.kind is _TASK}
+        for name in self._task_of:
+            if name not in behaviors:
+                close = suggest(name, tasks)
+                hint = f"did you mean {close!r}? " if close else ""
+                raise ValueError(f"task_behaviors.{name}: not a behavior of this robot; {hint}"
+                                 f"its task-behaviors are {', '.join(tasks) or 'none'}")
+            if name not in tasks:
+                raise ValueError(f"task_behaviors.{name}: is a {behaviors[name].kind} "
+                                 f"behavior; only task-behaviors activate a task (its "
+                                 f"task-behaviors are {', '.join(tasks) or 'none'})")
+        letters = {b.symbol for b in tasks.values()} | {t for b in tasks.values()
+                                                         if (t := task_of(b))}
+        letters |= set(self._task_of.values())
+        for letter in self._tasks:
+            if letter not in letters:
+                raise ValueError(f"tasks: {letter!r} is no task of this robot's "
+                                 f"task-behaviors (their symbols and tasks: "
+                                 f"{', '.join(sorted(letters)) or 'none'})")
+        if not self._task_of and not self._tasks:
+            self._task_of = {n: t for n, b in tasks.items() if (t := task_of(b))}
 
     def bind(self, options: Sequence[str]) -> None:
         options = tuple(options)

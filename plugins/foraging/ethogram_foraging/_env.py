@@ -3,11 +3,13 @@
 The documentation page is the docstring of :mod:`ethogram_foraging.foraging_v0`; this module is
 the machinery. What the scene adds to :class:`ethogram_world2d.World`:
 
-* robots built from body names (``pioneer``, ``r1`` or any registered body), placed at the
-  arena's start poses (``<body>_<k>``) or, past those, at random free places;
-* each *forager* (a body whose ``camera`` reports ``block`` and ``home`` rows — the Pioneer)
-  keeps P2's internal block-in-front variable (:class:`~ethogram_foraging._memory.BlockMemory`),
-  added to its observation;
+* robots built from the body registry by name (any registered body: the scene knows none by
+  name, see :mod:`ethogram.scene`), placed at the arena's start poses — first the pose named
+  after the agent (``mine_0``), then the body's (``<body>_<k>``, counted per arena across
+  groups, so that no two robots ever share one) — or, past those, at random free places;
+* each *forager* (a robot whose body or group has the role ``"forager"`` — the Pioneer; it
+  needs a ``camera`` with ``block`` and ``home`` rows) keeps P2's internal block-in-front
+  variable (:class:`~ethogram_foraging._memory.BlockMemory`), added to its observation;
 * the task: a block whose centre enters the home region is *delivered* — credited to the robot
   that pushed it last (within ``CREDIT_TIME``) — and put back after ``respawn_delay`` seconds,
   at its start place or at a random free place, "like the experimenters did";
@@ -26,9 +28,10 @@ import numpy as np
 from pettingzoo import ParallelEnv
 
 from ethogram import Behavior, Command, Pose
-from ethogram.scene import normalise_robots
+from ethogram.scene import RobotRequest, make_behavior, normalise_robots
+from ethogram_foraging._starts import allocate_starts
 
-__all__ = ["ForagingEnv", "DEFAULT_ROBOTS", "CREDIT_TIME", "REPERTOIRES"]
+__all__ = ["ForagingEnv", "DEFAULT_ROBOTS", "CREDIT_TIME"]
 
 #: the default team: P2's multi-robot configuration (e) with two Pioneers and three R1s
 #: (Michaud & Mataric 1998, sec. 4.2, Fig. 13)
@@ -42,53 +45,26 @@ RESCUE_MOVE = 0.3
 WEDGE_GAP = 0.2
 #: a block touching a robot within this angle of the robot's heading is being pushed
 PUSH_ARC = math.radians(70.0)
-#: behavior repertoires for ``action_type="behavior"``, by body name (registry names)
-REPERTOIRES: dict[str, tuple[str, ...]] = {
-    "pioneer": ("searching_block", "homing", "drop_block", "velocity_control", "avoidance",
-                "follow_side", "rest", "turn_randomly"),
-    "r1": ("r1_forward", "r1_escape"),
-}
 ACTION_TYPES = ("wheels", "behavior")
 RESPAWN = ("start", "random")
 _STOP = Command(0.0, 0.0)
 _BLOCK_FREE = 0.45  # metres: no robot centre within this of a respawn place
 
 
-def _body(name: str) -> Any:
-    """A new body instance for body name ``name``."""
-    if name == "pioneer":
-        from ethogram_pioneer import PioneerBody
-
-        return PioneerBody()
-    if name == "r1":
-        from ethogram_r1 import R1Body
-
-        return R1Body()
-    from ethogram.plugins import get_plugin_manager
-    from ethogram.testing import build_default
-
-    return build_default(get_plugin_manager().registry("body").get(name))
-
-
-def _is_forager(body: Any) -> bool:
+def _forager_camera(body: Any, agent: str) -> None:
+    """A forager needs a ``camera`` whose first rows are ``block`` and ``home`` (P2 sec. 3:
+    the Pioneer's Fast Track vision system sees both); say so if the body has none."""
     camera = body.sensors().get("camera")
-    classes = getattr(camera, "classes", ())
-    return tuple(classes[:2]) == ("block", "home")
-
-
-def _behavior(name: str, period: float) -> Behavior:
-    from ethogram_foraging.behaviors import FORAGER_BEHAVIORS
-
-    cls = FORAGER_BEHAVIORS.get(name)
-    if cls is None:
-        from ethogram.plugins import get_plugin_manager
-
-        cls = get_plugin_manager().registry("behavior").get(name)
-    import attrs
-
-    if attrs.has(cls) and "period" in {f.alias for f in attrs.fields(cls)}:
-        return cls(period=period)
-    return cls()
+    classes = tuple(getattr(camera, "classes", ())[:2])
+    if classes != ("block", "home"):
+        raise ValueError(
+            f"robots: {agent} has the role 'forager', which needs a 'camera' sensor whose "
+            f"first classes are ('block', 'home') (a BlobCamera), but its body "
+            f"{getattr(body, 'name', type(body).__name__)!r} has "
+            f"{type(camera).__name__ if camera is not None else 'no camera'}"
+            f"{f' with classes {classes}' if camera is not None else ''}; attach one "
+            f"([sensors.camera] type = \"blob_camera\", classes = [\"block\", \"home\"]) "
+            f"or drop the role")
 
 
 class ForagingEnv(ParallelEnv):
@@ -163,36 +139,7 @@ class ForagingEnv(ParallelEnv):
         groups = normalise_robots(DEFAULT_ROBOTS if robots is None else robots)
         self.world = World(self.arena, control_period=self.control_period, substeps=substeps,
                            render_width=render_width)
-        self.possible_agents: list[str] = []
-        self._bodies: list[Any] = []
-        self._body_names: list[str] = []
-        self._random_start: list[int] = []
-        self._starts: dict[str, Pose] = {}
-        per_body: dict[str, int] = {}
-        starts = {s.name for s in self.arena.starts}
-        for prefix, (body_name, count) in groups.items():
-            for i in range(count):
-                agent = f"{prefix}_{i}"
-                k = per_body.get(body_name, 0)
-                per_body[body_name] = k + 1
-                body = _body(body_name)
-                start = agent if agent in starts else f"{body_name}_{k}"
-                index = len(self.possible_agents)
-                if start in starts:
-                    pose: Any = start
-                else:
-                    pose = Pose(self.arena.width / 2, self.arena.height / 2, 0.0)
-                    self._random_start.append(index)
-                handle_pose = pose if isinstance(pose, Pose) else Pose(
-                    self.arena.start(pose).x, self.arena.start(pose).y,
-                    self.arena.start(pose).theta)
-                self._starts[agent] = handle_pose
-                self.world.add_robot(agent, body, pose)
-                self.possible_agents.append(agent)
-                self._bodies.append(body)
-                self._body_names.append(body_name)
-        if not self.possible_agents:
-            raise ValueError("robots: no robots; give e.g. {'pioneer': ('pioneer', 1)}")
+        self._add_robots(groups)
         if end_on_delivery not in ("", "any") and end_on_delivery not in self.possible_agents:
             raise ValueError(f"end_on_delivery: {end_on_delivery!r} is not an agent (agents: "
                              f"{', '.join(self.possible_agents)}); use an agent name, 'any' "
@@ -201,7 +148,6 @@ class ForagingEnv(ParallelEnv):
         self._end_index = (self.possible_agents.index(end_on_delivery)
                            if end_on_delivery not in ("", "any") else -1)
         n = len(self.possible_agents)
-        self._forager = [_is_forager(b) for b in self._bodies]
         block_r = max((math.hypot(*_half_extent(b.shape)) for b in self.arena.blocks),
                       default=0.0)
         self._reach = [(_extent(b) + block_r + 0.05) ** 2 for b in self._bodies]
@@ -212,33 +158,10 @@ class ForagingEnv(ParallelEnv):
                           for f in self._forager]
         self._forager_items = [(i, self.possible_agents[i], m)
                                for i, m in enumerate(self._memories) if m is not None]
-
-        # spaces, built once (the same objects on every call)
-        self._observation_spaces: dict[str, gymnasium.spaces.Dict] = {}
-        self._action_spaces: dict[str, gymnasium.spaces.Space] = {}
-        self._repertoires: list[tuple[str, ...]] = []
-        repertoires = dict(REPERTOIRES) | {k: tuple(v) for k, v in (repertoires or {}).items()}
-        for i, agent in enumerate(self.possible_agents):
-            body = self._bodies[i]
-            spaces = dict(body.observation_space.spaces)
-            if self._forager[i]:
-                spaces["block_in_front"] = gymnasium.spaces.Discrete(2)
-                spaces["since_drop"] = gymnasium.spaces.Box(0.0, np.inf, (1,), np.float32)
-            self._observation_spaces[agent] = gymnasium.spaces.Dict(spaces)
-            names = repertoires.get(self._body_names[i], ())
-            self._repertoires.append(tuple(names))
-            if action_type == "behavior":
-                if not names:
-                    raise ValueError(
-                        f"action_type: 'behavior' needs a repertoire for body "
-                        f"{self._body_names[i]!r} (agent {agent}); give repertoires = "
-                        f"{{{self._body_names[i]!r}: [behavior names]}}")
-                self._action_spaces[agent] = gymnasium.spaces.Discrete(len(names))
-            else:
-                self._action_spaces[agent] = body.action_space
+        self._build_spaces(action_type, repertoires or {})
         self._behaviors: list[list[Behavior]] = []
         if action_type == "behavior":
-            self._behaviors = [[_behavior(name, self.control_period) for name in names]
+            self._behaviors = [[make_behavior(name, self.control_period) for name in names]
                                for names in self._repertoires]
         self._n = n
         self._agent_set = frozenset(self.possible_agents)
@@ -250,6 +173,65 @@ class ForagingEnv(ParallelEnv):
         self._obs: dict[str, dict[str, Any]] = {}
         self._cycles = 0
         self.deliveries: list[int] = [0] * n
+
+    # --- set-up -------------------------------------------------------------------------------
+
+    def _add_robots(self, groups: Mapping[str, RobotRequest]) -> None:
+        """Bodies from the body registry, their roles and repertoires, their start poses."""
+        self.possible_agents: list[str] = []
+        self._bodies: list[Any] = []
+        self._requests: list[RobotRequest] = []
+        self._group_of: list[str] = []
+        for prefix, request in groups.items():
+            for i in range(request.count):
+                agent = f"{prefix}_{i}"
+                self.possible_agents.append(agent)
+                self._bodies.append(request.make_body())
+                self._requests.append(request)
+                self._group_of.append(prefix)
+        if not self.possible_agents:
+            raise ValueError("robots: no robots; give e.g. {'pioneer': ('pioneer', 1)}")
+        self._forager = []
+        for agent, body, request in zip(self.possible_agents, self._bodies, self._requests,
+                                        strict=True):
+            forager = "forager" in request.body_roles(body)
+            if forager:
+                _forager_camera(body, agent)
+            self._forager.append(forager)
+        fixed = allocate_starts(self.arena, self.possible_agents,
+                                [r.body for r in self._requests], self._bodies)
+        self._random_start = [i for i, a in enumerate(self.possible_agents) if a not in fixed]
+        centre = Pose(self.arena.width / 2, self.arena.height / 2, 0.0)
+        self._starts: dict[str, Pose] = {}
+        for agent, body in zip(self.possible_agents, self._bodies, strict=True):
+            pose = fixed.get(agent, centre)  # a random start is drawn at every reset
+            self._starts[agent] = pose
+            self.world.add_robot(agent, body, pose)
+
+    def _build_spaces(self, action_type: str, repertoires: Mapping[str, Sequence[str]]) -> None:
+        """Observation and action spaces, built once (the same objects on every call)."""
+        self._observation_spaces: dict[str, gymnasium.spaces.Dict] = {}
+        self._action_spaces: dict[str, gymnasium.spaces.Space] = {}
+        self._repertoires: list[tuple[str, ...]] = []
+        for i, agent in enumerate(self.possible_agents):
+            body, request, group = self._bodies[i], self._requests[i], self._group_of[i]
+            spaces = dict(body.observation_space.spaces)
+            if self._forager[i]:
+                spaces["block_in_front"] = gymnasium.spaces.Discrete(2)
+                spaces["since_drop"] = gymnasium.spaces.Box(0.0, np.inf, (1,), np.float32)
+            self._observation_spaces[agent] = gymnasium.spaces.Dict(spaces)
+            names = repertoires.get(group, repertoires.get(request.body))
+            names = tuple(names) if names is not None else request.body_repertoire(body)
+            self._repertoires.append(names)
+            if action_type == "behavior":
+                if not names:
+                    raise ValueError(
+                        f"action_type: 'behavior' needs a repertoire for {agent} (body "
+                        f"{request.body!r} offers none); give repertoires = "
+                        f"{{{group!r}: [behavior names]}} or the robot group's repertoire")
+                self._action_spaces[agent] = gymnasium.spaces.Discrete(len(names))
+            else:
+                self._action_spaces[agent] = body.action_space
 
     # --- PettingZoo API -----------------------------------------------------------------------
 
@@ -271,9 +253,13 @@ class ForagingEnv(ParallelEnv):
         ss = np.random.SeedSequence(int(seed))
         scene_ss, behaviors_ss = ss.spawn(2)
         self._rng = np.random.default_rng(scene_ss)
-        poses = {}
-        for i in self._random_start:
-            poses[self.possible_agents[i]] = self._free_pose(placed=poses, live=False)
+        poses: dict[str, Pose] = {}
+        if self._random_start:
+            fixed = {a: p for a, p in self._starts.items()
+                     if self.possible_agents.index(a) not in self._random_start}
+            for i in self._random_start:
+                poses[self.possible_agents[i]] = self._free_pose(placed=fixed | poses,
+                                                                 live=False)
         given = (options or {}).get("poses", {})
         unknown = set(given) - set(self.possible_agents)
         if unknown:

@@ -164,6 +164,7 @@ class SearchingBlock(Behavior):
     name: ClassVar[str] = "searching_block"
     symbol: ClassVar[str] = "S"
     kind: ClassVar[BehaviorKind] = BehaviorKind.TASK
+    observes: ClassVar[tuple[str, ...]] = ("block_in_front", "since_drop", "camera")
 
     #: seconds after a drop before searching resumes (P2 sec. 3)
     delay: float = SEARCH_DELAY
@@ -213,6 +214,7 @@ class Homing(Behavior):
     name: ClassVar[str] = "homing"
     symbol: ClassVar[str] = "H"
     kind: ClassVar[BehaviorKind] = BehaviorKind.TASK
+    observes: ClassVar[tuple[str, ...]] = ("block_in_front", "camera")
 
     #: pushing speed, m/s
     speed: float = 0.25
@@ -310,6 +312,9 @@ class DropBlock(Behavior):
     name: ClassVar[str] = "drop_block"
     symbol: ClassVar[str] = "D"
     kind: ClassVar[BehaviorKind] = BehaviorKind.TASK
+    observes: ClassVar[tuple[str, ...]] = ("block_in_front", "camera")
+    #: dropping the block ends the Homing task (P2 sec. 3): its use is Homing's
+    task: ClassVar[str] = "H"
 
     #: home-cylinder distance (camera, metres) below which the block is dropped
     distance: float = 0.75
@@ -376,6 +381,7 @@ class VelocityControl(Behavior):
     name: ClassVar[str] = "velocity_control"
     symbol: ClassVar[str] = "V"
     kind: ClassVar[BehaviorKind] = BehaviorKind.TASK
+    observes: ClassVar[tuple[str, ...]] = ("block_in_front", "sonar")
 
     #: m/s in free space, the lowest speed near an obstacle, and while pushing a block
     cruise: float = 0.45
@@ -424,6 +430,7 @@ class Avoidance(Behavior):
     name: ClassVar[str] = "avoidance"
     symbol: ClassVar[str] = "A"
     kind: ClassVar[BehaviorKind] = BehaviorKind.MAINTENANCE
+    observes: ClassVar[tuple[str, ...]] = ("block_in_front", "camera", "sonar")
 
     front: float = 0.45
     diagonal: float = 0.35
@@ -533,6 +540,7 @@ class FollowSide(Behavior):
     name: ClassVar[str] = "follow_side"
     symbol: ClassVar[str] = "F"
     kind: ClassVar[BehaviorKind] = BehaviorKind.ALTERNATIVE
+    observes: ClassVar[tuple[str, ...]] = ("block_in_front", "sonar")
 
     duration: float | None = FOLLOW_SIDE_DURATION
     #: metres kept from the wall, and how far a wall may be to be followed
@@ -583,6 +591,7 @@ class Rest(Behavior):
     name: ClassVar[str] = "rest"
     symbol: ClassVar[str] = "R"
     kind: ClassVar[BehaviorKind] = BehaviorKind.ALTERNATIVE
+    observes: ClassVar[tuple[str, ...]] = ("block_in_front", "sonar")
 
     duration: float | None = REST_DURATION
     front: float = 0.45

@@ -35,14 +35,18 @@ Drive every robot yourself (wheel commands, or one behavior per step with
 
 ## Agents
 
-Agents are named `<prefix>_<i>` from the `robots` argument (a mapping prefix ->
-`(body, count)`, in order). Robots take the arena's start poses `<body>_<k>`; robots past those
-start at random free places drawn from the reset seed.
+Agents are named `<prefix>_<i>` from the `robots` argument (a mapping prefix -> robot group,
+in order). Every body comes from the body registry: a third party's body works as the shipped
+ones do. A robot takes the arena's start pose named after it (`mine_0`) if there is one, else
+the next unused `<body>_<k>` (counted over the arena, across groups: two robots never share a
+start pose); robots past those start at random free places drawn from the reset seed. A start
+pose that puts a robot in an obstacle, a block or another robot is an error.
 
 ## Observation space
 
-A `Dict` per agent: the body's sensor readings, plus, for a forager (a body whose `camera`
-reports `block` and `home` — the Pioneer), the robot's internal state variables.
+A `Dict` per agent: the body's sensor readings (attached sensors included), plus, for a
+forager (a robot with the role `"forager"` — the Pioneer's body declares it; its `camera` must
+report `block` and `home`), the robot's internal state variables.
 
 Pioneer:
 
@@ -69,9 +73,10 @@ R1:
 | `"wheels"` (default) | `Box(-v, v, (2,), float32)` | left and right wheel speeds, m/s (clipped; the Pioneer's commands act 0.2 s late, sec. 3) |
 | `"behavior"` | `Discrete(n)` | index into the robot's repertoire; the scene runs that behavior for one control period (stop if it is not applicable or has no output) |
 
-Repertoires (`repertoires` argument to change them): Pioneer `searching_block, homing,
-drop_block, velocity_control, avoidance, follow_side, rest, turn_randomly`; R1 `r1_forward,
-r1_escape`.
+Repertoires come from the robot group (`repertoire`), else the body (`Body.repertoire`);
+the `repertoires` argument overrides them. Pioneer `searching_block, homing, drop_block,
+velocity_control, avoidance, follow_side, rest, turn_randomly`; R1 `r1_forward, r1_escape`.
+A behavior that takes a `period` is given the scene's `control_period`.
 
 ## Rewards
 
@@ -114,8 +119,9 @@ foraging_v0.parallel_env(arena="pen-multi", robots=None, max_cycles=3000, render
 
 * `arena`: a registered arena name (`pen-corners`, `pen-center`, `pen-divided`, `pen-multi`)
   or the path of an arena TOML file; it needs a region of kind `home`.
-* `robots`: `{prefix: (body, count)}` (or `{body: count}`); default
-  `{"pioneer": ("pioneer", 2), "r1": ("r1", 3)}`.
+* `robots`: `{prefix: (body, count)}`, `{body: count}`, or `{prefix: {"body": ..., "count":
+  ..., "params": {...}, "sensors": {...}, "repertoire": [...], "roles": [...]}}` (see
+  `ethogram.scene`); default `{"pioneer": ("pioneer", 2), "r1": ("r1", 3)}`.
 * `max_cycles`: steps before truncation.
 * `render_mode`: `None`, `"rgb_array"` or `"human"`.
 * `control_period`: simulated seconds per step; `substeps`: physics steps per step.
@@ -125,7 +131,7 @@ foraging_v0.parallel_env(arena="pen-multi", robots=None, max_cycles=3000, render
 * `rescue_after`: seconds after which a block wedged against a wall or an obstacle (centre
   within 0.2 m), away from its place, that has not moved 0.3 m is put back (0: never).
 * `end_on_delivery`: `""`, `"any"` or an agent name.
-* `repertoires`: `{body: [behavior names]}` for `action_type="behavior"`.
+* `repertoires`: `{prefix or body: [behavior names]}` for `action_type="behavior"`.
 * `render_width`: frame width in pixels.
 * `block_places`: `[[x, y], ...]` (or `[x, y, theta]`), one per arena block: start places
   overriding the arena's.

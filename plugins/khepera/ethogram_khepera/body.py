@@ -73,6 +73,10 @@ class KheperaBody(DriveBody):
     """
 
     name: ClassVar[str] = "khepera"
+    #: P1's basic behaviors B1..B5 (Table 1), offered as actions with ``action_type="behavior"``
+    repertoire: ClassVar[tuple[str, ...]] = (
+        "khepera_move_forward", "khepera_move_right", "khepera_move_left",
+        "khepera_turn_right", "khepera_turn_left")
 
     radius: float = KHEPERA_RADIUS
     wheel_base: float = KHEPERA_WHEEL_BASE

@@ -75,7 +75,10 @@ gymnasium.make("ethogram/Navigation-v0", arena="khepera-goal", robot="khepera", 
                substeps=4, body_params=None, render_mode=None)
 ```
 
-``robots`` (``{"khepera": 1}``) is accepted as well, for the ethogram runner's convention.
+``robots`` (``{"khepera": 1}``, or a robot group table with body ``params`` and extra
+``sensors``, see :mod:`ethogram.scene`) is accepted as well, for the ethogram runner's
+convention; any registered body works. With ``action_type="behavior"`` the actions are
+``behaviors``, by default the body's repertoire (the Khepera's: B1..B5).
 
 ## Version History
 
@@ -88,10 +91,11 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
+import attrs
 import gymnasium
 import numpy as np
 from ethogram import Pose
-from ethogram.scene import normalise_robots
+from ethogram.scene import RobotRequest, make_behavior, normalise_robots, scene_plugins
 
 __all__ = ["NavigationEnv", "env", "KHEPERA_SIDES", "KHEPERA_BEHAVIORS"]
 
@@ -130,7 +134,6 @@ class NavigationEnv(gymnasium.Env):
                  body_params: Mapping[str, Any] | None = None,
                  range_key: str = "ir", sides: Mapping[str, Sequence[int]] | None = None,
                  robots: Mapping[str, Any] | None = None, render_mode: str | None = None) -> None:
-        from ethogram import get_plugin_manager
         from ethogram_world2d import Arena, World
 
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -144,15 +147,18 @@ class NavigationEnv(gymnasium.Env):
         if max_steps is not None and (not isinstance(max_steps, int) or max_steps < 1):
             raise ValueError(f"max_steps: expected a positive integer or None, got {max_steps!r}")
         self.agent = f"{robot}_0"
+        request = RobotRequest(robot, 1)
         if robots is not None:
-            groups = normalise_robots(robots)
-            if sum(n for _b, n in groups.values()) != 1:
+            groups = {p: r for p, r in normalise_robots(robots).items() if r.count}
+            if sum(r.count for r in groups.values()) != 1:
                 raise ValueError(f"robots: navigation is a single-robot scene, got {robots!r}")
-            prefix, (robot, _n) = next((p, bn) for p, bn in groups.items() if bn[1] == 1)
+            prefix, request = next(iter(groups.items()))
             self.agent = f"{prefix}_0"
-        pm = get_plugin_manager()
+        if body_params:
+            request = attrs.evolve(request, params={**body_params, **request.params})
+        pm = scene_plugins()
         self.arena = Arena.named(arena, pm) if isinstance(arena, str) else arena
-        self.body = pm.registry("body").get(robot)(**dict(body_params or {}))
+        self.body = request.make_body(pm)
         self.render_mode = render_mode
         self.action_type = action_type
         self.max_steps = max_steps
@@ -187,8 +193,12 @@ class NavigationEnv(gymnasium.Env):
             self.action_space = self.body.action_space
             self._behaviors: tuple[Any, ...] = ()
         else:
-            names = tuple(behaviors or KHEPERA_BEHAVIORS)
-            self._behaviors = tuple(pm.registry("behavior").get(n)() for n in names)
+            names = tuple(behaviors or request.body_repertoire(self.body))
+            if not names:
+                raise ValueError(f"action_type: 'behavior' needs behaviors; body "
+                                 f"{request.body!r} offers none (Body.repertoire): give "
+                                 f"behaviors = [names]")
+            self._behaviors = tuple(make_behavior(n, control_period, pm) for n in names)
             self.behavior_names = names
             self.action_space = gymnasium.spaces.Discrete(len(names))
         self._obs: dict[str, Any] = {}

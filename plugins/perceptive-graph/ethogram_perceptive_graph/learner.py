@@ -133,6 +133,13 @@ class PerceptiveGraphLearner(Learner):
 
     # --- Learner protocol ---------------------------------------------------------------------
 
+    def observes(self) -> tuple[str, ...]:
+        """The inputs of every perceptual area (``key`` or ``key[i]``)."""
+        keys = list(self.inputs)
+        for table in self.areas.values():
+            keys += list(table.get("inputs", ()))
+        return tuple(dict.fromkeys(keys))
+
     def bind(self, options: Sequence[str]) -> None:
         super().bind(options)
         for table, label in ((self.areas, "areas"), (self.priorities, "priorities")):

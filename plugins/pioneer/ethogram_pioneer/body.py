@@ -78,6 +78,13 @@ class PioneerBody(DriveBody):
     """
 
     name: ClassVar[str] = "pioneer"
+    #: P2's foraging behaviors (ethogram-foraging), offered as actions with
+    #: ``action_type="behavior"``: the task-behaviors, Avoidance and the alternatives (sec. 3)
+    repertoire: ClassVar[tuple[str, ...]] = (
+        "searching_block", "homing", "drop_block", "velocity_control", "avoidance",
+        "follow_side", "rest", "turn_randomly")
+    #: P2's forager: the foraging scene keeps its block-in-front memory (sec. 3)
+    roles: ClassVar[frozenset[str]] = frozenset({"forager"})
 
     radius: float = math.hypot(0.2, 0.18)
     wheel_base: float = 0.33

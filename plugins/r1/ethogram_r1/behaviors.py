@@ -67,6 +67,7 @@ class R1Escape(Behavior):
     name: ClassVar[str] = "r1_escape"
     symbol: ClassVar[str] = "A"
     kind: ClassVar[BehaviorKind] = BehaviorKind.MAINTENANCE
+    observes: ClassVar[tuple[str, ...]] = ("ir", "floor")
 
     #: IR counts (0..1023) above which something is in front
     ir_threshold: float = 200.0

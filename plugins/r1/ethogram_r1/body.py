@@ -43,6 +43,8 @@ class R1Body(DriveBody):
     """
 
     name: ClassVar[str] = "r1"
+    #: its own behaviors (sec. 4.3), offered as actions with ``action_type="behavior"``
+    repertoire: ClassVar[tuple[str, ...]] = ("r1_forward", "r1_escape")
 
     radius: float = math.hypot(0.15, 0.1)
     wheel_base: float = 0.18

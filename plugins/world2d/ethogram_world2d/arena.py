@@ -249,13 +249,25 @@ class Arena:
             name: a registered arena name, e.g. ``"pen-multi"``; a path to a TOML file also works.
             pm: the plugin manager to look in (default: a fresh one, as the CLI sees them).
         """
-        if name.endswith(".toml") and Path(name).is_file():
-            return cls.from_toml(name)
+        from ethogram.errors import UnknownComponentError
+
+        path = Path(name)
+        if name.endswith(".toml"):
+            if not path.is_file():
+                raise SpecError(None, "arena", f"arena file {name!r} not found (a name ending "
+                                f"in .toml is read as a file)", "check the path; in an "
+                                "experiment spec it is relative to the spec's directory")
+            return cls.from_toml(path)
         if pm is None:
             from ethogram.plugins import get_plugin_manager
 
             pm = get_plugin_manager()
-        return cls.from_toml(pm.arenas.get(name))
+        try:
+            return cls.from_toml(pm.arenas.get(name))
+        except UnknownComponentError as exc:
+            raise UnknownComponentError(
+                "arena", name, exc.installed,
+                hint="it was not tried as a file: an arena file's path ends in .toml") from None
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], file: object = None) -> Arena:

@@ -10,6 +10,7 @@ same attributes with :func:`drive_params` and falls back to the defaults below.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
@@ -111,6 +112,37 @@ class DriveBody(Body):
     camera_class: str = "robot"
     _sensors: dict[str, Sensor] | None = attrs.field(default=None, init=False, repr=False)
 
+    def __attrs_post_init__(self) -> None:
+        self.check()
+
+    def check(self) -> None:
+        """Raise ``ValueError('<field>: ...')`` for a parameter no robot can have.
+
+        Subclasses that redefine a field keep this check (attrs drops a base field's
+        validators when a subclass redefines the field); one with checks of its own calls
+        ``super().check()``.
+        """
+        for field in ("radius", "wheel_base", "max_wheel_speed", "mass"):
+            value = getattr(self, field)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ValueError(f"{field}: must be a positive number, got {value!r}")
+        for field in ("motor_force", "motor_torque", "wheel_noise", "latency", "freeze_rate",
+                      "freeze_duration"):
+            value = getattr(self, field)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"{field}: must be a non-negative number, got {value!r}")
+        color = tuple(self.color)
+        if len(color) != 3 or not all(isinstance(c, int) and not isinstance(c, bool)
+                                      and 0 <= c <= 255 for c in color):
+            raise ValueError(f"color: must be three integers 0..255 (red, green, blue), got "
+                             f"{list(color)!r}")
+        self.color = color
+        reach = max((math.hypot(x, y) for x, y in self.footprint), default=0.0)
+        if reach > self.radius + 1e-9:
+            raise ValueError(f"radius: {self.radius} m is smaller than the footprint, which "
+                             f"reaches {reach:.3f} m from the centre; give radius >= "
+                             f"{reach:.3f} or a smaller footprint")
+
     def make_sensors(self) -> Mapping[str, Sensor]:
         """The mounted sensors, by observation key (called once)."""
         return {}
@@ -119,6 +151,17 @@ class DriveBody(Body):
         if self._sensors is None:
             self._sensors = dict(self.make_sensors())
         return self._sensors
+
+    def attach(self, key: str, sensor: Sensor) -> None:
+        """Mount one more sensor under observation key ``key`` (its placement is its own
+        ``mount`` / ``mounts`` parameter, in this body's frame)."""
+        sensors = self.sensors()
+        if key in sensors:
+            raise ValueError(f"{key}: body {self.name!r} already has a sensor {key!r} "
+                             f"({type(sensors[key]).__name__}); choose another key")
+        if not isinstance(sensor, Sensor):
+            raise ValueError(f"{key}: {sensor!r} is not a Sensor")
+        sensors[key] = sensor
 
     def describe(self) -> dict[str, Any]:
         """Plain data describing the body (for documentation and run metadata)."""
