@@ -249,8 +249,19 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
     assert all(r["nodes"] > 0 and r["best_option"] is not None for r in rows)
     assert summarise(tmp_path / "d-none") == []  # no behavior-history learner there
     written = write_report(config, tmp_path / "d-history", tmp_path / "docs" / "repro",
-                           command="python -m ...", comparison=comparison, link="../repro")
+                           command="python -m ...", comparison=comparison, link="../repro",
+                           variant_dirs={v: tmp_path / f"d-{v}" for v in robots})
     section = (tmp_path / "docs" / "repro" / "d.section").read_text()
+    for heading in ("#### What the trees hold", "#### How the choices were made",
+                    "Seconds per delivery over the whole run", "The same from the switch"):
+        assert heading in section, heading
+    assert "| history vs none |" in section and "95 % t interval" in section
+    from ethogram_behavior_history.reproduce import write_summary
+
+    summary = write_summary(tmp_path, tmp_path / "docs" / "repro").read_text()
+    assert "| P2's claim | P2's figure | ours | reproduced? |" in summary
+    assert "(not in P2) the learner against no alternative behaviors and random choice, (d)" \
+        in summary
     assert "### Configuration (d)" in section and "| random |" in section
     assert "per quarter of the trials |" in section
     assert "#### Across the switch (run trial 3)" in section and "| preferred before |" in section
@@ -270,8 +281,9 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
         write_page(page, tmp_path / "docs" / "repro")
     text = page.read_text()
     assert text.startswith("# Learner\n\nintro\n\n") and text.endswith("\n\nafter\n")
-    assert "old" not in text and text.count("### Configuration (d)") == 1
+    assert "\nold\n" not in text and text.count("### Configuration (d)") == 1
     assert "| config | arena | seeds |" in text and "| (d) | pen-center |" in text
+    assert text.index("#### Summary: P2's claims") < text.index("| config | arena | seeds |")
 
 
 def test_across_the_switch_the_preferred_option_and_node_counts_are_compared():
