@@ -177,6 +177,7 @@ def test_a_learner_that_cannot_serve_is_skipped_with_the_reason(tmp_path, pm):
 def test_compare_ranks_every_learner_and_the_baseline(tmp_path, cli, capsys):
     spec_file = toy.write_specs(tmp_path, trials=4)
     assert cli("compare", spec_file, "--seeds", "0:2", "--metric", "events.bump", "--minimize",
+               "--last", "0.5",
                "--jobs", "2", "--quiet", "--out", tmp_path / "cmp") == 0
     out = capsys.readouterr().out
     assert "decision point walker.pick, 3 learners x 2 seeds, ranked by events.bump" in out
@@ -203,6 +204,8 @@ def test_compare_bad_input_is_one_line(tmp_path, cli, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--metric happiness: not a metric of these runs" in err
     assert not (tmp_path / "c").exists()  # refused before running anything
+    assert cli("compare", spec_file, "--last", "0", "--quiet", "--out", tmp_path / "c") == 2
+    assert "--last 0.0: expected a share of the trials in (0, 1]" in capsys.readouterr().err
     corridor = tmp_path / "corridor.toml"
     walker = tmp_path / "walker.toml"
     walker.write_text(walker.read_text().split("[learners.pick]")[0])

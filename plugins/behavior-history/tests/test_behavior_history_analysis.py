@@ -104,3 +104,17 @@ def test_follow_side_keeps_searching_block_out_of_control_in_the_centre_pen():
     # to the block, whatever it sees
     assert follow["Searching-block in control (% of window)"] == 0.0
     assert {"observe", "rest", "turn_randomly"} <= set(rows)
+
+
+def test_the_alternatives_command_writes_the_section_the_page_includes(tmp_path, capsys):
+    pytest.importorskip("ethogram_foraging")
+    from ethogram_behavior_history import alternatives
+    from ethogram_behavior_history.reproduce import ALTERNATIVES_SUFFIX
+
+    assert alternatives.main(["b", "--seeds", "0", "--trials", "1", "--docs",
+                              str(tmp_path)]) == 0
+    text = (tmp_path / f"b{ALTERNATIVES_SUFFIX}").read_text()
+    assert text == capsys.readouterr().out
+    assert text.startswith("#### What each option does where it is chosen (b)")
+    assert "python -m ethogram_behavior_history.alternatives b --seeds 0 --trials 1" in text
+    assert "| follow_side |" in text
