@@ -14,8 +14,9 @@ Follow-side 10 s, Rest 5 s, Turn-randomly 10 s; Observe is followed for 10 s too
   only while a wall is within its ``range``; Avoidance and Rest subsume it),
 * whether the block came into view during the window, and whether Searching-block had
   control then (a subsuming Follow-side keeps the robot off a block it sees),
-* how long the Searching trial went on after the choice, and the share of the Searching
-  trials in which the option was used that ended with the block found.
+* how long the task trial went on after the choice, and how often it succeeded (Searching: the
+  block found; Homing: the block dropped at home; else the block was lost or the run trial
+  timed out).
 
 It drives the scene and the controllers directly (no run directory) with the runner's
 seeding, so one seed gives one answer; it is a measurement, not a reproduction.
@@ -36,6 +37,8 @@ __all__ = ["WINDOW", "measure", "summarise_activations", "format_table", "findin
 
 #: seconds an option is followed after it is chosen (its preset time; Observe: 10 s)
 WINDOW = {"follow_side": 10.0, "rest": 5.0, "turn_randomly": 10.0, OBSERVE: 10.0}
+#: (task, what follows it) of a task trial that succeeded
+SUCCESS = {("S", "H"), ("H", None)}
 #: metres from two walls within which a robot is "in a corner"
 CORNER = 0.9
 
@@ -113,7 +116,9 @@ def _trial(env: Any, controllers: Mapping[str, Any], seed: int, trial: int, ts: 
             trace = controller.trace
             now = _task(trace.active)
             if now != task[agent]:
-                _close_task(in_task[agent], cycle, found=(task[agent] == "S" and now == "H"))
+                # success: a Searching trial that found the block (Homing follows), a Homing
+                # trial that dropped it at home (no task for the 10 s after a drop)
+                _close_task(in_task[agent], cycle, found=(task[agent], now) in SUCCESS)
                 task[agent] = now
             seen = bool(obs[agent]["camera"][0][0] > 0.5)
             for window in open_[agent]:
@@ -140,9 +145,11 @@ def _trial(env: Any, controllers: Mapping[str, Any], seed: int, trial: int, ts: 
                 done.append(record)
         obs, rew, term, trunc, infos = env.step(actions)
         for agent in live:
+            happened = (infos.get(agent) or {}).get("events", ())
             controllers[agent].feedback(float(rew.get(agent, 0.0)),
-                                        failure="failure" in ((infos.get(agent) or {})
-                                                              .get("events", ())))
+                                        failure="failure" in happened)
+            if "delivered" in happened and agent in in_task and task[agent] == "H":
+                _close_task(in_task[agent], cycle + 1, found=True)
             if (term.get(agent) or trunc.get(agent)) and agent in obs:
                 controllers[agent].conclude(obs[agent])
         cycle += 1
@@ -187,7 +194,7 @@ def summarise_activations(records: Sequence[Mapping[str, Any]], task: str = "S"
             "Searching-block in control (% of window)":
                 100.0 * sum(r["searching"] / r["window"] for r in these) / n,
             "task went on, median s": after[len(after) // 2] / 10.0 if after else math.nan,
-            "task ended with the block found (%)":
+            "task trial succeeded (%)":
                 100.0 * sum(bool(r["found"]) for r in these) / n,
         })
     return rows
