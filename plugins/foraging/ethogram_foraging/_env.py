@@ -72,6 +72,8 @@ class ForagingEnv(ParallelEnv):
 
     metadata = {"name": "foraging_v0", "render_modes": ["human", "rgb_array"],
                 "render_fps": 10, "is_parallelizable": True}
+    #: robot roles this scene gives meaning to (a robot spec's ``[robot] roles``)
+    known_roles = ("forager",)
 
     def __init__(
         self,
