@@ -300,3 +300,27 @@ def test_no_scene_learner_or_runner_module_imports_a_body_plugin():
                  if any(f"import {b}" in p.read_text() or f"from {b}" in p.read_text()
                         for b in bodies)]
     assert offenders == []
+
+
+@pytest.mark.parametrize(("robot", "old", "new", "message"), [
+    ("pioneer-q-learning.toml", '["sonar:min", [0.4, 1.0]]', '["sonr:min", [0.4, 1.0]]',
+     "learners.q: reads observation 'sonr'"),
+    ("pioneer-modular-q.toml", 'goals = ["block_in_front"]', 'goals = ["carrying"]',
+     "reads observation 'carrying'"),
+])
+def test_a_learner_reading_a_key_the_scene_lacks_fails_validate(tmp_path, robot, old, new,
+                                                                 message):
+    import contextlib
+    import io
+
+    from ethogram.cli import main
+
+    source = ROOT / "plugins" / "reinforcement" / "ethogram_reinforcement" / "robots" / robot
+    text = source.read_text()
+    assert old in text
+    spec = _robot(tmp_path, text.replace(old, new), "r.toml")
+    path = _experiment(tmp_path, 'type = "foraging"', str(spec))
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        assert main(["validate", str(path)]) == 2
+    assert message in err.getvalue()

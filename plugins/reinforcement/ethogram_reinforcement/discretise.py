@@ -75,6 +75,11 @@ class Discretiser:
             index = tuple(int(j) for j in _INDEX.findall(match.group("index")))
             self.features.append((key, match.group("name"), index, match.group("reduce"), edges))
 
+    def keys(self) -> tuple[str, ...]:
+        """The observation keys the features read (none for the whole-state and bandit
+        forms, which read ``observation.get(state_key)``)."""
+        return tuple(dict.fromkeys(name for _key, name, _i, _r, _e in self.features))
+
     def __call__(self, observation: Mapping[str, Any]) -> Hashable:
         """The discrete state of ``observation``."""
         if not self.features:

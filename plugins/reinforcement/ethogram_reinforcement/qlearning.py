@@ -114,6 +114,12 @@ class TabularLearner(Learner):
 
     # --- protocol -----------------------------------------------------------------------------
 
+    def observes(self) -> tuple[str, ...]:
+        """The keys the ``state`` features read, and the ``goals`` of learners with goals."""
+        features = Discretiser(self.state, self.state_key).keys()
+        return tuple(dict.fromkeys((*features, *getattr(self, "goals", ()),
+                                    *getattr(self, "goal_rewards", ()))))
+
     def bind(self, options):
         super().bind(options)
         if not self.options:
