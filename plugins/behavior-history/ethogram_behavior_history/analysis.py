@@ -118,7 +118,10 @@ def criterion_shares(learner: BehaviorHistory, task: str) -> dict[str, float]:
     below = counts["UO"] + counts["GOT"]
     trials = len(learner.trial_log(task))
     share = {k: 100.0 * v / len(made) if made else 0.0 for k, v in counts.items()}
-    return {**share, "recommendations": float(len(made)),
+    uo = [c.option for c in made if c.criterion == "UO"]
+    picks = ", ".join(f"{o} {100.0 * uo.count(o) / len(uo):.0f}"
+                      for o in learner.options if uo.count(o)) if uo else "-"
+    return {**share, "recommendations": float(len(made)), "UO picks (%)": picks,
             "default": float(len(choices) - len(made)),
             "per task trial": len(made) / trials if trials else 0.0,
             "GOT when eval<E": 100.0 * counts["GOT"] / below if below else 0.0,
@@ -292,7 +295,8 @@ def choices_section(learners: Learners) -> list[str]:
             c = criterion_shares(learner, task)
             rows.append((seed, agent, _label(task), a["per task trial"],
                          a["per 100 s of the task"], c["per task trial"], c["TM"], c["UO"],
-                         c["GOT"], c["GOT when eval<E"], c["GOT per task trial"], c["depth"]))
+                         c["GOT"], c["GOT when eval<E"], c["GOT per task trial"], c["depth"],
+                         c["UO picks (%)"]))
     return ["#### How the choices were made", "",
             "Alternative behaviors recommended per task trial and per 100 s spent in the task; "
             "recommendations per task trial (the default Observe of new paths left out) and "
@@ -300,11 +304,15 @@ def choices_section(learners: Learners) -> list[str]:
             "E(eval), GOT only when every option was already tried at the node, §2.3); of the "
             "choices made with eval(t) < E(eval), the share that found every option tried "
             "(GOT); GOT choices per task trial; and the mean depth (symbols from the root) of "
-            "the node where choices were made.", "",
+            "the node where choices were made; and which options UO picked (an option "
+            "counts as tried at a node only once a sub-path showing it is stored there: one "
+            "recommended that never got control — Turn-randomly sits below the task-behaviors, "
+            "Follow-side needs a wall — stays untried, and UO offers it again).", "",
             markdown_table(rows, ["seed", "robot", "task", "alternatives per task trial",
                                   "alternatives per 100 s", "recommendations per task trial",
                                   "TM (%)", "UO (%)", "GOT (%)", "GOT when eval<E (%)",
-                                  "GOT per task trial", "depth of choices"]), ""]
+                                  "GOT per task trial", "depth of choices",
+                                  "options UO picked (%)"]), ""]
 
 
 def specialisation_section(learners: Learners) -> list[str]:

@@ -197,8 +197,9 @@ def _got_role(runs: Mapping[str, Learners]) -> list[str] | None:
     top = max(shares, default=0.0)
     verdict = (f"not: at most {top:.2f} GOT choices per Searching trial against P2's "
                f"{P2_GOT_PER_TRIAL:.2f}; eval(t) is mostly >= E(eval) (TM), and when it is "
-               f"not the node rarely has every option tried (choices are made deep in long, "
-               f"unshared paths), so UO answers" if top < P2_GOT_PER_TRIAL / 2 else
+               f"not the node rarely has every option tried — choices are made deep in long, "
+               f"unshared paths, and an option that never got control stays untried — so UO "
+               f"answers (\"How the choices were made\")" if top < P2_GOT_PER_TRIAL / 2 else
                f"partly: up to {top:.2f} GOT choices per Searching trial against P2's "
                f"{P2_GOT_PER_TRIAL:.2f}" if top < P2_GOT_PER_TRIAL else "reproduced")
     return ["GOT choices drive the (b) strategy", "§4.1: Follow-side by GOT in 37 of 50 trials",
