@@ -49,6 +49,10 @@ def _span(values: Sequence[float], fmt: str = "{:.0f}") -> str:
         f"{fmt.format(lo)}–{fmt.format(hi)}"
 
 
+def _ordinal(k: int) -> str:
+    return {1: "1st", 2: "2nd", 3: "3rd"}.get(k, f"{k}th")
+
+
 def _count(options: Sequence[str | None]) -> str:
     counts = Counter(o or "none" for o in options)
     return ", ".join(f"{o} {n}" for o, n in counts.most_common())
@@ -56,6 +60,24 @@ def _count(options: Sequence[str | None]) -> str:
 
 def _per_task(learners: Learners, task: str, fn: Callable[[Any, str], Any]) -> list[Any]:
     return [fn(lr, task) for lr in learners.values() if task in lr.trees]
+
+
+def _trials(runs: Mapping[str, Learners]) -> list[str] | None:
+    """P2's trial counts are run trials; the learner's unit is the task trial."""
+    if not runs:
+        return None
+    parts, ratios = [], []
+    for name, learners in runs.items():
+        shapes = _per_task(learners, "S", tree_shape)
+        these = [s["task trials"] / s["run trials"] for s in shapes if s["run trials"]]
+        ratios += these
+        parts.append(f"({name}) {_span([s['run trials'] for s in shapes])} run, "
+                     f"{_span([s['task trials'] for s in shapes])} Searching trials")
+    return ["Experiments of P2's length", "(a) 60–115, (b) 40–120, (c) ~45, (e) 60–80 trials",
+            "; ".join(parts),
+            f"run trials as P2's; the learner sees {_span(ratios, '{:.1f}')} times as many "
+            f"Searching trials (each lost block starts one), so its trees and tables have had "
+            f"more trials than P2's"]
 
 
 def _alternatives(runs: Mapping[str, Learners]) -> list[str] | None:
@@ -77,8 +99,10 @@ def _alternatives(runs: Mapping[str, Learners]) -> list[str] | None:
         verdict = "reproduced: (a) uses the fewest both per trial and per unit of time"
     elif fewest_trial:
         rank = sorted(per_time, key=per_time.get, reverse=True).index("a") + 1
-        verdict = (f"partly: fewest per trial only because (a)'s trials are short; per 100 s "
-                   f"of Searching (a) ranks {rank} of {len(per_time)} from the most")
+        where = ("the most of the" if rank == 1 else f"the {_ordinal(rank)} most of the")
+        verdict = (f"partly: fewest per trial, but (a)'s trials are the shortest; per 100 s of "
+                   f"Searching (a) uses {where} {len(per_time)} configurations, so the numbers "
+                   f"do not show alternatives kept for when they are needed")
     else:
         verdict = "not: (a) does not use the fewest alternatives"
     return ["Alternative behaviors are used only when needed (a)", "§4.1 (text)", ours, verdict]
@@ -183,24 +207,25 @@ def _switch(runs: Mapping[str, Learners]) -> list[str] | None:
 
 def _got_role(runs: Mapping[str, Learners]) -> list[str] | None:
     """The GOT recommends often ((b): Follow-side by GOT in 37 of 50 stored trials)."""
-    if not runs:
+    if "b" not in runs:
         return None
     parts, shares = [], []
     for name, learners in runs.items():
         c = _per_task(learners, "S", criterion_shares)
         if not c:
             continue
-        shares += [x["GOT per task trial"] for x in c]
+        if name == "b":  # P2's account is of (b)
+            shares += [x["GOT per task trial"] for x in c]
         parts.append(f"({name}) TM {_span([x['TM'] for x in c])} %, UO "
                      f"{_span([x['UO'] for x in c])} %, GOT {_span([x['GOT'] for x in c])} %")
     ours = "Searching recommendations: " + "; ".join(parts)
     top = max(shares, default=0.0)
-    verdict = (f"not: at most {top:.2f} GOT choices per Searching trial against P2's "
+    verdict = (f"not: in (b) at most {top:.2f} GOT choices per Searching trial against P2's "
                f"{P2_GOT_PER_TRIAL:.2f}; eval(t) is mostly >= E(eval) (TM), and when it is "
                f"not the node rarely has every option tried — choices are made deep in long, "
                f"unshared paths, and an option that never got control stays untried — so UO "
                f"answers (\"How the choices were made\")" if top < P2_GOT_PER_TRIAL / 2 else
-               f"partly: up to {top:.2f} GOT choices per Searching trial against P2's "
+               f"partly: in (b) up to {top:.2f} GOT choices per Searching trial against P2's "
                f"{P2_GOT_PER_TRIAL:.2f}" if top < P2_GOT_PER_TRIAL else "reproduced")
     return ["GOT choices drive the (b) strategy", "§4.1: Follow-side by GOT in 37 of 50 trials",
             ours, verdict]
@@ -224,24 +249,31 @@ def _specialise(runs: Mapping[str, Learners]) -> list[str] | None:
 
 def _outcome(dirs: Mapping[str, Mapping[str, Path]]) -> list[list[str]]:
     """Not a P2 claim: the learner against no alternative behaviors and random choice."""
-    from ethogram_behavior_history.reproduce import _metric_rows
+    from ethogram_behavior_history.reproduce import CONFIGURATIONS, _metric_rows
 
     out = []
     for name in ("d", "e"):
         variants = dirs.get(name, {})
         if len(variants) < 3:
             continue
-        result = compare_variants({v: _metric_rows(d) for v, d in variants.items()})
-        summary = result["summary"]
-        ours = ", ".join(f"{v} {m:.0f} s ({lo:.0f}–{hi:.0f})" for v, (m, lo, hi)
-                         in summary.items()) + " per delivery; p: " + ", ".join(
-            f"{a}/{b} {p:.2f}" for (a, b), p in result["p"].items())
-        ranked = sorted(summary, key=lambda v: summary[v][0])
-        apart = [f"{a} vs {b}" for (a, b), p in result["p"].items() if p < 0.05]
+        rows = {v: _metric_rows(d) for v, d in variants.items()}
+        switch = CONFIGURATIONS[name].switch
+        parts, verdicts = [], []
+        for label, first in (("whole run", 0),) + (
+                ((f"from the switch (trial {switch[0]})", switch[0]),) if switch else ()):
+            result = compare_variants(rows, first_trial=first)
+            summary = result["summary"]
+            parts.append(f"{label}: " + ", ".join(
+                f"{v} {m:.0f} s ({lo:.0f}–{hi:.0f})" for v, (m, lo, hi) in summary.items())
+                + " per delivery; p: " + ", ".join(
+                f"{a}/{b} {p:.2f}" for (a, b), p in result["p"].items()))
+            ranked = sorted(summary, key=lambda v: summary[v][0])
+            apart = [f"{a} vs {b}" for (a, b), p in result["p"].items() if p < 0.05]
+            verdicts.append(f"{label}: {' < '.join(ranked)}; significant at 5 %: "
+                            + (", ".join(apart) or "no pair"))
         out.append([f"(not in P2) the learner against no alternative behaviors and random "
-                    f"choice, ({name})", "-", ours,
-                    f"order {' < '.join(ranked)} (s per delivery); significant at 5 %: "
-                    + (", ".join(apart) or "none")])
+                    f"choice, ({name})", "-", "; ".join(parts),
+                    "s per delivery, " + "; ".join(verdicts)])
     return out
 
 
@@ -256,7 +288,7 @@ def summary_rows(out_dir: str | Path) -> list[list[str]]:
     dirs = {n: {v: out / f"{n}-{v}" for v in VARIANTS
                 if (out / f"{n}-{v}" / "metrics.jsonl").is_file()} for n in CONFIGURATIONS}
     rows = [
-        _alternatives(runs), _fig10(runs), _follow_side(runs),
+        _trials(runs), _alternatives(runs), _fig10(runs), _follow_side(runs),
         _strategies(runs, "c", "Searching in (c) learns Turn-randomly, Rest, Follow-side, "
                                "Rest–Rest", "Figs. 7, 8",
                     ["turn_randomly", "rest", "follow_side"]),
