@@ -13,6 +13,10 @@ STAMP  := $(VENV)/.installed
 $(STAMP): pyproject.toml $(wildcard framework/pyproject.toml arenas/pyproject.toml plugins/*/pyproject.toml)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade "pip>=25.1"
+	@# pygame and pygame-ce both write site-packages/pygame/; world2d and mpe2 use pygame-ce, so
+	@# an older environment's pygame goes, and pygame-ce is reinstalled over what it overwrote
+	@if $(PY) -m pip show --quiet pygame >/dev/null 2>&1; then \
+		$(PY) -m pip uninstall --quiet -y pygame pygame-ce; fi
 	$(PY) -m pip install --quiet --group dev $(foreach d,$(DISTS),-e ./$(d))
 	touch $(STAMP)
 
