@@ -109,7 +109,8 @@ def _plugin_bench_modules() -> list[str]:
 def main(argv: Sequence[str] | None = None) -> int:
     import importlib.util  # noqa: F401 - used through importlib.util above
 
-    parser = argparse.ArgumentParser(prog="python -m ethogram.bench", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(
+        allow_abbrev=False, prog="python -m ethogram.bench", description=__doc__.split("\n")[0])
     parser.add_argument("--only", nargs="*", default=None, help="plugin packages to run")
     parser.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")
     args = parser.parse_args(argv)

@@ -8,13 +8,17 @@ keeps its traceback.
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
+import re
+import shutil
 import sys
 from collections.abc import Callable, Sequence
+from typing import NoReturn
 
 from ethogram.errors import UserError
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["main", "build_parser", "COMMANDS", "Parser"]
 
 #: subcommand name -> (help, function adding arguments, function running it)
 COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None],
@@ -79,15 +83,73 @@ def _validate(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
+#: shown under ``ethogram --help``: what a first session looks like
+EXAMPLES = """\
+examples:
+  ethogram plugins                                 what is installed
+  ethogram validate docs/examples/demo.toml        check a spec without running it
+  ethogram run docs/examples/demo.toml --out runs/demo --seeds 0:3
+  ethogram plot runs/demo                          learning curves into runs/demo/figures
+  ethogram replay runs/demo --trial 55 --out runs/demo/trial-55.gif
+  ethogram COMMAND --help                          the options of one command
+"""
+
+
+class Parser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` that never guesses and says what was meant.
+
+    Abbreviated options are off (``--seed`` is not silently ``--seeds``), and a mistake ends
+    the command with the project's one line, ``error: ...``, exit status 2, naming the nearest
+    command or option when there is one.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
+        #: subcommand name -> its parser (filled by :func:`build_parser` on the top parser)
+        self.subcommands: dict[str, Parser] = {}
+
+    def error(self, message: str) -> NoReturn:
+        choice = re.search(r"invalid choice: '([^']*)'", message)
+        if choice and self.prog == "ethogram":
+            message = (f"unknown command {choice.group(1)!r}"
+                       f"{_did_you_mean(choice.group(1), COMMANDS)}; 'ethogram --help' lists "
+                       f"the commands")
+        else:
+            message += f"; '{self.prog} --help' lists what it takes"
+        self.exit(2, f"error: {self.prog}: {message}\n")
+
+    def unrecognized(self, extras: Sequence[str]) -> NoReturn:
+        """Fail on arguments nobody took, suggesting the nearest option of this command."""
+        options = [s for a in self._actions for s in a.option_strings if s.startswith("--")]
+        first = next((e.split("=", 1)[0] for e in extras if e.startswith("-")), None)
+        hint = _did_you_mean(first, options) if first else ""
+        self.error(f"unrecognized arguments: {' '.join(extras)}{hint}")
+
+
+def _did_you_mean(word: str, names) -> str:
+    close = difflib.get_close_matches(word, list(names), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _formatter(prog: str) -> argparse.HelpFormatter:
+    """Examples kept as written; one line per command unless the terminal is very narrow."""
+    width = max(100, shutil.get_terminal_size().columns)
+    return argparse.RawDescriptionHelpFormatter(prog, width=width, max_help_position=14)
+
+
+def build_parser() -> Parser:
     _load_command_modules()
-    parser = argparse.ArgumentParser(
-        prog="ethogram", description="Behavior-based robots: compose, run, learn, compare.")
+    parser = Parser(
+        prog="ethogram", description="Behavior-based robots: compose, run, learn, compare.",
+        epilog=EXAMPLES, formatter_class=_formatter)
     parser.add_argument("--version", action="version", version=f"ethogram {_version()}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands",
+                                parser_class=Parser)
     for name, (help_text, arguments, _run) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         arguments(p)
+        parser.subcommands[name] = p
     return parser
 
 
@@ -114,7 +176,10 @@ def _version() -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extras = parser.parse_known_args(argv)
+    if extras:
+        chosen = parser.subcommands.get(args.command, parser)
+        chosen.unrecognized(extras)
     if args.command is None:
         parser.print_help()
         return 2

@@ -99,7 +99,8 @@ def bench_pen_multi(trials: int = PEN_MULTI_TRIALS, seed: int = 0) -> dict[str, 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Print the benchmarks; exit status 1 if configuration (e) misses its 2-minute budget."""
-    parser = argparse.ArgumentParser(prog="python -m ethogram_behavior_history.bench",
+    parser = argparse.ArgumentParser(
+        allow_abbrev=False, prog="python -m ethogram_behavior_history.bench",
                                      description=__doc__.splitlines()[0])
     parser.add_argument("--only", choices=["learner", "pen-multi"], default=None)
     parser.add_argument("--trials", type=int, default=None,

@@ -523,7 +523,8 @@ def _seeds(text: str) -> list[int]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ethogram_behavior_history.reproduce",
+    parser = argparse.ArgumentParser(
+        allow_abbrev=False, prog="python -m ethogram_behavior_history.reproduce",
                                      description="Reproduce P2 §4 in the foraging pen.")
     parser.add_argument("configs", nargs="+", choices=[*CONFIGURATIONS, "all"],
                         metavar="CONFIG", help="a b c d e e2, or all")

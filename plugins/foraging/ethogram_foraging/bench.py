@@ -143,7 +143,7 @@ def interleaved(fns: dict[str, Callable[[], None]], budget: float, rounds: int =
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Print the three benchmark lines; 0 when both targets are met."""
-    parser = argparse.ArgumentParser(prog="python -m ethogram_foraging.bench",
+    parser = argparse.ArgumentParser(allow_abbrev=False, prog="python -m ethogram_foraging.bench",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--budget", type=float, default=3.0,
                         help="seconds of timing per measured side (default 3)")

@@ -123,7 +123,8 @@ def _per_delivery(rows: list[dict[str, Any]]) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run every configuration, print the tables, write them to ``--out``."""
-    parser = argparse.ArgumentParser(prog="python -m ethogram_foraging.evidence",
+    parser = argparse.ArgumentParser(
+        allow_abbrev=False, prog="python -m ethogram_foraging.evidence",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--minutes", type=float, default=60.0,
                         help="simulated minutes per seed and configuration (default 60)")

@@ -113,7 +113,8 @@ def bench_attempt(seed: int) -> dict[str, float]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ethogram_perceptive_graph.bench")
+    parser = argparse.ArgumentParser(
+        allow_abbrev=False, prog="python -m ethogram_perceptive_graph.bench")
     parser.add_argument("--steps", type=int, default=50_000, help="learning steps to time")
     parser.add_argument("--warmup", type=int, default=100_000,
                         help="untimed learning steps before the second measurement")

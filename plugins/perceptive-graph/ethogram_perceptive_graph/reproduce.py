@@ -356,7 +356,8 @@ def write_report(results: Sequence[Mapping[str, Any]], stages: Sequence[str], ou
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ethogram_perceptive_graph.reproduce",
+    parser = argparse.ArgumentParser(
+        allow_abbrev=False, prog="python -m ethogram_perceptive_graph.reproduce",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--attempts", type=int, default=10, help="learning attempts (seeds)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first attempt")

@@ -178,7 +178,7 @@ def mpe_baseline(budget: float = 1.0, agents: int = 10) -> dict[str, float]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run both benchmarks and print one line each; 0 when every target is met."""
-    parser = argparse.ArgumentParser(prog="python -m ethogram_world2d.bench",
+    parser = argparse.ArgumentParser(allow_abbrev=False, prog="python -m ethogram_world2d.bench",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--budget", type=float, default=2.0,
                         help="seconds of timing per measured side (default 2)")

@@ -26,7 +26,7 @@ def render_arena(name: str, out_dir: Path, width: int = 640, pm=None) -> Path:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ethogram_world2d.gallery")
+    parser = argparse.ArgumentParser(allow_abbrev=False, prog="python -m ethogram_world2d.gallery")
     parser.add_argument("out_dir", type=Path)
     parser.add_argument("names", nargs="*", help="arena names (default: all registered)")
     parser.add_argument("--width", type=int, default=640)

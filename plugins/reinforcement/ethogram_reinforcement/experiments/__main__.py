@@ -10,7 +10,8 @@ DEFAULT_OUT = Path("docs/reproductions/reinforcement")
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ethogram_reinforcement.experiments",
+    parser = argparse.ArgumentParser(
+        allow_abbrev=False, prog="python -m ethogram_reinforcement.experiments",
                                      description="Reproduce the claims of P3 (Rochester).")
     parser.add_argument("experiment", choices=("aliasing", "multigoal", "social", "planning",
                                                "all"))
