@@ -248,16 +248,22 @@ def _plot_args(p: argparse.ArgumentParser) -> None:
                    help="a run, sweep or compare directory")
     p.add_argument("--out", type=Path, metavar="DIR",
                    help="where to write (default RUN_DIR/figures)")
+    p.add_argument("--window", type=int, metavar="N",
+                   help="trials per rolling mean (default a tenth of the trials)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 @command("plot", "draw a run's learning curves and the plugins' figures (PNG)", _plot_args)
 def _plot(args: argparse.Namespace) -> int:
     from ethogram.runner.plot import plot_run
+    from ethogram.runner.progress import Progress
 
     if not args.run_dir.is_dir():
         raise UserError(f"{args.run_dir}: no such directory; give a directory written by "
                         f"'ethogram run', 'sweep' or 'compare'")
-    written = plot_run(args.run_dir, args.out, plugin_manager())
+    with Progress("plot", enabled=False if args.quiet else None, unit="figure") as progress:
+        written = plot_run(args.run_dir, args.out, plugin_manager(),
+                           window=_positive("--window", args.window), progress=progress)
     for path in written:
         print(path)
     return 0
@@ -274,15 +280,19 @@ def _replay_args(p: argparse.ArgumentParser) -> None:
                    help="FILE.gif, FILE.mp4, or FILE.png for one frame")
     p.add_argument("--fps", type=float, metavar="F", help="frames per second (default: real time)")
     p.add_argument("--frame", type=int, metavar="I", help="with .png: which frame (default middle)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 @command("replay", "re-render a recorded trial, with the behavior in control on each robot",
          _replay_args)
 def _replay(args: argparse.Namespace) -> int:
+    from ethogram.runner.progress import Progress
     from ethogram.runner.replay import replay
 
-    out = replay(args.run_dir, args.trial, args.out, seed=args.seed, fps=args.fps,
-                 frame=args.frame, pm=plugin_manager())
+    with Progress(f"replay trial {args.trial}", enabled=False if args.quiet else None,
+                  unit="frame") as progress:
+        out = replay(args.run_dir, args.trial, args.out, seed=args.seed, fps=args.fps,
+                     frame=args.frame, pm=plugin_manager(), progress=progress)
     print(out)
     return 0
 
@@ -306,6 +316,7 @@ def _compare(args: argparse.Namespace) -> int:
     from ethogram.runner.compare import candidates, compare_jobs, find_point
     from ethogram.runner.overrides import apply_overrides
     from ethogram.runner.plot import plot_sweep
+    from ethogram.runner.progress import Progress
     from ethogram.runner.sweep import format_table, gather, summarise, write_csv
 
     pm = plugin_manager()
@@ -353,7 +364,8 @@ def _compare(args: argparse.Namespace) -> int:
     for name, why in sorted(rejected.items()):
         print(f"skipped {name}: cannot serve {group}.{point} ({why})")
     try:
-        figures = plot_sweep(out)
+        with Progress("plot", enabled=False if args.quiet else None, unit="figure") as bar:
+            figures = plot_sweep(out, progress=bar)
     except UserError as exc:
         print(f"no plot: {exc}")
     else:

@@ -1,7 +1,8 @@
-"""The progress bar of ``ethogram run``, ``sweep`` and ``compare``.
+"""The progress bar of ``ethogram run``, ``sweep``, ``compare``, ``plot`` and ``replay``.
 
-It shows trials done out of the total, the simulated-to-wall time factor (how many seconds of
-robot life one second of computing buys) and tqdm's ETA. It writes to stderr and only when
+It shows trials (runs, figures, frames) done out of the total and tqdm's ETA; for simulation,
+also the simulated-to-wall time factor (how many seconds of robot life one second of
+computing buys). It writes to stderr and only when
 stderr is a terminal, so logs and pipes stay clean; ``--quiet`` silences it anyway.
 """
 
@@ -14,12 +15,12 @@ __all__ = ["Progress"]
 
 
 class Progress:
-    """Callable progress reporter: ``progress(done, total, sim_seconds, wall_seconds)``.
+    """Callable progress reporter: ``progress(done, total[, sim_seconds, wall_seconds])``.
 
     Args:
         description: the bar's label (the experiment's name).
         enabled: ``None``: only when stderr is a TTY.
-        unit: what is counted (``"trial"``; sweeps count ``"run"``).
+        unit: what is counted (``"trial"``; sweeps count ``"run"``, replay ``"frame"``).
     """
 
     def __init__(self, description: str, *, enabled: bool | None = None,
@@ -29,7 +30,8 @@ class Progress:
         self.unit = unit
         self._bar: Any = None
 
-    def __call__(self, done: int, total: int, sim: float, wall: float) -> None:
+    def __call__(self, done: int, total: int, sim: float | None = None,
+                 wall: float | None = None) -> None:
         if not self.enabled:
             return
         if self._bar is None:
@@ -38,9 +40,11 @@ class Progress:
             self._bar = tqdm(total=total, initial=done - 1 if done else 0, unit=self.unit,
                              desc=self.description, file=sys.stderr, dynamic_ncols=True,
                              leave=True)
+        self._bar.total = total
         self._bar.n = done
-        factor = sim / wall if wall > 0 else 0.0
-        self._bar.set_postfix_str(f"sim/wall {factor:,.0f}x", refresh=False)
+        if sim is not None and wall is not None:
+            factor = sim / wall if wall > 0 else 0.0
+            self._bar.set_postfix_str(f"sim/wall {factor:,.0f}x", refresh=False)
         self._bar.refresh()
 
     def close(self) -> None:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -43,8 +44,11 @@ def _recorded(run_dir: Path, seed: int) -> list[int]:
 
 
 def render_frames(run_dir: str | Path, trial: int, *, seed: int | None = None,
-                  pm: PluginManager | None = None) -> tuple[list[np.ndarray], float]:
-    """The frames of a recorded trial and the simulated seconds between two frames."""
+                  pm: PluginManager | None = None,
+                  progress: Callable[[int, int], None] | None = None
+                  ) -> tuple[list[np.ndarray], float]:
+    """The frames of a recorded trial and the simulated seconds between two frames
+    (``progress(frames drawn, frames)`` is called as they are drawn)."""
     run_dir = Path(run_dir)
     metadata = rundir.read_metadata(run_dir)
     seeds = metadata["seeds"]
@@ -84,6 +88,8 @@ def render_frames(run_dir: str | Path, trial: int, *, seed: int | None = None,
             raise UserError(f"scene {header['scene']!r}: render_snapshot returned an array of "
                             f"shape {frame.shape}, not an RGB image")
         frames.append(frame.astype(np.uint8, copy=False))
+        if progress is not None and (len(frames) % 10 == 0 or len(frames) == len(lines)):
+            progress(len(frames), len(lines))
     env.close()
     if not frames:
         raise UserError(f"{path}: no snapshot recorded")
@@ -94,8 +100,10 @@ def render_frames(run_dir: str | Path, trial: int, *, seed: int | None = None,
 
 def replay(run_dir: str | Path, trial: int, out: str | Path, *, seed: int | None = None,
            fps: float | None = None, frame: int | None = None,
-           pm: PluginManager | None = None) -> Path:
-    """Write a recorded trial to ``out`` (``.gif``, ``.mp4``, or one ``.png`` frame)."""
+           pm: PluginManager | None = None,
+           progress: Callable[[int, int], None] | None = None) -> Path:
+    """Write a recorded trial to ``out`` (``.gif``, ``.mp4``, or one ``.png`` frame);
+    ``progress(frames drawn, frames)`` is called while drawing."""
     out = Path(out)
     suffix = out.suffix.lower()
     if suffix not in FORMATS:
@@ -111,7 +119,7 @@ def replay(run_dir: str | Path, trial: int, out: str | Path, *, seed: int | None
     if suffix == ".mp4" and not (_has("imageio_ffmpeg") or _has("av")):
         raise UserError("writing .mp4 needs an ffmpeg plugin for imageio, and none is installed; "
                         "pip install imageio-ffmpeg, or write a .gif")
-    frames, seconds = render_frames(run_dir, trial, seed=seed, pm=pm)
+    frames, seconds = render_frames(run_dir, trial, seed=seed, pm=pm, progress=progress)
     if fps is None:
         fps = min(MAX_FPS, 1.0 / seconds) if seconds > 0 else 10.0
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -73,9 +73,26 @@ def _figure(width: float = 6.4, height: float = 3.6):
 
 def _save(fig, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.04 if fig.texts else 0, 1, 1))
     fig.savefig(path)
     return path
+
+
+def _task_trials(ax, logs: Mapping[str, Sequence[Mapping[str, Any]]], task: str) -> None:
+    """Label the x-axis as the task's own trials and say in the figure how they relate to the
+    run's trials: the learner counts a trial per uninterrupted period of a task (README,
+    "Deviations and choices", 2), so a run trial in which the robot lost the block twice
+    holds three trials of the searching task."""
+    name = TASK_NAMES.get(task, task).lower()
+    ax.set_xlabel(f"task trial (one period of the {name} task; a run trial may hold several)")
+    counts = [(len(records), len({r["run_trial"] for r in records}))
+              for records in logs.values() if records]
+    if counts:
+        most = max(counts)
+        ax.figure.text(0.01, 0.01, f"task trials, not run trials: {most[0]} {name} task trials "
+                                   f"in {most[1]} run trials" +
+                       (" (the run with the most)" if len(counts) > 1 else ""),
+                       fontsize="x-small", color="0.35")
 
 
 def _switch_lines(ax, switch: float | Mapping[str, float | None] | None) -> None:
@@ -103,7 +120,7 @@ def plot_nodes(logs: Mapping[str, Sequence[Mapping[str, Any]]], path: str | Path
             ax.plot([r["trial"] for r in records], [r["nodes"] for r in records],
                     label=label, linewidth=1.2)
     _switch_lines(ax, switch)
-    ax.set_xlabel("Trial number")
+    _task_trials(ax, logs, task)
     ax.set_ylabel("Number of nodes")
     ax.set_title(title or f"Number of nodes in the tree - {TASK_NAMES.get(task, task)} Task")
     ax.set_ylim(bottom=0)
@@ -137,7 +154,7 @@ def plot_first_junction(logs: Mapping[str, Sequence[Mapping[str, Any]]], path: s
                     [r["E_i"].get(option, np.nan) for r in records],
                     linestyle=":", linewidth=1, label=f"E_i {option}")
     _switch_lines(ax, switch)
-    ax.set_xlabel("Trial number")
+    _task_trials(ax, logs, task)
     ax.set_ylabel("%")
     ax.set_ylim(0, 100)
     ax.set_title(title or f"E(eval) at the first junction - {TASK_NAMES.get(task, task)} Task")

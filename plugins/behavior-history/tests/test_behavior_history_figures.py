@@ -89,3 +89,19 @@ def test_restored_learner_reports_the_same(run_dir):
     restored = learner_from_state(state, original.options)
     assert report(restored) == report(original)
     assert "(2 observe TM" in report(original)
+
+
+def test_figures_count_task_trials_and_say_so(tmp_path, monkeypatch):
+    import ethogram_behavior_history.figures as figures
+
+    drawn = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: drawn.append(fig) or path)
+    learner = learned(0, 6)
+    logs = {"run": learner.trial_log("S")}
+    run_trials = len({r["run_trial"] for r in logs["run"]})
+    figures.plot_nodes(logs, tmp_path / "n.png", task="S")
+    figures.plot_first_junction(logs, tmp_path / "j.png", task="S")
+    for fig in drawn:
+        assert fig.axes[0].get_xlabel().startswith("task trial (one period of the searching")
+        note = " ".join(t.get_text() for t in fig.texts)
+        assert f"{len(logs['run'])} searching task trials in {run_trials} run trials" in note
