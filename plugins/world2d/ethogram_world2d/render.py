@@ -9,6 +9,14 @@ no cost in code; pygame is therefore a dependency, but nothing here touches a di
 The static layout (floor, regions, walls, obstacles, landmarks) is drawn once per renderer;
 a frame blits it and draws blocks, robots (with a heading tick, red outline while touching
 something), optional sensor rays and labels on top.
+
+A robot's colour is its body's ``color`` (a body or robot-spec parameter). Robots are told
+apart by group (the agent prefix, ``pioneer`` of ``pioneer_0``): when a group's colour is
+already another group's — two groups of the same body, say — it takes the next colour of
+:data:`PALETTE` instead. A label names the robot and what it is doing (``pioneer_0: search``)
+in a light box outlined in the robot's colour, so it reads on any floor, and the box is kept
+inside the frame (a robot at the right or top wall keeps its whole label);
+:attr:`Renderer.label_boxes` says where each label went.
 """
 
 from __future__ import annotations
@@ -26,7 +34,31 @@ import pygame  # noqa: E402
 if TYPE_CHECKING:
     from ethogram_world2d.world import World
 
-__all__ = ["Renderer", "show", "close", "save_png"]
+__all__ = ["Renderer", "show", "close", "save_png", "group_colours", "PALETTE"]
+
+
+def group_of(agent: str) -> str:
+    """The group (agent prefix) of ``agent``: ``r1`` of ``r1_2``."""
+    head, sep, tail = agent.rpartition("_")
+    return head if sep and tail.isdigit() else agent
+
+
+def group_colours(robots: Mapping[str, tuple[int, int, int]]) -> dict[str, tuple[int, ...]]:
+    """Each robot's drawing colour: its own, unless an earlier group already has that colour
+    (then the group's next free :data:`PALETTE` colour, for every robot of the group)."""
+    taken: dict[tuple[int, ...], str] = {}
+    by_group: dict[str, tuple[int, ...]] = {}
+    out = {}
+    for agent, colour in robots.items():
+        group = group_of(agent)
+        if group not in by_group:
+            colour = tuple(int(c) for c in colour)
+            if colour in taken:
+                colour = next((c for c in PALETTE if c not in taken), colour)
+            taken[colour] = group
+            by_group[group] = colour
+        out[agent] = by_group[group]
+    return out
 
 _MARGIN = 0.1  # metres of border around the arena (walls are drawn in it)
 _WALL = (90, 70, 50)
@@ -34,6 +66,10 @@ _BORDER = (50, 50, 50)
 _TEXT = (20, 20, 20)
 _RAY = (255, 60, 60)
 _TOUCH = (220, 30, 30)
+_LABEL_BOX = (250, 250, 245)
+#: colours for groups whose body colour another group already has (tab10, without grey)
+PALETTE = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
+           (140, 86, 75), (227, 119, 194), (188, 189, 34), (23, 190, 207))
 
 
 class Renderer:
@@ -50,6 +86,17 @@ class Renderer:
             pygame.font.init()
         self.font = pygame.font.Font(None, max(12, int(self.size[0] / 32)))
         self.small = pygame.font.Font(None, max(10, int(self.size[0] / 45)))
+        #: where each robot's label was drawn in the last frame (pixels, inside the frame)
+        self.label_boxes: dict[str, pygame.Rect] = {}
+        self._colours: dict[str, tuple[int, ...]] | None = None
+
+    def colours(self) -> dict[str, tuple[int, ...]]:
+        """Each robot's colour, groups told apart (see :func:`group_colours`)."""
+        robots = self.world._robot_list()
+        if self._colours is None or len(self._colours) != len(robots):
+            self._colours = group_colours(
+                {name: r.params.color for name, r in zip(self.world.robots, robots)})
+        return self._colours
 
     def px(self, x: float, y: float) -> tuple[float, float]:
         """Pixel coordinates of an arena point."""
@@ -111,6 +158,8 @@ class Renderer:
         if rays and snapshot.get("step") == world.steps:
             self._rays(surf)
         touching = snapshot.get("touching", {})
+        colours = self.colours()
+        self.label_boxes = {}
         for i, name in enumerate(world.robots):
             pose = snapshot["robots"].get(name)
             if pose is None:
@@ -124,25 +173,36 @@ class Renderer:
                 pygame.draw.polygon(surf, outline, pts)
             if p.footprint:
                 pts = [self.px(x + c * a - s * b, y + s * a + c * b) for a, b in p.footprint]
-                pygame.draw.polygon(surf, p.color, pts)
+                pygame.draw.polygon(surf, colours[name], pts)
                 pygame.draw.polygon(surf, outline, pts, 2)
             else:
-                pygame.draw.circle(surf, p.color, self.px(x, y), max(2.0, p.radius * self.scale))
+                pygame.draw.circle(surf, colours[name], self.px(x, y),
+                                   max(2.0, p.radius * self.scale))
                 pygame.draw.circle(surf, outline, self.px(x, y),
                                    max(2.0, p.radius * self.scale), 2)
             tip = self.px(x + p.radius * math.cos(th), y + p.radius * math.sin(th))
             pygame.draw.line(surf, (255, 255, 255), self.px(x, y), tip, 2)
             text = (labels or {}).get(name)
             if text:
-                img = self.font.render(str(text), True, _TEXT)
-                tx, ty = self.px(x + p.radius, y + p.radius)
-                # kept inside the picture: a robot at the right or top wall keeps its label
-                tx = min(tx + 2, surf.get_width() - img.get_width())
-                ty = max(ty - img.get_height(), 0)
-                surf.blit(img, (tx, ty))
+                self._label(surf, name, f"{name}: {text}", self.px(x + p.radius, y + p.radius),
+                            colours[name])
         stamp = self.font.render(f"t = {snapshot.get('time', 0.0):.1f} s", True, (230, 230, 230))
         surf.blit(stamp, (4, 2))
         return np.ascontiguousarray(pygame.surfarray.array3d(surf).transpose(1, 0, 2))
+
+    def _label(self, surf: pygame.Surface, name: str, text: str, at: tuple[float, float],
+               colour: tuple[int, ...]) -> None:
+        """``text`` in a light box outlined in ``colour``, up and right of ``at``, inside the
+        frame (shifted left / down at the right / top edge)."""
+        img = self.font.render(text, True, _TEXT)
+        pad = 3
+        box = pygame.Rect(0, 0, img.get_width() + 2 * pad, img.get_height() + 2 * pad)
+        box.bottomleft = (int(at[0]) + 2, int(at[1]))
+        box.clamp_ip(surf.get_rect())
+        pygame.draw.rect(surf, _LABEL_BOX, box)
+        pygame.draw.rect(surf, colour, box, 2)
+        surf.blit(img, (box.x + pad, box.y + pad))
+        self.label_boxes[name] = box
 
     def _rays(self, surf: pygame.Surface) -> None:
         from ethogram_world2d.raycast import batched_sweep
