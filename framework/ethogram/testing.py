@@ -37,6 +37,7 @@ __all__ = [
     "check_body",
     "check_plain_data",
     "check_registered",
+    "check_scene",
     "build_default",
 ]
 
@@ -291,6 +292,7 @@ def check_registered(pm: Any, kind: str, name: str) -> None:
     elif kind == "scene":
         if not callable(component):
             raise ConformanceError(f"scene {name}: not callable")
+        check_scene(component, name)
     else:
         raise ValueError(f"unknown kind {kind!r}")
 
@@ -306,3 +308,134 @@ class _Dummy(Behavior):
 
 def _dummy_behaviors() -> dict[str, Behavior]:
     return {n: _Dummy() for n in ("a", "b", "c")}
+
+
+# --- scenes -----------------------------------------------------------------------------------
+
+
+def check_scene(factory: Callable[..., Any], name: str = "scene", *,
+                kwargs: Mapping[str, Any] | None = None, seed: int = 0,
+                cycles: int = 40) -> None:
+    """The Gymnasium or PettingZoo API checker, then ethogram's scene conventions.
+
+    A ParallelEnv (it has ``possible_agents``) goes through
+    ``pettingzoo.test.parallel_api_test``, a Gymnasium Env through
+    ``gymnasium.utils.env_checker.check_env``. Then, on a fresh scene reset with ``seed`` and
+    stepped ``cycles`` times with actions sampled from seeded action spaces: the same seed
+    gives the same observations; ``infos[agent]["events"]``, when present, is a tuple of
+    names; ``snapshot()``, when the scene has it, is plain data that survives JSON, and
+    ``render_snapshot(snapshot)`` gives an ``H x W x 3`` uint8 frame — the frame ``render()``
+    gave at that moment, in ``rgb_array`` mode. See :mod:`ethogram.scene`.
+
+    Args:
+        factory: the registered scene factory.
+        name: its registered name (for messages).
+        kwargs: factory arguments (default: the factory's ``conformance_params()`` if it has
+            one, else none).
+        seed: the reset seed.
+        cycles: steps of the convention checks (and of PettingZoo's checker).
+    """
+    if kwargs is None:
+        params = getattr(factory, "conformance_params", None)
+        kwargs = params() if callable(params) else {}
+
+    def make(**extra: Any) -> Any:
+        try:
+            return factory(**{**kwargs, **extra})
+        except Exception as exc:  # the check reports any failure to build as a broken rule
+            raise ConformanceError(f"scene {name}: the factory failed with {kwargs or 'no'} "
+                                   f"arguments: {exc!r}") from exc
+
+    env = make()
+    parallel = hasattr(env, "possible_agents")
+    if parallel:
+        try:
+            from pettingzoo.test import parallel_api_test
+        except ImportError:
+            raise ConformanceError(f"scene {name}: a ParallelEnv is checked with PettingZoo's "
+                                   f"parallel_api_test; pip install pettingzoo") from None
+        _checker(name, "pettingzoo parallel_api_test", parallel_api_test, env, num_cycles=cycles)
+    else:
+        from gymnasium.utils.env_checker import check_env
+
+        _checker(name, "gymnasium check_env", check_env, env, skip_render_check=True)
+    env.close()
+    runs = [_drive_scene(make, name, parallel, seed, cycles) for _ in range(2)]
+    if _normalise(runs[0][0]) != _normalise(runs[1][0]):
+        raise ConformanceError(f"scene {name}: two resets with seed {seed} and the same actions "
+                               f"gave different observations (seed only through reset(seed=))")
+    try:
+        rendering = make(render_mode="rgb_array")
+    except ConformanceError:
+        rendering = None  # a scene without rendering: the snapshot checks need it
+    if rendering is not None and hasattr(rendering, "snapshot"):
+        _check_snapshots(rendering, name, parallel, seed)
+
+
+def _checker(name: str, what: str, check: Callable[..., Any], env: Any, **kw: Any) -> None:
+    try:
+        check(env, **kw)
+    except Exception as exc:  # the checkers raise AssertionError and others
+        raise ConformanceError(f"scene {name}: {what} failed: {exc!r}") from exc
+
+
+def _sample(env: Any, parallel: bool, rng: np.random.Generator) -> Any:
+    if not parallel:
+        space = env.action_space
+        space.seed(int(rng.integers(2**31)))
+        return space.sample()
+    actions = {}
+    for agent in env.agents:
+        space = env.action_space(agent)
+        space.seed(int(rng.integers(2**31)))
+        actions[agent] = space.sample()
+    return actions
+
+
+def _drive_scene(make: Callable[..., Any], name: str, parallel: bool, seed: int,
+                 cycles: int) -> tuple[list[Any], list[Any]]:
+    """Observations and infos of ``cycles`` seeded random steps (stops when the episode does)."""
+    env = make()
+    rng = np.random.default_rng(seed)
+    obs, info = env.reset(seed=seed)
+    seen, infos = [obs], [info]
+    for _ in range(cycles):
+        if parallel and not env.agents:
+            break
+        obs, _r, term, trunc, info = env.step(_sample(env, parallel, rng))
+        seen.append(obs)
+        infos.append(info)
+        for agent, agent_info in (info.items() if parallel else [(None, info)]):
+            events = agent_info.get("events", ()) if isinstance(agent_info, Mapping) else ()
+            if not (isinstance(events, tuple) and all(isinstance(e, str) for e in events)):
+                raise ConformanceError(f"scene {name}: infos[{agent!r}]['events'] must be a "
+                                       f"tuple of event names, got {events!r}")
+        if not parallel and (term or trunc):
+            break
+    env.close()
+    return seen, infos
+
+
+def _check_snapshots(env: Any, name: str, parallel: bool, seed: int) -> None:
+    if not hasattr(env, "render_snapshot"):
+        raise ConformanceError(f"scene {name}: it has snapshot() but no render_snapshot(); "
+                               f"replay needs both")
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    for step in range(3):
+        snapshot = env.snapshot()
+        check_plain_data(snapshot, f"scene {name}: snapshot()")
+        if json.loads(json.dumps(snapshot)) != _normalise(snapshot):
+            raise ConformanceError(f"scene {name}: snapshot() does not survive JSON")
+        now = np.asarray(env.render())
+        frame = np.asarray(env.render_snapshot(json.loads(json.dumps(snapshot))))
+        if frame.ndim != 3 or frame.shape[2] != 3 or frame.dtype != np.uint8:
+            raise ConformanceError(f"scene {name}: render_snapshot() must return an H x W x 3 "
+                                   f"uint8 frame, got {frame.dtype} {frame.shape}")
+        if now.shape != frame.shape or not np.array_equal(now, frame):
+            raise ConformanceError(f"scene {name}: render_snapshot(snapshot()) differs from "
+                                   f"render() at step {step}")
+        if parallel and not env.agents:
+            break
+        env.step(_sample(env, parallel, rng))
+    env.close()
