@@ -83,6 +83,17 @@ def ethogram_register_robots(registry: Registry) -> None:
     """Add robot specs: paths of robot TOML files (``registry.add(path, name="r1-wanderer")``)."""
 
 
+@hookspec
+def ethogram_register_loggers(registry: Registry) -> None:
+    """Add loggers: classes whose keyword parameters are the options of ``[log.<name>]``
+    (``registry.add(TensorBoardLogger, name="tensorboard")``).
+
+    Registering only declares the name and options, so that ``validate`` checks a spec's
+    ``[log]`` table; the plugin writes through the run-time hooks below, for runs whose
+    ``run["log"]`` names it (see :mod:`ethogram.runner.logs`).
+    """
+
+
 # --- run time ---------------------------------------------------------------------------------
 
 

@@ -59,6 +59,7 @@ _PLURAL = {
     "scene": "scenes",
     "arena": "arenas",
     "robot": "robots",
+    "logger": "loggers",
 }
 
 
@@ -107,6 +108,8 @@ def _check_component(kind: str):
             return None
         if kind == "scene":
             return None if callable(component) else f"expected a callable factory, got {component!r}"
+        if kind == "logger":
+            return None if isinstance(component, type) else f"expected a class, got {component!r}"
         if not isinstance(component, Path):
             return f"expected a pathlib.Path of a TOML file, got {component!r}"
         return None

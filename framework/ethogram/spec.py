@@ -76,7 +76,7 @@ __all__ = [
 
 ROBOT_KEYS = ("robot", "body", "sensors", "behaviors", "arbiter", "learners")
 ROBOT_TABLE_KEYS = ("name", "description", "control_period", "roles", "repertoire")
-EXPERIMENT_KEYS = ("experiment", "scene", "robots", "schedule", "record")
+EXPERIMENT_KEYS = ("experiment", "scene", "robots", "schedule", "record", "log")
 
 
 def load_toml(path: str | Path) -> dict[str, Any]:
@@ -391,6 +391,8 @@ class ExperimentSpec:
     max_cycles: int | None = None
     schedule: tuple[Mapping[str, Any], ...] = ()
     record: Mapping[str, Any] = attrs.field(factory=dict)
+    #: the ``[log]`` table as written (checked by :func:`ethogram.runner.logs.parse_log`)
+    log: Mapping[str, Any] = attrs.field(factory=dict)
     raw: Mapping[str, Any] = attrs.field(factory=dict)
     file: str | None = None
 
@@ -443,11 +445,12 @@ class ExperimentSpec:
             raise SpecError(file, "schedule", "expected an array of tables",
                             "write each change as [[schedule]] with trial = N and what changes")
         record = _table(data, "record", file)
+        log = _table(data, "log", file)
         return cls(
             name=str(exp.get("name", Path(str(file)).stem if file else "experiment")),
             scene=scene, robots=robots, trials=trials, seeds=tuple(seeds),
             max_cycles=max_cycles, schedule=tuple(dict(s) for s in schedule), record=record,
-            raw=dict(data), file=None if file is None else str(file),
+            log=log, raw=dict(data), file=None if file is None else str(file),
         )
 
     def validate(self, pm: PluginManager) -> None:

@@ -38,6 +38,7 @@ __all__ = [
     "check_plain_data",
     "check_registered",
     "check_scene",
+    "check_logger",
     "build_default",
 ]
 
@@ -286,6 +287,8 @@ def check_registered(pm: Any, kind: str, name: str) -> None:
         else:
             arbiter, behaviors, observations = build_default(component), _dummy_behaviors(), [{}]
         check_arbiter(arbiter, behaviors, observations)
+    elif kind == "logger":
+        check_logger(component, name)
     elif kind in ("arena", "robot"):
         if not component.is_file():
             raise ConformanceError(f"{kind} {name}: {component} is not a file")
@@ -295,6 +298,22 @@ def check_registered(pm: Any, kind: str, name: str) -> None:
         check_scene(component, name)
     else:
         raise ValueError(f"unknown kind {kind!r}")
+
+
+def check_logger(cls: type, name: str = "logger") -> None:
+    """A logger class: every option has a plain-data default (a bare ``--log NAME`` works),
+    and building it with those defaults touches nothing (it may not open files before the
+    run starts)."""
+    from ethogram.params import parameters
+
+    for option, p in parameters(cls).items():
+        if option == "**":
+            raise ConformanceError(f"logger {name}: options must be named, not **kwargs")
+        if p.required:
+            raise ConformanceError(f"logger {name}: option {option!r} needs a default, so "
+                                   f"that --log {name} works without a [log.{name}] table")
+        check_plain_data(p.default, f"logger {name}: default of {option!r}")
+    build_default(cls)
 
 
 class _Dummy(Behavior):

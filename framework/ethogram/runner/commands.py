@@ -120,6 +120,9 @@ def _run_args(p: argparse.ArgumentParser) -> None:
     _common(p)
     p.add_argument("--resume", action="store_true",
                    help="continue the interrupted run in --out (no trial lost or run twice)")
+    p.add_argument("--log", action="append", metavar="NAME", default=[],
+                   help="also send every trial's metrics to this logger, e.g. tensorboard "
+                        "(repeatable; 'ethogram plugins' lists the installed ones)")
 
 
 def _single_sets(args: argparse.Namespace, name: str) -> dict[str, Any]:
@@ -150,7 +153,7 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError("--resume needs --out DIR: the directory of the run to continue")
     out = args.out or _default_out("", spec.name)
     runner = Runner(spec, pm, out, seeds=args.seeds, trials=_positive("--trials", args.trials),
-                    overrides=overrides)
+                    overrides=overrides, log=args.log)
     with Progress(spec.name, enabled=False if args.quiet else None) as progress:
         runner.progress = progress
         result = runner.run(resume=args.resume)

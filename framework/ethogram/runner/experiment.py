@@ -33,6 +33,7 @@ from ethogram.controller import Controller
 from ethogram.errors import SpecError, UserError
 from ethogram.params import parameters
 from ethogram.runner import rundir
+from ethogram.runner.logs import parse_log
 from ethogram.runner.metadata import build_metadata
 from ethogram.runner.schedule import (
     Conditions,
@@ -130,12 +131,14 @@ class Runner:
         trials: override the spec's number of trials.
         overrides: the ``--set`` overrides applied to ``spec`` (recorded in the metadata).
         progress: called after every trial with ``(done, total, sim_seconds, wall_seconds)``.
+        log: logger names to use besides those of the spec's ``[log] to`` (``--log``).
     """
 
     def __init__(self, spec: ExperimentSpec, pm: PluginManager, run_dir: str | Path, *,
                  seeds: Sequence[int] | None = None, trials: int | None = None,
                  overrides: Mapping[str, Any] | None = None,
-                 progress: Callable[[int, int, float, float], None] | None = None) -> None:
+                 progress: Callable[[int, int, float, float], None] | None = None,
+                 log: Sequence[str] = ()) -> None:
         if trials is not None:
             if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
                 raise UserError(f"--trials: expected a positive integer, got {trials!r}")
@@ -161,6 +164,9 @@ class Runner:
         self.progress = progress
         self.metadata = build_metadata(spec, pm, self.schedule, self.record, list(spec.seeds),
                                        spec.trials, overrides or {})
+        # which loggers see the run (see ethogram.runner.logs); not a condition of the results,
+        # so a resumed run may log elsewhere
+        self.metadata["log"] = parse_log(spec.log, pm, extra=log, file=spec.file)
 
     # --- before the first trial ---------------------------------------------------------------
 
@@ -246,7 +252,7 @@ class Runner:
             stored = json.loads((d / rundir.METADATA).read_text(encoding="utf-8"))
             mine = json.loads(meta_text)
             for key in sorted(set(stored) | set(mine)):
-                if key != "spec_file" and stored.get(key) != mine.get(key):
+                if key not in ("spec_file", "log") and stored.get(key) != mine.get(key):
                     raise UserError(f"--resume: {d} was made with a different {key!r} than "
                                     f"this command gives; resume with the same spec, --seeds, "
                                     f"--trials and --set, or start a new run with another --out")
