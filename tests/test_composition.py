@@ -324,3 +324,29 @@ def test_a_learner_reading_a_key_the_scene_lacks_fails_validate(tmp_path, robot,
     with contextlib.redirect_stderr(err):
         assert main(["validate", str(path)]) == 2
     assert message in err.getvalue()
+
+
+def test_a_behavior_loses_control_when_a_higher_layer_takes_it():
+    @attrs.define
+    class Bump(Behavior):
+        name: ClassVar[str] = "bump"
+        symbol: ClassVar[str] = "U"
+        kind: ClassVar[BehaviorKind] = BehaviorKind.MAINTENANCE
+
+        def applicable(self, observation):
+            return bool(observation.get("bump"))
+
+        def command(self, observation):
+            return Command(-0.1, -0.1)
+
+    @attrs.define
+    class Cruise(Logger):
+        kind: ClassVar[BehaviorKind] = BehaviorKind.TASK
+
+    cruise = Cruise()
+    controller = Controller({"bump": Bump(), "cruise": cruise},
+                            Subsumption(layers=["bump", "cruise"]), control_period=0.1)
+    controller.reset(0)
+    for bump in (0, 0, 1, 1, 0):
+        controller.act({"bump": bump})
+    assert cruise.log == ["gain", "lose", "gain"]
