@@ -7,8 +7,9 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 DISTS  := framework $(sort $(dir $(wildcard arenas/pyproject.toml plugins/*/pyproject.toml)))
 STAMP  := $(VENV)/.installed
+RL     := $(VENV)/.installed-rl
 
-.PHONY: setup test demo bench docs clean
+.PHONY: setup setup-rl test demo bench docs clean
 
 $(STAMP): pyproject.toml $(wildcard framework/pyproject.toml arenas/pyproject.toml plugins/*/pyproject.toml)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -18,7 +19,22 @@ $(STAMP): pyproject.toml $(wildcard framework/pyproject.toml arenas/pyproject.to
 
 setup: $(STAMP)
 
-test: setup
+# The RL libraries (torch, Stable-Baselines3, SuperSuit, Ray RLlib): `make test` and `make
+# bench` run the examples of docs/rl.md and the learning benchmark; `make demo` needs none.
+# torch: PyTorch's CPU wheels where that index is reachable, else a wheel pip already has
+# locally (its find-links), else the default wheel (which brings CUDA libraries).
+TORCH_CPU := https://download.pytorch.org/whl/cpu
+
+$(RL): $(STAMP)
+	$(PY) -m pip install --quiet --retries 0 --timeout 15 --index-url $(TORCH_CPU) "torch>=2.2" 2>/dev/null \
+	  || $(PY) -m pip install --quiet --no-index "torch>=2.2" 2>/dev/null \
+	  || $(PY) -m pip install --quiet "torch>=2.2"
+	$(PY) -m pip install --quiet --group rl
+	touch $(RL)
+
+setup-rl: $(RL)
+
+test: setup-rl
 	$(PY) -m pytest -q
 
 DEMO := runs/demo
@@ -33,8 +49,12 @@ demo: setup
 	@echo "video:  $(DEMO)/trial-55.gif (a delivery; behavior in control on each robot)"
 	@echo "learned trees and choice trace: $(DEMO)/figures/behavior-history-report.txt"
 
-bench: setup
+# RL_MINUTES: wall-clock minutes of PPO training per run of the learning benchmark
+RL_MINUTES ?= 30
+
+bench: setup-rl
 	$(PY) -m ethogram.bench
+	$(PY) docs/examples/rl_benchmark.py --minutes $(RL_MINUTES)
 
 docs: setup
 	$(VENV)/bin/mkdocs build --strict

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from ethogram.copyable import KeepsState
 from ethogram.types import Command, Decision
 
 if TYPE_CHECKING:
@@ -23,7 +24,7 @@ if TYPE_CHECKING:
 __all__ = ["Arbiter"]
 
 
-class Arbiter(abc.ABC):
+class Arbiter(KeepsState, abc.ABC):
     """Base class of every arbiter.
 
     Class attributes a subclass sets:

@@ -18,12 +18,13 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ethogram.copyable import KeepsState
 from ethogram.types import BehaviorKind, Command
 
 __all__ = ["Behavior", "always_applicable"]
 
 
-class Behavior(abc.ABC):
+class Behavior(KeepsState, abc.ABC):
     """Base class of every behavior.
 
     Class attributes a subclass sets:

@@ -13,12 +13,13 @@ from typing import ClassVar
 import gymnasium
 import numpy as np
 
+from ethogram.copyable import KeepsState
 from ethogram.sensor import Sensor
 
 __all__ = ["Body"]
 
 
-class Body(abc.ABC):
+class Body(KeepsState, abc.ABC):
     """Base class of every robot body (differential drive).
 
     Class attributes a subclass sets:

@@ -19,12 +19,13 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ethogram.copyable import KeepsState
 from ethogram.types import TraceEntry
 
 __all__ = ["Learner"]
 
 
-class Learner(abc.ABC):
+class Learner(KeepsState, abc.ABC):
     """Base class of every learner.
 
     Class attributes a subclass sets:

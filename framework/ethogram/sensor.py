@@ -14,10 +14,12 @@ from typing import Any, ClassVar
 import gymnasium
 import numpy as np
 
+from ethogram.copyable import KeepsState
+
 __all__ = ["Sensor"]
 
 
-class Sensor(abc.ABC):
+class Sensor(KeepsState, abc.ABC):
     """Base class of every sensor model.
 
     Class attributes a subclass sets:

@@ -13,8 +13,10 @@ Components are built with their defaults, so a component with required parameter
 
 from __future__ import annotations
 
+import copy
 import json
 import math
+import pickle
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -36,6 +38,8 @@ __all__ = [
     "check_learner",
     "check_body",
     "check_plain_data",
+    "check_copyable",
+    "check_scene",
     "check_registered",
     "build_default",
 ]
@@ -266,31 +270,265 @@ def _walk(value: Any):
             yield from _walk(v)
 
 
+# --- pickle and deepcopy ----------------------------------------------------------------------
+#
+# Vector envs (SuperSuit's concat_vec_envs, Gymnasium's AsyncVectorEnv) and Ray send scenes and
+# the components inside them to other processes by pickling them, and deep-copy them. Both go
+# through ``__reduce_ex__``; an attrs class with slots (the default of ``attrs.define``) pickles
+# only its declared fields, so state a set-up method puts on the instance beyond them (into the
+# ``__dict__`` a non-slotted base class gives it) silently disappears. The checks compare the
+# whole object graph of the copy with the original's, and then let both run on.
+
+_SKIP_TYPES = (type, type(math), type(len), type(check_plain_data))
+
+
+def _attributes(obj: Any) -> dict[str, Any] | None:
+    """An object's attributes (``__dict__`` and set slots), or ``None`` for a leaf."""
+    names: dict[str, Any] = {}
+    found = False
+    for klass in type(obj).__mro__:
+        slots = klass.__dict__.get("__slots__", ())
+        for slot in (slots,) if isinstance(slots, str) else slots:
+            if slot in ("__dict__", "__weakref__"):
+                continue
+            found = True
+            try:
+                names[slot] = object.__getattribute__(obj, slot)
+            except AttributeError:
+                pass
+    d = getattr(obj, "__dict__", None)
+    if isinstance(d, dict):
+        found = True
+        names.update(d)
+    return names if found else None
+
+
+def _same_leaf(a: Any, b: Any) -> bool:
+    if isinstance(a, np.ndarray):
+        return a.shape == b.shape and a.dtype == b.dtype and bool(
+            np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"))
+    if isinstance(a, float) and math.isnan(a):
+        return isinstance(b, float) and math.isnan(b)
+    try:
+        return bool(a == b)
+    except Exception:  # noqa: BLE001 - an object whose == is unusual: compare types only
+        return True
+
+
+def _compare(a: Any, b: Any, where: str, seen: set[int], depth: int = 0) -> str | None:
+    """Where the object graphs of ``a`` and ``b`` first differ (``None``: nowhere)."""
+    if id(a) in seen or depth > 60:
+        return None
+    seen.add(id(a))
+    if type(a) is not type(b):
+        return f"{where}: {type(a).__name__} became {type(b).__name__}"
+    if isinstance(a, _SKIP_TYPES) or callable(getattr(a, "__self__", None)) and hasattr(
+            a, "__func__"):
+        return None
+    if isinstance(a, np.random.Generator):
+        same = a.bit_generator.state == b.bit_generator.state
+        return None if same else f"{where}: the random generator's state differs"
+    if isinstance(a, dict):
+        if list(a) != list(b):
+            return f"{where}: keys {list(a)} became {list(b)}"
+        for k in a:
+            found = _compare(a[k], b[k], f"{where}[{k!r}]", seen, depth + 1)
+            if found:
+                return found
+        return None
+    if isinstance(a, list | tuple):
+        if len(a) != len(b):
+            return f"{where}: length {len(a)} became {len(b)}"
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            found = _compare(x, y, f"{where}[{i}]", seen, depth + 1)
+            if found:
+                return found
+        return None
+    attrs_a = None if isinstance(a, np.ndarray | str | bytes | int | float | complex) \
+        else _attributes(a)
+    if attrs_a is None:
+        return None if _same_leaf(a, b) else f"{where}: {a!r} became {b!r}"
+    attrs_b = _attributes(b) or {}
+    lost = sorted(set(attrs_a) - set(attrs_b))
+    if lost:
+        return (f"{where}: attributes {lost} of {type(a).__qualname__} are lost (an attrs "
+                f"class with slots pickles only its fields: declare each as a field, e.g. "
+                f"`{lost[0]}: T = attrs.field(init=False, default=..., repr=False)`)")
+    for k, v in attrs_a.items():
+        found = _compare(v, attrs_b[k], f"{where}.{k}", seen, depth + 1)
+        if found:
+            return found
+    return None
+
+
+def check_copyable(obj: Any, where: str | None = None,
+                   run: Callable[[Any], Any] | None = None) -> None:
+    """``pickle`` and ``copy.deepcopy`` give back ``obj`` whole, and the copies run on alike.
+
+    Args:
+        obj: a component, controller or scene, in the state to copy (after set-up and a few
+            steps, which is where lost set-up state shows).
+        where: a name for messages (default: the object's ``name`` or type).
+        run: a function driving an object a little further and returning what it did; the
+            original and each copy are driven and must return equal results (objects driven
+            from their own generators: the copies carry the generator's state).
+
+    Raises:
+        ConformanceError: the object does not pickle or deep-copy, the copy's object graph
+            differs (an attribute lost, a value changed) or the copy runs differently.
+    """
+    where = where or str(getattr(obj, "name", type(obj).__name__))
+    copies = {}
+    for how, make in (("pickle", lambda o: pickle.loads(pickle.dumps(o))),
+                      ("deepcopy", copy.deepcopy)):
+        try:
+            copies[how] = make(obj)
+        except Exception as exc:  # noqa: BLE001 - any failure to copy is the finding
+            raise ConformanceError(f"{where}: {how} fails: {type(exc).__name__}: {exc}") from exc
+        found = _compare(obj, copies[how], where, set())
+        if found:
+            raise ConformanceError(f"{how}: {found}")
+    if run is not None:
+        expected = run(obj)
+        for how, other in copies.items():
+            got = run(other)
+            if _compare(expected, got, "result", set()):
+                raise ConformanceError(f"{where}: after {how}, the copy runs differently "
+                                       f"from the original ({_compare(expected, got, 'result', set())})")
+
+
+def _first_half(observations: Sequence[Any]) -> tuple[Sequence[Any], Sequence[Any]]:
+    k = max(1, len(observations) // 2)
+    return observations[:k], observations[k:] or observations
+
+
+def _behavior_run(observations: Sequence[Mapping[str, Any]]) -> Callable[[Any], Any]:
+    def run(behavior: Any) -> list[Any]:
+        out = []
+        for obs in observations:
+            on = bool(behavior.applicable(obs))
+            out.append((on, behavior.command(obs), behavior.trace_symbol(obs)))
+        return out
+
+    return run
+
+
+def check_behavior_copyable(cls: type[Behavior], seed: int = 0) -> None:
+    """A behavior part-way through its example observations pickles and deep-copies whole."""
+    observations = cls.example_observations(np.random.default_rng(seed))
+    before, after = _first_half(observations)
+    behavior = build_default(cls)
+    behavior.reset(np.random.default_rng(seed))
+    _behavior_run(before)(behavior)
+    check_copyable(behavior, cls.name, _behavior_run(after))
+
+
+def check_learner_copyable(factory: Callable[[], Learner],
+                           options: Sequence[str] = (OBSERVE, "a", "b"), seed: int = 0) -> None:
+    """A learner that has learned a little pickles and deep-copies whole, and chooses alike."""
+    learner = factory()
+    observations = type(learner).example_observations(np.random.default_rng(seed))
+    learner.bind(tuple(options))
+    learner.reset(np.random.default_rng(seed))
+    _drive(learner, options, observations, seed, 2, 20)
+    check_copyable(learner, learner.name,
+                   lambda lr: _drive(lr, options, observations, seed + 3, 1, 20))
+
+
+def check_scene(factory: Callable[[], Any], where: str = "scene", steps: int = 20,
+                seed: int = 0) -> None:
+    """A scene pickles and deep-copies, mid-episode, into one that runs the same episodes.
+
+    A scene's copy is the scene as built (a running physics simulation does not copy; see
+    ``ethogram_world2d.World.__getstate__``): it must be reset before it steps. The check
+    resets and steps the scene, copies it, then resets the original and each copy with the
+    same seed and steps them with the same actions (sampled from the action spaces seeded
+    with ``seed``): observations and rewards must be equal. State a component kept from its
+    set-up and lost in the copy shows here. Works for Gymnasium envs and PettingZoo parallel
+    envs.
+    """
+    env = factory()
+    parallel = hasattr(env, "possible_agents")
+
+    def run(e: Any) -> list[Any]:
+        e.reset(seed=seed)
+        rng = np.random.default_rng(seed + 1)
+        got = []
+        for _ in range(steps):
+            if parallel:
+                if not e.agents:
+                    break
+                acts = {}
+                for a in e.agents:
+                    space = e.action_space(a)
+                    space.seed(int(rng.integers(2**31)))
+                    acts[a] = space.sample()
+            else:
+                e.action_space.seed(int(rng.integers(2**31)))
+                acts = e.action_space.sample()
+            out = e.step(acts)
+            got.append(out[:2])
+            if not parallel and (out[2] or out[3]):
+                break
+        return got
+
+    run(env)
+    for how, make in (("pickle", lambda o: pickle.loads(pickle.dumps(o))),
+                      ("deepcopy", copy.deepcopy)):
+        try:
+            other = make(env)
+        except Exception as exc:  # noqa: BLE001 - any failure to copy is the finding
+            raise ConformanceError(f"{where}: {how} fails: {type(exc).__name__}: {exc}") from exc
+        expected, got = run(env), run(other)
+        if not expected:
+            raise ConformanceError(f"{where}: no step was taken")
+        found = _compare(expected, got, "steps", set())
+        if found:
+            raise ConformanceError(f"{where}: after {how}, the copy steps differently from "
+                                   f"the original: {found}")
+
+
 def check_registered(pm: Any, kind: str, name: str) -> None:
     """Run the conformance check of ``kind`` on the registered component ``name``."""
     component = pm.registry(kind).get(name)
     if kind == "behavior":
         check_behavior(component)
+        check_behavior_copyable(component)
     elif kind == "sensor":
         check_sensor(component)
+        check_copyable(build_default(component), f"sensor {name}")
     elif kind == "body":
         check_body(component)
+        body = build_default(component)
+        body.sensors()
+        check_copyable(body, f"body {name}")
     elif kind == "learner":
         options = getattr(component, "conformance_options", None)
         options = options() if callable(options) else (OBSERVE, "a", "b")
         check_learner(lambda: build_default(component), options)
+        check_learner_copyable(lambda: build_default(component), options)
     elif kind == "arbiter":
         if hasattr(component, "conformance_case"):
             arbiter, behaviors, observations = component.conformance_case()
         else:
             arbiter, behaviors, observations = build_default(component), _dummy_behaviors(), [{}]
         check_arbiter(arbiter, behaviors, observations)
-    elif kind in ("arena", "robot"):
+        check_copyable(arbiter, f"arbiter {name}")
+    elif kind == "arena":
         if not component.is_file():
             raise ConformanceError(f"{kind} {name}: {component} is not a file")
+    elif kind == "robot":
+        if not component.is_file():
+            raise ConformanceError(f"{kind} {name}: {component} is not a file")
+        from ethogram.spec import RobotSpec
+
+        controller = RobotSpec.from_toml(component).build(pm, name=name)
+        controller.reset(0)
+        check_copyable(controller, f"robot {name}")
     elif kind == "scene":
         if not callable(component):
             raise ConformanceError(f"scene {name}: not callable")
+        check_scene(component, f"scene {name}")
     else:
         raise ValueError(f"unknown kind {kind!r}")
 

@@ -28,6 +28,8 @@ from pettingzoo import ParallelEnv
 from ethogram import Behavior, Command, Pose
 from ethogram.scene import normalise_robots
 
+from ethogram_foraging._rl import SHAPING_GAMMA, SHAPING_SCALE, ForagingRL
+
 __all__ = ["ForagingEnv", "DEFAULT_ROBOTS", "CREDIT_TIME", "REPERTOIRES"]
 
 #: the default team: P2's multi-robot configuration (e) with two Pioneers and three R1s
@@ -114,6 +116,11 @@ class ForagingEnv(ParallelEnv):
         repertoires: Mapping[str, Sequence[str]] | None = None,
         render_width: int = 480,
         block_places: Sequence[Sequence[float]] | None = None,
+        observation: str = "dict",
+        action_scale: str = "native",
+        reward: str = "sparse",
+        shaping_scale: float = SHAPING_SCALE,
+        shaping_gamma: float = SHAPING_GAMMA,
     ) -> None:
         from ethogram_foraging._memory import BlockMemory
         from ethogram_world2d import Arena, World
@@ -250,6 +257,8 @@ class ForagingEnv(ParallelEnv):
         self._obs: dict[str, dict[str, Any]] = {}
         self._cycles = 0
         self.deliveries: list[int] = [0] * n
+        self._rl = ForagingRL(observation, action_scale, reward, shaping_scale, shaping_gamma)
+        self._rl.bind(self)
 
     # --- PettingZoo API -----------------------------------------------------------------------
 
@@ -315,6 +324,8 @@ class ForagingEnv(ParallelEnv):
             o["since_drop"] = np.array([m.since_drop], np.float32)
         self._obs = obs
         infos = {a: {"events": ()} for a in self.agents}
+        if self._rl.active:
+            return self._rl.start(self, obs), infos
         return obs, infos
 
     def step(self, actions: Mapping[str, Any]):
@@ -324,6 +335,8 @@ class ForagingEnv(ParallelEnv):
             unknown = sorted(set(actions) - self._agent_set)
             raise KeyError(f"actions for unknown agents {unknown}; agents: "
                            f"{', '.join(self.possible_agents)}")
+        if self._rl.native:
+            actions = self._rl.actions(actions)
         world = self.world
         names = self.possible_agents
         behavior_mode = self.action_type == "behavior"
@@ -395,6 +408,8 @@ class ForagingEnv(ParallelEnv):
             self.agents = []
         if self.render_mode == "human":
             self.render()
+        if self._rl.active:
+            obs, rewards = self._rl.step(self, obs, rewards)
         return obs, rewards, terminations, truncations, infos
 
     def render(self) -> np.ndarray | None:

@@ -238,6 +238,14 @@ class Homing(Behavior):
     _back: int = attrs.field(init=False, default=0)
     _rng: np.random.Generator = attrs.field(init=False, factory=lambda: np.random.default_rng(0))
 
+    # set up by __attrs_post_init__ from the parameters (fields, so that copies keep them)
+    _patience: int = attrs.field(init=False, default=1, repr=False)
+    _back_cycles: int = attrs.field(init=False, default=1, repr=False)
+    _turn_cycles: int = attrs.field(init=False, default=0, repr=False)
+    _reverse: Command = attrs.field(init=False, default=None, repr=False)
+    _turns: dict[float, Command] = attrs.field(init=False, factory=dict, repr=False)
+    _direction: float = attrs.field(init=False, default=1.0, repr=False)
+
     def __attrs_post_init__(self) -> None:
         if not self.period > 0:
             raise ValueError(f"period: must be positive, got {self.period}")
@@ -326,6 +334,14 @@ class DropBlock(Behavior):
     _left: int = attrs.field(init=False, default=0)
     _direction: float = attrs.field(init=False, default=1.0)
     _rng: np.random.Generator = attrs.field(init=False, factory=lambda: np.random.default_rng(0))
+
+    # set up by __attrs_post_init__ from the parameters (fields, so that copies keep them)
+    _turn_cycles: int = attrs.field(init=False, default=0, repr=False)
+    _back_cycles: int = attrs.field(init=False, default=0, repr=False)
+    _total: int = attrs.field(init=False, default=0, repr=False)
+    _push: Command = attrs.field(init=False, default=None, repr=False)
+    _back: Command = attrs.field(init=False, default=None, repr=False)
+    _turns: dict[float, Command] = attrs.field(init=False, factory=dict, repr=False)
 
     def __attrs_post_init__(self) -> None:
         if not self.period > 0:
@@ -459,6 +475,14 @@ class Avoidance(Behavior):
     _rng: np.random.Generator = attrs.field(init=False, factory=lambda: np.random.default_rng(0))
     _block_left: int = attrs.field(init=False, default=0)
 
+    # set up by __attrs_post_init__ from the parameters (fields, so that copies keep them)
+    _clearance: _Clearance = attrs.field(init=False, default=None, repr=False)
+    _clearing: _Clearance = attrs.field(init=False, default=None, repr=False)
+    _memory: int = attrs.field(init=False, default=1, repr=False)
+    _turns: dict[float, Command] = attrs.field(init=False, factory=dict, repr=False)
+    _veers: dict[float, Command] = attrs.field(init=False, factory=dict, repr=False)
+    _carries: dict[float, Command] = attrs.field(init=False, factory=dict, repr=False)
+
     def __attrs_post_init__(self) -> None:
         self._clearance = _Clearance(self.front, self.diagonal, self.side, self.masked_diagonal)
         k = self.clear_factor
@@ -591,6 +615,11 @@ class Rest(Behavior):
     turn_speed: float = 0.25
     _direction: float = attrs.field(init=False, default=0.0)
 
+    # set up by __attrs_post_init__ from the parameters (fields, so that copies keep them)
+    _clearance: _Clearance = attrs.field(init=False, default=None, repr=False)
+    _turns: dict[float, Command] = attrs.field(init=False, factory=dict, repr=False)
+    _stop: Command = attrs.field(init=False, default=None, repr=False)
+
     def __attrs_post_init__(self) -> None:
         self._clearance = _Clearance(self.front, self.diagonal, self.side)
         self._turns = {1.0: Command(-self.turn_speed, self.turn_speed),
@@ -645,6 +674,10 @@ class TurnRandomly(Behavior):
     _wait: int = attrs.field(init=False, default=0)
     _turn: int = attrs.field(init=False, default=0)
     _direction: float = attrs.field(init=False, default=1.0)
+
+    # set up by __attrs_post_init__ from the parameters (fields, so that copies keep them)
+    _rate: float = attrs.field(init=False, default=0.0, repr=False)
+    _turns: dict[float, Command] = attrs.field(init=False, factory=dict, repr=False)
 
     def __attrs_post_init__(self) -> None:
         if not self.period > 0:

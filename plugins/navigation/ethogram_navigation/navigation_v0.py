@@ -93,6 +93,8 @@ import numpy as np
 from ethogram import Pose
 from ethogram.scene import normalise_robots
 
+from ethogram_navigation._rl import SHAPING_GAMMA, SHAPING_SCALE, RLOptions
+
 __all__ = ["NavigationEnv", "env", "KHEPERA_SIDES", "KHEPERA_BEHAVIORS"]
 
 #: P1 §3.1: d_left = max(s1, s2), d_forward = max(s3, s4), d_right = max(s5, s6)
@@ -129,7 +131,10 @@ class NavigationEnv(gymnasium.Env):
                  control_period: float = 0.1, substeps: int = 4,
                  body_params: Mapping[str, Any] | None = None,
                  range_key: str = "ir", sides: Mapping[str, Sequence[int]] | None = None,
-                 robots: Mapping[str, Any] | None = None, render_mode: str | None = None) -> None:
+                 robots: Mapping[str, Any] | None = None, render_mode: str | None = None,
+                 observation: str = "dict", action_scale: str = "native",
+                 reward: str = "sparse", shaping_scale: float = SHAPING_SCALE,
+                 shaping_gamma: float = SHAPING_GAMMA) -> None:
         from ethogram import get_plugin_manager
         from ethogram_world2d import Arena, World
 
@@ -193,6 +198,8 @@ class NavigationEnv(gymnasium.Env):
             self.action_space = gymnasium.spaces.Discrete(len(names))
         self._obs: dict[str, Any] = {}
         self._steps = 0
+        self._rl = RLOptions(observation, action_scale, reward, shaping_scale, shaping_gamma)
+        self._rl.bind(self)
 
     # --- set-up -------------------------------------------------------------------------------
 
@@ -300,13 +307,15 @@ class NavigationEnv(gymnasium.Env):
         readings = self.world.reset(seed=world_seed, poses=poses)[self.agent]
         self._steps = 0
         obs = self._observation(readings)
+        if self._rl.active:
+            return self._rl.start(self, obs), {"events": _NO_EVENTS}
         return obs, {"events": _NO_EVENTS}
 
     def step(self, action: Any) -> tuple[dict[str, Any], float, bool, bool, dict[str, Any]]:
         if self.action_type == "behavior":
             command = self._behaviors[int(action)].command(self._obs)
         else:
-            command = action
+            command = self._rl.action(action)
         world = self.world
         world.step((command,))
         self._steps += 1
@@ -327,6 +336,8 @@ class NavigationEnv(gymnasium.Env):
         truncated = self.max_steps is not None and self._steps >= self.max_steps
         if self.render_mode == "human":
             self.render()
+        if self._rl.active:
+            obs, reward = self._rl.step(self, obs, reward)
         return obs, reward, terminated, truncated and not terminated, {"events": events}
 
     def _observation(self, readings: dict[str, Any]) -> dict[str, Any]:

@@ -86,6 +86,7 @@ class R1Escape(Behavior):
     _back: Command = attrs.field(init=False)
     _turn_cycles: int = attrs.field(init=False)
     _total: int = attrs.field(init=False)
+    _turns: dict[float, Command] = attrs.field(init=False, factory=dict, repr=False)
 
     def __attrs_post_init__(self) -> None:
         if not self.period > 0:

@@ -270,8 +270,7 @@ class MonolithicQ(QLearner):
 
     def __attrs_post_init__(self) -> None:
         super().__attrs_post_init__()
-        world, keys, where = self._disc, tuple(self.goals), f"learner {self.name}: goals"
-        self._disc = lambda obs: (world(obs), activations(obs, keys, where))
+        self._disc = _WithGoals(self._disc, tuple(self.goals), f"learner {self.name}: goals")
 
     @classmethod
     def conformance_params(cls) -> dict[str, Any]:
@@ -281,3 +280,16 @@ class MonolithicQ(QLearner):
     def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
         return [{"x": float(rng.random()), "food": bool(rng.random() < 0.5),
                  "water": bool(rng.random() < 0.5)} for _ in range(6)]
+
+
+@attrs.frozen
+class _WithGoals:
+    """A state discretiser extended with goal activations (a class, not a closure, so that
+    the learner pickles)."""
+
+    world: Any
+    keys: tuple[str, ...]
+    where: str
+
+    def __call__(self, obs: Mapping[str, Any]) -> tuple[Any, Any]:
+        return self.world(obs), activations(obs, self.keys, self.where)

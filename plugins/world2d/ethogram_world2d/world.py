@@ -294,6 +294,29 @@ class World:
         self.seed: int = 0
         self._labels: dict[str, str] = {}
 
+    # --- copies -------------------------------------------------------------------------------
+
+    def __getstate__(self) -> dict[str, Any]:
+        """What ``pickle`` and ``copy.deepcopy`` keep: the world as built, before a reset.
+
+        The running simulation lives in pymunk's C structures and in buffers shared with them
+        (cffi), which neither pickle nor copy; what vector envs and Ray need is a world to
+        ``reset`` in another process. So a copy has the arena, the timing, the robots (their
+        bodies and start poses) and the labels, and must be reset before it steps (as a new
+        world must); the same seed then gives it the same episode as the original.
+        """
+        return {"arena": self.arena, "control_period": self.control_period,
+                "substeps": self.substeps, "render_width": self.render_width,
+                "robots": [(r.name, r.body, r.start) for r in self._robots],
+                "labels": dict(self._labels)}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__init__(state["arena"], control_period=state["control_period"],
+                      substeps=state["substeps"], render_width=state["render_width"])
+        for name, body, start in state["robots"]:
+            self.add_robot(name, body, start)
+        self._labels = state["labels"]
+
     # --- building -----------------------------------------------------------------------------
 
     def add_robot(self, name: str, body: Body, pose: Pose | str | tuple[float, ...]) -> RobotHandle:

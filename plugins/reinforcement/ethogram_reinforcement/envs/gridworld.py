@@ -40,6 +40,7 @@ from typing import Any
 import gymnasium
 from gymnasium import spaces
 
+from ethogram_reinforcement.envs._frame import grid_frame
 from ethogram_reinforcement.envs.multigoal import MOVES
 
 __all__ = ["GridWorldEnv"]
@@ -48,7 +49,7 @@ __all__ = ["GridWorldEnv"]
 class GridWorldEnv(gymnasium.Env):
     """See the module docstring."""
 
-    metadata = {"render_modes": ["ansi"], "render_fps": 8}
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 8}
 
     def __init__(self, size: int = 10, start: Sequence[int] = (1, 1),
                  goal: Sequence[int] = (4, 4), walls: Sequence[Sequence[int]] = (),
@@ -58,8 +59,9 @@ class GridWorldEnv(gymnasium.Env):
             raise ValueError(f"size must be at least 2, got {size}")
         if not 0.0 <= critic_noise <= 1.0:
             raise ValueError(f"critic_noise must be in [0, 1], got {critic_noise}")
-        if render_mode not in (None, "ansi"):
-            raise ValueError(f"render_mode must be None or 'ansi', got {render_mode!r}")
+        if render_mode not in (None, "ansi", "rgb_array"):
+            raise ValueError(f"render_mode must be None, 'ansi' or 'rgb_array', got "
+                             f"{render_mode!r}")
         self.size = int(size)
         self.walls = frozenset(self._pos(w, "walls") for w in walls)
         self.start = self._pos(start, "start")
@@ -155,8 +157,12 @@ class GridWorldEnv(gymnasium.Env):
                 {"critic": 1.0 if good else -1.0})
 
     def render(self):
-        if self.render_mode != "ansi":
+        """The grid as text (``"ansi"``) or as an RGB frame (``"rgb_array"``)."""
+        if self.render_mode is None:
             return None
+        return self._text() if self.render_mode == "ansi" else grid_frame(self._text())
+
+    def _text(self) -> str:
         rows = []
         for y in reversed(range(self.size)):
             row = ""

@@ -53,6 +53,8 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from ethogram_reinforcement.envs._frame import grid_frame
+
 __all__ = ["MultiGoalGridEnv", "MOVES", "LAYOUTS"]
 
 #: (dx, dy) of actions north, east, south, west
@@ -78,7 +80,7 @@ def _layout(name: str, width: int, height: int) -> tuple[list[Any], tuple[int, i
 class MultiGoalGridEnv(gymnasium.Env):
     """See the module docstring."""
 
-    metadata = {"render_modes": ["ansi"], "render_fps": 8}
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 8}
 
     def __init__(self, layout: str = "food_water", goals: Sequence[Any] | None = None,
                  extra_goals: int = 0, width: int = 8, height: int = 8,
@@ -93,8 +95,9 @@ class MultiGoalGridEnv(gymnasium.Env):
         if initial_active not in ("all", "random", "none"):
             raise ValueError(f"initial_active must be 'all', 'random' or 'none', got "
                              f"{initial_active!r}")
-        if render_mode not in (None, "ansi"):
-            raise ValueError(f"render_mode must be None or 'ansi', got {render_mode!r}")
+        if render_mode not in (None, "ansi", "rgb_array"):
+            raise ValueError(f"render_mode must be None, 'ansi' or 'rgb_array', got "
+                             f"{render_mode!r}")
         self.width, self.height = int(width), int(height)
         self.walls = frozenset(self._cell(c, "walls") for c in walls)
         preset, default_start = _layout(layout, width, height)
@@ -237,8 +240,12 @@ class MultiGoalGridEnv(gymnasium.Env):
         return {"position": self._pos_now, "active": np.array(self._active, dtype=np.int8)}
 
     def render(self):
-        if self.render_mode != "ansi":
+        """The grid as text (``"ansi"``) or as an RGB frame (``"rgb_array"``)."""
+        if self.render_mode is None:
             return None
+        return self._text() if self.render_mode == "ansi" else grid_frame(self._text())
+
+    def _text(self) -> str:
         rows = []
         for y in reversed(range(self.height)):
             row = ""

@@ -1,0 +1,354 @@
+"""Learning benchmark: does PPO learn the scenes, against a random policy and the hand-written
+controller measured in the same run?
+
+Runs (each its own process with ``--run NAME``, or all of them one after the other):
+
+* ``foraging-wheels`` / ``foraging-behavior``: Stable-Baselines3 PPO through SuperSuit on
+  ``foraging_v0``, one Pioneer in ``pen-corners``, ``observation="vector"``,
+  ``reward="shaped"``; wheel actions (``action_scale="unit"``) or behaviors as actions
+  (``Discrete(8)``, the Pioneer's repertoire). Measured: deliveries per simulated hour of the
+  greedy policy, against uniformly random actions of the same type, the hand-written forager
+  (``pioneer-forager``: P2's subsumption wiring) and the behavior-history learner
+  (``pioneer-history``: P2's learner, learning while it is measured), all on the same seeds.
+  Target: PPO at least a quarter of the hand-written forager's rate.
+* ``navigation-wheels`` / ``navigation-behavior``: PPO on ``ethogram/Navigation-v0``
+  (``khepera-goal``, ``observation="vector"``, ``reward="shaped"``, the registration's
+  horizon); wheel actions in ``[-1, 1]`` or P1's basic behaviors B1..B5 as actions. Measured:
+  the share of episodes that reach the goal, against random actions and the hand-written
+  ``go_to_goal`` behavior (the goal seeker's context 1, P1 Fig. 6, alone: the shipped
+  goal seeker, ``khepera-goal-seeker``, is a learning hierarchy that needs P1's two-stage
+  training, ``python -m ethogram_perceptive_graph.reproduce``). Target: at least half.
+
+Training stops after ``--minutes`` of wall-clock time (or ``--steps``). Every run writes
+``<out>/<run>.json`` (the curve: training episodes' outcomes against environment steps and
+minutes; the evaluation); ``--plot`` draws ``<out>/learning.png`` from whatever runs are
+there. ``--quick`` is the smoke mode of the test suite (a few hundred steps, one short
+evaluation episode each): its numbers mean nothing.
+
+Run: ``python docs/examples/rl_benchmark.py --minutes 30`` (``make bench`` does).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+RUNS = ("foraging-wheels", "foraging-behavior", "navigation-wheels", "navigation-behavior")
+#: the issue's targets
+FORAGING_TARGET = 0.25   # of the hand-written forager's deliveries per simulated hour
+NAVIGATION_TARGET = 0.5  # share of episodes reaching the goal
+#: foraging episodes: 300 simulated seconds (P2's default episode), training and evaluation
+FORAGING_CYCLES = 3000
+NAV_ID = "ethogram/Navigation-v0"
+
+
+# --- scenes ---------------------------------------------------------------------------------
+
+def foraging_env(action_type: str, rl: bool = True, max_cycles: int = FORAGING_CYCLES) -> Any:
+    from ethogram_foraging import foraging_v0
+
+    kwargs: dict[str, Any] = {"arena": "pen-corners", "robots": {"pioneer": ("pioneer", 1)},
+                              "max_cycles": max_cycles, "action_type": action_type}
+    if rl:
+        kwargs |= {"observation": "vector", "reward": "shaped"}
+        if action_type == "wheels":
+            kwargs["action_scale"] = "unit"
+    return foraging_v0.parallel_env(**kwargs)
+
+
+def navigation_kwargs(action_type: str) -> dict[str, Any]:
+    kwargs: dict[str, Any] = {"observation": "vector", "reward": "shaped",
+                              "action_type": action_type}
+    if action_type == "wheels":
+        kwargs["action_scale"] = "unit"
+    return kwargs
+
+
+# --- training -------------------------------------------------------------------------------
+
+def _callback(minutes: float, curve: list[dict[str, Any]], task: str, period: float):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Clock(BaseCallback):
+        """Stops training after ``minutes``; records training episodes for the curve."""
+
+        def _on_training_start(self) -> None:
+            self.t0 = time.perf_counter()
+            n = self.training_env.num_envs
+            self.delivered = [0] * n
+            self.length = [0] * n
+
+        def _on_step(self) -> bool:
+            infos = self.locals["infos"]
+            dones = self.locals["dones"]
+            for k, info in enumerate(infos):
+                self.length[k] += 1
+                events = info.get("events", ())
+                if task == "foraging":
+                    self.delivered[k] += events.count("delivered")
+                if dones[k]:
+                    point = {"steps": int(self.num_timesteps),
+                             "minutes": (time.perf_counter() - self.t0) / 60}
+                    if task == "foraging":
+                        point["per_hour"] = self.delivered[k] / (self.length[k] * period) * 3600
+                    else:
+                        point["goal"] = "goal" in events
+                    curve.append(point)
+                    self.delivered[k] = 0
+                    self.length[k] = 0
+            return (time.perf_counter() - self.t0) < minutes * 60
+
+    return Clock()
+
+
+def train(run: str, minutes: float, steps: int, seed: int, curve: list[dict[str, Any]]) -> Any:
+    """A PPO model trained on ``run``'s scene for ``minutes`` (or ``steps``)."""
+    from stable_baselines3 import PPO
+
+    task, action_type = run.split("-")
+    if task == "foraging":
+        import supersuit as ss
+
+        venv = ss.pettingzoo_env_to_vec_env_v1(foraging_env(action_type))
+        venv = ss.concat_vec_envs_v1(venv, 4, num_cpus=0, base_class="stable_baselines3")
+        venv.seed(seed)
+        period = 0.1
+    else:
+        from stable_baselines3.common.env_util import make_vec_env
+
+        venv = make_vec_env(NAV_ID, n_envs=4, seed=seed, env_kwargs=navigation_kwargs(action_type))
+        period = 0.1
+    n_steps = 512 if steps > 10_000 else 64
+    model = PPO("MlpPolicy", venv, n_steps=n_steps, batch_size=min(256, n_steps * 4),
+                gamma=0.99, ent_coef=0.01 if action_type == "behavior" else 0.0, seed=seed,
+                verbose=0)
+    model.learn(total_timesteps=steps, callback=_callback(minutes, curve, task, period))
+    venv.close()
+    return model
+
+
+# --- evaluation -----------------------------------------------------------------------------
+
+def _rate(deliveries: int, cycles: int, period: float = 0.1) -> float:
+    return deliveries / (cycles * period) * 3600
+
+
+def eval_foraging_policy(action_type: str, act, seeds: list[int], cycles: int) -> float:
+    """Deliveries per simulated hour of ``act(obs) -> action`` on the RL form of the scene."""
+    deliveries = total = 0
+    env = foraging_env(action_type, max_cycles=cycles)
+    for seed in seeds:
+        obs, _ = env.reset(seed=seed)
+        while env.agents:
+            obs, _r, _t, _tr, _i = env.step({a: act(obs[a]) for a in env.agents})
+        deliveries += sum(env.deliveries)
+        total += env._cycles
+    return _rate(deliveries, total)
+
+
+def eval_foraging_controller(spec: str, seeds: list[int], cycles: int) -> float:
+    """Deliveries per simulated hour of ethogram controllers from robot spec ``spec``; a
+    learner in the spec keeps learning from one episode to the next."""
+    from ethogram_foraging.drive import build_controllers
+
+    env = foraging_env("wheels", rl=False, max_cycles=cycles)
+    controllers = build_controllers(env, {"pioneer": spec}, seed=0)
+    deliveries = total = 0
+    for trial, seed in enumerate(seeds):
+        obs, _ = env.reset(seed=seed)
+        for c in controllers.values():
+            c.begin_trial(trial)
+        while env.agents:
+            actions = {a: controllers[a].act(obs[a]) for a in env.agents}
+            obs, rewards, _t, _tr, _i = env.step(actions)
+            for a, r in rewards.items():
+                if r:
+                    controllers[a].feedback(r)
+        for a, c in controllers.items():
+            c.end_trial({"deliveries": float(env.deliveries[env.possible_agents.index(a)])})
+        deliveries += sum(env.deliveries)
+        total += env._cycles
+    return _rate(deliveries, total)
+
+
+def eval_navigation_policy(action_type: str, act, seeds: list[int]) -> float:
+    """Share of episodes of ``act(obs) -> action`` that reach the goal."""
+    import gymnasium
+
+    env = gymnasium.make(NAV_ID, **navigation_kwargs(action_type))
+    reached = 0
+    for seed in seeds:
+        obs, _ = env.reset(seed=seed)
+        done = False
+        while not done:
+            obs, _r, terminated, truncated, info = env.step(act(obs))
+            done = terminated or truncated
+        reached += "goal" in info["events"]
+    return reached / len(seeds)
+
+
+def eval_navigation_go_to_goal(seeds: list[int]) -> float:
+    """Share of episodes the hand-written ``go_to_goal`` behavior reaches the goal."""
+    import gymnasium
+    from ethogram.plugins import get_plugin_manager
+
+    behavior = get_plugin_manager().registry("behavior").get("go_to_goal")()
+    env = gymnasium.make(NAV_ID)
+    reached = 0
+    for seed in seeds:
+        obs, _ = env.reset(seed=seed)
+        behavior.reset(np.random.default_rng(seed))
+        done = False
+        while not done:
+            obs, _r, terminated, truncated, info = env.step(behavior.command(obs))
+            done = terminated or truncated
+        reached += "goal" in info["events"]
+    return reached / len(seeds)
+
+
+def evaluate(run: str, model: Any, quick: bool, seed: int) -> dict[str, Any]:
+    task, action_type = run.split("-")
+    greedy = (lambda obs: model.predict(obs, deterministic=True)[0])
+    if task == "foraging":
+        cycles = 200 if quick else FORAGING_CYCLES
+        seeds = [10_000 + seed * 100 + k for k in range(1 if quick else 4)]
+        space = foraging_env(action_type).action_space("pioneer_0")
+        space.seed(seed)
+        out = {"unit": "deliveries per simulated hour",
+               "ppo": eval_foraging_policy(action_type, greedy, seeds, cycles),
+               "random": eval_foraging_policy(action_type, lambda _o: space.sample(), seeds,
+                                              cycles),
+               "hand_written": eval_foraging_controller("pioneer-forager", seeds, cycles),
+               "behavior_history": eval_foraging_controller("pioneer-history", seeds, cycles),
+               "episodes": len(seeds), "episode_seconds": cycles * 0.1}
+        out["ratio"] = out["ppo"] / out["hand_written"] if out["hand_written"] else math.nan
+        out["target"] = f">= {FORAGING_TARGET:g} x hand-written"
+        out["met"] = bool(out["ratio"] >= FORAGING_TARGET)
+        return out
+    import gymnasium
+
+    seeds = [20_000 + seed * 100 + k for k in range(2 if quick else 20)]
+    space = gymnasium.make(NAV_ID, **navigation_kwargs(action_type)).action_space
+    space.seed(seed)
+    out = {"unit": "share of episodes reaching the goal",
+           "ppo": eval_navigation_policy(action_type, greedy, seeds),
+           "random": eval_navigation_policy(action_type, lambda _o: space.sample(), seeds),
+           "hand_written": eval_navigation_go_to_goal(seeds),
+           "episodes": len(seeds)}
+    out["target"] = f">= {NAVIGATION_TARGET:g}"
+    out["met"] = bool(out["ppo"] >= NAVIGATION_TARGET)
+    return out
+
+
+# --- report ---------------------------------------------------------------------------------
+
+def line(run: str, result: dict[str, Any]) -> str:
+    """The benchmark line of one run."""
+    ev = result["eval"]
+    head = (f"learning {run} (PPO, {result['action']}, shaped reward, "
+            f"{result['minutes']:.1f} min / {result['steps']:,} steps of training): ")
+    if run.startswith("foraging"):
+        return (head + f"{ev['ppo']:.1f} deliveries/simulated h; random {ev['random']:.1f}, "
+                f"hand-written pioneer-forager {ev['hand_written']:.1f}, behavior-history "
+                f"learner {ev['behavior_history']:.1f}; ratio to hand-written "
+                f"{ev['ratio']:.2f} (target >= {FORAGING_TARGET:g}) "
+                f"{'MET' if ev['met'] else 'NOT MET'}")
+    return (head + f"{ev['ppo']:.0%} of {ev['episodes']} episodes reach the goal; random "
+            f"{ev['random']:.0%}, hand-written go_to_goal {ev['hand_written']:.0%} "
+            f"(target >= {NAVIGATION_TARGET:.0%}) {'MET' if ev['met'] else 'NOT MET'}")
+
+
+def plot(out: Path) -> Path | None:
+    """``learning.png``: the training curves of every run found in ``out``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    results = {r: json.loads((out / f"{r}.json").read_text()) for r in RUNS
+               if (out / f"{r}.json").exists()}
+    if not results:
+        return None
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for run, result in results.items():
+        task, action_type = run.split("-")
+        ax = axes[0 if task == "foraging" else 1]
+        curve = result["curve"]
+        if not curve:
+            continue
+        key = "per_hour" if task == "foraging" else "goal"
+        values = np.array([float(p[key]) for p in curve])
+        steps = np.array([p["steps"] for p in curve])
+        k = max(1, len(values) // 20)
+        smooth = np.convolve(values, np.ones(k) / k, mode="valid")
+        ax.plot(steps[k - 1:], smooth, label=f"PPO, {action_type} actions, shaped reward "
+                                             f"(greedy eval {result['eval']['ppo']:.2g})")
+        ev = result["eval"]
+        ax.axhline(ev["hand_written"], ls="--", color="grey")
+        ax.axhline(ev["random"], ls=":", color="black")
+    axes[0].set_title("foraging_v0, 1 Pioneer, pen-corners")
+    axes[0].set_ylabel("deliveries per simulated hour (training episodes)")
+    axes[1].set_title("Navigation-v0, khepera-goal")
+    axes[1].set_ylabel("share of training episodes reaching the goal")
+    for ax in axes:
+        ax.set_xlabel("environment steps")
+        ax.plot([], [], ls="--", color="grey", label="hand-written (pioneer-forager / go_to_goal)")
+        ax.plot([], [], ls=":", color="black", label="random actions")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = out / "learning.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def run_one(run: str, args: argparse.Namespace, out: Path) -> dict[str, Any]:
+    curve: list[dict[str, Any]] = []
+    t0 = time.perf_counter()
+    model = train(run, args.minutes, args.steps, args.seed, curve)
+    minutes = (time.perf_counter() - t0) / 60
+    steps = int(model.num_timesteps)
+    result = {"run": run, "action": run.split("-")[1] + " actions", "reward": "shaped",
+              "minutes": minutes, "steps": steps, "seed": args.seed, "curve": curve,
+              "eval": evaluate(run, model, args.quick, args.seed)}
+    (out / f"{run}.json").write_text(json.dumps(result, indent=1))
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--run", nargs="*", choices=RUNS, default=list(RUNS))
+    parser.add_argument("--minutes", type=float, default=30.0,
+                        help="wall-clock minutes of training per run (default 30)")
+    parser.add_argument("--steps", type=int, default=10_000_000,
+                        help="at most this many environment steps per run")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", default="runs/rl-benchmark", help="results directory")
+    parser.add_argument("--plot", action="store_true", help="only draw learning.png")
+    parser.add_argument("--quick", action="store_true", help="smoke run (numbers mean nothing)")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if args.quick:
+        args.steps = min(args.steps, 256)
+    status = 0
+    if not args.plot:
+        for run in args.run:
+            result = run_one(run, args, out)
+            print(line(run, result), flush=True)
+            status |= not result["eval"]["met"]
+    path = plot(out)
+    if path is not None:
+        print(f"curves: {path}", file=sys.stderr)
+    return 0 if args.quick else int(status)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
