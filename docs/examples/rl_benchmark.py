@@ -44,8 +44,13 @@ RUNS = ("foraging-wheels", "foraging-behavior", "navigation-wheels", "navigation
 #: the issue's targets
 FORAGING_TARGET = 0.25   # of the hand-written forager's deliveries per simulated hour
 NAVIGATION_TARGET = 0.5  # share of episodes reaching the goal
-#: foraging episodes: 300 simulated seconds (P2's default episode), training and evaluation
+#: foraging evaluation episodes: 300 simulated seconds (the scene's default episode)
 FORAGING_CYCLES = 3000
+#: evaluation episodes per policy
+FORAGING_EPISODES = 3
+NAVIGATION_EPISODES = 10
+#: foraging training episodes: 100 simulated seconds (more start states per step of training)
+TRAIN_CYCLES = 1000
 NAV_ID = "ethogram/Navigation-v0"
 
 
@@ -111,14 +116,18 @@ def _callback(minutes: float, curve: list[dict[str, Any]], task: str, period: fl
 def train(run: str, minutes: float, steps: int, seed: int, curve: list[dict[str, Any]]) -> Any:
     """A PPO model trained on ``run``'s scene for ``minutes`` (or ``steps``)."""
     from stable_baselines3 import PPO
+    import torch
+    from stable_baselines3.common.utils import set_random_seed
 
     task, action_type = run.split("-")
     if task == "foraging":
         import supersuit as ss
 
-        venv = ss.pettingzoo_env_to_vec_env_v1(foraging_env(action_type))
+        venv = ss.pettingzoo_env_to_vec_env_v1(foraging_env(action_type, max_cycles=TRAIN_CYCLES))
         venv = ss.concat_vec_envs_v1(venv, 4, num_cpus=0, base_class="stable_baselines3")
-        venv.seed(seed)
+        # SuperSuit's SB3 wrapper cannot seed (3.11); its inner vector env can: every copy of
+        # the scene then draws its own reproducible episode seeds
+        venv.venv.reset(seed=seed)
         period = 0.1
     else:
         from stable_baselines3.common.env_util import make_vec_env
@@ -126,9 +135,12 @@ def train(run: str, minutes: float, steps: int, seed: int, curve: list[dict[str,
         venv = make_vec_env(NAV_ID, n_envs=4, seed=seed, env_kwargs=navigation_kwargs(action_type))
         period = 0.1
     n_steps = 512 if steps > 10_000 else 64
+    # the seed goes to torch and numpy here, not through PPO(seed=): that seeds the vector env,
+    # which SuperSuit's cannot do
+    set_random_seed(seed)
+    torch.set_num_threads(1)  # small networks: threads only fight the simulation for cores
     model = PPO("MlpPolicy", venv, n_steps=n_steps, batch_size=min(256, n_steps * 4),
-                gamma=0.99, ent_coef=0.01 if action_type == "behavior" else 0.0, seed=seed,
-                verbose=0)
+                gamma=0.99, ent_coef=0.01 if action_type == "behavior" else 0.0, verbose=0)
     model.learn(total_timesteps=steps, callback=_callback(minutes, curve, task, period))
     venv.close()
     return model
@@ -218,7 +230,7 @@ def evaluate(run: str, model: Any, quick: bool, seed: int) -> dict[str, Any]:
     greedy = (lambda obs: model.predict(obs, deterministic=True)[0])
     if task == "foraging":
         cycles = 200 if quick else FORAGING_CYCLES
-        seeds = [10_000 + seed * 100 + k for k in range(1 if quick else 4)]
+        seeds = [10_000 + seed * 100 + k for k in range(1 if quick else FORAGING_EPISODES)]
         space = foraging_env(action_type).action_space("pioneer_0")
         space.seed(seed)
         out = {"unit": "deliveries per simulated hour",
@@ -234,7 +246,7 @@ def evaluate(run: str, model: Any, quick: bool, seed: int) -> dict[str, Any]:
         return out
     import gymnasium
 
-    seeds = [20_000 + seed * 100 + k for k in range(2 if quick else 20)]
+    seeds = [20_000 + seed * 100 + k for k in range(2 if quick else NAVIGATION_EPISODES)]
     space = gymnasium.make(NAV_ID, **navigation_kwargs(action_type)).action_space
     space.seed(seed)
     out = {"unit": "share of episodes reaching the goal",
@@ -253,7 +265,8 @@ def line(run: str, result: dict[str, Any]) -> str:
     """The benchmark line of one run."""
     ev = result["eval"]
     head = (f"learning {run} (PPO, {result['action']}, shaped reward, "
-            f"{result['minutes']:.1f} min / {result['steps']:,} steps of training): ")
+            f"{result['minutes']:.1f} min wall, {result.get('cpu_minutes', 0):.1f} min CPU, "
+            f"{result['steps']:,} steps of training): ")
     if run.startswith("foraging"):
         return (head + f"{ev['ppo']:.1f} deliveries/simulated h; random {ev['random']:.1f}, "
                 f"hand-written pioneer-forager {ev['hand_written']:.1f}, behavior-history "
@@ -311,12 +324,13 @@ def plot(out: Path) -> Path | None:
 
 def run_one(run: str, args: argparse.Namespace, out: Path) -> dict[str, Any]:
     curve: list[dict[str, Any]] = []
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     model = train(run, args.minutes, args.steps, args.seed, curve)
     minutes = (time.perf_counter() - t0) / 60
+    cpu_minutes = (time.process_time() - c0) / 60
     steps = int(model.num_timesteps)
     result = {"run": run, "action": run.split("-")[1] + " actions", "reward": "shaped",
-              "minutes": minutes, "steps": steps, "seed": args.seed, "curve": curve,
+              "minutes": minutes, "cpu_minutes": cpu_minutes, "steps": steps, "seed": args.seed, "curve": curve,
               "eval": evaluate(run, model, args.quick, args.seed)}
     (out / f"{run}.json").write_text(json.dumps(result, indent=1))
     return result

@@ -18,6 +18,7 @@ import argparse
 import supersuit as ss
 from ethogram_foraging import foraging_v0
 from stable_baselines3 import PPO
+from stable_baselines3.common.utils import set_random_seed
 
 
 def make_env(action_type: str, max_cycles: int = 1000):
@@ -43,10 +44,14 @@ def main(argv: list[str] | None = None) -> int:
     venv = ss.pettingzoo_env_to_vec_env_v1(env)
     venv = ss.concat_vec_envs_v1(venv, args.copies, num_cpus=0,
                                  base_class="stable_baselines3")
-    venv.seed(args.seed)
+    # SuperSuit's SB3 wrapper cannot seed (3.11); its inner vector env can: every copy of the
+    # scene then draws its own reproducible episode seeds
+    venv.venv.reset(seed=args.seed)
     per_rollout = max(64, min(1024, args.steps // venv.num_envs))
-    model = PPO("MlpPolicy", venv, n_steps=per_rollout, batch_size=64, seed=args.seed,
-                verbose=0)
+    # the seed goes to torch and numpy here: PPO(seed=) would seed the vector env, which
+    # SuperSuit's cannot do
+    set_random_seed(args.seed)
+    model = PPO("MlpPolicy", venv, n_steps=per_rollout, batch_size=64, verbose=0)
     model.learn(total_timesteps=args.steps)
     venv.close()
 

@@ -109,7 +109,9 @@ foraging_v0.parallel_env(arena="pen-multi", robots=None, max_cycles=3000, render
                          control_period=0.1, substeps=2, action_type="wheels",
                          reward_delivery=1.0, respawn="start", respawn_delay=5.0,
                          rescue_after=30.0, end_on_delivery="", repertoires=None,
-                         render_width=480, block_places=None)
+                         render_width=480, block_places=None, observation="dict",
+                         action_scale="native", reward="sparse", shaping_scale=1.0,
+                         shaping_gamma=0.99)
 ```
 
 * `arena`: a registered arena name (`pen-corners`, `pen-center`, `pen-divided`, `pen-multi`)
@@ -133,6 +135,53 @@ foraging_v0.parallel_env(arena="pen-multi", robots=None, max_cycles=3000, render
 `reset(seed=None, options=None)`: the seed determines everything (sensor and wheel noise,
 random places); `options={"poses": {agent: (x, y, theta)}}` overrides start poses for the
 episode.
+
+## Options for RL libraries
+
+The spaces above serve ethogram's controllers and stay the default. Three options give what
+Stable-Baselines3 (through SuperSuit) and RLlib take as they are (see `docs/rl.md`):
+
+* `observation="vector"`: every agent's observation a `Box(0, 1, (n,), float32)`: the entries
+  of its `Dict`, in the `Dict`'s (sorted) order, each mapped linearly from its bounds to
+  `[0, 1]`, padded with zeros to the longest agent's length, so that **every agent of the
+  scene has the same space** (18 with Pioneers, whatever the team; SuperSuit's
+  `pettingzoo_env_to_vec_env_v1` requires one space). Camera distances read 1 at the arena's
+  diagonal, `since_drop` at 60 s.
+* `action_scale="unit"`: wheel actions in `Box(-1, 1, (2,), float32)` for every agent, times
+  each body's top speed (Pioneer 0.6, R1 0.25 m/s).
+* `reward="shaped"`: the delivery reward plus, for each forager, `gamma * phi(s') - phi(s)`
+  with `phi = -shaping_scale * min_j (0.5 |robot - block_j| + 1.0 d(block_j, home))` over the
+  blocks in play (ground truth; `d(block, home)` is 0 inside home): going to a block and then
+  pushing it home both lower the potential, the push twice as much per metre.
+  Potential-based shaping (Ng, Harada & Russell 1999) leaves the optimal policies unchanged
+  for a learner whose discount is `shaping_gamma` (default 0.99); `shaping_scale` default 1
+  per metre. While no block is in play the potential is held. Default `reward="sparse"`:
+  P2's delivery reward alone.
+
+### Vector observation
+
+A Pioneer's (a forager's) vector, then an R1's:
+
+| index | Pioneer | R1 |
+|---|---|---|
+| 0 | `block_in_front` | `contact` |
+| 1 | `bump` | `floor` |
+| 2 | `camera[0]` (block seen) | `ir[0]` `/ 1023` |
+| 3 | `camera[1]` (block bearing, `(b + pi) / (2 pi)`) | `ir[1]` |
+| 4 | `camera[2]` (block distance / diagonal) | `ir[2]` |
+| 5 | `camera[3]` (block width / pi) | `pad[0]` (0) |
+| 6 | `camera[4]` (home seen) | `pad[1]` |
+| 7 | `camera[5]` (home bearing) | `pad[2]` |
+| 8 | `camera[6]` (home distance) | `pad[3]` |
+| 9 | `camera[7]` (home width) | `pad[4]` |
+| 10 | `since_drop` (seconds / 60) | `pad[5]` |
+| 11 | `sonar[0]` (`(m - 0.15) / 4.85`) | `pad[6]` |
+| 12 | `sonar[1]` | `pad[7]` |
+| 13 | `sonar[2]` | `pad[8]` |
+| 14 | `sonar[3]` | `pad[9]` |
+| 15 | `sonar[4]` | `pad[10]` |
+| 16 | `sonar[5]` | `pad[11]` |
+| 17 | `sonar[6]` | `pad[12]` |
 
 ## Version history
 

@@ -21,10 +21,24 @@ from ethogram_navigation.navigation_v0 import (
     env,
 )
 
-__all__ = ["GYMNASIUM_ID", "KHEPERA_BEHAVIORS", "KHEPERA_SIDES", "NavigationEnv", "env"]
+__all__ = ["GYMNASIUM_ID", "HORIZON", "KHEPERA_BEHAVIORS", "KHEPERA_SIDES", "NavigationEnv",
+           "env", "register"]
 
 #: the Gymnasium id of the scene
 GYMNASIUM_ID = "ethogram/Navigation-v0"
+#: ``spec.max_episode_steps``: four times the steps the shortest collision-free way from
+#: khepera-goal's start to its goal (1.32 m) takes at the Khepera's top speed (4 mm a step),
+#: rounded: time to go round the walls, not to wander for ever
+#: (``ethogram_navigation._rl.horizon`` computes it; a test holds the two together)
+HORIZON = 1300
 
-if GYMNASIUM_ID not in gymnasium.registry:
-    gymnasium.register(GYMNASIUM_ID, entry_point="ethogram_navigation.navigation_v0:NavigationEnv")
+
+def register() -> None:
+    """Register ``ethogram/Navigation-v0`` with Gymnasium (idempotent)."""
+    if GYMNASIUM_ID not in gymnasium.registry:
+        gymnasium.register(GYMNASIUM_ID,
+                           entry_point="ethogram_navigation.navigation_v0:NavigationEnv",
+                           max_episode_steps=HORIZON)
+
+
+register()

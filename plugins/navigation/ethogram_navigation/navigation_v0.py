@@ -72,10 +72,57 @@ gymnasium.make("ethogram/Navigation-v0", arena="khepera-goal", robot="khepera", 
                goal="goal", goal_radius=None, action_type="wheels", behaviors=None,
                max_steps=10_000, terminate_on_bump=True, bump_when="contact", clearance=0.05,
                control_period=0.1,
-               substeps=4, body_params=None, render_mode=None)
+               substeps=4, body_params=None, render_mode=None, observation="dict",
+               action_scale="native", reward="sparse", shaping_scale=1.0, shaping_gamma=0.99)
 ```
 
 ``robots`` (``{"khepera": 1}``) is accepted as well, for the ethogram runner's convention.
+
+## Options for RL libraries
+
+The spaces above serve ethogram's controllers and stay the default. Three options give what
+Stable-Baselines3, SuperSuit, RLlib and CleanRL take as they are (see ``docs/rl.md``):
+
+* ``observation="vector"``: a ``Box(0, 1, (14,), float32)``; each entry of the ``Dict``, in the
+  ``Dict``'s (sorted) order, mapped linearly from its bounds to ``[0, 1]`` (``goal`` is left out: it
+  repeats ``alpha`` and ``goal_distance``; ``goal_distance`` reads 1 at the arena's diagonal and
+  beyond).
+* ``action_scale="unit"``: wheel actions in ``Box(-1, 1, (2,), float32)``, times the body's top
+  speed (with ``action_type="wheels"``).
+* ``reward="shaped"``: the reward above plus ``gamma * phi(s') - phi(s)`` with
+  ``phi = -shaping_scale * d``, ``d`` the length in metres of the shortest collision-free way from
+  the robot to the goal (computed once on a 1 cm grid around the walls, not the straight
+  line, whose descent ends in ``khepera-goal``'s cul-de-sac): potential-based shaping (Ng,
+  Harada & Russell 1999), which leaves the optimal policies unchanged for a learner whose
+  discount is ``shaping_gamma`` (default 0.99; ``shaping_scale`` default 1 per metre). A terminal
+  state keeps its potential, so a crash far from the goal earns nothing. Default
+  ``reward="sparse"``: the rewards above.
+
+The horizon comes with the registration: ``gymnasium.make("ethogram/Navigation-v0")`` truncates
+after ``spec.max_episode_steps`` = 1300 steps (130 s; four times the shortest way from
+``khepera-goal``'s start at the Khepera's top speed); the env's own ``max_steps`` (10,000) applies
+when it is built directly. Gymnasium 1.x loads no plugins by entry point, so the id exists once
+``ethogram_navigation`` is imported, or when ``gymnasium.make`` imports it itself:
+``gymnasium.make("ethogram_navigation:ethogram/Navigation-v0")``.
+
+### Vector observation
+
+| index | element | from |
+|---|---|---|
+| 0 | ``alpha`` | ``(alpha + pi) / (2 pi)`` |
+| 1 | ``bump`` | 0 or 1 |
+| 2 | ``d_forward`` | ``/ 1023`` |
+| 3 | ``d_left`` | ``/ 1023`` |
+| 4 | ``d_right`` | ``/ 1023`` |
+| 5 | ``goal_distance`` | metres / arena diagonal, at most 1 |
+| 6 | ``ir[0]`` | s1 ``/ 1023`` |
+| 7 | ``ir[1]`` | s2 ``/ 1023`` |
+| 8 | ``ir[2]`` | s3 ``/ 1023`` |
+| 9 | ``ir[3]`` | s4 ``/ 1023`` |
+| 10 | ``ir[4]`` | s5 ``/ 1023`` |
+| 11 | ``ir[5]`` | s6 ``/ 1023`` |
+| 12 | ``ir[6]`` | s7 ``/ 1023`` |
+| 13 | ``ir[7]`` | s8 ``/ 1023`` |
 
 ## Version History
 

@@ -50,7 +50,7 @@ import pymunk
 import pymunk.batch
 
 from ethogram import Body, Command, Pose
-from ethogram_world2d import noise
+from ethogram_world2d import _notice, noise
 from ethogram_world2d.arena import Arena, Shape
 from ethogram_world2d.body import DriveParams, drive_params
 from ethogram_world2d.sensors import OdometrySensor
@@ -370,6 +370,7 @@ class World:
         Returns:
             The first observations, as :meth:`observe`.
         """
+        _notice.first_use_started()  # says so on stderr if the kernels compile for long
         self.seed = 0 if seed is None else int(seed)
         self._rng = np.random.default_rng(self.seed)
         poses = dict(poses or {})
@@ -599,6 +600,8 @@ class World:
         """
         if self._space is None:
             raise RuntimeError("call reset() before step()")
+        if self.steps == 1:  # a whole reset and step done: every kernel is built
+            _notice.first_use_finished()
 
         robots = self._robots
         n = len(robots)

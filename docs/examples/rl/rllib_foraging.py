@@ -1,0 +1,81 @@
+"""RLlib multi-agent PPO on foraging_v0: one policy for the Pioneers, one for the R1s.
+
+RLlib is the engine that takes a training run past one machine: the same config runs on a
+Ray cluster with more env runners (``--runners``) and learners. The scene goes in through
+RLlib's own PettingZoo wrapper; ``observation="vector"`` and ``action_scale="unit"`` give
+every agent a ``Box`` observation and action, ``reward="shaped"`` a denser reward.
+
+Run: ``python docs/examples/rl/rllib_foraging.py --iterations 20``
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from typing import Any
+
+#: the scene as the policies see it: P2's default team (two Pioneers, three R1s), pen-multi
+ENV_CONFIG = {"observation": "vector", "action_scale": "unit", "reward": "shaped",
+              "max_cycles": 500}
+
+
+def env_creator(config: dict[str, Any]):
+    """The RLlib env: foraging_v0 in RLlib's ParallelPettingZooEnv (runs on every runner)."""
+    from ethogram_foraging import foraging_v0
+    from ray.rllib.env.wrappers.pettingzoo_env import ParallelPettingZooEnv
+
+    return ParallelPettingZooEnv(foraging_v0.parallel_env(**config))
+
+
+def policy_of(agent_id: str, *args: Any, **kwargs: Any) -> str:
+    """``pioneer_1`` -> ``pioneer``: one policy per agent group."""
+    return agent_id.rsplit("_", 1)[0]
+
+
+def build(runners: int = 0, batch: int = 4000, config: dict[str, Any] | None = None):
+    """The PPO algorithm, built."""
+    from ray.rllib.algorithms.ppo import PPOConfig
+    from ray.tune.registry import register_env
+
+    register_env("ethogram_foraging", env_creator)
+    cfg = (PPOConfig()
+           .environment("ethogram_foraging", env_config=dict(ENV_CONFIG | (config or {})))
+           .multi_agent(policies={"pioneer", "r1"}, policy_mapping_fn=policy_of)
+           .env_runners(num_env_runners=runners, rollout_fragment_length="auto")
+           .training(train_batch_size_per_learner=batch, minibatch_size=min(batch, 128),
+                     num_epochs=2))
+    return cfg.build_algo()
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--iterations", type=int, default=20)
+    parser.add_argument("--batch", type=int, default=4000, help="agent steps per iteration")
+    parser.add_argument("--runners", type=int, default=0,
+                        help="remote env runners (0: sample in the driver)")
+    parser.add_argument("--max-cycles", type=int, default=ENV_CONFIG["max_cycles"])
+    args = parser.parse_args(argv)
+    # Ray's raylet waits 30 s by default for its helper processes, too short on a busy machine
+    os.environ.setdefault("RAY_raylet_start_wait_time_s", "180")
+    import ray
+
+    ray.init(num_cpus=max(1, args.runners + 1), include_dashboard=False,
+             log_to_driver=False, configure_logging=False)
+    try:
+        algo = build(args.runners, args.batch, {"max_cycles": args.max_cycles})
+        for i in range(args.iterations):
+            result = algo.train()
+            runners = result.get("env_runners", {})
+            ret = runners.get("agent_episode_returns_mean", {})
+            steps = result.get("num_env_steps_sampled_lifetime",
+                               runners.get("num_env_steps_sampled_lifetime", 0))
+            print(f"iteration {i + 1}: {steps} env steps; mean episode return per agent "
+                  f"{ {k: round(float(v), 3) for k, v in ret.items()} }", flush=True)
+        algo.stop()
+    finally:
+        ray.shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

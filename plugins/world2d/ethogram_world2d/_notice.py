@@ -1,0 +1,47 @@
+"""One line on stderr while the compiled kernels are first built, if that takes long.
+
+Why: the first ``reset`` after an install compiles world2d's numba kernels, which took about
+37 s on a 2-core machine, and a user saw nothing but a hang. The kernels are cached
+(``numba.njit(cache=True)``: later processes load them in a fraction of a second), so the
+notice is needed once; it is printed only if the first reset-and-step of the process has not
+finished after :data:`NOTICE_AFTER` seconds, so that a warm start stays silent.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+
+__all__ = ["first_use_started", "first_use_finished", "NOTICE_AFTER", "MESSAGE"]
+
+#: seconds of a first reset-and-step after which the notice is printed
+NOTICE_AFTER = 5.0
+MESSAGE = ("ethogram-world2d: preparing the compiled physics and sensor kernels (numba); the "
+           "first run after an install compiles them (up to a minute), later runs load them "
+           "from the cache")
+
+_state: dict[str, threading.Timer | bool | None] = {"timer": None, "done": False}
+
+
+def _say() -> None:
+    print(MESSAGE, file=sys.stderr, flush=True)
+
+
+def first_use_started() -> None:
+    """A world starts its first episode of this process: arm the notice."""
+    if _state["done"] or _state["timer"] is not None:
+        return
+    timer = threading.Timer(NOTICE_AFTER, _say)
+    timer.daemon = True
+    _state["timer"] = timer
+    timer.start()
+
+
+def first_use_finished() -> None:
+    """A world has stepped: the kernels are built; disarm the notice for good."""
+    if _state["done"]:
+        return
+    timer = _state["timer"]
+    if isinstance(timer, threading.Timer):
+        timer.cancel()
+    _state["done"] = True
