@@ -21,6 +21,7 @@ nav:
   - Scenes:
       - Foraging (PettingZoo): scenes/foraging.md
       - Navigation (Gymnasium): scenes/navigation.md
+  - Training with RL libraries: rl.md
   - Learners:
       - Behavior history (Michaud & Mataric): learners/behavior-history.md
       - Perceptive graph (Davesne & Barret): learners/perceptive-graph.md

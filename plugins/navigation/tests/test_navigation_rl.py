@@ -39,7 +39,7 @@ def test_the_documented_layout_is_the_layout(vector_env):
     """The table of docs/scenes/navigation.md lists every element in order."""
     text = PAGE.read_text()
     section = text[text.index("### Vector observation"):]
-    rows = re.findall(r"^\| (\d+) \| `([^`]+)` \|", section, flags=re.M)
+    rows = re.findall(r"^\| (\d+) \| ``([^`]+)`` \|", section, flags=re.M)
     assert [int(i) for i, _ in rows] == list(range(len(rows)))
     assert tuple(name for _, name in rows) == vector_env._rl.layout.names()
 
