@@ -51,7 +51,7 @@ FORAGING_EPISODES = 3
 NAVIGATION_EPISODES = 10
 #: foraging training episodes: 100 simulated seconds (more start states per step of training)
 TRAIN_CYCLES = 1000
-NAV_ID = "ethogram/Navigation-v0"
+NAV_ID = "ethogram_navigation:ethogram/Navigation-v0"  # gymnasium imports the plugin
 
 
 # --- scenes ---------------------------------------------------------------------------------

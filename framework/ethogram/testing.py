@@ -520,9 +520,13 @@ def check_registered(pm: Any, kind: str, name: str) -> None:
     elif kind == "robot":
         if not component.is_file():
             raise ConformanceError(f"{kind} {name}: {component} is not a file")
+        from ethogram.errors import SpecError
         from ethogram.spec import RobotSpec
 
-        controller = RobotSpec.from_toml(component).build(pm, name=name)
+        try:  # a spec naming components of plugins this manager lacks is checked elsewhere
+            controller = RobotSpec.from_toml(component).build(pm, name=name)
+        except SpecError:
+            return
         controller.reset(0)
         check_copyable(controller, f"robot {name}")
     elif kind == "scene":

@@ -1,6 +1,6 @@
 """Stable-Baselines3 PPO on Navigation-v0: the scene as it is, no wrapper of your own.
 
-``observation="vector"`` gives a ``Box(0, 1, (15,))`` observation, ``action_scale="unit"``
+``observation="vector"`` gives a ``Box(0, 1, (14,))`` observation, ``action_scale="unit"``
 wheel speeds in ``[-1, 1]``, ``reward="shaped"`` progress along the shortest way to the goal on
 top of +1 goal / -1 bump. The episode horizon comes with the registration
 (``spec.max_episode_steps``).
@@ -25,16 +25,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--save", default=None, help="write the trained policy here (.zip)")
     args = parser.parse_args(argv)
 
-    # the plugin need not be imported: the id comes through gymnasium's entry points
-    venv = make_vec_env("ethogram/Navigation-v0", n_envs=args.envs, seed=args.seed,
-                        env_kwargs={"observation": "vector", "action_scale": "unit",
-                                    "reward": "shaped"})
+    # "module:id": gymnasium imports the plugin, which registers the id
+    kwargs = {"observation": "vector", "action_scale": "unit", "reward": "shaped"}
+    venv = make_vec_env("ethogram_navigation:ethogram/Navigation-v0", n_envs=args.envs,
+                        seed=args.seed, env_kwargs=kwargs)
     model = PPO("MlpPolicy", venv, n_steps=max(64, min(1024, args.steps // args.envs)),
                 batch_size=64, seed=args.seed, verbose=0)
     model.learn(total_timesteps=args.steps)
 
-    env = gymnasium.make("ethogram/Navigation-v0", observation="vector",
-                         action_scale="unit", reward="shaped")
+    env = gymnasium.make("ethogram_navigation:ethogram/Navigation-v0", **kwargs)
     obs, _ = env.reset(seed=args.seed + 1000)
     done, ret, steps, events = False, 0.0, 0, []
     while not done:
