@@ -56,17 +56,18 @@ def _plugins(args: argparse.Namespace) -> int:
 
 
 def _validate_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("files", nargs="+", metavar="FILE", help="robot or experiment spec (TOML)")
+    p.add_argument("files", nargs="+", metavar="SPEC",
+                   help="robot or experiment spec: a TOML file or a registered spec's name")
 
 
 @command("validate", "check robot and experiment specs without running them", _validate_args)
 def _validate(args: argparse.Namespace) -> int:
     from ethogram.plugins import get_plugin_manager
-    from ethogram.spec import ExperimentSpec, load_spec
+    from ethogram.spec import ExperimentSpec, load_spec, spec_path
 
     pm = get_plugin_manager()
     for path in args.files:
-        spec = load_spec(path, pm)
+        spec = load_spec(spec_path(path, pm), pm)
         if isinstance(spec, ExperimentSpec):
             spec.validate(pm)
             robots = sum(g.count for g in spec.robots.values())

@@ -83,6 +83,16 @@ def ethogram_register_robots(registry: Registry) -> None:
     """Add robot specs: paths of robot TOML files (``registry.add(path, name="r1-wanderer")``)."""
 
 
+@hookspec
+def ethogram_register_experiments(registry: Registry) -> None:
+    """Add experiment specs: paths of experiment TOML files, which ``ethogram run NAME`` and
+    ``ethogram validate NAME`` accept by name (``registry.add(path, name="forage")``).
+
+    A robot spec or arena an experiment names is looked up in the registries, or, given as a
+    path, relative to the experiment file.
+    """
+
+
 # --- run time ---------------------------------------------------------------------------------
 
 

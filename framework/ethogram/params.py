@@ -9,6 +9,7 @@ with the fix, not as a ``TypeError`` from deep inside a plugin.
 from __future__ import annotations
 
 import inspect
+import re
 import types
 import typing
 from collections.abc import Callable, Mapping
@@ -212,5 +213,52 @@ def build(
     except SpecError:
         raise
     except (TypeError, ValueError) as exc:
-        raise SpecError(file, key, f"{kind} {type_name!r} rejected its parameters: {exc}",
+        rejected = validator_error(exc)
+        if rejected is not None and rejected[0] in params:
+            name, problem = rejected
+            raise SpecError(file, f"{key}.{name}" if key else name, problem,
+                            f"write {name} = <{describe_type(declared_type(component, name))}>"
+                            if problem.startswith("expected") else "") from None
+        text = str(exc) if rejected is None else rejected[1]
+        raise SpecError(file, key, f"{kind} {type_name!r} rejected its parameters: {text}",
                         "see the component's documentation for valid values") from None
+
+
+_NUMBER_CHECK = re.compile(r"^'(\w+)' must be ([<>=!]+ .+): (.*)$", re.S)
+
+
+def validator_error(exc: BaseException) -> tuple[str, str] | None:
+    """``(parameter, clean message)`` for an error raised by an attrs validator, else ``None``.
+
+    attrs' validators pass the field's ``Attribute`` as an argument of the exception (``in_``
+    and ``instance_of``), whose ``str()`` would print its whole repr; its number validators
+    (``gt``, ``ge``...) name the field only in the text. Either way the spec error belongs at
+    the parameter's key, with a message in the words of the spec.
+    """
+    args = exc.args
+    attribute = next((a for a in args[1:] if isinstance(a, attrs.Attribute)), None)
+    if attribute is not None:
+        name = attribute.alias or attribute.name
+        index = args.index(attribute)
+        rest = args[index + 1:]
+        if isinstance(exc, ValueError) and len(rest) == 2 and "must be in" in str(args[0]):
+            options, value = rest
+            listing = ", ".join(repr(o) for o in options)
+            return name, f"{name} must be one of {listing}, got {value!r}"
+        if isinstance(exc, TypeError) and len(rest) == 2 and isinstance(rest[0], type | tuple):
+            expected, value = rest
+            types = expected if isinstance(expected, tuple) else (expected,)
+            wanted = " or ".join(describe_type(t) for t in types)
+            return name, f"expected {wanted}, got {type(value).__name__} {value!r}"
+        return name, str(args[0]).replace(f"'{name}'", name, 1)
+    match = _NUMBER_CHECK.match(str(exc)) if len(args) == 1 else None
+    if match:
+        name, bound, value = match.groups()
+        return name, f"{name} must be {bound}, got {value}"
+    return None
+
+
+def declared_type(component: Any, name: str) -> Any:
+    """The annotation of parameter ``name`` of ``component`` (``Any`` if it has none)."""
+    p = parameters(component).get(name)
+    return Any if p is None else p.annotation

@@ -59,6 +59,7 @@ _PLURAL = {
     "scene": "scenes",
     "arena": "arenas",
     "robot": "robots",
+    "experiment": "experiments",
 }
 
 
@@ -266,6 +267,10 @@ class PluginManager(pluggy.PluginManager):
     @property
     def robots(self) -> Registry:
         return self.registry("robot")
+
+    @property
+    def experiments(self) -> Registry:
+        return self.registry("experiment")
 
     def plugin_infos(self) -> list[PluginInfo]:
         """Every plugin known, built-ins first, with the components each contributes."""

@@ -25,7 +25,8 @@ __all__ = ["Registry", "Entry", "KINDS"]
 T = TypeVar("T")
 
 #: The kinds of component, in the order ``ethogram plugins`` lists them.
-KINDS = ("behavior", "sensor", "arbiter", "learner", "body", "scene", "arena", "robot")
+KINDS = ("behavior", "sensor", "arbiter", "learner", "body", "scene", "arena", "robot",
+         "experiment")
 
 
 @attrs.frozen

@@ -65,6 +65,8 @@ __all__ = [
     "load_toml",
     "load_spec",
     "parse_seeds",
+    "spec_path",
+    "is_robot_spec",
 ]
 
 ROBOT_KEYS = ("robot", "body", "behaviors", "arbiter", "learners")
@@ -385,12 +387,38 @@ def resolve_robot(ref: str, pm: PluginManager, base: Path, file: object, key: st
     raise AssertionError("unreachable")
 
 
+def spec_path(ref: str | Path, pm: PluginManager,
+              kinds: tuple[str, ...] = ("experiment", "robot")) -> Path:
+    """The file of spec ``ref``: a path, else the name of a registered spec of ``kinds``.
+
+    A file wins over a registered name, so that a local ``forage`` file is never shadowed.
+    """
+    path = Path(ref)
+    text = str(ref)
+    if path.is_file() or text.endswith(".toml") or len(path.parts) > 1 or path.exists():
+        return path  # a path: reading it reports what is wrong with it
+    for kind in kinds:
+        if text in pm.registry(kind):
+            return Path(pm.registry(kind).get(text))
+    names = sorted({n for kind in kinds for n in pm.registry(kind)})
+    what = " or ".join(f"{kind} spec" for kind in kinds)
+    close = suggest(text, names)
+    raise UserError(f"{text}: neither a file nor a registered {what}; "
+                    + (f"did you mean {close!r}? " if close else "")
+                    + f"registered: {', '.join(names) or 'none'}; see 'ethogram plugins'")
+
+
+def is_robot_spec(data: Mapping[str, Any]) -> bool:
+    """Whether parsed TOML ``data`` is a robot spec (it has no ``[experiment]`` table)."""
+    return "experiment" not in data and ("behaviors" in data or "robot" in data)
+
+
 def load_spec(path: str | Path, pm: PluginManager) -> RobotSpec | ExperimentSpec:
     """A robot or experiment spec, told apart by its tables."""
     data = load_toml(path)
     if "experiment" in data:
         return ExperimentSpec.from_dict(data, pm, file=path)
-    if "behaviors" in data or "robot" in data:
+    if is_robot_spec(data):
         return RobotSpec.from_dict(data, file=path)
     raise SpecError(path, "", "neither a robot spec nor an experiment spec",
                     "a robot spec has [behaviors.*] tables, an experiment spec an [experiment] "

@@ -285,7 +285,7 @@ def check_registered(pm: Any, kind: str, name: str) -> None:
         else:
             arbiter, behaviors, observations = build_default(component), _dummy_behaviors(), [{}]
         check_arbiter(arbiter, behaviors, observations)
-    elif kind in ("arena", "robot"):
+    elif kind in ("arena", "robot", "experiment"):
         if not component.is_file():
             raise ConformanceError(f"{kind} {name}: {component} is not a file")
     elif kind == "scene":

@@ -67,13 +67,26 @@ def _default_out(kind: str, name: str) -> Path:
 
 
 def _load(args: argparse.Namespace, pm: PluginManager):
-    from ethogram.spec import ExperimentSpec
+    """The experiment spec named by ``args.spec`` (a file or a registered experiment name);
+    ``args.spec`` becomes its path, which sweep and compare workers load again."""
+    from ethogram.errors import SpecError
+    from ethogram.spec import ExperimentSpec, is_robot_spec, load_toml, spec_path
 
     if isinstance(args.seeds, str):
         args.seeds = parse_seed_arg(args.seeds)
-    if not str(args.spec).endswith(".toml") and not Path(args.spec).is_file():
-        raise UserError(f"{args.spec}: no such spec file; give an experiment spec (TOML)")
-    return ExperimentSpec.from_toml(args.spec, pm)
+    name = getattr(args, "command", None) or "run"
+    takes = (f"this is a robot spec; 'ethogram {name}' takes an experiment spec",
+             "write one with [experiment], [scene] and [robots.<group>] spec = <this robot> "
+             "(see docs/specs.md), or run a registered experiment by name")
+    ref = str(args.spec)
+    if not Path(ref).is_file() and ref not in pm.experiments and ref in pm.robots:
+        raise SpecError(ref, "", *takes)
+    path = spec_path(ref, pm, kinds=("experiment",))
+    data = load_toml(path)
+    if is_robot_spec(data):
+        raise SpecError(path, "", *takes)
+    args.spec = str(path)
+    return ExperimentSpec.from_dict(data, pm, file=path)
 
 
 def _sets(args: argparse.Namespace) -> list[tuple[str, list[Any]]]:
@@ -92,7 +105,8 @@ def _summary_columns(rows: Sequence[dict[str, Any]], first: Sequence[str]) -> li
 
 
 def _common(p: argparse.ArgumentParser, *, resume: bool = False) -> None:
-    p.add_argument("spec", metavar="SPEC.toml", help="experiment spec")
+    p.add_argument("spec", metavar="SPEC",
+                   help="experiment spec: a TOML file, or the name of a registered experiment")
     p.add_argument("--seeds", metavar="SEEDS",
                    help="seeds instead of the spec's: 0:10, 0,1,2 or 7")
     p.add_argument("--trials", type=int, metavar="N", help="trials per seed instead of the spec's")
@@ -103,6 +117,14 @@ def _common(p: argparse.ArgumentParser, *, resume: bool = False) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--list-paths", action="store_true",
                    help="print the paths --set accepts for this spec and exit")
+
+
+def _print_notes(name: str, runner: Any) -> None:
+    """Say on stderr what the spec asks for that a run cut short by ``--trials`` skips."""
+    import sys
+
+    for note in runner.notes():
+        print(f"note: {name}: {note}", file=sys.stderr)
 
 
 def _list_paths(spec, pm) -> int:
@@ -151,6 +173,7 @@ def _run(args: argparse.Namespace) -> int:
     out = args.out or _default_out("", spec.name)
     runner = Runner(spec, pm, out, seeds=args.seeds, trials=_positive("--trials", args.trials),
                     overrides=overrides)
+    _print_notes(spec.name, runner)
     with Progress(spec.name, enabled=False if args.quiet else None) as progress:
         runner.progress = progress
         result = runner.run(resume=args.resume)
@@ -223,8 +246,10 @@ def _sweep(args: argparse.Namespace) -> int:
     cells = grid(sets)
     seeds = args.seeds or list(spec.seeds)
     out = args.out or _default_out("sweep-", spec.name)
-    for cell in cells:  # every cell is checked before anything runs
-        Runner(apply_overrides(spec, cell, pm), pm, out, seeds=seeds, trials=args.trials)
+    for i, cell in enumerate(cells):  # every cell is checked before anything runs
+        runner = Runner(apply_overrides(spec, cell, pm), pm, out, seeds=seeds, trials=args.trials)
+        if i == 0:
+            _print_notes(spec.name, runner)
     jobs = make_jobs(args.spec, cells, seeds, out, _positive("--trials", args.trials))
     by = [p for p, _v in sets]
     _write_sweep_info(out, spec.name, str(args.spec), by, jobs)
@@ -326,6 +351,10 @@ def _compare(args: argparse.Namespace) -> int:
                         f"{', '.join(sorted(fixed))} and events.<name> for each scene event")
     seeds = args.seeds or list(spec.seeds)
     out = args.out or _default_out("compare-", spec.name)
+    from ethogram.runner.experiment import Runner
+
+    _print_notes(spec.name, Runner(spec, pm, out, seeds=seeds,
+                                   trials=_positive("--trials", args.trials)))
     jobs = compare_jobs(args.spec, spec, learners, group, point, seeds, out,
                         _positive("--trials", args.trials), overrides)
     _write_sweep_info(out, spec.name, str(args.spec), ["learner"], jobs)

@@ -155,6 +155,17 @@ class Runner:
     def total(self) -> int:
         return len(self.spec.seeds) * self.spec.trials
 
+    def notes(self) -> list[str]:
+        """What the spec asks for that this run will not do, because ``trials`` cut it short:
+        recordings of later trials, schedule changes at later trials."""
+        trials = self.spec.trials
+        notes = [n for n in (self.record.note(trials),) if n]
+        late = sorted(c.trial for c in self.schedule.changes if c.trial >= trials)
+        if late:
+            notes.append(f"[[schedule]] changes at trials {late} come after this run's "
+                         f"{trials} trial{'s' if trials != 1 else ''}; they do not happen")
+        return notes
+
     # --- the run directory --------------------------------------------------------------------
 
     def _prepare(self, resume: bool) -> dict[str, Any]:

@@ -132,9 +132,10 @@ def parse_schedule(spec: ExperimentSpec, pm: PluginManager) -> Schedule:
         if isinstance(trial, bool) or not isinstance(trial, int):
             raise SpecError(file, f"{key}.trial", f"expected a trial number, got {trial!r}",
                             "write trial = 60 (trials count from 0)")
-        if not 0 <= trial < spec.trials:
+        written = _written_trials(spec)
+        if not 0 <= trial < written:
             raise SpecError(file, f"{key}.trial",
-                            f"trial {trial} is outside the run (trials 0..{spec.trials - 1})",
+                            f"trial {trial} is outside the run (trials 0..{written - 1})",
                             "give a trial number below experiment.trials")
         if trial in seen:
             raise SpecError(file, f"{key}.trial",
@@ -228,9 +229,21 @@ class Record:
     snapshot_every: int = 1
     checkpoint_every: int = 10
     events: bool = True
+    #: trials ``snapshots`` names that this run does not reach (its trial count was cut with
+    #: ``--trials``): not recorded, and said so
+    beyond: tuple[int, ...] = ()
 
     def records(self, trial: int) -> bool:
         return self.snapshots is None or trial in self.snapshots
+
+    def note(self, trials: int) -> str | None:
+        """One line saying which asked-for trials a run of ``trials`` trials will not record."""
+        if not self.beyond:
+            return None
+        kept = sorted(self.snapshots or ())
+        return (f"[record] snapshots names trials {list(self.beyond)}, beyond this run's "
+                f"{trials} trial{'s' if trials != 1 else ''}; recording "
+                + (f"trials {kept}" if kept else "no trial"))
 
 
 def parse_record(spec: ExperimentSpec) -> Record:
@@ -244,17 +257,20 @@ def parse_record(spec: ExperimentSpec) -> Record:
                             (f"did you mean {close!r}? " if close else "")
                             + f"[record] takes: {', '.join(RECORD_KEYS)}")
     snaps = table.get("snapshots", "none")
+    beyond: tuple[int, ...] = ()
     if snaps == "all":
         snapshots = None
     elif snaps == "none":
         snapshots = frozenset()
     elif isinstance(snaps, list) and all(isinstance(t, int) and not isinstance(t, bool)
                                          for t in snaps):
-        bad = [t for t in snaps if not 0 <= t < spec.trials]
+        written = _written_trials(spec)
+        bad = [t for t in snaps if not 0 <= t < written]
         if bad:
             raise SpecError(file, "record.snapshots", f"trials {bad} are outside the run "
-                            f"(trials 0..{spec.trials - 1})", "give trial numbers of this run")
-        snapshots = frozenset(snaps)
+                            f"(trials 0..{written - 1})", "give trial numbers of this run")
+        beyond = tuple(sorted({t for t in snaps if t >= spec.trials}))
+        snapshots = frozenset(t for t in snaps if t < spec.trials)
     else:
         raise SpecError(file, "record.snapshots", f"cannot read {snaps!r}",
                         'write "all", "none" or a list of trial numbers like [0, 59]')
@@ -269,4 +285,14 @@ def parse_record(spec: ExperimentSpec) -> Record:
     if not isinstance(events, bool):
         raise SpecError(file, "record.events", f"expected true or false, got {events!r}",
                         "write events = true")
-    return Record(snapshots, ints["snapshot_every"], ints["checkpoint_every"], events)
+    return Record(snapshots, ints["snapshot_every"], ints["checkpoint_every"], events, beyond)
+
+
+def _written_trials(spec: ExperimentSpec) -> int:
+    """The trial count the spec's file gives, or the run's when that is larger: trials named
+    in ``[record]`` are checked against the former, so that a run cut short with ``--trials``
+    still accepts its spec."""
+    written = spec.raw.get("experiment", {}).get("trials", spec.trials)
+    if isinstance(written, bool) or not isinstance(written, int):
+        return spec.trials
+    return max(written, spec.trials)

@@ -1,4 +1,5 @@
-"""foraging's hooks: the repertoire, the ``foraging`` scene and the ``pioneer-forager`` spec."""
+"""foraging's hooks: the repertoire, the ``foraging`` scene, the ``pioneer-forager`` robot
+spec and the ``forage`` experiment."""
 
 from __future__ import annotations
 
@@ -25,3 +26,10 @@ def ethogram_register_robots(registry):
     from ethogram_foraging import FORAGER_SPEC
 
     registry.add(FORAGER_SPEC, name="pioneer-forager")
+
+
+@hookimpl
+def ethogram_register_experiments(registry):
+    from ethogram_foraging import FORAGE_EXPERIMENT
+
+    registry.add(FORAGE_EXPERIMENT, name="forage")
