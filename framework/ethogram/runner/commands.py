@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -121,8 +122,6 @@ def _common(p: argparse.ArgumentParser, *, resume: bool = False) -> None:
 
 def _print_notes(name: str, runner: Any) -> None:
     """Say on stderr what the spec asks for that a run cut short by ``--trials`` skips."""
-    import sys
-
     for note in runner.notes():
         print(f"note: {name}: {note}", file=sys.stderr)
 
@@ -361,6 +360,12 @@ def _compare(args: argparse.Namespace) -> int:
     _execute(jobs, args, pm, spec.name)
     rows = gather(jobs)
     summary = summarise(rows, ["learner"])
+    if args.metric.startswith("events.") and not any(args.metric in s for s in summary):
+        # an event that never happened counts 0 (metrics lines only list those that did)
+        print(f"note: no run reported a {args.metric[len('events.'):]!r} event; every "
+              f"learner scores 0 on {args.metric}", file=sys.stderr)
+        for s in summary:
+            s[args.metric], s[f"{args.metric}.std"] = 0.0, 0.0
     if not any(args.metric in s for s in summary):
         names = sorted({k for s in summary for k in s if not k.endswith(".std")} - {"learner",
                                                                                    "runs"})
