@@ -8,6 +8,7 @@ validation:
   omitted_files: warn
   absolute_links: warn
   unrecognized_links: warn
+  anchors: warn           # a link to a missing #section fails the strict build too
 nav:
   - Home: index.md
   - Tutorial — write a behavior plugin: tutorial.md

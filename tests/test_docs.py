@@ -16,7 +16,7 @@ HOOKS = sorted(n for n in dir(hookspecs) if n.startswith("ethogram_"))
 
 
 def test_mkdocs_builds_in_strict_mode(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-q",
+    out = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict",
                           "-f", str(ROOT / "mkdocs.yml"), "-d", str(tmp_path / "site")],
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
@@ -64,3 +64,22 @@ def test_documented_validation_error_is_what_the_cli_prints(tmp_path):
     finally:
         sys.path.remove(str(example))
     assert f"error: {err.value}".replace(str(bad), "robot.toml") == documented.group(0)
+
+
+def test_a_broken_anchor_fails_the_strict_build(tmp_path):
+    """The repository's mkdocs.yml validation settings make a link to a missing section fatal
+    (the "scene conventions" link of docs/experiments.md pointed at a page without one)."""
+    import yaml
+
+    config = yaml.safe_load((ROOT / "mkdocs.yml").read_text())
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    (docs / "index.md").write_text("# Home\n\nSee [the scenes](other.md#scenes).\n")
+    (docs / "other.md").write_text("# Other\n\n## Robots\n")
+    (tmp_path / "mkdocs.yml").write_text(yaml.safe_dump({
+        "site_name": "t", "docs_dir": "docs", "strict": True,
+        "validation": config["validation"], "nav": ["index.md", "other.md"]}))
+    out = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict",
+                          "-f", str(tmp_path / "mkdocs.yml"), "-d", str(tmp_path / "site")],
+                         capture_output=True, text=True)
+    assert out.returncode != 0 and "#scenes" in out.stderr, out.stderr

@@ -14,7 +14,8 @@ pages follow — HTML comments that a reader of the rendered page never sees —
 * every ``$ ethogram ...`` line of a ``console`` block (every line of an ``sh`` block) runs in
   this process, in a scratch directory where the repository's top-level folders are visible;
   ``run``, ``sweep`` and ``compare`` get :data:`CAP` appended (or the page's
-  ``<!-- doctest: cap ARGS -->``) so that they stay short; the output shown under a command
+  ``<!-- doctest: cap ARGS -->``) so that they stay short, sweeps and comparisons also
+  ``--jobs 1``; the output shown under a command
   must appear in what it prints, and an ``error: ...`` shown means exit status 2.
 """
 
@@ -45,6 +46,10 @@ PAGES = sorted(
 #: appended to every ``ethogram run / sweep / compare`` unless the page sets its own cap
 CAP = "--trials 2 --seeds 0 --set experiment.max_cycles=20"
 CAPPED = ("run", "sweep", "compare")
+#: appended to sweeps and comparisons after the cap: their runs go one after the other in this
+#: process (the process pool and Ray have their own tests)
+POOLED = ("sweep", "compare")
+IN_PROCESS = "--jobs 1"
 SHELLS = ("console", "sh", "shell", "bash")
 _VALUE = r"((?:(?!-->).)*?)"
 MARKER = re.compile(r"<!--\s*doctest:\s*(\w+)\s*" + _VALUE + r"\s*-->", re.S)
@@ -178,6 +183,8 @@ class Page:
         argv = words[1:pipe]
         if argv and argv[0] in CAPPED:
             argv += shlex.split(self.cap)
+        if argv and argv[0] in POOLED and "--backend" not in argv:
+            argv += shlex.split(IN_PROCESS)
         status, out, err = self._ethogram(argv, env)
         shown = [o for o in command.output if o.strip() != "..."]
         expect_error = bool(shown) and shown[0].startswith("error:")

@@ -128,9 +128,18 @@ def check_body(cls: type[Body]) -> None:
         raise _fail(cls, "observation_space must be a gymnasium Dict")
 
 
+#: the ways a behavior can lose control (:attr:`ethogram.Suppression.how`)
+SUPPRESSION_HOW = ("suppressed", "inhibited", "priority")
+
+
 def check_arbiter(arbiter: Arbiter, behaviors: Mapping[str, Behavior],
                   observations: Sequence[Mapping[str, Any]] = ({},), seed: int = 0) -> None:
-    """``select`` returns a Decision naming a bound behavior (or nobody) for every pattern."""
+    """``select`` returns a Decision naming a bound behavior (or nobody) for every pattern,
+    and, for an arbiter that reads proposals, accounts for every behavior that proposed and
+    lost: each appears once in ``Decision.suppressed``, with who took control (or inhibited
+    it) and how. The trace and the learners read who was suppressed; an arbiter that leaves
+    the losers out makes them invisible.
+    """
     arbiter.bind(behaviors)
     arbiter.reset(np.random.default_rng(seed))
     names = list(behaviors)
@@ -148,14 +157,35 @@ def check_arbiter(arbiter: Arbiter, behaviors: Mapping[str, Behavior],
             if arbiter.uses_proposals and decision.winner is not None:
                 if proposals[names.index(decision.winner)] is None:
                     raise _fail(arbiter, f"winner {decision.winner!r} had no proposal")
-            if arbiter.uses_proposals and decision.winner is None and any(
-                    p is not None for p in proposals):
-                # legal (everything inhibited) but then every proposer must be accounted for
-                lost = {s.behavior for s in decision.suppressed}
-                missing = [n for n, p in zip(names, proposals) if p is not None and n not in lost]
-                if missing:
-                    raise _fail(arbiter, f"no winner, yet {missing} proposed and were not "
-                                         f"recorded as suppressed")
+            if arbiter.uses_proposals:
+                _check_suppressed(arbiter, decision, names, proposals)
+
+
+def _check_suppressed(arbiter: Arbiter, decision: Decision, names: Sequence[str],
+                      proposals: Sequence[Command | None]) -> None:
+    """Every proposer but the winner is in ``decision.suppressed``, once, by a bound behavior."""
+    proposed = [n for n, p in zip(names, proposals) if p is not None]
+    seen: set[str] = set()
+    for s in decision.suppressed:
+        if s.behavior not in proposed:
+            raise _fail(arbiter, f"{s.behavior!r} is recorded as suppressed but did not propose "
+                                 f"(proposers: {proposed})")
+        if s.behavior == decision.winner:
+            raise _fail(arbiter, f"the winner {s.behavior!r} is also recorded as suppressed")
+        if s.behavior in seen:
+            raise _fail(arbiter, f"{s.behavior!r} is recorded as suppressed twice")
+        if s.by not in names:
+            raise _fail(arbiter, f"{s.behavior!r} was suppressed by {s.by!r}, not a bound "
+                                 f"behavior")
+        if s.how not in SUPPRESSION_HOW:
+            raise _fail(arbiter, f"suppression of {s.behavior!r}: how={s.how!r} is not one of "
+                                 f"{', '.join(SUPPRESSION_HOW)}")
+        seen.add(s.behavior)
+    missing = [n for n in proposed if n != decision.winner and n not in seen]
+    if missing:
+        who = f"winner {decision.winner!r}" if decision.winner else "no winner"
+        raise _fail(arbiter, f"{who}, yet {missing} proposed and were not recorded in "
+                             f"Decision.suppressed (say who lost, to whom and how)")
 
 
 def check_plain_data(value: Any, where: str = "state") -> None:
