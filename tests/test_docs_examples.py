@@ -160,7 +160,8 @@ def _commands(block: Block) -> Iterator[Command]:
         words = shlex.split(raw, comments=True)
         env = [w for w in words if re.fullmatch(r"[A-Z_][A-Z0-9_]*=.*", w)]
         program = words[len(env)] if len(words) > len(env) else ""
-        if program == "ethogram" or program.endswith("/ethogram"):
+        if (program == "ethogram" or program.endswith("/ethogram") or program == "cd"
+                or words[len(env):len(env) + 3] == ["pip", "install", "-e"]):
             yield Command(block.line + 1 + start, raw, tuple(o for o in output if o.strip()))
 
 
@@ -175,6 +176,14 @@ class Page:
 
     def run(self, command: Command, where: str) -> None:
         words = shlex.split(command.text, comments=True)
+        if words[0] == "cd":
+            self.chdir(words[1], where)
+            return
+        if words[:3] == ["pip", "install", "-e"]:  # what it does for this process
+            folder = (self.work / words[3]).resolve()
+            assert (folder / "pyproject.toml").is_file(), f"{where}: no plugin in {words[3]}"
+            self.installs.append(folder)
+            return
         env = {}
         while words and re.fullmatch(r"[A-Z_][A-Z0-9_]*=.*", words[0]):
             name, _, value = words.pop(0).partition("=")
@@ -202,6 +211,17 @@ class Page:
         printed = {_squash(line) for line in (out + err).splitlines()}
         for line in shown:
             assert _squash(line) in printed, f"{context}\nthe page shows: {line}"
+
+    def chdir(self, path: str, where: str) -> None:
+        """``cd``: a folder of the repository is copied first, so that runs never write there."""
+        target = (self.work / path).resolve()
+        assert target.is_dir(), f"{where}: cd {path}: no such folder"
+        if target.is_relative_to(ROOT):
+            copy = self.block_dir.parent / f"cd-{len(list(self.block_dir.parent.iterdir()))}"
+            shutil.copytree(target, copy,
+                            ignore=shutil.ignore_patterns("*.egg-info", "__pycache__", "runs"))
+            target = copy
+        self.work = target
 
     def _ethogram(self, argv: list[str], env: dict[str, str]) -> tuple[int, str, str]:
         from ethogram import plugins
@@ -357,11 +377,11 @@ def _run_page(page_file: Path, tmp_path: Path) -> int:
             if name == "cap":
                 page.cap = value
             elif name == "install":
-                page.installs.append(ROOT / value)
+                page.installs.append((ROOT / value).resolve())
+            elif name == "cwd" and value == ".":
+                page.work = work
             elif name == "cwd":
-                page.work = tmp_path / "cwd"
-                shutil.copytree(ROOT / value, page.work,
-                                ignore=shutil.ignore_patterns("*.egg-info", "__pycache__"))
+                page.chdir(str(ROOT / value), str(page_file))
             continue
         skip = item.marker("skip")
         if skip is not None:
