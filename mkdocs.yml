@@ -41,5 +41,6 @@ nav:
       - "Reinforcement: social learning": reproductions/reinforcement/social.md
       - "Reinforcement: planning with statistics": reproductions/reinforcement/planning.md
   - Reference:
+      - Component contracts: contracts.md
       - Hook reference: hooks.md
       - Testing your plugin: testing.md
