@@ -52,6 +52,8 @@ def _plugins(args: argparse.Namespace) -> int:
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
     for row in rows:
         print("  ".join(c.ljust(w) for c, w in zip(row[:4], widths)) + "  " + row[4])
+    print("\nwhat a component takes (parameters, units, allowed values, spec text): "
+          "ethogram describe NAME")
     return 0
 
 
@@ -98,7 +100,7 @@ def _load_command_modules() -> None:
     """Import the kernel modules that define further subcommands (if present)."""
     import importlib
 
-    for module in ("ethogram.runner.commands",):
+    for module in ("ethogram.describe", "ethogram.runner.commands"):
         try:
             importlib.import_module(module)
         except ModuleNotFoundError as exc:

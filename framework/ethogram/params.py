@@ -20,9 +20,22 @@ import attrs
 
 from ethogram.errors import SpecError, suggest
 
-__all__ = ["Parameter", "parameters", "check_params", "describe_type"]
+__all__ = ["Parameter", "parameters", "check_params", "describe_type", "quantity", "UNIT"]
 
 _MISSING = object()
+
+#: the attrs field metadata key that gives a parameter's unit, an SI symbol ("s", "m", "m/s",
+#: "rad", "rad/s", "kg"); ``ethogram describe`` prints it. Values are always in SI units.
+UNIT = "unit"
+
+
+def quantity(default: Any, unit: str, **kwargs: Any) -> Any:
+    """An attrs field with a default and a unit: ``distance: float = quantity(0.4, "m")``.
+
+    The same as ``attrs.field(default=default, metadata={"unit": unit}, **kwargs)``.
+    """
+    metadata = {**kwargs.pop("metadata", {}), UNIT: unit}
+    return attrs.field(default=default, metadata=metadata, **kwargs)
 
 
 @attrs.frozen

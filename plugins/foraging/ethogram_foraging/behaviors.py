@@ -45,6 +45,7 @@ import attrs
 import numpy as np
 
 from ethogram import Behavior, BehaviorKind, Command
+from ethogram.params import quantity
 
 __all__ = [
     "SearchingBlock",
@@ -108,14 +109,14 @@ class _Clearance:
     """Sonar thresholds shared by the behaviors that keep the robot off obstacles."""
 
     #: metres below which a front transducer (0, +-15 degrees) reports an obstacle
-    front: float = 0.45
+    front: float = quantity(0.45, "m")
     #: metres below which a diagonal transducer (+-30 degrees) reports an obstacle
-    diagonal: float = 0.35
+    diagonal: float = quantity(0.35, "m")
     #: metres below which a side transducer (+-90 degrees) reports an obstacle
-    side: float = 0.18
+    side: float = quantity(0.18, "m")
     #: the diagonal threshold while a block is on (or right before) the nose: lower, so that
     #: the robot may take a block from beside a wall
-    masked_diagonal: float = 0.26
+    masked_diagonal: float = quantity(0.26, "m")
 
     def sides(self, s: list[float], mask_front: bool) -> tuple[bool, bool, bool]:
         """``(front, left, right)``: which way obstacles are close. With ``mask_front`` (a block
@@ -167,14 +168,14 @@ class SearchingBlock(Behavior):
     observes: ClassVar[tuple[str, ...]] = ("block_in_front", "since_drop", "camera")
 
     #: seconds after a drop before searching resumes (P2 sec. 3)
-    delay: float = SEARCH_DELAY
+    delay: float = quantity(SEARCH_DELAY, "s")
     #: forward speed while the block is far, and when it is nearer than ``near``, m/s
-    speed: float = 0.3
-    approach_speed: float = 0.15
-    near: float = 0.8
+    speed: float = quantity(0.3, "m/s")
+    approach_speed: float = quantity(0.15, "m/s")
+    near: float = quantity(0.8, "m")
     #: turn rate per radian of bearing (1/s) and its cap (rad/s)
     gain: float = 1.8
-    max_turn: float = 1.2
+    max_turn: float = quantity(1.2, "rad/s")
 
     def applicable(self, observation: Mapping[str, Any]) -> bool:
         return not observation["block_in_front"] and float(observation["since_drop"][0]) >= self.delay
@@ -217,23 +218,23 @@ class Homing(Behavior):
     observes: ClassVar[tuple[str, ...]] = ("block_in_front", "camera")
 
     #: pushing speed, m/s
-    speed: float = 0.25
+    speed: float = quantity(0.25, "m/s")
     #: turn rate per radian of home bearing (1/s) and its cap (rad/s)
     gain: float = 1.0
-    max_turn: float = 0.5
+    max_turn: float = quantity(0.5, "rad/s")
     #: turn rate while home is out of view, rad/s
-    search_turn: float = 0.2
+    search_turn: float = quantity(0.2, "rad/s")
     #: turn rate per radian of block bearing (1/s): keeps the block on the nose
     block_gain: float = 2.5
     #: seconds of pushing without seeing home before backing off, seconds backing off, and
     #: seconds then turning in place (0: none; the direction is random)
-    patience: float = 20.0
-    back_time: float = 1.5
-    back_speed: float = 0.2
-    turn_time: float = 0.0
-    turn_speed: float = 0.25
+    patience: float = quantity(20.0, "s")
+    back_time: float = quantity(1.5, "s")
+    back_speed: float = quantity(0.2, "m/s")
+    turn_time: float = quantity(0.0, "s")
+    turn_speed: float = quantity(0.25, "m/s")
     #: the robot's control period, seconds
-    period: float = 0.1
+    period: float = quantity(0.1, "s")
     _side: float = attrs.field(init=False, default=1.0)
     _block: float = attrs.field(init=False, default=0.0)
     _blind: int = attrs.field(init=False, default=0)
@@ -317,17 +318,17 @@ class DropBlock(Behavior):
     task: ClassVar[str] = "H"
 
     #: home-cylinder distance (camera, metres) below which the block is dropped
-    distance: float = 0.75
+    distance: float = quantity(0.75, "m")
     #: seconds pushing the block in, backing up, turning
-    push_time: float = 1.5
-    back_time: float = 2.0
-    turn_time: float = 2.0
+    push_time: float = quantity(1.5, "s")
+    back_time: float = quantity(2.0, "s")
+    turn_time: float = quantity(2.0, "s")
     #: m/s: pushing, backing-up and turning wheel speeds
-    push_speed: float = 0.15
-    back_speed: float = 0.2
-    turn_speed: float = 0.25
+    push_speed: float = quantity(0.15, "m/s")
+    back_speed: float = quantity(0.2, "m/s")
+    turn_speed: float = quantity(0.25, "m/s")
     #: the robot's control period, seconds (the durations are counted in cycles of it)
-    period: float = 0.1
+    period: float = quantity(0.1, "s")
     _left: int = attrs.field(init=False, default=0)
     _direction: float = attrs.field(init=False, default=1.0)
     _rng: np.random.Generator = attrs.field(init=False, factory=lambda: np.random.default_rng(0))
@@ -384,11 +385,11 @@ class VelocityControl(Behavior):
     observes: ClassVar[tuple[str, ...]] = ("block_in_front", "sonar")
 
     #: m/s in free space, the lowest speed near an obstacle, and while pushing a block
-    cruise: float = 0.45
-    slow: float = 0.12
-    carry: float = 0.2
+    cruise: float = quantity(0.45, "m/s")
+    slow: float = quantity(0.12, "m/s")
+    carry: float = quantity(0.2, "m/s")
     #: metres of front clearance below which the robot slows down
-    slow_distance: float = 1.0
+    slow_distance: float = quantity(1.0, "m")
     _carry: Command = attrs.field(init=False)
 
     def __attrs_post_init__(self) -> None:
@@ -432,35 +433,35 @@ class Avoidance(Behavior):
     kind: ClassVar[BehaviorKind] = BehaviorKind.MAINTENANCE
     observes: ClassVar[tuple[str, ...]] = ("block_in_front", "camera", "sonar")
 
-    front: float = 0.45
-    diagonal: float = 0.35
-    side: float = 0.18
+    front: float = quantity(0.45, "m")
+    diagonal: float = quantity(0.35, "m")
+    side: float = quantity(0.18, "m")
     #: diagonal threshold while a block is on or right before the nose
-    masked_diagonal: float = 0.26
+    masked_diagonal: float = quantity(0.26, "m")
     #: home-cylinder distance (camera, metres) within which a robot pushing a block is
     #: "near home"; the last sighting is remembered ``home_memory`` seconds
-    home_distance: float = 1.3
-    home_memory: float = 1.0
+    home_distance: float = quantity(1.3, "m")
+    home_memory: float = quantity(1.0, "s")
     #: a block seen nearer than this within +-``block_bearing`` masks the front sonars
-    block_distance: float = 0.9
-    block_bearing: float = 0.35
+    block_distance: float = quantity(0.9, "m")
+    block_bearing: float = quantity(0.35, "rad")
     #: once avoiding, the thresholds are multiplied by this until the way is clear (hysteresis:
     #: the robot turns well away instead of grazing along the obstacle)
     clear_factor: float = 1.8
     #: metres: when both sides are this close to equally open, the turn direction is random
     #: (a deterministic choice makes the robot circle the pen forever, P2 sec. 4.1's "loop
     #: around the block", without the noise that broke such loops on the real robot)
-    tie: float = 0.5
+    tie: float = quantity(0.5, "m")
     #: turning wheel speed (m/s) and forward speed while veering (m/s)
-    turn_speed: float = 0.25
-    veer_speed: float = 0.08
+    turn_speed: float = quantity(0.25, "m/s")
+    veer_speed: float = quantity(0.08, "m/s")
     #: while a block is pushed: forward speed (m/s) and turn rate (rad/s) of the arc it turns
     #: away on instead, one the Pioneer's cradle holds the block through (a 0.36 m radius;
     #: turning in place or veering at 1.5 rad/s would leave the block behind)
-    carry_speed: float = 0.2
-    carry_turn: float = 0.55
+    carry_speed: float = quantity(0.2, "m/s")
+    carry_turn: float = quantity(0.55, "rad/s")
     #: the robot's control period, seconds
-    period: float = 0.1
+    period: float = quantity(0.1, "s")
     _direction: float = attrs.field(init=False, default=0.0)
     _home_left: int = attrs.field(init=False, default=0)
     _rng: np.random.Generator = attrs.field(init=False, factory=lambda: np.random.default_rng(0))
@@ -542,17 +543,17 @@ class FollowSide(Behavior):
     kind: ClassVar[BehaviorKind] = BehaviorKind.ALTERNATIVE
     observes: ClassVar[tuple[str, ...]] = ("block_in_front", "sonar")
 
-    duration: float | None = FOLLOW_SIDE_DURATION
+    duration: float | None = quantity(FOLLOW_SIDE_DURATION, "s")
     #: metres kept from the wall, and how far a wall may be to be followed
-    distance: float = 0.4
-    range: float = 0.9
+    distance: float = quantity(0.4, "m")
+    range: float = quantity(0.9, "m")
     #: m/s forward; turn rate per metre of error (1/s) and its cap (rad/s)
-    speed: float = 0.25
+    speed: float = quantity(0.25, "m/s")
     gain: float = 2.5
-    max_turn: float = 0.9
+    max_turn: float = quantity(0.9, "rad/s")
     #: front clearance (metres) below which it turns away from the wall in place
-    front: float = 0.5
-    turn_speed: float = 0.25
+    front: float = quantity(0.5, "m")
+    turn_speed: float = quantity(0.25, "m/s")
     _side: float = attrs.field(init=False, default=0.0)
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -593,11 +594,11 @@ class Rest(Behavior):
     kind: ClassVar[BehaviorKind] = BehaviorKind.ALTERNATIVE
     observes: ClassVar[tuple[str, ...]] = ("block_in_front", "sonar")
 
-    duration: float | None = REST_DURATION
-    front: float = 0.45
-    diagonal: float = 0.35
-    side: float = 0.18
-    turn_speed: float = 0.25
+    duration: float | None = quantity(REST_DURATION, "s")
+    front: float = quantity(0.45, "m")
+    diagonal: float = quantity(0.35, "m")
+    side: float = quantity(0.18, "m")
+    turn_speed: float = quantity(0.25, "m/s")
     _direction: float = attrs.field(init=False, default=0.0)
 
     def __attrs_post_init__(self) -> None:
@@ -639,17 +640,17 @@ class TurnRandomly(Behavior):
     symbol: ClassVar[str] = "T"
     kind: ClassVar[BehaviorKind] = BehaviorKind.ALTERNATIVE
 
-    duration: float | None = TURN_RANDOMLY_DURATION
+    duration: float | None = quantity(TURN_RANDOMLY_DURATION, "s")
     #: seconds between turns, drawn uniformly
-    min_interval: float = 0.3
-    max_interval: float = 2.0
+    min_interval: float = quantity(0.3, "s")
+    max_interval: float = quantity(2.0, "s")
     #: radians of a turn, drawn uniformly
-    min_angle: float = math.radians(45.0)
-    max_angle: float = math.radians(180.0)
+    min_angle: float = quantity(math.radians(45.0), "rad")
+    max_angle: float = quantity(math.radians(180.0), "rad")
     #: wheel speed while turning, m/s
-    turn_speed: float = 0.25
+    turn_speed: float = quantity(0.25, "m/s")
     #: the robot's control period, seconds
-    period: float = 0.1
+    period: float = quantity(0.1, "s")
     _rng: np.random.Generator = attrs.field(init=False, factory=lambda: np.random.default_rng(0))
     _wait: int = attrs.field(init=False, default=0)
     _turn: int = attrs.field(init=False, default=0)

@@ -19,6 +19,7 @@ import attrs
 import numpy as np
 
 from ethogram import Behavior, BehaviorKind, Command
+from ethogram.params import quantity
 from ethogram_khepera.body import KHEPERA_SPEED_UNIT
 
 __all__ = ["MoveForward", "MoveRight", "MoveLeft", "TurnRight", "TurnLeft", "BASIC_BEHAVIORS",
@@ -46,7 +47,7 @@ class _Constant(Behavior):
     units: ClassVar[tuple[int, int]]
 
     #: m/s per wheel unit (10 units = about 40 mm/s, sec. 3.1)
-    speed_unit: float = KHEPERA_SPEED_UNIT
+    speed_unit: float = quantity(KHEPERA_SPEED_UNIT, "m/s")
     _command: Command = attrs.field(init=False)
 
     def __attrs_post_init__(self) -> None:

@@ -16,6 +16,7 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 from ethogram import Behavior, BehaviorKind, Command
+from ethogram.params import quantity
 
 __all__ = ["GoToGoal", "SPEED_UNIT"]
 
@@ -39,7 +40,7 @@ class GoToGoal(Behavior):
     kind: ClassVar[BehaviorKind] = BehaviorKind.BASIC
 
     tolerance: float = math.pi / 8
-    speed_unit: float = SPEED_UNIT
+    speed_unit: float = quantity(SPEED_UNIT, "m/s")
     key: str = "alpha"
     _commands: tuple[Command, ...] = attrs.field(init=False)
 

@@ -21,6 +21,7 @@ import attrs
 import numpy as np
 
 from ethogram import Behavior, BehaviorKind, Command
+from ethogram.params import quantity
 
 __all__ = ["R1Forward", "R1Escape", "example_r1_observations"]
 
@@ -46,7 +47,7 @@ class R1Forward(Behavior):
     kind: ClassVar[BehaviorKind] = BehaviorKind.TASK
 
     #: m/s
-    speed: float = 0.15
+    speed: float = quantity(0.15, "m/s")
     _command: Command = attrs.field(init=False)
 
     def __attrs_post_init__(self) -> None:
@@ -74,13 +75,13 @@ class R1Escape(Behavior):
     #: floor darkness (0..1) above which the floor is forbidden
     dark_threshold: float = 0.5
     #: seconds backing up, then seconds turning
-    back_time: float = 1.0
-    turn_time: float = 1.0
+    back_time: float = quantity(1.0, "s")
+    turn_time: float = quantity(1.0, "s")
     #: backing-up speed and turning wheel speed, m/s
-    back_speed: float = 0.1
-    turn_speed: float = 0.1
+    back_speed: float = quantity(0.1, "m/s")
+    turn_speed: float = quantity(0.1, "m/s")
     #: the robot's control period, seconds (the durations are counted in cycles of it)
-    period: float = 0.1
+    period: float = quantity(0.1, "s")
     _left: int = attrs.field(init=False, default=0)
     _direction: float = attrs.field(init=False, default=1.0)
     _rng: np.random.Generator = attrs.field(init=False, factory=lambda: np.random.default_rng(0))

@@ -17,6 +17,7 @@ from typing import Any, ClassVar
 import attrs
 
 from ethogram import Body, Sensor
+from ethogram.params import quantity
 
 __all__ = ["DriveBody", "DriveParams", "drive_params"]
 
@@ -81,13 +82,13 @@ class DriveBody(Body):
     name: ClassVar[str]
 
     #: radius of the bounding circle of the footprint, metres
-    radius: float = 0.1
+    radius: float = quantity(0.1, "m")
     #: distance between the wheels, metres
-    wheel_base: float = 0.15
+    wheel_base: float = quantity(0.15, "m")
     #: top wheel speed, metres per second
-    max_wheel_speed: float = 0.3
+    max_wheel_speed: float = quantity(0.3, "m/s")
     #: kilograms
-    mass: float = 1.0
+    mass: float = quantity(1.0, "kg")
     #: largest force the wheels exert on the floor, newtons (0: DEFAULT_ACCELERATION times the mass)
     motor_force: float = 0.0
     #: largest torque the wheels exert, N m (0: motor_force times radius)
@@ -101,11 +102,11 @@ class DriveBody(Body):
     #: standard deviation of the multiplicative noise on each wheel speed, per control cycle
     wheel_noise: float = 0.02
     #: seconds between a command and its effect on the wheels (rounded to control periods)
-    latency: float = 0.0
+    latency: float = quantity(0.0, "s")
     #: expected control freezes per second (during one the last command keeps running)
     freeze_rate: float = 0.0
     #: seconds a control freeze lasts
-    freeze_duration: float = 1.0
+    freeze_duration: float = quantity(1.0, "s")
     #: RGB colour for rendering
     color: tuple[int, int, int] = (70, 110, 200)
     #: the class other robots' colour cameras report this robot as

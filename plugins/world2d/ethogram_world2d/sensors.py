@@ -23,6 +23,7 @@ import gymnasium
 import numpy as np
 
 from ethogram import Sensor
+from ethogram.params import quantity
 from ethogram_world2d import models, noise
 
 if TYPE_CHECKING:
@@ -100,7 +101,7 @@ class RangeSensor(WorldSensor):
     #: sensor positions and axes in the body frame: ``(x, y, angle)``, metres and radians
     mounts: tuple[tuple[float, float, float], ...] = ((0.0, 0.0, 0.0),)
     #: full opening angle of each beam, radians
-    beam_width: float = 0.0
+    beam_width: float = quantity(0.0, "rad")
     #: rays sampling each beam
     beam_rays: int = 1
 
@@ -158,9 +159,9 @@ class InfraredSensor(RangeSensor):
     model: ClassVar[int] = IR_MODEL
 
     #: closer than this the sensor saturates, metres
-    d_min: float = 0.01
+    d_min: float = quantity(0.01, "m")
     #: beyond this it reads 0, metres
-    d_max: float = 0.05
+    d_max: float = quantity(0.05, "m")
     #: saturated reading (10-bit converter)
     v_max: float = 1023.0
     #: standard deviation of the noise relative to the reading
@@ -209,14 +210,14 @@ class SonarSensor(RangeSensor):
     model: ClassVar[int] = SONAR_MODEL
 
     mounts: tuple[tuple[float, float, float], ...] = ((0.0, 0.0, 0.0),)
-    beam_width: float = math.radians(30.0)
+    beam_width: float = quantity(math.radians(30.0), "rad")
     beam_rays: int = 3
     #: blanking distance, metres
-    r_min: float = 0.15
+    r_min: float = quantity(0.15, "m")
     #: timeout range, metres
-    r_max: float = 5.0
+    r_max: float = quantity(5.0, "m")
     #: standard deviation of the range noise, metres
-    noise_sd: float = 0.01
+    noise_sd: float = quantity(0.01, "m")
     #: probability that a reading misses its echo
     miss_prob: float = 0.02
 
@@ -276,15 +277,15 @@ class BlobCamera(WorldSensor):
     #: horizontal field of view, radians
     fov: float = math.radians(60.0)
     #: farthest blob reported, metres
-    range: float = 5.0
+    range: float = quantity(5.0, "m")
     #: classes reported, one row each
     classes: tuple[str, ...] = ("block", "home")
     #: probability of missing a visible target, per class (absent classes: 0)
     miss: dict[str, float] = attrs.field(factory=lambda: {"block": 0.2, "home": 0.1})
     #: standard deviation of the bearing noise, radians
-    bearing_noise: float = 0.02
+    bearing_noise: float = quantity(0.02, "rad")
     #: standard deviation of the distance noise, relative to the distance
-    distance_noise: float = 0.05
+    distance_noise: float = quantity(0.05, "m")
 
     def __attrs_post_init__(self) -> None:
         self.mount = tuple(float(v) for v in self.mount)
@@ -374,9 +375,9 @@ class ContactSensor(WorldSensor):
     name: ClassVar[str] = "contact"
 
     #: centre of the sensitive arc, radians from the heading
-    bearing: float = 0.0
+    bearing: float = quantity(0.0, "rad")
     #: width of the sensitive arc, radians
-    arc: float = 2 * math.pi
+    arc: float = quantity(2 * math.pi, "rad")
 
     @property
     def space(self) -> gymnasium.spaces.Discrete:
@@ -399,7 +400,7 @@ class FloorSensor(WorldSensor):
 
     #: sensor position in the body frame, metres
     mount: tuple[float, float] = (0.0, 0.0)
-    noise_sd: float = 0.05
+    noise_sd: float = quantity(0.05, "m")
 
     @property
     def space(self) -> gymnasium.spaces.Box:
@@ -459,7 +460,7 @@ class OdometrySensor(WorldSensor):
 
     name: ClassVar[str] = "odometry"
 
-    distance_noise: float = 0.02
+    distance_noise: float = quantity(0.02, "m")
     rotation_noise: float = 0.02
 
     @property
