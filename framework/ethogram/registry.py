@@ -26,7 +26,7 @@ T = TypeVar("T")
 
 #: The kinds of component, in the order ``ethogram plugins`` lists them.
 KINDS = ("behavior", "sensor", "arbiter", "learner", "body", "scene", "arena", "robot",
-         "experiment")
+         "experiment", "logger")
 
 
 @attrs.frozen
