@@ -90,3 +90,18 @@ def test_a_behavior_of_another_body_is_caught_by_validate(installed, tmp_path):
     assert out.returncode == 2
     assert "behaviors.drop_block: reads observation 'block_in_front'" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize(("name", "shown"), [
+    ("critter", ["body, from plugin 'critters' (ethogram-critters 0.1.0)", "ir_range"]),
+    ("whisker", ["sensor", "length", "mounts"]),
+    ("critter_wander", ["behavior", "change_every"]),
+    ("first_active", ["arbiter", "priority"]),
+    ("critter-pen", ["arena", 'name = "critter-pen"']),
+    ("critter-wanderer", ["robot", "[sensors.whiskers]"]),
+])
+def test_describe_shows_each_component(installed, name, shown):
+    out = run(installed, "-m", "ethogram", "describe", name)
+    assert out.returncode == 0, out.stderr
+    for text in shown:
+        assert text in out.stdout, (text, out.stdout)
