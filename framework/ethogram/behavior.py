@@ -29,6 +29,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ethogram.copyable import KeepsState
 from ethogram.types import BehaviorKind, Command
 
 __all__ = ["Behavior", "always_applicable", "overrides", "task_of", "PERIOD", "with_period"]
@@ -37,7 +38,7 @@ __all__ = ["Behavior", "always_applicable", "overrides", "task_of", "PERIOD", "w
 PERIOD = "period"
 
 
-class Behavior(abc.ABC):
+class Behavior(KeepsState, abc.ABC):
     """Base class of every behavior.
 
     Class attributes a subclass sets:

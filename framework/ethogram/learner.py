@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from ethogram.copyable import KeepsState
 from ethogram.types import TraceEntry
 
 if TYPE_CHECKING:
@@ -27,7 +28,7 @@ if TYPE_CHECKING:
 __all__ = ["Learner"]
 
 
-class Learner(abc.ABC):
+class Learner(KeepsState, abc.ABC):
     """Base class of every learner.
 
     Class attributes a subclass sets:

@@ -72,11 +72,13 @@ __all__ = [
     "load_toml",
     "load_spec",
     "parse_seeds",
+    "spec_path",
+    "is_robot_spec",
 ]
 
 ROBOT_KEYS = ("robot", "body", "sensors", "behaviors", "arbiter", "learners")
 ROBOT_TABLE_KEYS = ("name", "description", "control_period", "roles", "repertoire")
-EXPERIMENT_KEYS = ("experiment", "scene", "robots", "schedule", "record")
+EXPERIMENT_KEYS = ("experiment", "scene", "robots", "schedule", "record", "log")
 
 
 def load_toml(path: str | Path) -> dict[str, Any]:
@@ -391,6 +393,8 @@ class ExperimentSpec:
     max_cycles: int | None = None
     schedule: tuple[Mapping[str, Any], ...] = ()
     record: Mapping[str, Any] = attrs.field(factory=dict)
+    #: the ``[log]`` table as written (checked by :func:`ethogram.runner.logs.parse_log`)
+    log: Mapping[str, Any] = attrs.field(factory=dict)
     raw: Mapping[str, Any] = attrs.field(factory=dict)
     file: str | None = None
 
@@ -443,11 +447,12 @@ class ExperimentSpec:
             raise SpecError(file, "schedule", "expected an array of tables",
                             "write each change as [[schedule]] with trial = N and what changes")
         record = _table(data, "record", file)
+        log = _table(data, "log", file)
         return cls(
             name=str(exp.get("name", Path(str(file)).stem if file else "experiment")),
             scene=scene, robots=robots, trials=trials, seeds=tuple(seeds),
             max_cycles=max_cycles, schedule=tuple(dict(s) for s in schedule), record=record,
-            raw=dict(data), file=None if file is None else str(file),
+            log=log, raw=dict(data), file=None if file is None else str(file),
         )
 
     def validate(self, pm: PluginManager) -> None:
@@ -479,12 +484,38 @@ def resolve_robot(ref: str, pm: PluginManager, base: Path, file: object, key: st
     raise AssertionError("unreachable")
 
 
+def spec_path(ref: str | Path, pm: PluginManager,
+              kinds: tuple[str, ...] = ("experiment", "robot")) -> Path:
+    """The file of spec ``ref``: a path, else the name of a registered spec of ``kinds``.
+
+    A file wins over a registered name, so that a local ``forage`` file is never shadowed.
+    """
+    path = Path(ref)
+    text = str(ref)
+    if path.is_file() or text.endswith(".toml") or len(path.parts) > 1 or path.exists():
+        return path  # a path: reading it reports what is wrong with it
+    for kind in kinds:
+        if text in pm.registry(kind):
+            return Path(pm.registry(kind).get(text))
+    names = sorted({n for kind in kinds for n in pm.registry(kind)})
+    what = " or ".join(f"{kind} spec" for kind in kinds)
+    close = suggest(text, names)
+    raise UserError(f"{text}: neither a file nor a registered {what}; "
+                    + (f"did you mean {close!r}? " if close else "")
+                    + f"registered: {', '.join(names) or 'none'}; see 'ethogram plugins'")
+
+
+def is_robot_spec(data: Mapping[str, Any]) -> bool:
+    """Whether parsed TOML ``data`` is a robot spec (it has no ``[experiment]`` table)."""
+    return "experiment" not in data and ("behaviors" in data or "robot" in data)
+
+
 def load_spec(path: str | Path, pm: PluginManager) -> RobotSpec | ExperimentSpec:
     """A robot or experiment spec, told apart by its tables."""
     data = load_toml(path)
     if "experiment" in data:
         return ExperimentSpec.from_dict(data, pm, file=path)
-    if "behaviors" in data or "robot" in data:
+    if is_robot_spec(data):
         return RobotSpec.from_dict(data, file=path)
     raise SpecError(path, "", "neither a robot spec nor an experiment spec",
                     "a robot spec has [behaviors.*] tables, an experiment spec an [experiment] "

@@ -72,13 +72,60 @@ gymnasium.make("ethogram/Navigation-v0", arena="khepera-goal", robot="khepera", 
                goal="goal", goal_radius=None, action_type="wheels", behaviors=None,
                max_steps=10_000, terminate_on_bump=True, bump_when="contact", clearance=0.05,
                control_period=0.1,
-               substeps=4, body_params=None, render_mode=None)
+               substeps=4, body_params=None, render_mode=None, observation="dict",
+               action_scale="native", reward="sparse", shaping_scale=1.0, shaping_gamma=0.99)
 ```
 
 ``robots`` (``{"khepera": 1}``, or a robot group table with body ``params`` and extra
 ``sensors``, see :mod:`ethogram.scene`) is accepted as well, for the ethogram runner's
 convention; any registered body works. With ``action_type="behavior"`` the actions are
 ``behaviors``, by default the body's repertoire (the Khepera's: B1..B5).
+
+## Options for RL libraries
+
+The spaces above serve ethogram's controllers and stay the default. Three options give what
+Stable-Baselines3, SuperSuit, RLlib and CleanRL take as they are (see ``docs/rl.md``):
+
+* ``observation="vector"``: a ``Box(0, 1, (14,), float32)``; each entry of the ``Dict``, in the
+  ``Dict``'s (sorted) order, mapped linearly from its bounds to ``[0, 1]`` (``goal`` is left out: it
+  repeats ``alpha`` and ``goal_distance``; ``goal_distance`` reads 1 at the arena's diagonal and
+  beyond).
+* ``action_scale="unit"``: wheel actions in ``Box(-1, 1, (2,), float32)``, times the body's top
+  speed (with ``action_type="wheels"``).
+* ``reward="shaped"``: the reward above plus ``gamma * phi(s') - phi(s)`` with
+  ``phi = -shaping_scale * d``, ``d`` the length in metres of the shortest collision-free way from
+  the robot to the goal (computed once on a 1 cm grid around the walls, not the straight
+  line, whose descent ends in ``khepera-goal``'s cul-de-sac): potential-based shaping (Ng,
+  Harada & Russell 1999), which leaves the optimal policies unchanged for a learner whose
+  discount is ``shaping_gamma`` (default 0.99; ``shaping_scale`` default 1 per metre). A terminal
+  state keeps its potential, so a crash far from the goal earns nothing. Default
+  ``reward="sparse"``: the rewards above.
+
+The horizon comes with the registration: ``gymnasium.make("ethogram/Navigation-v0")`` truncates
+after ``spec.max_episode_steps`` = 1300 steps (130 s; four times the shortest way from
+``khepera-goal``'s start at the Khepera's top speed); the env's own ``max_steps`` (10,000) applies
+when it is built directly. Gymnasium 1.x loads no plugins by entry point, so the id exists once
+``ethogram_navigation`` is imported, or when ``gymnasium.make`` imports it itself:
+``gymnasium.make("ethogram_navigation:ethogram/Navigation-v0")``.
+
+### Vector observation
+
+| index | element | from |
+|---|---|---|
+| 0 | ``alpha`` | ``(alpha + pi) / (2 pi)`` |
+| 1 | ``bump`` | 0 or 1 |
+| 2 | ``d_forward`` | ``/ 1023`` |
+| 3 | ``d_left`` | ``/ 1023`` |
+| 4 | ``d_right`` | ``/ 1023`` |
+| 5 | ``goal_distance`` | metres / arena diagonal, at most 1 |
+| 6 | ``ir[0]`` | s1 ``/ 1023`` |
+| 7 | ``ir[1]`` | s2 ``/ 1023`` |
+| 8 | ``ir[2]`` | s3 ``/ 1023`` |
+| 9 | ``ir[3]`` | s4 ``/ 1023`` |
+| 10 | ``ir[4]`` | s5 ``/ 1023`` |
+| 11 | ``ir[5]`` | s6 ``/ 1023`` |
+| 12 | ``ir[6]`` | s7 ``/ 1023`` |
+| 13 | ``ir[7]`` | s8 ``/ 1023`` |
 
 ## Version History
 
@@ -96,6 +143,8 @@ import gymnasium
 import numpy as np
 from ethogram import Pose
 from ethogram.scene import RobotRequest, make_behavior, normalise_robots, scene_plugins
+
+from ethogram_navigation._rl import SHAPING_GAMMA, SHAPING_SCALE, RLOptions
 
 __all__ = ["NavigationEnv", "env", "KHEPERA_SIDES", "KHEPERA_BEHAVIORS"]
 
@@ -133,7 +182,10 @@ class NavigationEnv(gymnasium.Env):
                  control_period: float = 0.1, substeps: int = 4,
                  body_params: Mapping[str, Any] | None = None,
                  range_key: str = "ir", sides: Mapping[str, Sequence[int]] | None = None,
-                 robots: Mapping[str, Any] | None = None, render_mode: str | None = None) -> None:
+                 robots: Mapping[str, Any] | None = None, render_mode: str | None = None,
+                 observation: str = "dict", action_scale: str = "native",
+                 reward: str = "sparse", shaping_scale: float = SHAPING_SCALE,
+                 shaping_gamma: float = SHAPING_GAMMA) -> None:
         from ethogram_world2d import Arena, World
 
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -203,6 +255,8 @@ class NavigationEnv(gymnasium.Env):
             self.action_space = gymnasium.spaces.Discrete(len(names))
         self._obs: dict[str, Any] = {}
         self._steps = 0
+        self._rl = RLOptions(observation, action_scale, reward, shaping_scale, shaping_gamma)
+        self._rl.bind(self)
 
     # --- set-up -------------------------------------------------------------------------------
 
@@ -310,13 +364,15 @@ class NavigationEnv(gymnasium.Env):
         readings = self.world.reset(seed=world_seed, poses=poses)[self.agent]
         self._steps = 0
         obs = self._observation(readings)
+        if self._rl.active:
+            return self._rl.start(self, obs), {"events": _NO_EVENTS}
         return obs, {"events": _NO_EVENTS}
 
     def step(self, action: Any) -> tuple[dict[str, Any], float, bool, bool, dict[str, Any]]:
         if self.action_type == "behavior":
             command = self._behaviors[int(action)].command(self._obs)
         else:
-            command = action
+            command = self._rl.action(action)
         world = self.world
         world.step((command,))
         self._steps += 1
@@ -337,6 +393,8 @@ class NavigationEnv(gymnasium.Env):
         truncated = self.max_steps is not None and self._steps >= self.max_steps
         if self.render_mode == "human":
             self.render()
+        if self._rl.active:
+            obs, reward = self._rl.step(self, obs, reward)
         return obs, reward, terminated, truncated and not terminated, {"events": events}
 
     def _observation(self, readings: dict[str, Any]) -> dict[str, Any]:
