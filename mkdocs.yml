@@ -8,6 +8,7 @@ validation:
   omitted_files: warn
   absolute_links: warn
   unrecognized_links: warn
+  anchors: warn           # a link to a missing #section fails the strict build too
 nav:
   - Home: index.md
   - Tutorial — write a behavior plugin: tutorial.md
@@ -41,5 +42,6 @@ nav:
       - "Reinforcement: social learning": reproductions/reinforcement/social.md
       - "Reinforcement: planning with statistics": reproductions/reinforcement/planning.md
   - Reference:
+      - Component contracts: contracts.md
       - Hook reference: hooks.md
       - Testing your plugin: testing.md
