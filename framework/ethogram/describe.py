@@ -247,8 +247,8 @@ def _describe_args(p: argparse.ArgumentParser) -> None:
                                                        "per kind the name is registered as)")
 
 
-@command("describe", "show an installed component: kind, plugin, docstring, parameters (type, "
-                     "default, unit, allowed values) or spec text", _describe_args)
+@command("describe", "show a component: plugin, docstring, parameters with units, spec text",
+         _describe_args)
 def _describe(args: argparse.Namespace) -> int:
     from ethogram.plugins import get_plugin_manager
 
