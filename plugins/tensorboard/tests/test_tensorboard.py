@@ -66,3 +66,16 @@ def test_log_table_is_validated_against_the_installed_loggers():
 def test_bad_options_are_refused_when_the_logger_is_built():
     with pytest.raises(ValueError, match="flush_secs"):
         TensorBoardLogger(flush_secs=0)
+
+
+def test_the_plugin_registers_its_logger_and_its_options(ethogram_pm):
+    registered = {}
+
+    class Registry:
+        def add(self, component, name=None):
+            registered[name] = component
+
+    _plugin.ethogram_register_loggers(registry=Registry())
+    assert registered == {"tensorboard": TensorBoardLogger}
+    ethogram_pm.add_plugin(_plugin, "tensorboard")
+    assert ethogram_pm.registry("logger").get("tensorboard") is TensorBoardLogger
