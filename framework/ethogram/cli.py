@@ -12,7 +12,7 @@ import json
 import sys
 from collections.abc import Callable, Sequence
 
-from ethogram.errors import UserError
+from ethogram.errors import Interrupted, UserError
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
@@ -39,7 +39,8 @@ def _plugins_args(p: argparse.ArgumentParser) -> None:
 def _plugins(args: argparse.Namespace) -> int:
     from ethogram.plugins import get_plugin_manager
 
-    infos = get_plugin_manager().plugin_infos()
+    pm = get_plugin_manager()
+    infos = pm.plugin_infos()
     if args.json:
         print(json.dumps([i.as_dict() for i in infos], indent=2))
         return 0
@@ -47,11 +48,21 @@ def _plugins(args: argparse.Namespace) -> int:
     for info in infos:
         comps = "; ".join(f"{kind}: {', '.join(names)}" for kind, names in info.components.items())
         status = info.status if info.status != "broken" else f"broken: {info.error}"
+        if info.conflicts:
+            status += " (conflict)"
         rows.append((info.name, info.distribution or "-", info.version or "-", status,
                      comps or "-"))
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
     for row in rows:
         print("  ".join(c.ljust(w) for c, w in zip(row[:4], widths)) + "  " + row[4])
+    for conflict in pm.conflicts():
+        who = " and ".join(f"{p['plugin']} ({p['distribution'] or 'no distribution'})"
+                           for p in conflict["providers"])
+        names = " or ".join(f"{p['distribution'] or p['plugin']}:{conflict['name']}"
+                            for p in conflict["providers"])
+        print(f"conflict: {conflict['kind']} {conflict['name']!r} is provided by {who}; "
+              f"the bare name is an error: write {names}, or block one plugin with "
+              f"ETHOGRAM_BLOCK_PLUGINS")
     return 0
 
 
@@ -123,6 +134,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except Interrupted as exc:
+        print(f"interrupted: {exc}", file=sys.stderr)
+        return 130
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

@@ -16,9 +16,11 @@ __all__ = [
     "SpecError",
     "UnknownComponentError",
     "DuplicateComponentError",
+    "ComponentConflictError",
     "BrokenPluginError",
     "ParameterError",
     "ConformanceError",
+    "Interrupted",
     "suggest",
 ]
 
@@ -73,6 +75,22 @@ class DuplicateComponentError(UserError):
         )
 
 
+class ComponentConflictError(UserError):
+    """Two or more plugins provide the same name; the user must say which one to use."""
+
+    def __init__(self, kind: str, name: str, providers: list[tuple[str, str | None]]) -> None:
+        self.kind, self.name, self.providers = kind, name, list(providers)
+        who = " and ".join(f"plugin {p!r} (distribution {d})" if d else f"plugin {p!r}"
+                           for p, d in self.providers)
+        qualified = " or ".join(repr(f"{d or p}:{name}") for p, d in self.providers)
+        blocks = " or ".join(f"ETHOGRAM_BLOCK_PLUGINS={p}" for p, _d in self.providers)
+        super().__init__(
+            f"{kind} {name!r} is provided by {len(self.providers)} plugins: {who}; choose one by writing the "
+            f"qualified name {qualified}, or set {blocks} (or list the plugins to load in "
+            f"ETHOGRAM_PLUGINS); 'ethogram plugins' lists the conflict"
+        )
+
+
 class BrokenPluginError(UserError):
     """A component is wanted from a plugin that failed to load."""
 
@@ -111,6 +129,13 @@ class SpecError(UserError):
         if fix:
             message = f"{message}; {fix}"
         super().__init__(message)
+
+
+class Interrupted(EthogramError):
+    """A command was stopped (Ctrl-C); the message says how to continue it.
+
+    The CLI prints ``interrupted: <message>`` and exits with status 130.
+    """
 
 
 class ConformanceError(EthogramError, AssertionError):

@@ -9,6 +9,7 @@ with the fix, not as a ``TypeError`` from deep inside a plugin.
 from __future__ import annotations
 
 import inspect
+import math
 import types
 import typing
 from collections.abc import Callable, Mapping
@@ -19,9 +20,34 @@ import attrs
 
 from ethogram.errors import SpecError, suggest
 
-__all__ = ["Parameter", "parameters", "check_params", "describe_type"]
+__all__ = ["ALLOW_NON_FINITE", "TIME_SPANS", "Parameter", "parameters", "check_params", "describe_type"]
 
 _MISSING = object()
+
+#: attrs field metadata key: ``attrs.field(metadata={ALLOW_NON_FINITE: True})`` lets a float
+#: parameter take ``nan`` / ``inf`` / ``-inf``. Without it (or a non-finite default, which says
+#: the same) a non-finite number is refused at its key: TOML can write ``nan`` and ``inf``, and
+#: they pass a type check but then break arithmetic or the run's JSON metadata.
+ALLOW_NON_FINITE = "ethogram.allow_non_finite"
+
+
+#: parameters with these names (or ending ``_<name>``) are spans of time, in seconds: zero or
+#: less is refused at the key (a zero period divided a cycle count by zero deep in a behavior)
+TIME_SPANS = ("period", "duration", "interval", "timeout")
+
+
+def _time_span(name: str) -> bool:
+    return any(name == t or name.endswith(f"_{t}") for t in TIME_SPANS)
+
+
+def _non_finite(value: Any) -> bool:
+    if isinstance(value, float):
+        return not math.isfinite(value)
+    if isinstance(value, list | tuple):
+        return any(_non_finite(v) for v in value)
+    if isinstance(value, Mapping):
+        return any(_non_finite(v) for v in value.values())
+    return False
 
 
 @attrs.frozen
@@ -31,6 +57,8 @@ class Parameter:
     name: str
     annotation: Any = Any
     default: Any = _MISSING
+    #: ``nan`` and ``inf`` are values this parameter takes (see :data:`ALLOW_NON_FINITE`)
+    non_finite: bool = False
 
     @property
     def required(self) -> bool:
@@ -58,7 +86,8 @@ def parameters(component: Any) -> dict[str, Parameter]:
                 default = None
             else:
                 default = field.default
-            found[field.alias] = Parameter(field.alias, hints.get(field.name, Any), default)
+            allow = bool(field.metadata.get(ALLOW_NON_FINITE)) or _non_finite(default)
+            found[field.alias] = Parameter(field.alias, hints.get(field.name, Any), default, allow)
         return found
     target = component.__init__ if isinstance(component, type) else component
     try:
@@ -74,7 +103,8 @@ def parameters(component: Any) -> dict[str, Parameter]:
             found["**"] = Parameter("**")
             continue
         default = _MISSING if p.default is inspect.Parameter.empty else p.default
-        found[p.name] = Parameter(p.name, hints.get(p.name, Any), default)
+        found[p.name] = Parameter(p.name, hints.get(p.name, Any), default,
+                                  default is not _MISSING and _non_finite(default))
     return found
 
 
@@ -167,6 +197,9 @@ def check_params(
     for name, value in params.items():
         where = f"{key}.{name}" if key else name
         p = declared.get(name)
+        if _non_finite(value) and not (p is not None and p.non_finite):
+            raise SpecError(file, where, f"{value!r} is not a finite number",
+                            f"give {name} a finite value")
         if p is None:
             if open_ended:
                 continue
@@ -181,6 +214,10 @@ def check_params(
                 f"expected {describe_type(p.annotation)}, got {type(value).__name__} {value!r}",
                 f"write {name} = <{describe_type(p.annotation)}>",
             )
+        if (_time_span(name) and isinstance(value, int | float) and not isinstance(value, bool)
+                and value <= 0):
+            raise SpecError(file, where, f"a span of time must be positive, got {value!r}",
+                            f"give {name} in seconds, greater than 0")
     for name, p in declared.items():
         if name != "**" and p.required and name not in params:
             raise SpecError(

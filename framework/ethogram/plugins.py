@@ -17,7 +17,11 @@ point of group ``ethogram.plugins`` is loaded, unless the environment says other
 
 A plugin that fails to import, fails pluggy's hook validation, or raises in a registration hook
 is *broken*: it is recorded with its error, everything it registered is withdrawn, and asking
-for one of its components raises an error that names it. Nothing loads at ``import ethogram``.
+for one of its components raises an error that names it. ``sys.exit()`` at import or in a
+registration hook counts as raising (``SystemExit`` is caught like any exception), so one bad
+plugin cannot end every command. Two plugins registering one name are not broken: the name is
+*contested* (see :mod:`ethogram.registry`), listed under each plugin's ``conflicts``, and
+unusable until the user chooses. Nothing loads at ``import ethogram``.
 """
 
 from __future__ import annotations
@@ -75,6 +79,8 @@ class PluginInfo:
     builtin: bool = False
     #: component names by kind (filled once the registries are built)
     components: dict[str, list[str]] = attrs.field(factory=dict)
+    #: names of its components that another plugin registers too, by kind
+    conflicts: dict[str, list[str]] = attrs.field(factory=dict)
 
     def as_dict(self) -> dict[str, Any]:
         """Plain data, as printed by ``ethogram plugins --json`` and stored in run metadata."""
@@ -144,7 +150,7 @@ class PluginManager(pluggy.PluginManager):
         try:
             _check_hook_names(plugin)
             self.register(plugin, name=name)
-        except Exception as exc:  # pluggy.PluginValidationError, ValueError (duplicate name)
+        except (Exception, SystemExit) as exc:  # pluggy.PluginValidationError, ValueError
             self._mark_broken(name, exc)
         self._registries = None
 
@@ -173,7 +179,7 @@ class PluginManager(pluggy.PluginManager):
                 continue
             try:
                 plugin = ep.load()
-            except Exception as exc:
+            except (Exception, SystemExit) as exc:  # sys.exit() at import is contained too
                 self.infos[ep.name] = PluginInfo(ep.name, dist, version)
                 self._mark_broken(ep.name, exc)
                 continue
@@ -182,7 +188,8 @@ class PluginManager(pluggy.PluginManager):
     def _mark_broken(self, name: str, exc: BaseException) -> None:
         info = self.infos[name]
         info.status = "broken"
-        info.error = f"{type(exc).__name__}: {exc}"
+        info.error = (f"{type(exc).__name__}: {exc}" if not isinstance(exc, SystemExit)
+                      else f"SystemExit: called sys.exit({exc.code!r})")
         if self.get_plugin(name) is not None:
             self.unregister(name=name)
         if self.strict:
@@ -216,7 +223,7 @@ class PluginManager(pluggy.PluginManager):
                 registry.current_distribution = info.distribution
                 try:
                     impl.function(registry=registry)
-                except Exception as exc:
+                except (Exception, SystemExit) as exc:
                     for other in registries.values():
                         other.withdraw(plugin)
                     self.infos.setdefault(plugin, info)
@@ -232,6 +239,11 @@ class PluginManager(pluggy.PluginManager):
         for name, info in self.infos.items():
             info.components = {
                 kind: names for kind in KINDS if (names := registries[kind].by_plugin(name))
+            }
+            info.conflicts = {
+                kind: names for kind in KINDS
+                if (names := [n for n, es in registries[kind].contested().items()
+                              if any(e.plugin == name for e in es)])
             }
         return registries
 
@@ -266,6 +278,15 @@ class PluginManager(pluggy.PluginManager):
     @property
     def robots(self) -> Registry:
         return self.registry("robot")
+
+    def conflicts(self) -> list[dict[str, Any]]:
+        """Every contested name: ``{"kind", "name", "providers": [{plugin, distribution}]}``."""
+        out = []
+        for kind in KINDS:
+            for name, entries in self.registry(kind).contested().items():
+                out.append({"kind": kind, "name": name, "providers": [
+                    {"plugin": e.plugin, "distribution": e.distribution} for e in entries]})
+        return out
 
     def plugin_infos(self) -> list[PluginInfo]:
         """Every plugin known, built-ins first, with the components each contributes."""

@@ -42,6 +42,7 @@ Every error names the file, the dotted key and the fix (:class:`~ethogram.errors
 
 from __future__ import annotations
 
+import math
 import re
 import tomllib
 from collections.abc import Mapping
@@ -81,10 +82,36 @@ def load_toml(path: str | Path) -> dict[str, Any]:
     except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
         raise SpecError(path, "", f"cannot read: {exc}", "give a UTF-8 TOML file") from None
     try:
-        return tomllib.loads(text)
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SpecError(path, "", f"malformed TOML: {exc}",
                         "fix the syntax at that line (see https://toml.io)") from None
+    except RecursionError:
+        data = None
+    deep = _too_deep(data) if data is not None else ""
+    if data is None or deep:
+        raise SpecError(path, deep, f"nested more than {MAX_DEPTH} tables or arrays deep",
+                        "no spec needs that; flatten it")
+    return data
+
+
+#: deepest nesting of tables and arrays a spec may have (deeper input is refused, not
+#: recursed into until Python's stack runs out)
+MAX_DEPTH = 32
+
+
+def _too_deep(value: Any, depth: int = 0, key: str = "") -> str:
+    """The key path at which ``value`` passes :data:`MAX_DEPTH`, or ``""``."""
+    if not isinstance(value, dict | list):
+        return ""
+    if depth >= MAX_DEPTH:
+        return key or "<top>"
+    items = value.items() if isinstance(value, dict) else enumerate(value)
+    for k, v in items:
+        found = _too_deep(v, depth + 1, f"{key}.{k}" if key else str(k))
+        if found:
+            return found
+    return ""
 
 
 def _table(data: Mapping[str, Any], key: str, file: object, *, required: bool = False) -> dict:
@@ -193,7 +220,8 @@ class RobotSpec:
         _unknown_keys(robot, ("name", "description", "control_period"), file, "robot.")
         name = robot.get("name", Path(str(file)).stem if file else "robot")
         period = robot.get("control_period", 0.1)
-        if isinstance(period, bool) or not isinstance(period, int | float) or period <= 0:
+        if isinstance(period, bool) or not isinstance(period, int | float) or \
+                not 0 < period < math.inf:
             raise SpecError(file, "robot.control_period",
                             f"expected a positive number of seconds, got {period!r}",
                             "write control_period = 0.1")
@@ -269,21 +297,67 @@ class RobotGroup:
     count: int = 1
 
 
+#: most seeds one experiment may have (a range is expanded into a list before anything runs)
+MAX_SEEDS = 100_000
+#: most robots one group may have (each is a controller and a body in the world)
+MAX_ROBOTS = 10_000
+#: what an experiment name may look like: it names the run directory under ``runs/``
+NAME_PATTERN = re.compile(r"\w[\w .+-]{0,99}")
+
+
 def parse_seeds(value: Any, file: object = None, key: str = "experiment.seeds") -> list[int]:
-    """Seeds from ``[0, 1, 2]``, ``7``, or a range ``"0:10"`` (half-open, like Python)."""
+    """Seeds from ``[0, 1, 2]``, ``7``, or a range ``"0:10"`` (half-open, like Python).
+
+    Seeds must be distinct (a repeated seed would run the same trials twice into one run
+    directory), and at most :data:`MAX_SEEDS`.
+    """
     if isinstance(value, bool):
         value = None
+    seeds: list[int] | None = None
     if isinstance(value, int):
-        return [value]
-    if isinstance(value, list) and value and all(
+        seeds = [value]
+    elif isinstance(value, list) and value and all(
             isinstance(v, int) and not isinstance(v, bool) for v in value):
-        return list(value)
-    if isinstance(value, str):
+        seeds = list(value)
+    elif isinstance(value, str):
         match = re.fullmatch(r"\s*(-?\d+)\s*:\s*(-?\d+)\s*", value)
         if match and int(match.group(1)) < int(match.group(2)):
-            return list(range(int(match.group(1)), int(match.group(2))))
-    raise SpecError(file, key, f"cannot read seeds from {value!r}",
-                    'write a list of integers ([0, 1, 2]) or a range ("0:10")')
+            start, stop = int(match.group(1)), int(match.group(2))
+            if stop - start > MAX_SEEDS:
+                raise SpecError(file, key, f"{stop - start} seeds in {value!r}, more than the "
+                                f"{MAX_SEEDS} an experiment may have",
+                                "give a smaller range, or split the work into several runs")
+            seeds = list(range(start, stop))
+    if seeds is None:
+        raise SpecError(file, key, f"cannot read seeds from {value!r}",
+                        'write a list of integers ([0, 1, 2]) or a range ("0:10")')
+    check_seeds(seeds, file, key)
+    return seeds
+
+
+def check_seeds(seeds: list[int], file: object = None, key: str = "experiment.seeds") -> None:
+    """Refuse repeated seeds and more than :data:`MAX_SEEDS`, at ``key``."""
+    if len(seeds) > MAX_SEEDS:
+        raise SpecError(file, key, f"{len(seeds)} seeds, more than the {MAX_SEEDS} an "
+                        f"experiment may have", "split the work into several runs")
+    if len(set(seeds)) != len(seeds):
+        twice = sorted({s for s in seeds if seeds.count(s) > 1})
+        raise SpecError(file, key, f"seed {twice[0]} is given twice (a seed determines a run: "
+                        f"its trials would run twice into one directory)",
+                        "give each seed once")
+
+
+def _experiment_name(exp: Mapping[str, Any], file: object) -> str:
+    if "name" not in exp:  # from the file name, made plain
+        stem = Path(str(file)).stem if file else "experiment"
+        return re.sub(r"[^\w .+-]", "_", stem.lstrip(".") or "experiment")[:100]
+    name = exp["name"]
+    if not isinstance(name, str) or not NAME_PATTERN.fullmatch(name):
+        raise SpecError(file, "experiment.name",
+                        f"{name!r} is not a plain name (it names the run directory under "
+                        f"runs/, so no '/', '\\' or leading '.')",
+                        'write letters, digits, spaces and . _ + -, e.g. name = "forage"')
+    return name
 
 
 @attrs.frozen
@@ -338,6 +412,10 @@ class ExperimentSpec:
                 raise SpecError(file, f"{key}.count",
                                 f"expected a non-negative integer, got {count!r}",
                                 "write count = 1")
+            if count > MAX_ROBOTS:
+                raise SpecError(file, f"{key}.count", f"{count} robots, more than the "
+                                f"{MAX_ROBOTS} an experiment may have",
+                                f"give at most {MAX_ROBOTS}")
             ref = table.get("spec")
             if not isinstance(ref, str):
                 raise SpecError(file, f"{key}.spec", "missing robot spec",
@@ -350,7 +428,7 @@ class ExperimentSpec:
                             "write each change as [[schedule]] with trial = N and what changes")
         record = _table(data, "record", file)
         return cls(
-            name=str(exp.get("name", Path(str(file)).stem if file else "experiment")),
+            name=_experiment_name(exp, file),
             scene=scene, robots=robots, trials=trials, seeds=tuple(seeds),
             max_cycles=max_cycles, schedule=tuple(dict(s) for s in schedule), record=record,
             raw=dict(data), file=None if file is None else str(file),

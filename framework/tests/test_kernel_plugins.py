@@ -12,13 +12,14 @@ from ethogram import hookimpl
 from ethogram.cli import main
 from ethogram.errors import (
     BrokenPluginError,
+    ComponentConflictError,
     DuplicateComponentError,
     UnknownComponentError,
     UserError,
 )
 from ethogram.plugins import ENTRY_POINT_GROUP, get_plugin_manager
 
-from .conftest import Forward
+from .conftest import Forward, Rest, Wiggle
 
 
 def test_builtins_are_registered_like_plugins(ethogram_pm):
@@ -52,21 +53,75 @@ def test_unknown_name_suggests_the_nearest(pm):
         "installed behaviors: avoid, forward, rest, seek, wiggle")
 
 
-def test_duplicate_name_names_both_plugins(pm):
+def test_a_name_two_plugins_register_is_contested_not_won(pm):
     class Again:
         @staticmethod
         @hookimpl
         def ethogram_register_behaviors(registry):
-            registry.add(Forward)
+            class Other(Forward):
+                pass
+
+            registry.add(Other)  # name "forward", like test-behaviors' Forward
+            registry.add(Wiggle, name="wiggle2")
 
     pm.add_plugin(Again, "again", distribution="ethogram-again")
-    assert pm.behaviors.get("forward") is Forward  # the first one stays usable
-    info = pm.infos["again"]
+    with pytest.raises(ComponentConflictError) as err:
+        pm.behaviors.get("forward")
+    assert str(err.value) == (
+        "behavior 'forward' is provided by 2 plugins: plugin 'test-behaviors' and plugin "
+        "'again' (distribution ethogram-again); choose one by writing the qualified name "
+        "'test-behaviors:forward' or 'ethogram-again:forward', or set "
+        "ETHOGRAM_BLOCK_PLUGINS=test-behaviors or ETHOGRAM_BLOCK_PLUGINS=again (or list the "
+        "plugins to load in ETHOGRAM_PLUGINS); 'ethogram plugins' lists the conflict")
+    assert pm.behaviors.get("test-behaviors:forward") is Forward
+    assert pm.behaviors.get("ethogram-again:forward") is not Forward
+    assert pm.behaviors.get("again:forward") is pm.behaviors.get("ethogram-again:forward")
+    # nothing else of either plugin is withdrawn, and neither is broken
+    assert pm.behaviors.get("wiggle2") is Wiggle and pm.behaviors.get("rest") is Rest
+    infos = {i.name: i for i in pm.plugin_infos()}
+    assert infos["again"].status == infos["test-behaviors"].status == "ok"
+    assert infos["again"].conflicts == infos["test-behaviors"].conflicts == {
+        "behavior": ["forward"]}
+    assert pm.conflicts() == [{"kind": "behavior", "name": "forward", "providers": [
+        {"plugin": "test-behaviors", "distribution": None},
+        {"plugin": "again", "distribution": "ethogram-again"}]}]
+    with pytest.raises(UserError, match="'nobody' provides no behavior 'forward'; it is "
+                                        "provided as test-behaviors:forward, "
+                                        "ethogram-again:forward"):
+        pm.behaviors.get("nobody:forward")
+    pm.remove_plugin("again")
+    assert pm.behaviors.get("forward") is Forward  # one provider left: no conflict
+
+
+def test_one_plugin_registering_a_name_twice_is_broken(ethogram_pm):
+    class Twice:
+        @staticmethod
+        @hookimpl
+        def ethogram_register_behaviors(registry):
+            registry.add(Forward)
+            registry.add(Forward)
+
+    ethogram_pm.add_plugin(Twice, "twice", distribution="ethogram-twice")
+    info = {i.name: i for i in ethogram_pm.plugin_infos()}["twice"]
     assert info.status == "broken"
     assert info.error == (
         f"{DuplicateComponentError.__name__}: behavior 'forward' is registered twice: by plugin "
-        "'test-behaviors' and by plugin 'again' (ethogram-again); uninstall one of them or "
-        "block one with ETHOGRAM_BLOCK_PLUGINS")
+        "'twice' (ethogram-twice) and by plugin 'twice' (ethogram-twice); uninstall one of them "
+        "or block one with ETHOGRAM_BLOCK_PLUGINS")
+
+
+def test_a_plugin_calling_sys_exit_is_broken_like_one_that_raises(pm):
+    class Quitter:
+        @staticmethod
+        @hookimpl
+        def ethogram_register_behaviors(registry):
+            raise SystemExit(3)
+
+    pm.add_plugin(Quitter, "quitter")
+    infos = {i.name: i for i in pm.plugin_infos()}
+    assert infos["quitter"].status == "broken"
+    assert infos["quitter"].error == "SystemExit: called sys.exit(3)"
+    assert pm.behaviors.get("forward") is Forward
 
 
 def test_registering_a_non_behavior_is_refused(ethogram_pm):

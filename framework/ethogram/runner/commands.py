@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ethogram.cli import command
-from ethogram.errors import UserError
+from ethogram.errors import Interrupted, UserError
 
 if TYPE_CHECKING:
     from ethogram.plugins import PluginManager
@@ -45,7 +45,12 @@ def parse_seed_arg(text: str) -> list[int]:
     text = text.strip()
     match = re.fullmatch(r"(\d+)\s*:\s*(\d+)", text)
     if match:
+        from ethogram.spec import MAX_SEEDS
+
         start, stop = int(match.group(1)), int(match.group(2))
+        if stop - start > MAX_SEEDS:
+            raise UserError(f"--seeds {text!r}: {stop - start} seeds, more than the "
+                            f"{MAX_SEEDS} a run may have; give a smaller range")
         if start < stop:
             return list(range(start, stop))
     elif re.fullmatch(r"\d+(\s*,\s*\d+)*", text):
@@ -70,6 +75,7 @@ def _load(args: argparse.Namespace, pm: PluginManager):
     from ethogram.spec import ExperimentSpec
 
     if isinstance(args.seeds, str):
+        args.seeds_text = args.seeds
         args.seeds = parse_seed_arg(args.seeds)
     if not str(args.spec).endswith(".toml") and not Path(args.spec).is_file():
         raise UserError(f"{args.spec}: no such spec file; give an experiment spec (TOML)")
@@ -103,6 +109,53 @@ def _common(p: argparse.ArgumentParser, *, resume: bool = False) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--list-paths", action="store_true",
                    help="print the paths --set accepts for this spec and exit")
+
+
+class _Resumable:
+    """Turns Ctrl-C inside a command into a message saying how to resume it."""
+
+    def __init__(self, command: str, args: argparse.Namespace, out: Path) -> None:
+        self.out = out
+        self.line = _resume_line(command, args, out)
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, kind, exc, tb) -> None:
+        if kind is not None and issubclass(kind, KeyboardInterrupt):
+            raise Interrupted(f"every finished trial is kept in {self.out}; resume with: "
+                              f"{self.line}") from None
+
+
+def _resume_line(command: str, args: argparse.Namespace, out: Path) -> str:
+    """The command line that continues an interrupted ``command``."""
+    import shlex
+
+    parts = ["ethogram", command, str(args.spec), "--out", str(out), "--resume"]
+    if getattr(args, "seeds_text", None):
+        parts += ["--seeds", args.seeds_text]
+    if args.trials is not None:
+        parts += ["--trials", str(args.trials)]
+    for text in args.set or ():
+        parts += ["--set", text]
+    for flag in ("point", "learners", "metric"):
+        value = getattr(args, flag, None)
+        if value is not None and not (flag == "metric" and value == "reward"):
+            parts += [f"--{flag}", value]
+    return shlex.join(parts)
+
+
+def _lock_sweep(out: Path, resume: bool):
+    """Refuse a sweep ``--resume`` of a non-sweep directory; lock the sweep directory."""
+    from ethogram.runner.lock import DirectoryLock
+    from ethogram.runner.plot import SWEEP_FILE
+
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out}: is a file, not a directory; choose another --out")
+    if resume and not (out / SWEEP_FILE).is_file():
+        raise UserError(f"--resume: {out} is not a sweep directory (no {SWEEP_FILE}); give "
+                        f"the --out of the interrupted command")
+    return DirectoryLock(out, "sweep directory")
 
 
 def _list_paths(spec, pm) -> int:
@@ -151,7 +204,8 @@ def _run(args: argparse.Namespace) -> int:
     out = args.out or _default_out("", spec.name)
     runner = Runner(spec, pm, out, seeds=args.seeds, trials=_positive("--trials", args.trials),
                     overrides=overrides)
-    with Progress(spec.name, enabled=False if args.quiet else None) as progress:
+    with _Resumable("run", args, out), \
+            Progress(spec.name, enabled=False if args.quiet else None) as progress:
         runner.progress = progress
         result = runner.run(resume=args.resume)
     from ethogram.runner import rundir
@@ -182,6 +236,13 @@ def _pool_args(p: argparse.ArgumentParser) -> None:
 def _sweep_args(p: argparse.ArgumentParser) -> None:
     _common(p)
     _pool_args(p)
+    _resume_arg(p)
+
+
+def _resume_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--resume", action="store_true",
+                   help="continue the interrupted command in --out (running it again with the "
+                        "same --out does the same)")
 
 
 def _write_sweep_info(out: Path, name: str, spec_file: str, by: list[str], jobs: list) -> None:
@@ -227,12 +288,13 @@ def _sweep(args: argparse.Namespace) -> int:
         Runner(apply_overrides(spec, cell, pm), pm, out, seeds=seeds, trials=args.trials)
     jobs = make_jobs(args.spec, cells, seeds, out, _positive("--trials", args.trials))
     by = [p for p, _v in sets]
-    _write_sweep_info(out, spec.name, str(args.spec), by, jobs)
-    _execute(jobs, args, pm, spec.name)
-    rows = gather(jobs)
-    write_csv(out / "results.csv", rows, [*by, "seed", "trial"])
-    summary = summarise(rows, by)
-    write_csv(out / "summary.csv", summary, [*by, "runs"])
+    with _lock_sweep(out, args.resume), _Resumable("sweep", args, out):
+        _write_sweep_info(out, spec.name, str(args.spec), by, jobs)
+        _execute(jobs, args, pm, spec.name)
+        rows = gather(jobs)
+        write_csv(out / "results.csv", rows, [*by, "seed", "trial"])
+        summary = summarise(rows, by)
+        write_csv(out / "summary.csv", summary, [*by, "runs"])
     print(f"{spec.name}: {len(cells)} cells x {len(seeds)} seeds = {len(jobs)} runs in {out}")
     print("mean ± std over seeds of the mean over each run's last trials:")
     print(format_table(summary, _summary_columns(summary, by)))
@@ -293,6 +355,7 @@ def _replay(args: argparse.Namespace) -> int:
 def _compare_args(p: argparse.ArgumentParser) -> None:
     _common(p)
     _pool_args(p)
+    _resume_arg(p)
     p.add_argument("--point", metavar="NAME", help="decision point: <learner> or <group>.<learner>")
     p.add_argument("--learners", metavar="A,B", help="compare only these (none = no learning)")
     p.add_argument("--metric", default="reward", metavar="NAME",
@@ -328,8 +391,9 @@ def _compare(args: argparse.Namespace) -> int:
     out = args.out or _default_out("compare-", spec.name)
     jobs = compare_jobs(args.spec, spec, learners, group, point, seeds, out,
                         _positive("--trials", args.trials), overrides)
-    _write_sweep_info(out, spec.name, str(args.spec), ["learner"], jobs)
-    _execute(jobs, args, pm, spec.name)
+    with _lock_sweep(out, args.resume), _Resumable("compare", args, out):
+        _write_sweep_info(out, spec.name, str(args.spec), ["learner"], jobs)
+        _execute(jobs, args, pm, spec.name)
     rows = gather(jobs)
     summary = summarise(rows, ["learner"])
     if not any(args.metric in s for s in summary):

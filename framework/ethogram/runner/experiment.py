@@ -33,6 +33,7 @@ from ethogram.controller import Controller
 from ethogram.errors import SpecError, UserError
 from ethogram.params import parameters
 from ethogram.runner import rundir
+from ethogram.runner.lock import LOCK_FILE, DirectoryLock
 from ethogram.runner.metadata import build_metadata
 from ethogram.runner.schedule import (
     Conditions,
@@ -43,7 +44,7 @@ from ethogram.runner.schedule import (
     parse_schedule,
 )
 from ethogram.runner.seeding import generator_state, restore_generator, robot_generator, trial_seed
-from ethogram.spec import ExperimentSpec, RobotSpec
+from ethogram.spec import ExperimentSpec, RobotSpec, check_seeds
 
 if TYPE_CHECKING:
     from ethogram.plugins import PluginManager
@@ -132,6 +133,10 @@ class Runner:
         if seeds is not None:
             if not seeds:
                 raise UserError("--seeds: no seeds given; write e.g. --seeds 0:10")
+            try:
+                check_seeds(list(seeds))
+            except SpecError as exc:
+                raise UserError(f"--seeds: {exc.problem}; {exc.fix}") from None
             spec = attrs.evolve(spec, seeds=tuple(seeds))
         for seed in spec.seeds:
             trial_seed(seed, 0)  # rejects negative seeds with a clear error
@@ -148,6 +153,10 @@ class Runner:
             group.spec.build(pm)
         self.factory = spec.scene.resolve(pm, "scene")
         self.progress = progress
+        #: trials committed by this call of :meth:`run`
+        self._committed = 0
+        self._created = False
+        self._lock = DirectoryLock(self.run_dir)
         self.metadata = build_metadata(spec, pm, self.schedule, self.record, list(spec.seeds),
                                        spec.trials, overrides or {})
 
@@ -158,14 +167,24 @@ class Runner:
     # --- the run directory --------------------------------------------------------------------
 
     def _prepare(self, resume: bool) -> dict[str, Any]:
-        """Create (or check and rewind, when resuming) the run directory; the resume point."""
+        """Lock and create (or check and rewind, when resuming) the run directory.
+
+        Returns the resume point. Everything that can refuse the directory is checked before
+        anything is written into it; the lock is held until :meth:`run` returns.
+        """
         d = self.run_dir
         meta_text = rundir.dumps(self.metadata, indent=2) + "\n"
+        if d.exists() and not d.is_dir():
+            raise UserError(f"--out {d}: is a file, not a directory; choose another --out")
+        if resume and not (d / rundir.METADATA).is_file():
+            raise UserError(f"--resume: {d} is not a run directory (no {rundir.METADATA}); "
+                            f"give the --out of the interrupted run")
+        if not resume:
+            _refuse_non_empty(d)
+        self._created = not d.exists()
+        self._lock = DirectoryLock(d).acquire()
         if resume:
-            if not (d / rundir.METADATA).is_file():
-                raise UserError(f"--resume: {d} is not a run directory (no {rundir.METADATA}); "
-                                f"give the --out of the interrupted run")
-            stored = json.loads((d / rundir.METADATA).read_text(encoding="utf-8"))
+            stored = rundir.read_json(d / rundir.METADATA)
             mine = json.loads(meta_text)
             for key in sorted(set(stored) | set(mine)):
                 if key != "spec_file" and stored.get(key) != mine.get(key):
@@ -174,13 +193,10 @@ class Runner:
                                     f"--trials and --set, or start a new run with another --out")
             point = {"seed_index": 0, "next_trial": 0, "lengths": {}, "robots": {}}
             if (d / rundir.RESUME).is_file():
-                point = json.loads((d / rundir.RESUME).read_text(encoding="utf-8"))
+                point = rundir.read_resume_point(d, len(self.spec.seeds), self.spec.trials)
             rundir.truncate_to(d, point["lengths"])
             return point
-        if d.exists() and any(d.iterdir()):
-            raise UserError(f"--out: {d} exists and is not empty; continue it with --resume or "
-                            f"choose another --out")
-        d.mkdir(parents=True, exist_ok=True)
+        _refuse_non_empty(d)  # again, now that no other writer can be filling it
         rundir.write_atomic(d / rundir.METADATA, meta_text)
         for name in rundir.APPEND_FILES:
             (d / name).touch()
@@ -211,26 +227,69 @@ class Runner:
     def _restore(self, seed: int, saved: Mapping[str, Any]) -> dict[str, _Robot]:
         robots = {}
         for agent, data in saved.items():
-            spec = self.schedule.at(int(data["built_at"])).groups[data["group"]][0]
-            robot = self._build_robot(seed, agent, data["group"], spec, int(data["built_at"]))
             try:
+                built_at = int(data["built_at"])
+                spec = self.schedule.at(built_at).groups[data["group"]][0]
+                robot = self._build_robot(seed, agent, data["group"], spec, built_at)
                 robot.controller.load_state_dict(rundir.from_plain(data["state"]))
-            except (KeyError, ValueError, TypeError) as exc:
-                raise UserError(f"--resume: cannot restore {agent}'s learners from "
-                                f"{self.run_dir / rundir.RESUME}: {exc}") from None
-            restore_generator(robot.generator, data["rng"])
+                restore_generator(robot.generator, data["rng"])
+            except (KeyError, ValueError, TypeError, IndexError, AttributeError) as exc:
+                raise UserError(f"--resume: cannot restore {agent} from "
+                                f"{self.run_dir / rundir.RESUME}: {type(exc).__name__}: {exc}; "
+                                f"the run directory is damaged, start a new run") from None
             robots[agent] = robot
         return robots
 
     # --- running ------------------------------------------------------------------------------
 
     def run(self, *, resume: bool = False) -> RunResult:
-        """Run every remaining trial of every seed; returns when done or interrupted."""
+        """Run every remaining trial of every seed; returns when done or interrupted.
+
+        The run directory is locked for the whole call. If the call fails before the first
+        trial is committed to a new directory, what it wrote is removed, so that the fixed
+        command can be run again with the same ``--out``.
+        """
+        self._committed = 0
         point = self._prepare(resume)
+        try:
+            return self._run(point, resume)
+        except BaseException:
+            if not resume and self._committed == 0:
+                self._remove_half_made()
+            raise
+        finally:
+            self._lock.release()
+
+    def _remove_half_made(self) -> None:
+        d = self.run_dir
+        for name in (rundir.METADATA, rundir.RESUME, *rundir.APPEND_FILES):
+            (d / name).unlink(missing_ok=True)
+        for sub in ("checkpoints", "snapshots"):
+            shutil.rmtree(d / sub, ignore_errors=True)
+        if self._created:
+            (d / LOCK_FILE).unlink(missing_ok=True)
+            try:
+                d.rmdir()
+            except OSError:
+                pass
+
+    def _observe(self, name: str, **kwargs: Any) -> None:
+        """Call observer hook ``name``; a plugin raising in it is one line naming both."""
+        caller = getattr(self.pm.hook, name)
+        try:
+            caller(**kwargs)
+        except (Exception, SystemExit) as exc:
+            plugin = _culprit(caller, exc)
+            kept = (f"the {self._committed} trials finished in this session are kept; resume "
+                    f"with --resume" if self._committed else "no trial was finished")
+            raise UserError(f"plugin {plugin!r} raised in hook {name}: "
+                            f"{type(exc).__name__}: {exc}; {kept} once the plugin is fixed "
+                            f"(or blocked with ETHOGRAM_BLOCK_PLUGINS={plugin})") from None
+
+    def _run(self, point: dict[str, Any], resume: bool) -> RunResult:
         d = self.run_dir
         run_info = {**self.metadata, "run_dir": str(d), "resumed": resume}
-        hook = self.pm.hook
-        hook.ethogram_run_start(run=run_info)
+        self._observe("ethogram_run_start", run=run_info)
         seeds = list(self.spec.seeds)
         trials = self.spec.trials
         done = point["seed_index"] * trials + point["next_trial"]
@@ -255,14 +314,16 @@ class Runner:
                         env_kwargs = kwargs
                     active = self._robots_for(seed, trial, conditions, robots)
                     t0 = time.perf_counter()
-                    hook.ethogram_trial_start(run=run_info, trial=trial,
-                                              seed=trial_seed(seed, trial))
+                    self._observe("ethogram_trial_start", run=run_info, trial=trial,
+                                  seed=trial_seed(seed, trial))
                     metrics, log, snapshots = self._trial(env, env_kwargs, seed, trial, active)
                     for change in self.schedule.changes_at(trial):
                         log.insert(0, {"seed": seed, "trial": trial, "schedule": change.describe()})
                     wall = time.perf_counter() - t0
                     self._commit(seed, si, trial, metrics, log, snapshots, wall, robots)
-                    hook.ethogram_trial_end(run=run_info, trial=trial, metrics=metrics)
+                    self._committed += 1
+                    self._observe("ethogram_trial_end", run=run_info, trial=trial,
+                                  metrics=metrics)
                     done += 1
                     sim_total += metrics["sim_time"]
                     if self.progress is not None:
@@ -274,8 +335,14 @@ class Runner:
                 env.close()
             result = RunResult(d, seeds, trials, done, status,
                                time.perf_counter() - started, sim_total)
-            hook.ethogram_run_end(run=run_info, summary=attrs.asdict(result, recurse=False)
-                                  | {"run_dir": str(d)})
+            summary = attrs.asdict(result, recurse=False) | {"run_dir": str(d)}
+            if status == "completed":
+                self._observe("ethogram_run_end", run=run_info, summary=summary)
+            else:  # an error is already on its way: a second one from a hook must not hide it
+                try:
+                    self.pm.hook.ethogram_run_end(run=run_info, summary=summary)
+                except (Exception, SystemExit):
+                    pass
         return result
 
     def _trial(self, env: Any, env_kwargs: Mapping[str, Any], seed: int, trial: int,
@@ -415,6 +482,26 @@ class Runner:
                     "rng": generator_state(r.generator)} for a, r in robots.items()}}
         point["lengths"] = rundir.file_lengths(d)
         rundir.write_atomic(d / rundir.RESUME, rundir.dumps(point) + "\n")
+
+
+def _refuse_non_empty(d: Path) -> None:
+    if d.is_dir() and any(p.name != LOCK_FILE for p in d.iterdir()):
+        raise UserError(f"--out: {d} exists and is not empty; continue it with --resume or "
+                        f"choose another --out")
+
+
+def _culprit(caller: Any, exc: BaseException) -> str:
+    """The plugin whose hook implementation ``exc`` was raised in (deepest frame wins)."""
+    codes = {impl.function.__code__: impl.plugin_name for impl in caller.get_hookimpls()
+             if hasattr(impl.function, "__code__")}
+    found = None
+    tb = exc.__traceback__
+    while tb is not None:
+        found = codes.get(tb.tb_frame.f_code, found)
+        tb = tb.tb_next
+    if found is None:
+        found = ", ".join(impl.plugin_name for impl in caller.get_hookimpls()) or "?"
+    return found
 
 
 def run_experiment(spec: ExperimentSpec, pm: PluginManager, run_dir: str | Path, *,

@@ -49,6 +49,8 @@ __all__ = [
     "append_lines",
     "read_jsonl",
     "read_metadata",
+    "read_json",
+    "read_resume_point",
     "file_lengths",
     "truncate_to",
 ]
@@ -144,6 +146,20 @@ def read_jsonl(path: Path) -> Iterator[dict[str, Any]]:
                                     f"resume the run with 'ethogram run ... --resume'") from None
 
 
+def read_json(path: Path) -> dict[str, Any]:
+    """A JSON object from ``path``; a damaged or crafted file is a UserError naming it."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) else f"not valid JSON ({exc})"
+        raise UserError(f"{path}: cannot be read: {why}; the run directory is damaged, "
+                        f"start a new run") from None
+    if not isinstance(data, dict):
+        raise UserError(f"{path}: expected a JSON object, got {type(data).__name__}; the run "
+                        f"directory is damaged, start a new run")
+    return data
+
+
 def read_metadata(run_dir: str | Path) -> dict[str, Any]:
     """The metadata of a run directory, or a UserError saying it is not one."""
     run_dir = Path(run_dir)
@@ -151,7 +167,44 @@ def read_metadata(run_dir: str | Path) -> dict[str, Any]:
     if not path.is_file():
         raise UserError(f"{run_dir}: not a run directory (no {METADATA}); "
                         f"give a directory written by 'ethogram run'")
-    return json.loads(path.read_text(encoding="utf-8"))
+    return read_json(path)
+
+
+def _count(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
+def read_resume_point(run_dir: Path, seeds: int, trials: int) -> dict[str, Any]:
+    """The resume point of ``run_dir``, checked against a run of ``seeds`` x ``trials``.
+
+    A point beyond the run's end (a crafted ``"next_trial": 99`` of 30), lengths that are not
+    byte counts, or robots that are not tables are refused with the file named.
+    """
+    path = run_dir / RESUME
+    point = read_json(path)
+
+    def bad(what: str) -> UserError:
+        return UserError(f"{path}: {what}; the run directory is damaged (or was edited), "
+                         f"start a new run")
+
+    seed_index, next_trial = point.get("seed_index"), point.get("next_trial")
+    if not (_count(seed_index) and _count(next_trial)):
+        raise bad("'seed_index' and 'next_trial' must be non-negative integers")
+    if seed_index > seeds or next_trial >= trials or (seed_index == seeds and next_trial):
+        raise bad(f"it claims {seed_index * trials + next_trial} of {seeds * trials} trials "
+                  f"done (seed {seed_index}, trial {next_trial}), beyond the run's "
+                  f"{seeds} seeds x {trials} trials")
+    lengths = point.get("lengths")
+    if not isinstance(lengths, dict) or not all(_count(v) for v in lengths.values()):
+        raise bad("'lengths' must be a table of non-negative file lengths")
+    robots = point.get("robots")
+    if not isinstance(robots, dict) or not all(
+            isinstance(r, dict) and {"group", "built_at", "state", "rng"} <= set(r)
+            for r in robots.values()):
+        raise bad("'robots' must be a table of {group, built_at, state, rng} per robot")
+    if next_trial and not robots:
+        raise bad(f"it resumes at trial {next_trial} but holds no robot state")
+    return point
 
 
 def file_lengths(run_dir: Path) -> dict[str, int]:

@@ -16,6 +16,14 @@ Backends:
     else starts a local Ray instance. On a cluster ``--out`` must be on a filesystem every node
     sees.
 
+**Interruptions.** A sweep is as interruptible as a run: every cell is a resumable run
+directory with its own lock (:mod:`ethogram.runner.lock`), and the sweep directory is locked
+too, so a second sweep on one ``--out`` is refused. Pool workers die with the sweep: each
+asks the kernel to kill it when its parent dies (``PR_SET_PDEATHSIG`` on Linux) and watches
+its parent's pid besides (elsewhere, and for the Ray path on the same host), and ignores
+Ctrl-C, which the parent answers by killing the pool. Killed at any moment, a sweep run again
+(``--resume``) gives the same files as one never interrupted.
+
 At the end the runs' per-trial metrics are gathered into one tidy table, ``results.csv`` (one
 row per cell, seed and trial; the ``--set`` paths are columns), and ``summary.csv`` holds each
 cell's mean and standard deviation over seeds of the mean over its last trials.
@@ -146,7 +154,69 @@ def run_job(job: Job, pm: PluginManager, progress: Callable | None = None) -> di
             "wall_time": result.wall_time, "sim_time": result.sim_time}
 
 
-def _worker(job: Job, pm_factory: Callable[[], PluginManager]) -> dict[str, Any]:
+#: seconds between a worker's checks that the process which started it is still alive
+WATCH_PARENT_EVERY = 0.25
+
+
+def _die_with(parent: int, *, child: bool) -> None:
+    """Make this worker process end when process ``parent`` does (however it ends).
+
+    Args:
+        parent: the sweep's process id.
+        child: this process was forked or spawned by ``parent`` (a local pool worker); else
+            it is a Ray worker on the same host, started by Ray's own daemons.
+    """
+    import signal
+    import threading
+    import time
+
+    if child:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to answer
+        if sys.platform == "linux":
+            try:
+                import ctypes
+
+                ctypes.CDLL(None).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+            except (OSError, AttributeError):
+                pass
+
+    def alive() -> bool:
+        if child:
+            return os.getppid() == parent  # an orphan is adopted by another process
+        try:
+            os.kill(parent, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:
+            pass
+        return True
+
+    def watch() -> None:
+        while alive():
+            time.sleep(WATCH_PARENT_EVERY)
+        os._exit(1)
+
+    if not alive():
+        os._exit(1)
+    threading.Thread(target=watch, name="ethogram-watch-parent", daemon=True).start()
+
+
+def _pool_init(parent: int) -> None:
+    _die_with(parent, child=True)
+
+
+#: drivers this (Ray worker) process already watches
+_WATCHED: set[tuple[str, int]] = set()
+
+
+def _worker(job: Job, pm_factory: Callable[[], PluginManager],
+            driver: tuple[str, int] | None = None) -> dict[str, Any]:
+    if driver is not None and driver not in _WATCHED:  # a Ray task
+        import socket
+
+        _WATCHED.add(driver)
+        if driver[0] == socket.gethostname():
+            _die_with(driver[1], child=False)
     try:
         return run_job(job, pm_factory())
     except UserError as exc:  # subclasses with several arguments do not unpickle
@@ -203,16 +273,32 @@ def run_jobs(jobs: Sequence[Job], pm_factory: Callable[[], PluginManager] | None
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
         context = multiprocessing.get_context(START_METHOD)
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=context) as pool:
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=context,
+                                   initializer=_pool_init, initargs=(os.getpid(),))
+        try:
             futures = {pool.submit(_worker, job, pm_factory): i for i, job in enumerate(jobs)}
-            try:
-                for future in as_completed(futures):
-                    finished(futures[future], future.result())
-            except BaseException:
-                for future in futures:
-                    future.cancel()
-                raise
+            for future in as_completed(futures):
+                finished(futures[future], future.result())
+        except BaseException:
+            _kill_pool(pool)
+            raise
+        pool.shutdown()
     return [r for r in results if r is not None]
+
+
+def _kill_pool(pool: Any) -> None:
+    """Stop a process pool now: queued jobs dropped, running workers killed.
+
+    Each run directory stays consistent (writes are atomic, appends cut back on resume), so
+    killing is safe; waiting for running jobs would make Ctrl-C take a whole run.
+    """
+    processes = list(getattr(pool, "_processes", {}).values())  # no public API for this
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.kill()
+    for process in processes:
+        process.join(timeout=5)
 
 
 def _run_ray(jobs: Sequence[Job], pm_factory: Callable[[], PluginManager],
@@ -228,12 +314,20 @@ def _run_ray(jobs: Sequence[Job], pm_factory: Callable[[], PluginManager],
                  log_to_driver=False, configure_logging=False)
     try:
         remote = ray.remote(num_cpus=1)(_worker)
-        refs = {remote.remote(job, pm_factory): i for i, job in enumerate(jobs)}
+        import socket
+
+        driver = (socket.gethostname(), os.getpid())
+        refs = {remote.remote(job, pm_factory, driver): i for i, job in enumerate(jobs)}
         pending = list(refs)
-        while pending:
-            done, pending = ray.wait(pending, num_returns=1)
-            for ref in done:
-                finished(refs[ref], ray.get(ref))
+        try:
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1)
+                for ref in done:
+                    finished(refs[ref], ray.get(ref))
+        except BaseException:
+            for ref in pending:  # tasks of an interrupted sweep must not keep writing
+                ray.cancel(ref, force=True)
+            raise
     finally:
         if started_here:
             ray.shutdown()

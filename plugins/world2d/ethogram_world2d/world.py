@@ -75,6 +75,9 @@ _ARB_FIELDS = (pymunk.batch.ArbiterFields.BODY_A_ID | pymunk.batch.ArbiterFields
                | pymunk.batch.ArbiterFields.POINT_A_1 | pymunk.batch.ArbiterFields.POINT_B_1)
 #: contact points kept per robot (what touches it now)
 MAX_CONTACTS = 8
+#: most physics steps per control period: the contact buffers are sized per sub-step, and
+#: 1,000 steps of a 0.1 s period is 0.1 ms each, far finer than pymunk needs
+MAX_SUBSTEPS = 1000
 _STOP = Command(0.0, 0.0)
 
 
@@ -277,8 +280,9 @@ class World:
                  render_width: int = 480) -> None:
         if not control_period > 0:
             raise ValueError(f"control_period: must be positive, got {control_period!r}")
-        if not (isinstance(substeps, int) and substeps >= 1):
-            raise ValueError(f"substeps: must be a positive integer, got {substeps!r}")
+        if not (isinstance(substeps, int) and 1 <= substeps <= MAX_SUBSTEPS):
+            raise ValueError(f"substeps: must be an integer from 1 to {MAX_SUBSTEPS}, got "
+                             f"{substeps!r}")
         self.arena = arena
         self.control_period = float(control_period)
         self.substeps = substeps
