@@ -45,11 +45,44 @@ def cli(monkeypatch):
     return lambda *argv: main([str(a) for a in argv])
 
 
+_STARTED: list[int] = []
+
+
+@pytest.fixture(autouse=True)
+def _no_orphans():
+    """Whatever a test started (and any worker it left) is killed when the test ends."""
+    yield
+    while _STARTED:
+        pgid = _STARTED.pop()
+        try:
+            os.killpg(pgid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+
 def start(*argv) -> subprocess.Popen:
-    """The CLI in a new session (its own process group), stdout discarded."""
-    return subprocess.Popen([sys.executable, "-c", CLI, str(TOY_FILE), *map(str, argv)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            start_new_session=True)
+    """The CLI in a new session (its own process group), stdout discarded.
+
+    stderr goes to a file (``proc.err_file``): a pipe would be held open by any orphaned
+    worker, and reading it would hang instead of failing the test.
+    """
+    import tempfile
+
+    err = tempfile.NamedTemporaryFile(prefix="ethogram-cli-", suffix=".err", delete=False)
+    proc = subprocess.Popen([sys.executable, "-c", CLI, str(TOY_FILE), *map(str, argv)],
+                            stdout=subprocess.DEVNULL, stderr=err, start_new_session=True)
+    err.close()
+    proc.err_file = Path(err.name)
+    _STARTED.append(proc.pid)
+    return proc
+
+
+def finish(proc: subprocess.Popen, timeout: float = 120) -> str:
+    """Wait for ``proc``; its stderr."""
+    proc.wait(timeout=timeout)
+    text = proc.err_file.read_text(errors="replace")
+    proc.err_file.unlink(missing_ok=True)
+    return text
 
 
 def lines(directory: Path) -> int:
@@ -108,7 +141,7 @@ def test_a_second_writer_is_refused_while_the_first_runs(tmp_path, cli, capsys):
     out = tmp_path / "r"
     proc = start("run", spec_file, "--out", out, "--quiet")
     try:
-        assert wait_for(proc, out, 5), proc.stderr.read().decode()
+        assert wait_for(proc, out, 5), finish(proc)
         assert cli("run", spec_file, "--out", out, "--resume", "--quiet") == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1
@@ -117,8 +150,8 @@ def test_a_second_writer_is_refused_while_the_first_runs(tmp_path, cli, capsys):
         assert cli("run", spec_file, "--out", out, "--quiet") == 2
         assert "exists and is not empty" in capsys.readouterr().err
     finally:
-        _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 0, err.decode()
+        err = finish(proc)
+    assert proc.returncode == 0, err
     assert lines(out) == 200  # the refused writers added nothing
     assert cli("run", spec_file, "--out", out, "--resume", "--quiet") == 0  # lock released
     assert lines(out) == 200
@@ -130,7 +163,7 @@ def test_a_lock_dies_with_its_process(tmp_path, cli):
     proc = start("run", spec_file, "--out", out, "--quiet")
     assert wait_for(proc, out, 5)
     os.kill(proc.pid, signal.SIGKILL)
-    proc.communicate(timeout=30)
+    finish(proc)
     with DirectoryLock(out) as lock:  # no stale lock to clean up
         assert lock.held
     assert cli("run", spec_file, "--out", out, "--resume", "--quiet") == 0
@@ -179,9 +212,10 @@ def test_a_sweep_killed_at_random_points_resumes_to_the_uninterrupted_result(tmp
         proc = start(*argv)
         target = lines(out) + rng.randint(5, 40)
         if not wait_for(proc, out, min(target, total - 1)):
+            finish(proc)
             break
         os.kill(proc.pid, signal.SIGKILL)  # the sweep only; its workers must follow
-        proc.communicate(timeout=30)
+        finish(proc)
         assert group_gone(proc.pid), "pool workers outlived the killed sweep"
         kills += 1
     assert kills >= 2
@@ -198,10 +232,10 @@ def test_ctrl_c_stops_sweep_and_workers_and_says_how_to_resume(tmp_path, cli):
     proc = start("sweep", spec_file, "--out", out, *grid)
     assert wait_for(proc, out, 20)
     os.killpg(proc.pid, signal.SIGINT)  # as a terminal does: the whole foreground group
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err.decode()
+    err = finish(proc)
+    assert proc.returncode == 130, err
     assert group_gone(proc.pid)
-    message = err.decode().strip().splitlines()[-1]
+    message = err.strip().splitlines()[-1]
     assert message.startswith(f"interrupted: every finished trial is kept in {out}; resume "
                               f"with: ethogram sweep {spec_file} --out {out} --resume")
     line = message.split("resume with: ", 1)[1].split()
@@ -217,8 +251,10 @@ def test_compare_killed_resumes_to_the_uninterrupted_result(tmp_path, cli):
     proc = start("compare", spec_file, "--out", out, *args)
     if wait_for(proc, out, 15):
         os.kill(proc.pid, signal.SIGKILL)
-        proc.communicate(timeout=30)
+        finish(proc)
         assert group_gone(proc.pid)
+    else:
+        finish(proc)
     assert cli("compare", spec_file, "--out", out, *args, "--resume") == 0
     assert cli("compare", spec_file, "--out", tmp_path / "whole", *args) == 0
     for name in ("results.csv", "compare.csv"):
