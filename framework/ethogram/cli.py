@@ -72,11 +72,11 @@ def _validate_args(p: argparse.ArgumentParser) -> None:
 
 @command("validate", "check robot and experiment specs without running them", _validate_args)
 def _validate(args: argparse.Namespace) -> int:
-    from ethogram.plugins import get_plugin_manager
+    from ethogram.runner.commands import plugin_manager  # the plugins `run` would use
     from ethogram.runner.experiment import Runner
     from ethogram.spec import ExperimentSpec, load_spec
 
-    pm = get_plugin_manager()
+    pm = plugin_manager()
     for path in args.files:
         spec = load_spec(path, pm)
         if isinstance(spec, ExperimentSpec):

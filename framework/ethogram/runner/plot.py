@@ -102,7 +102,7 @@ def plot_run(run_dir: str | Path, out_dir: str | Path | None = None,
         return plot_sweep(run_dir, out_dir)
     metadata = rundir.read_metadata(run_dir)
     out = Path(out_dir) if out_dir is not None else run_dir / "figures"
-    rows = list(rundir.read_jsonl(run_dir / rundir.METRICS))
+    rows = rundir.read_metrics(run_dir / rundir.METRICS)
     if not rows:
         raise UserError(f"{run_dir}: no trial has finished yet (empty {rundir.METRICS}); "
                         f"plot again when the run has made progress")
@@ -125,12 +125,13 @@ def plot_sweep(sweep_dir: str | Path, out_dir: str | Path | None = None) -> list
     from ethogram.runner.sweep import Job, gather
 
     sweep_dir = Path(sweep_dir)
-    info = json.loads((sweep_dir / SWEEP_FILE).read_text(encoding="utf-8"))
-    jobs = [Job(**job) for job in info["jobs"]]
+    info = rundir.read_json(sweep_dir / SWEEP_FILE)
+    with rundir.damaged(sweep_dir / SWEEP_FILE):
+        jobs = [Job(**job) for job in info["jobs"]]
+        by = list(info["by"])
     rows = gather(jobs)
     if not rows:
         raise UserError(f"{sweep_dir}: no trial has finished yet")
-    by = info["by"]
     groups: dict[str, list[Mapping[str, Any]]] = {}
     for row in rows:
         label = ", ".join(f"{b}={row.get(b)}" for b in by) if by else ""

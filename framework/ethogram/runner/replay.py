@@ -47,7 +47,10 @@ def render_frames(run_dir: str | Path, trial: int, *, seed: int | None = None,
     """The frames of a recorded trial and the simulated seconds between two frames."""
     run_dir = Path(run_dir)
     metadata = rundir.read_metadata(run_dir)
-    seeds = metadata["seeds"]
+    with rundir.damaged(run_dir / rundir.METADATA):
+        seeds = [int(s) for s in metadata["seeds"]]
+        period = min(float(g["control_period"])
+                     for g in metadata["resolved"]["robots"].values())
     if seed is None:
         seed = seeds[0]
     elif seed not in seeds:
@@ -60,35 +63,36 @@ def render_frames(run_dir: str | Path, trial: int, *, seed: int | None = None,
         raise UserError(f"--trial {trial}: no snapshots of trial {trial} in {run_dir} ({which}); "
                         f"add [record] snapshots = [{trial}] (or \"all\") to the spec and run "
                         f"again")
-    with open(path, encoding="utf-8") as f:
+    with open(path, encoding="utf-8", errors="replace") as f, rundir.damaged(path):
         header = json.loads(f.readline())
         lines = [json.loads(line) for line in f if line.strip()]
+        scene, kwargs, ts = str(header["scene"]), dict(header["kwargs"]), header["trial_seed"]
+        steps = [(int(line["cycle"]), line["snapshot"], line["labels"]) for line in lines]
     if pm is None:
         from ethogram.plugins import get_plugin_manager
 
         pm = get_plugin_manager()
     try:
-        factory = pm.scenes.get(header["scene"])
+        factory = pm.scenes.get(scene)
     except UnknownComponentError as exc:
         raise UserError(f"replay needs the scene that recorded the run: {exc}") from None
-    kwargs = header["kwargs"]
     try:
-        env = make_scene(header["scene"], factory, kwargs, render_mode="rgb_array", pm=pm)
+        env = make_scene(scene, factory, kwargs, render_mode="rgb_array", pm=pm)
     except UserError:
-        env = make_scene(header["scene"], factory, kwargs, pm=pm)
-    env.reset(seed=header["trial_seed"])
+        env = make_scene(scene, factory, kwargs, pm=pm)
     frames = []
-    for line in lines:
-        frame = np.asarray(env.render_snapshot(line["snapshot"], labels=line["labels"] or None))
-        if frame.ndim != 3 or frame.shape[2] not in (3, 4):
-            raise UserError(f"scene {header['scene']!r}: render_snapshot returned an array of "
-                            f"shape {frame.shape}, not an RGB image")
-        frames.append(frame.astype(np.uint8, copy=False))
+    with rundir.damaged(path):  # a snapshot the scene cannot draw was edited or is foreign
+        env.reset(seed=ts)
+        for _cycle, snapshot, labels in steps:
+            frame = np.asarray(env.render_snapshot(snapshot, labels=labels or None))
+            if frame.ndim != 3 or frame.shape[2] not in (3, 4):
+                raise UserError(f"scene {scene!r}: render_snapshot returned an array of "
+                                f"shape {frame.shape}, not an RGB image")
+            frames.append(frame.astype(np.uint8, copy=False))
     env.close()
     if not frames:
         raise UserError(f"{path}: no snapshot recorded")
-    period = min(g["control_period"] for g in metadata["resolved"]["robots"].values())
-    step = (lines[1]["cycle"] - lines[0]["cycle"]) if len(lines) > 1 else 1
+    step = (steps[1][0] - steps[0][0]) if len(steps) > 1 else 1
     return frames, period * step
 
 

@@ -23,6 +23,7 @@ Arrays in learner state are stored in JSON as ``{"__ndarray__": [...], "dtype": 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import tempfile
@@ -48,6 +49,8 @@ __all__ = [
     "write_atomic",
     "append_lines",
     "read_jsonl",
+    "read_metrics",
+    "damaged",
     "read_metadata",
     "read_json",
     "read_resume_point",
@@ -136,14 +139,45 @@ def read_jsonl(path: Path) -> Iterator[dict[str, Any]]:
     """The objects of a JSON-lines file (a missing file has none)."""
     if not path.is_file():
         return
-    with open(path, encoding="utf-8") as f:
+    with open(path, encoding="utf-8", errors="replace") as f:
         for number, line in enumerate(f, 1):
             if line.strip():
                 try:
-                    yield json.loads(line)
-                except json.JSONDecodeError:
+                    value = json.loads(line)
+                except (json.JSONDecodeError, RecursionError):
                     raise UserError(f"{path}:{number}: not a JSON line (truncated by a crash?); "
                                     f"resume the run with 'ethogram run ... --resume'") from None
+                if not isinstance(value, dict):
+                    raise UserError(f"{path}:{number}: expected a JSON object, got "
+                                    f"{type(value).__name__}; the run directory is damaged")
+                yield value
+
+
+def read_metrics(path: Path) -> list[dict[str, Any]]:
+    """The rows of a metrics file, each checked to have integer ``seed`` and ``trial``."""
+    rows = []
+    for number, row in enumerate(read_jsonl(path), 1):
+        if not (_count(row.get("seed")) and _count(row.get("trial"))):
+            raise UserError(f"{path}:{number}: 'seed' and 'trial' must be non-negative "
+                            f"integers; the run directory is damaged (or was edited)")
+        rows.append(row)
+    return rows
+
+
+@contextlib.contextmanager
+def damaged(path: Path) -> Iterator[None]:
+    """Turn what crafted data makes reading code trip over into a UserError naming ``path``.
+
+    For code that indexes into plain data it read from a run directory (``metadata["seeds"]``):
+    a missing key or a value of the wrong type there is a damaged file, not a bug.
+    """
+    try:
+        yield
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+        if isinstance(exc, UserError):
+            raise
+        raise UserError(f"{path}: damaged or not written by this version of ethogram "
+                        f"({type(exc).__name__}: {exc}); run the experiment again") from None
 
 
 def read_json(path: Path) -> dict[str, Any]:

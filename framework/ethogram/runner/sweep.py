@@ -340,7 +340,7 @@ def gather(jobs: Sequence[Job]) -> list[dict[str, Any]]:
     """Every trial of every job's run as one row: the job's labels, then the metrics."""
     rows = []
     for job in jobs:
-        for metrics in rundir.read_jsonl(Path(job.run_dir) / rundir.METRICS):
+        for metrics in rundir.read_metrics(Path(job.run_dir) / rundir.METRICS):
             rows.append({**{k: _cell(v) for k, v in job.labels.items()}, **metrics})
     return rows
 
