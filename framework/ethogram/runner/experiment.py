@@ -109,6 +109,16 @@ def make_scene(scene_type: str, factory: Callable[..., Any], kwargs: Mapping[str
                         "see the scene's documentation for valid values") from None
 
 
+def reset_scene(env: Any, seed: int, spec: ExperimentSpec) -> tuple[Any, Any]:
+    """``env.reset(seed=seed)``; a scene refusing its layout there is a SpecError at ``scene``."""
+    try:
+        return env.reset(seed=seed)
+    except (TypeError, ValueError, KeyError) as exc:
+        raise SpecError(spec.file, "scene", f"scene {spec.scene.type!r} could not start a "
+                        f"trial: {exc}", "see the scene's documentation for valid values"
+                        ) from None
+
+
 @attrs.define(eq=False)
 class _Robot:
     agent: str
@@ -193,6 +203,9 @@ class Runner:
                              pm=self.pm)
             try:
                 self._check_fits(env, conditions, trial)
+                # placing robots and blocks happens at reset: robots that do not fit the arena
+                # are found here, before anything is written (nothing is stepped)
+                reset_scene(env, trial_seed(self.spec.seeds[0], trial), self.spec)
             finally:
                 env.close()
 
@@ -449,7 +462,7 @@ class Runner:
         log: list[dict[str, Any]] = []
         parallel = is_parallel(env)
         if parallel:
-            obs, _infos = env.reset(seed=ts)
+            obs, _infos = reset_scene(env, ts, self.spec)
             unknown = [a for a in env.agents if a not in by_agent]
             if unknown:
                 raise UserError(f"scene {self.spec.scene.type!r} made agents {unknown} that the "
@@ -462,7 +475,7 @@ class Runner:
                                 f"but trial {trial} has {len(active)} robots",
                                 "give exactly one robot (count = 1)")
             single = active[0].agent
-            ob, _info = env.reset(seed=ts)
+            ob, _info = reset_scene(env, ts, self.spec)
             obs = {single: ob}
         if snapshots is not None:
             snapshots.append(rundir.dumps({"cycle": 0, "snapshot": env.snapshot(), "labels": {}}))
