@@ -15,6 +15,7 @@ nav:
   - Specs (TOML): specs.md
   - Command line: cli.md
   - Experiments (run, sweep, plot, replay, compare): experiments.md
+  - "Guarantees: kills, locks, collisions, validation": guarantees.md
   - World and arenas:
       - The 2-D world: world2d.md
       - Arenas: arenas.md

@@ -107,6 +107,17 @@ class Learner(abc.ABC):
     def load_state_dict(self, state: Mapping[str, Any]) -> None:
         """Restore exactly what :meth:`state_dict` returned."""
 
+    def records(self) -> list[dict[str, Any]]:
+        """Plain-data records made since the last call, which only figures and reports need.
+
+        The runner calls this after every trial and appends each record to the run's
+        ``learners.jsonl`` (append-only, cut back on resume like every log), so a history that
+        grows with the number of trials (a per-trial log, a choice trace) need not be part of
+        :meth:`state_dict`, which is rewritten after every trial: keep there only what the
+        learner needs to continue. Default: no records.
+        """
+        return []
+
     def describe(self) -> str:
         """A human-readable account of what was learned."""
         return f"{type(self).__name__}"

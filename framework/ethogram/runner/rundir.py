@@ -6,6 +6,7 @@ Layout (every file plain data; JSON lines are one object per line)::
     metrics.jsonl        one line per trial, appended and fsync'ed as the trial ends
     events.jsonl         the event log: scene events, learner choices, schedule changes
     timing.jsonl         wall-clock seconds per trial (the only non-deterministic file)
+    learners.jsonl       what learners record for figures only (``Learner.records``)
     resume.json          where to continue: next trial, file lengths, learner and RNG state
     checkpoints/         periodic learner-state checkpoints, seed-<s>-trial-<k>.json
     snapshots/           per-cycle scene snapshots of recorded trials, seed-<s>/trial-<k>.jsonl
@@ -40,6 +41,7 @@ __all__ = [
     "METRICS",
     "EVENTS",
     "TIMING",
+    "LEARNERS",
     "RESUME",
     "APPEND_FILES",
     "to_plain",
@@ -62,9 +64,10 @@ METADATA = "metadata.json"
 METRICS = "metrics.jsonl"
 EVENTS = "events.jsonl"
 TIMING = "timing.jsonl"
+LEARNERS = "learners.jsonl"
 RESUME = "resume.json"
 #: the append-only files whose lengths a resume point records
-APPEND_FILES = (METRICS, EVENTS, TIMING)
+APPEND_FILES = (METRICS, EVENTS, LEARNERS, TIMING)
 #: of which these are kept deterministic: their byte lengths are recorded; the timing file's
 #: line count is recorded instead (its byte length depends on the clock)
 _BY_LINES = (TIMING,)

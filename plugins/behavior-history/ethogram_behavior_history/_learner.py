@@ -74,7 +74,7 @@ PAPER_SYMBOLS = {"S": "task", "H": "task", "A": "maintenance",
 #: Names of the paper's tasks, for describe() and tables.
 TASK_NAMES = {"S": "Searching", "H": "Homing"}
 #: Version of the state_dict layout.
-STATE_FORMAT = 1
+STATE_FORMAT = 2  # 2: the trial log and choice trace left the state (see records())
 
 _TASK = BehaviorKind.TASK
 _MAINTENANCE = BehaviorKind.MAINTENANCE
@@ -173,6 +173,8 @@ class BehaviorHistory(Learner):
     choices: list[Choice] = attrs.field(init=False, factory=list)
     #: per task, one record per finished trial of the task (see :meth:`trial_log`)
     log: dict[str, list[dict[str, Any]]] = attrs.field(init=False, factory=dict)
+    #: choices and trial records not yet handed out by :meth:`records`
+    _unsent: list[dict[str, Any]] = attrs.field(init=False, factory=list)
 
     _rng: np.random.Generator = attrs.field(init=False, factory=lambda: np.random.default_rng(0))
     _fallback: dict[str, BehaviorKind] = attrs.field(init=False, factory=dict)
@@ -275,6 +277,7 @@ class BehaviorHistory(Learner):
         self.got = {}
         self.choices = []
         self.log = {}
+        self._unsent = []
         self._durations = {}
         self._task_trials = {}
         self._symbol_option = {s: o for o, s in self.symbols.items()}
@@ -436,8 +439,10 @@ class BehaviorHistory(Learner):
             "asked": [self._detected, self._observed, self._last_ask, self._streak,
                       None if self._last_kind is None else self._last_kind.value],
             "episode": episode,
-            "choices": [list(c) for c in self.choices],
-            "log": {task: [dict(r) for r in records] for task, records in self.log.items()},
+            # the choice trace and trial log grow with every trial: they leave through
+            # records() into the run's append-only learners.jsonl; only what records() has
+            # not handed out yet (at most one trial's worth) is kept here
+            "unsent": [dict(r) for r in self._unsent],
         }
 
     def load_state_dict(self, state: Mapping[str, Any]) -> None:
@@ -463,9 +468,9 @@ class BehaviorHistory(Learner):
         self._detected = detected
         self._observed, self._last_ask, self._streak = int(observed), int(last_ask), int(streak)
         self._last_kind = None if last_kind is None else BehaviorKind(last_kind)
-        self.choices = [Choice(int(c[0]), str(c[1]), int(c[2]), str(c[3]), str(c[4]),
-                               float(c[5]), float(c[6]), str(c[7])) for c in state["choices"]]
-        self.log = {t: [dict(r) for r in records] for t, records in state["log"].items()}
+        self.choices, self.log, self._unsent = [], {}, []
+        self.replay_records(state["unsent"])
+        self._unsent = [dict(r) for r in state["unsent"]]
         self._abandon()
         episode = state["episode"]
         if episode is not None:
@@ -486,6 +491,25 @@ class BehaviorHistory(Learner):
             self._visit = deref(episode["visit"])
             self._pending = deref(episode["pending"])
             self._due = bool(episode["due"])
+
+    def records(self) -> list[dict[str, Any]]:
+        """The choices (``{"choice": [...]}``) and per-trial log records (``{"task", "trial_log"}``)
+        made since the last call; :meth:`replay_records` puts them back into a learner restored
+        from a state (for figures and reports)."""
+        out, self._unsent = self._unsent, []
+        return out
+
+    def replay_records(self, records: Sequence[Mapping[str, Any]]) -> None:
+        """Append records from :meth:`records` to this learner's choice trace and trial log."""
+        for record in records:
+            if "choice" in record:
+                c = record["choice"]
+                self.choices.append(Choice(int(c[0]), str(c[1]), int(c[2]), str(c[3]), str(c[4]),
+                                           float(c[5]), float(c[6]), str(c[7])))
+            else:
+                self.log.setdefault(str(record["task"]), []).append(dict(record["trial_log"]))
+        if len(self.choices) > self.trace_limit:
+            del self.choices[: len(self.choices) - self.trace_limit]
 
     def describe(self) -> str:
         """Every tree in list notation with its counts, and its Global Options Table."""
@@ -645,6 +669,7 @@ class BehaviorHistory(Learner):
             "E_i": {} if junction is None else self.option_expectations(junction),
         }
         self.log[task].append(record)
+        self._unsent.append({"task": task, "trial_log": record})
         self._abandon()
 
     def _eval(self) -> float:
@@ -732,8 +757,10 @@ class BehaviorHistory(Learner):
             self._recommended.append(option)
         task = self._task or ""
         trial = self._task_trials.get(task, 0) + 1 if task else 0
-        self.choices.append(Choice(self._run_trial, task, trial, option, criterion, value,
-                                   expected, position))
+        choice = Choice(self._run_trial, task, trial, option, criterion, value, expected,
+                        position)
+        self.choices.append(choice)
+        self._unsent.append({"choice": list(choice)})
         if len(self.choices) > self.trace_limit:
             del self.choices[: len(self.choices) - self.trace_limit]
         return option

@@ -1,10 +1,14 @@
 """Benchmarks of the behavior-history learner: ``python -m ethogram_behavior_history.bench``.
 
-Two measurements:
+Three measurements:
 
 * **learner** — the learner alone on a synthetic symbol stream like a forager's (runs of
   Searching, Avoidance and alternative behaviors): microseconds per observed cycle, per
   recommendation, per end of trial, on a tree kept at d = 25 paths of hundreds of nodes.
+* **resume bytes** — what making the run resumable writes per trial (the learner's state,
+  rewritten into ``resume.json`` after every trial, plus its records appended to
+  ``learners.jsonl``) at trial 10 and at trial 1,000 of the synthetic stream; the target is
+  within 2x (the state is bounded by the deletion threshold, the history is appended).
 * **pen-multi** — P2's configuration (e): one learning Pioneer and three R1s in the
   ``pen-multi`` arena, 80 trials, through the experiment runner (needs the ``foraging``
   scene). The issue's target: at most 2 minutes of wall time on one core.
@@ -21,7 +25,7 @@ import numpy as np
 
 from ethogram.types import OBSERVE, BehaviorKind, TraceEntry
 
-__all__ = ["bench_learner", "bench_pen_multi", "main"]
+__all__ = ["bench_learner", "bench_resume_bytes", "bench_pen_multi", "main"]
 
 #: configuration (e) of the speed target (issue: 80 trials, one learning Pioneer, 3 R1s)
 PEN_MULTI_TRIALS = 80
@@ -37,8 +41,8 @@ def _stream(rng: np.random.Generator, cycles: int) -> list[str]:
     return out[:cycles]
 
 
-def bench_learner(trials: int = 200, cycles: int = 600, seed: int = 0) -> dict[str, float]:
-    """Time the learner on ``trials`` synthetic trials of ``cycles`` cycles."""
+def _paper_learner(seed: int):
+    """The paper's forager learner, the stream's generator and a trace entry per symbol."""
     from ethogram_behavior_history import BehaviorHistory
     from ethogram_behavior_history._learner import PAPER_SYMBOLS
     from ethogram_behavior_history.streams import BEHAVIOR_NAMES
@@ -46,9 +50,14 @@ def bench_learner(trials: int = 200, cycles: int = 600, seed: int = 0) -> dict[s
     learner = BehaviorHistory()
     learner.bind((OBSERVE, "follow_side", "rest", "turn_randomly"))
     learner.reset(np.random.default_rng(seed))
-    rng = np.random.default_rng(seed + 1)
     entries = {s: TraceEntry(symbol=s, kind=BehaviorKind(PAPER_SYMBOLS[s]),
                              behavior=BEHAVIOR_NAMES[s]) for s in "SAFRT"}
+    return learner, np.random.default_rng(seed + 1), entries
+
+
+def bench_learner(trials: int = 200, cycles: int = 600, seed: int = 0) -> dict[str, float]:
+    """Time the learner on ``trials`` synthetic trials of ``cycles`` cycles."""
+    learner, rng, entries = _paper_learner(seed)
     streams = [_stream(rng, cycles) for _ in range(trials)]
     t_observe = t_choose = t_end = 0.0
     n_observe = n_choose = 0
@@ -77,6 +86,37 @@ def bench_learner(trials: int = 200, cycles: int = 600, seed: int = 0) -> dict[s
             "paths": float(tree.paths), "cycles": float(n_observe)}
 
 
+#: bytes written per trial at trial 1,000 may be at most this many times those at trial 10
+RESUME_BYTES_TARGET = 2.0
+
+
+def bench_resume_bytes(trials: int = 1000, cycles: int = 600, seed: int = 0,
+                       at: Sequence[int] = (10, 1000)) -> dict[int, int]:
+    """Bytes the runner writes per trial to keep a run resumable, at the trials in ``at``.
+
+    Per trial: the JSON of the learner's ``state_dict`` (``resume.json`` is rewritten with it)
+    plus the JSON lines of its ``records`` (appended to ``learners.jsonl``), measured as the
+    runner writes them (:func:`ethogram.runner.rundir.dumps`).
+    """
+    from ethogram.runner.rundir import dumps
+    learner, rng, entries = _paper_learner(seed)
+    found = {}
+    for k in range(1, trials + 1):
+        learner.begin_trial(k - 1)
+        previous = None
+        for symbol in _stream(rng, cycles):
+            if symbol == "A" and previous != "A":
+                learner.choose({})
+            learner.observe(entries[symbol])
+            previous = symbol
+        learner.end_trial({})
+        records = learner.records()
+        written = len(dumps(learner.state_dict())) + sum(len(dumps(r)) + 1 for r in records)
+        if k in at:
+            found[k] = written
+    return found
+
+
 def bench_pen_multi(trials: int = PEN_MULTI_TRIALS, seed: int = 0) -> dict[str, float] | None:
     """Configuration (e) through the runner; ``None`` if the foraging scene is not installed."""
     import tempfile
@@ -101,7 +141,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Print the benchmarks; exit status 1 if configuration (e) misses its 2-minute budget."""
     parser = argparse.ArgumentParser(prog="python -m ethogram_behavior_history.bench",
                                      description=__doc__.splitlines()[0])
-    parser.add_argument("--only", choices=["learner", "pen-multi"], default=None)
+    parser.add_argument("--only", choices=["learner", "resume-bytes", "pen-multi"],
+                        default=None)
     parser.add_argument("--trials", type=int, default=None,
                         help="trials of configuration (e) (default 80; 8 with --quick)")
     parser.add_argument("--quick", action="store_true", help="smaller sizes (smoke run)")
@@ -115,6 +156,16 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"{r['choose_us']:.1f} us per recommendation, {r['end_trial_ms']:.2f} ms per end "
               f"of trial (tree of {r['nodes']:.0f} nodes, {r['paths']:.0f} paths, "
               f"{r['cycles']:.0f} cycles)")
+    if args.only in (None, "resume-bytes"):
+        last = 100 if args.quick else 1000
+        sizes = bench_resume_bytes(trials=last, at=(10, last))
+        ratio = sizes[last] / sizes[10]
+        verdict = "ok" if ratio <= RESUME_BYTES_TARGET else "OVER TARGET"
+        print(f"behavior-history resume bytes: {sizes[10]} B written per trial at trial 10, "
+              f"{sizes[last]} B at trial {last}: {ratio:.2f}x ({verdict}, target "
+              f"{RESUME_BYTES_TARGET:.0f}x)")
+        if ratio > RESUME_BYTES_TARGET:
+            status = 1
     if args.only in (None, "pen-multi"):
         r = bench_pen_multi(args.trials)
         if r is None:

@@ -12,8 +12,10 @@ first junction, the GOT (Tables 1, 2) and the choice trace of the first and last
 
 :func:`run_figures` is what the ``ethogram_figures`` hook calls for ``ethogram plot RUN_DIR``:
 it reads the last checkpoint of each seed (``checkpoints/seed-<s>-trial-<k>.json``, holding
-``{"learners": {agent: {learner name: state}}}``) and recognises this plugin's states by their
-layout. Matplotlib is used through its object API (no pyplot, no display).
+``{"learners": {agent: {learner name: state}}}``), recognises this plugin's states by their
+layout, and puts back each learner's choice trace and per-trial log from the run's
+``learners.jsonl`` (they are not part of the state, which stays bounded; see
+:meth:`BehaviorHistory.records`), up to that checkpoint's trial. Matplotlib is used through its object API (no pyplot, no display).
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ __all__ = [
     "report",
     "run_figures",
     "latest_checkpoints",
+    "learners_in",
 ]
 
 _CHECKPOINT = re.compile(r"seed-(-?\d+)-trial-(\d+)\.json$")
@@ -44,22 +47,40 @@ _CHECKPOINT = re.compile(r"seed-(-?\d+)-trial-(\d+)\.json$")
 def is_history_state(state: Any) -> bool:
     """Whether ``state`` is a :class:`BehaviorHistory` ``state_dict``."""
     return (isinstance(state, Mapping) and state.get("format") == STATE_FORMAT
-            and {"trees", "got", "log", "choices", "episode"} <= set(state))
+            and {"trees", "got", "unsent", "episode"} <= set(state))
 
 
-def learner_from_state(state: Mapping[str, Any],
-                       options: Sequence[str] | None = None) -> BehaviorHistory:
-    """A learner restored from ``state`` (options: those seen in its choices and GOT)."""
+def learner_from_state(state: Mapping[str, Any], options: Sequence[str] | None = None,
+                       records: Sequence[Mapping[str, Any]] = ()) -> BehaviorHistory:
+    """A learner restored from ``state`` and the ``records`` it handed out before it
+    (options: those seen in its choices and GOT)."""
     learner = BehaviorHistory()
     if options is None:
-        seen = {c[3] for c in state["choices"]}
+        seen = {r["choice"][3] for r in [*records, *state["unsent"]] if "choice" in r}
         for table in state["got"].values():
             seen.update(table)
         seen.update(state["symbols"].values())
         options = ["observe"] + sorted(seen - {"observe"})
     learner.bind(options)
     learner.load_state_dict(state)
+    unsent = learner.records()
+    learner.replay_records(records)
+    learner.replay_records(unsent)
     return learner
+
+
+def _records(run_dir: Path, upto: dict[int, int]) -> dict[tuple[int, str, str], list[dict]]:
+    """Each learner's records in ``learners.jsonl``, by (seed, agent, learner), up to the trial
+    of its seed's last checkpoint."""
+    from ethogram.runner import rundir
+
+    found: dict[tuple[int, str, str], list[dict]] = {}
+    for line in rundir.read_jsonl(run_dir / rundir.LEARNERS):
+        seed = line.get("seed")
+        if seed in upto and line.get("trial", 0) <= upto[seed]:
+            key = (seed, str(line.get("agent")), str(line.get("learner")))
+            found.setdefault(key, []).append(line["record"])
+    return found
 
 
 def _figure(width: float = 6.4, height: float = 3.6):
@@ -185,24 +206,36 @@ def task_trial_at(records: Sequence[Mapping[str, Any]], run_trial: int) -> float
     return None
 
 
+def learners_in(run_dir: str | Path) -> dict[tuple[int, str, str], BehaviorHistory]:
+    """``(seed, agent, learner name) -> learner`` restored from each seed's last checkpoint,
+    with its choice trace and trial log put back from ``learners.jsonl``."""
+    states: dict[tuple[int, str, str], Mapping[str, Any]] = {}
+    upto: dict[int, int] = {}
+    for seed, path in latest_checkpoints(run_dir).items():
+        data = json.loads(path.read_text(encoding="utf-8"))
+        upto[seed] = int(data.get("trial", 0))
+        for agent, learners in sorted((data.get("learners") or {}).items()):
+            for name, state in (learners or {}).items():
+                if is_history_state(state):
+                    states[(seed, agent, name)] = state
+    records = _records(Path(run_dir), upto) if states else {}
+    return {key: learner_from_state(state, records=records.get(key, ()))
+            for key, state in states.items()}
+
+
 def run_figures(run_dir: str | Path, out_dir: str | Path,
                 metadata: Mapping[str, Any] | None = None) -> list[Path] | None:
     """Figures of every behavior-history learner in a run directory (``None``: there is none).
 
     A schedule change recorded in ``metadata`` (the first one) is drawn as a dashed line.
     """
-    states: dict[str, Mapping[str, Any]] = {}
-    for seed, path in latest_checkpoints(run_dir).items():
-        data = json.loads(path.read_text(encoding="utf-8"))
-        for agent, learners in (data.get("learners") or {}).items():
-            for name, state in (learners or {}).items():
-                if is_history_state(state):
-                    states[f"seed {seed} {agent} {name}"] = state
-    if not states:
+    found = learners_in(run_dir)
+    if not found:
         return None
     out = Path(out_dir)
     written = []
-    learners = {label: learner_from_state(state) for label, state in states.items()}
+    learners = {f"seed {seed} {agent} {name}": learner
+                for (seed, agent, name), learner in found.items()}
     tasks = list(dict.fromkeys(t for lr in learners.values() for t in lr.trees))
     changes = [int(c["trial"]) for c in (metadata or {}).get("schedule", []) if "trial" in c]
     for task in tasks:

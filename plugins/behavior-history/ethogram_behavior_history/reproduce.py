@@ -30,7 +30,6 @@ on any scene following the kernel's conventions (the tests use a small one).
 from __future__ import annotations
 
 import argparse
-import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -190,20 +189,9 @@ def _progress(label: str):
 
 def learners_of(run_dir: str | Path) -> dict[tuple[int, str, str], BehaviorHistory]:
     """``(seed, agent, learner name) -> learner`` restored from each seed's last checkpoint."""
-    from ethogram_behavior_history.figures import (
-        is_history_state,
-        latest_checkpoints,
-        learner_from_state,
-    )
+    from ethogram_behavior_history.figures import learners_in
 
-    found = {}
-    for seed, path in latest_checkpoints(run_dir).items():
-        data = json.loads(path.read_text(encoding="utf-8"))
-        for agent, states in sorted((data.get("learners") or {}).items()):
-            for lname, state in (states or {}).items():
-                if is_history_state(state):
-                    found[(seed, agent, lname)] = learner_from_state(state)
-    return found
+    return learners_in(run_dir)
 
 
 def predominant(learner: BehaviorHistory, task: str, last: int = TRACE_TRIALS

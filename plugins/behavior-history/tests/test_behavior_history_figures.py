@@ -84,8 +84,11 @@ def test_hook_ignores_runs_without_this_learner(tmp_path):
 
 def test_restored_learner_reports_the_same(run_dir):
     original = learned(0, 12)
+    records = json.loads(json.dumps(original.records()))  # as the runner writes them out
     state = json.loads(json.dumps(original.state_dict()))
     assert is_history_state(state)
-    restored = learner_from_state(state, original.options)
+    assert state["unsent"] == []  # the trace and log left through records()
+    assert report(learner_from_state(state, original.options)) != report(original)
+    restored = learner_from_state(state, original.options, records)
     assert report(restored) == report(original)
     assert "(2 observe TM" in report(original)

@@ -342,7 +342,7 @@ def test_state_round_trips_in_the_middle_of_a_trial(mode):
 
 
 def test_unknown_state_format_is_refused():
-    with pytest.raises(ValueError, match="format 0 is not 1"):
+    with pytest.raises(ValueError, match="format 0 is not 2"):
         make().load_state_dict({"format": 0})
 
 
@@ -519,6 +519,16 @@ def test_bench_smoke(capsys):
     assert result["cycles"] == 300 and result["paths"] == 3
     assert main(["--only", "learner", "--quick"]) == 0
     assert "us per observed cycle" in capsys.readouterr().out
+
+
+def test_resume_bytes_bench_smoke(capsys):
+    """The state stays bounded: bytes per trial do not grow with the trial count."""
+    from ethogram_behavior_history.bench import bench_resume_bytes, main
+
+    sizes = bench_resume_bytes(trials=60, cycles=300, at=(10, 60))
+    assert sizes[60] <= 2 * sizes[10], sizes
+    assert main(["--only", "resume-bytes", "--quick"]) == 0
+    assert "B written per trial at trial 10" in capsys.readouterr().out
 
 
 def test_the_activated_task_behavior_decides_the_task():

@@ -16,7 +16,7 @@ from ethogram import Behavior, BehaviorKind, Command, hookimpl
 from ethogram.runner import run_experiment
 from ethogram.spec import ExperimentSpec
 from ethogram_behavior_history import BehaviorHistory
-from ethogram_behavior_history.figures import latest_checkpoints, learner_from_state
+from ethogram_behavior_history.figures import latest_checkpoints, learners_in
 
 pytest.importorskip("matplotlib")
 
@@ -175,7 +175,8 @@ def test_run_checkpoint_and_plot(pm, tmp_path):
     assert [p.name for p in checkpoints.values()] == ["seed-0-trial-11.json",
                                                       "seed-1-trial-11.json"]
     state = json.loads(checkpoints[0].read_text())["learners"]["pioneer_0"]["history"]
-    learner = learner_from_state(state)
+    assert "log" not in state and "choices" not in state  # bounded: they are in learners.jsonl
+    learner = learners_in(tmp_path / "run")[(0, "pioneer_0", "history")]
     log = learner.trial_log("S")
     assert len(log) == 12 and [r["run_trial"] for r in log] == list(range(12))
     assert learner.choice_trace()  # it recommended
