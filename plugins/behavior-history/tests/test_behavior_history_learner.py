@@ -525,8 +525,9 @@ def test_resume_bytes_bench_smoke(capsys):
     """The state stays bounded: bytes per trial do not grow with the trial count."""
     from ethogram_behavior_history.bench import bench_resume_bytes, main
 
-    sizes = bench_resume_bytes(trials=60, cycles=300, at=(10, 60))
-    assert sizes[60] <= 2 * sizes[10], sizes
+    sizes = bench_resume_bytes(trials=80, cycles=300, at=(10, 40, 80))
+    assert sizes[80] <= 2 * sizes[10], sizes  # measured 3892 -> 7175 B
+    assert sizes[80] <= 1.2 * sizes[40], sizes  # the tree is full: flat (6453 -> 7175 B)
     assert main(["--only", "resume-bytes", "--quick"]) == 0
     assert "B written per trial at trial 10" in capsys.readouterr().out
 
