@@ -19,6 +19,7 @@ import pytest
 
 from ethogram.cli import main
 from ethogram.runner import commands, rundir
+from ethogram.runner.lock import DirectoryLock
 from ethogram.runner.sweep import PluginFile
 
 from .conftest import TOY_FILE, load_toy
@@ -279,6 +280,8 @@ def test_bad_run_directory(tmp_path, cli, finished, case):
     else:
         result = cli("run", spec_file, "--out", out, "--resume", "--quiet")
     one_error_line(*result, expected)
+    with DirectoryLock(out):  # a refused command released its lock
+        pass
 
 
 def test_resume_state_that_does_not_fit_the_robots_is_one_line(tmp_path, cli):

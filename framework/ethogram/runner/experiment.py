@@ -177,6 +177,7 @@ class Runner:
         #: trials committed by this call of :meth:`run`
         self._committed = 0
         self._created = False
+        self._wrote = False
         self._lock = DirectoryLock(self.run_dir)
         self.metadata = build_metadata(spec, pm, self.schedule, self.record, list(spec.seeds),
                                        spec.trials, overrides or {})
@@ -288,6 +289,7 @@ class Runner:
             rundir.truncate_to(d, point["lengths"])
             return point
         _refuse_non_empty(d)  # again, now that no other writer can be filling it
+        self._wrote = True  # from here on, a failure before the first trial undoes this
         rundir.write_atomic(d / rundir.METADATA, meta_text)
         for name in rundir.APPEND_FILES:
             (d / name).touch()
@@ -341,12 +343,13 @@ class Runner:
         command can be run again with the same ``--out``.
         """
         self._committed = 0
+        self._wrote = False
         self.preflight()
-        point = self._prepare(resume)
         try:
+            point = self._prepare(resume)
             return self._run(point, resume)
         except BaseException:
-            if not resume and self._committed == 0:
+            if self._wrote and self._committed == 0:
                 self._remove_half_made()
             raise
         finally:
