@@ -228,6 +228,11 @@ RUN_DIR_CASES: dict[str, tuple[str, Callable[[Path], None], str]] = {
     "metrics.jsonl trial not a number": (
         "plot", lambda d: (d / rundir.METRICS).write_text("{\"seed\": 0, \"trial\": \"x\"}\n"),
         "metrics.jsonl:1: 'seed' and 'trial' must be non-negative integers"),
+    "metrics.jsonl with a trial twice": (
+        "plot", lambda d: (d / rundir.METRICS).write_text(
+            (d / rundir.METRICS).read_text() + (d / rundir.METRICS).read_text().splitlines()[0]
+            + "\n"),
+        "metrics.jsonl:7: trial 0 of seed 0 is listed twice (two processes wrote this run?)"),
     "replay: metadata without seeds": (
         "replay", lambda d: _set_json(d / rundir.METADATA, lambda m: m.pop("seeds")),
         "metadata.json: damaged or not written by this version"),

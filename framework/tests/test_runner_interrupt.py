@@ -157,6 +157,22 @@ def test_a_second_writer_is_refused_while_the_first_runs(tmp_path, cli, capsys):
     assert lines(out) == 200
 
 
+def test_ctrl_c_stops_a_run_and_says_how_to_resume(tmp_path, cli):
+    spec_file = toy.write_specs(tmp_path, trials=100)
+    out = tmp_path / "r"
+    proc = start("run", spec_file, "--out", out, "--quiet", "--seeds", "0:2")
+    assert wait_for(proc, out, 5)
+    os.killpg(proc.pid, signal.SIGINT)
+    err = finish(proc)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1] == (
+        f"interrupted: every finished trial is kept in {out}; resume with: ethogram run "
+        f"{spec_file} --out {out} --resume --seeds 0:2")
+    assert cli("run", spec_file, "--out", out, "--resume", "--seeds", "0:2", "--quiet") == 0
+    assert cli("run", spec_file, "--out", tmp_path / "whole", "--seeds", "0:2", "--quiet") == 0
+    assert run_files(out) == run_files(tmp_path / "whole")
+
+
 def test_a_lock_dies_with_its_process(tmp_path, cli):
     spec_file = toy.write_specs(tmp_path, trials=100)
     out = tmp_path / "r"

@@ -159,10 +159,17 @@ def read_jsonl(path: Path) -> Iterator[dict[str, Any]]:
 def read_metrics(path: Path) -> list[dict[str, Any]]:
     """The rows of a metrics file, each checked to have integer ``seed`` and ``trial``."""
     rows = []
+    seen: set[tuple[int, int]] = set()
     for number, row in enumerate(read_jsonl(path), 1):
         if not (_count(row.get("seed")) and _count(row.get("trial"))):
             raise UserError(f"{path}:{number}: 'seed' and 'trial' must be non-negative "
                             f"integers; the run directory is damaged (or was edited)")
+        key = (row["seed"], row["trial"])
+        if key in seen:
+            raise UserError(f"{path}:{number}: trial {key[1]} of seed {key[0]} is listed twice "
+                            f"(two processes wrote this run?); the run directory is damaged, "
+                            f"run the experiment again")
+        seen.add(key)
         rows.append(row)
     return rows
 
