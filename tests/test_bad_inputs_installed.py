@@ -37,6 +37,10 @@ CASES = {
                                      "starts[2].x: the object reaches x = 29.830 m, outside"),
     "start pose on the block": ((R1_0, "x = 1.8288\ny = 1.6764"), "", 1,
                                 "overlaps block 'block_0'"),
+    "start pose inside an obstacle": (("[[starts]]", '[[obstacles]]\nname = "pillar"\n'
+                                       'shape = "box"\nx = 2.6\ny = 2.2\nw = 0.3\nh = 0.3\n\n'
+                                       '[[starts]]'), "", 1,
+                                      "start pose 'r1_0' at (2.6, 2.2)) overlaps obstacle"),
     "deeply nested arena TOML": (("[arena]", "deep = " + "[" * 40 + "1" + "]" * 40 +
                                   "\n[arena]"), "", 1, "nested more than 32"),
     "robots that do not fit": (None, "", 30, "no free place found for another robot"),
