@@ -8,13 +8,17 @@ keeps its traceback.
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
+import re
+import shutil
 import sys
 from collections.abc import Callable, Sequence
+from typing import NoReturn
 
 from ethogram.errors import Interrupted, UserError
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["main", "build_parser", "COMMANDS", "Parser"]
 
 #: subcommand name -> (help, function adding arguments, function running it)
 COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None],
@@ -63,22 +67,25 @@ def _plugins(args: argparse.Namespace) -> int:
         print(f"conflict: {conflict['kind']} {conflict['name']!r} is provided by {who}; "
               f"the bare name is an error: write {names}, or block one plugin with "
               f"ETHOGRAM_BLOCK_PLUGINS")
+    print("\nwhat a component takes (parameters, units, allowed values, spec text): "
+          "ethogram describe NAME")
     return 0
 
 
 def _validate_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("files", nargs="+", metavar="FILE", help="robot or experiment spec (TOML)")
+    p.add_argument("files", nargs="+", metavar="SPEC",
+                   help="robot or experiment spec: a TOML file or a registered spec's name")
 
 
 @command("validate", "check robot and experiment specs without running them", _validate_args)
 def _validate(args: argparse.Namespace) -> int:
     from ethogram.runner.commands import plugin_manager  # the plugins `run` would use
     from ethogram.runner.experiment import Runner
-    from ethogram.spec import ExperimentSpec, load_spec
+    from ethogram.spec import ExperimentSpec, load_spec, spec_path
 
     pm = plugin_manager()
     for path in args.files:
-        spec = load_spec(path, pm)
+        spec = load_spec(spec_path(path, pm), pm)
         if isinstance(spec, ExperimentSpec):
             Runner(spec, pm, ".").preflight()  # every check of `run` before its first trial
             robots = sum(g.count for g in spec.robots.values())
@@ -92,15 +99,73 @@ def _validate(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
+#: shown under ``ethogram --help``: what a first session looks like
+EXAMPLES = """\
+examples:
+  ethogram plugins                                 what is installed
+  ethogram validate docs/examples/demo.toml        check a spec without running it
+  ethogram run docs/examples/demo.toml --out runs/demo --seeds 0:3
+  ethogram plot runs/demo                          learning curves into runs/demo/figures
+  ethogram replay runs/demo --trial 55 --out runs/demo/trial-55.gif
+  ethogram COMMAND --help                          the options of one command
+"""
+
+
+class Parser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` that never guesses and says what was meant.
+
+    Abbreviated options are off (``--seed`` is not silently ``--seeds``), and a mistake ends
+    the command with the project's one line, ``error: ...``, exit status 2, naming the nearest
+    command or option when there is one.
+    """
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("allow_abbrev", False)
+        super().__init__(*args, **kwargs)
+        #: subcommand name -> its parser (filled by :func:`build_parser` on the top parser)
+        self.subcommands: dict[str, Parser] = {}
+
+    def error(self, message: str) -> NoReturn:
+        choice = re.search(r"invalid choice: '([^']*)'", message)
+        if choice and self.prog == "ethogram":
+            message = (f"unknown command {choice.group(1)!r}"
+                       f"{_did_you_mean(choice.group(1), COMMANDS)}; 'ethogram --help' lists "
+                       f"the commands")
+        else:
+            message += f"; '{self.prog} --help' lists what it takes"
+        self.exit(2, f"error: {self.prog}: {message}\n")
+
+    def unrecognized(self, extras: Sequence[str]) -> NoReturn:
+        """Fail on arguments nobody took, suggesting the nearest option of this command."""
+        options = [s for a in self._actions for s in a.option_strings if s.startswith("--")]
+        first = next((e.split("=", 1)[0] for e in extras if e.startswith("-")), None)
+        hint = _did_you_mean(first, options) if first else ""
+        self.error(f"unrecognized arguments: {' '.join(extras)}{hint}")
+
+
+def _did_you_mean(word: str, names) -> str:
+    close = difflib.get_close_matches(word, list(names), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _formatter(prog: str) -> argparse.HelpFormatter:
+    """Examples kept as written; one line per command unless the terminal is very narrow."""
+    width = max(100, shutil.get_terminal_size().columns)
+    return argparse.RawDescriptionHelpFormatter(prog, width=width, max_help_position=14)
+
+
+def build_parser() -> Parser:
     _load_command_modules()
-    parser = argparse.ArgumentParser(
-        prog="ethogram", description="Behavior-based robots: compose, run, learn, compare.")
+    parser = Parser(
+        prog="ethogram", description="Behavior-based robots: compose, run, learn, compare.",
+        epilog=EXAMPLES, formatter_class=_formatter)
     parser.add_argument("--version", action="version", version=f"ethogram {_version()}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands",
+                                parser_class=Parser)
     for name, (help_text, arguments, _run) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         arguments(p)
+        parser.subcommands[name] = p
     return parser
 
 
@@ -108,7 +173,7 @@ def _load_command_modules() -> None:
     """Import the kernel modules that define further subcommands (if present)."""
     import importlib
 
-    for module in ("ethogram.runner.commands",):
+    for module in ("ethogram.describe", "ethogram.runner.commands"):
         try:
             importlib.import_module(module)
         except ModuleNotFoundError as exc:
@@ -127,7 +192,10 @@ def _version() -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extras = parser.parse_known_args(argv)
+    if extras:
+        chosen = parser.subcommands.get(args.command, parser)
+        chosen.unrecognized(extras)
     if args.command is None:
         parser.print_help()
         return 2

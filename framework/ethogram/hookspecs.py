@@ -83,6 +83,27 @@ def ethogram_register_robots(registry: Registry) -> None:
     """Add robot specs: paths of robot TOML files (``registry.add(path, name="r1-wanderer")``)."""
 
 
+@hookspec
+def ethogram_register_experiments(registry: Registry) -> None:
+    """Add experiment specs: paths of experiment TOML files, which ``ethogram run NAME`` and
+    ``ethogram validate NAME`` accept by name (``registry.add(path, name="forage")``).
+
+    A robot spec or arena an experiment names is looked up in the registries, or, given as a
+    path, relative to the experiment file.
+    """
+
+
+@hookspec
+def ethogram_register_loggers(registry: Registry) -> None:
+    """Add loggers: classes whose keyword parameters are the options of ``[log.<name>]``
+    (``registry.add(TensorBoardLogger, name="tensorboard")``).
+
+    Registering only declares the name and options, so that ``validate`` checks a spec's
+    ``[log]`` table; the plugin writes through the run-time hooks below, for runs whose
+    ``run["log"]`` names it (see :mod:`ethogram.runner.logs`).
+    """
+
+
 # --- run time ---------------------------------------------------------------------------------
 
 

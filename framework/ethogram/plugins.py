@@ -63,6 +63,8 @@ _PLURAL = {
     "scene": "scenes",
     "arena": "arenas",
     "robot": "robots",
+    "experiment": "experiments",
+    "logger": "loggers",
 }
 
 
@@ -113,6 +115,8 @@ def _check_component(kind: str):
             return None
         if kind == "scene":
             return None if callable(component) else f"expected a callable factory, got {component!r}"
+        if kind == "logger":
+            return None if isinstance(component, type) else f"expected a class, got {component!r}"
         if not isinstance(component, Path):
             return f"expected a pathlib.Path of a TOML file, got {component!r}"
         return None
@@ -287,6 +291,10 @@ class PluginManager(pluggy.PluginManager):
                 out.append({"kind": kind, "name": name, "providers": [
                     {"plugin": e.plugin, "distribution": e.distribution} for e in entries]})
         return out
+
+    @property
+    def experiments(self) -> Registry:
+        return self.registry("experiment")
 
     def plugin_infos(self) -> list[PluginInfo]:
         """Every plugin known, built-ins first, with the components each contributes."""

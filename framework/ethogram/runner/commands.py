@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -72,14 +73,27 @@ def _default_out(kind: str, name: str) -> Path:
 
 
 def _load(args: argparse.Namespace, pm: PluginManager):
-    from ethogram.spec import ExperimentSpec
+    """The experiment spec named by ``args.spec`` (a file or a registered experiment name);
+    ``args.spec`` becomes its path, which sweep and compare workers load again."""
+    from ethogram.errors import SpecError
+    from ethogram.spec import ExperimentSpec, is_robot_spec, load_toml, spec_path
 
     if isinstance(args.seeds, str):
         args.seeds_text = args.seeds
         args.seeds = parse_seed_arg(args.seeds)
-    if not str(args.spec).endswith(".toml") and not Path(args.spec).is_file():
-        raise UserError(f"{args.spec}: no such spec file; give an experiment spec (TOML)")
-    return ExperimentSpec.from_toml(args.spec, pm)
+    name = getattr(args, "command", None) or "run"
+    takes = (f"this is a robot spec; 'ethogram {name}' takes an experiment spec",
+             "write one with [experiment], [scene] and [robots.<group>] spec = <this robot> "
+             "(see docs/specs.md), or run a registered experiment by name")
+    ref = str(args.spec)
+    if not Path(ref).is_file() and ref not in pm.experiments and ref in pm.robots:
+        raise SpecError(ref, "", *takes)
+    path = spec_path(ref, pm, kinds=("experiment",))
+    data = load_toml(path)
+    if is_robot_spec(data):
+        raise SpecError(path, "", *takes)
+    args.spec = str(path)
+    return ExperimentSpec.from_dict(data, pm, file=path)
 
 
 def _sets(args: argparse.Namespace) -> list[tuple[str, list[Any]]]:
@@ -98,7 +112,8 @@ def _summary_columns(rows: Sequence[dict[str, Any]], first: Sequence[str]) -> li
 
 
 def _common(p: argparse.ArgumentParser, *, resume: bool = False) -> None:
-    p.add_argument("spec", metavar="SPEC.toml", help="experiment spec")
+    p.add_argument("spec", metavar="SPEC",
+                   help="experiment spec: a TOML file, or the name of a registered experiment")
     p.add_argument("--seeds", metavar="SEEDS",
                    help="seeds instead of the spec's: 0:10, 0,1,2 or 7")
     p.add_argument("--trials", type=int, metavar="N", help="trials per seed instead of the spec's")
@@ -158,6 +173,12 @@ def _lock_sweep(out: Path, resume: bool):
     return DirectoryLock(out, "sweep directory")
 
 
+def _print_notes(name: str, runner: Any) -> None:
+    """Say on stderr what the spec asks for that a run cut short by ``--trials`` skips."""
+    for note in runner.notes():
+        print(f"note: {name}: {note}", file=sys.stderr)
+
+
 def _list_paths(spec, pm) -> int:
     from ethogram.runner.overrides import valid_paths
 
@@ -173,6 +194,9 @@ def _run_args(p: argparse.ArgumentParser) -> None:
     _common(p)
     p.add_argument("--resume", action="store_true",
                    help="continue the interrupted run in --out (no trial lost or run twice)")
+    p.add_argument("--log", action="append", metavar="NAME", default=[],
+                   help="also send every trial's metrics to this logger, e.g. tensorboard "
+                        "(repeatable; 'ethogram plugins' lists the installed ones)")
 
 
 def _single_sets(args: argparse.Namespace, name: str) -> dict[str, Any]:
@@ -203,7 +227,8 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError("--resume needs --out DIR: the directory of the run to continue")
     out = args.out or _default_out("", spec.name)
     runner = Runner(spec, pm, out, seeds=args.seeds, trials=_positive("--trials", args.trials),
-                    overrides=overrides)
+                    overrides=overrides, log=args.log)
+    _print_notes(spec.name, runner)
     with _Resumable("run", args, out), \
             Progress(spec.name, enabled=False if args.quiet else None) as progress:
         runner.progress = progress
@@ -284,8 +309,10 @@ def _sweep(args: argparse.Namespace) -> int:
     cells = grid(sets)
     seeds = args.seeds or list(spec.seeds)
     out = args.out or _default_out("sweep-", spec.name)
-    for cell in cells:  # every cell is checked before anything runs
-        Runner(apply_overrides(spec, cell, pm), pm, out, seeds=seeds, trials=args.trials)
+    for i, cell in enumerate(cells):  # every cell is checked before anything runs
+        runner = Runner(apply_overrides(spec, cell, pm), pm, out, seeds=seeds, trials=args.trials)
+        if i == 0:
+            _print_notes(spec.name, runner)
     jobs = make_jobs(args.spec, cells, seeds, out, _positive("--trials", args.trials))
     by = [p for p, _v in sets]
     with _lock_sweep(out, args.resume), _Resumable("sweep", args, out):
@@ -310,16 +337,22 @@ def _plot_args(p: argparse.ArgumentParser) -> None:
                    help="a run, sweep or compare directory")
     p.add_argument("--out", type=Path, metavar="DIR",
                    help="where to write (default RUN_DIR/figures)")
+    p.add_argument("--window", type=int, metavar="N",
+                   help="trials per rolling mean (default a tenth of the trials)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 @command("plot", "draw a run's learning curves and the plugins' figures (PNG)", _plot_args)
 def _plot(args: argparse.Namespace) -> int:
     from ethogram.runner.plot import plot_run
+    from ethogram.runner.progress import Progress
 
     if not args.run_dir.is_dir():
         raise UserError(f"{args.run_dir}: no such directory; give a directory written by "
                         f"'ethogram run', 'sweep' or 'compare'")
-    written = plot_run(args.run_dir, args.out, plugin_manager())
+    with Progress("plot", enabled=False if args.quiet else None, unit="figure") as progress:
+        written = plot_run(args.run_dir, args.out, plugin_manager(),
+                           window=_positive("--window", args.window), progress=progress)
     for path in written:
         print(path)
     return 0
@@ -336,15 +369,19 @@ def _replay_args(p: argparse.ArgumentParser) -> None:
                    help="FILE.gif, FILE.mp4, or FILE.png for one frame")
     p.add_argument("--fps", type=float, metavar="F", help="frames per second (default: real time)")
     p.add_argument("--frame", type=int, metavar="I", help="with .png: which frame (default middle)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
 @command("replay", "re-render a recorded trial, with the behavior in control on each robot",
          _replay_args)
 def _replay(args: argparse.Namespace) -> int:
+    from ethogram.runner.progress import Progress
     from ethogram.runner.replay import replay
 
-    out = replay(args.run_dir, args.trial, args.out, seed=args.seed, fps=args.fps,
-                 frame=args.frame, pm=plugin_manager())
+    with Progress(f"replay trial {args.trial}", enabled=False if args.quiet else None,
+                  unit="frame") as progress:
+        out = replay(args.run_dir, args.trial, args.out, seed=args.seed, fps=args.fps,
+                     frame=args.frame, pm=plugin_manager(), progress=progress)
     print(out)
     return 0
 
@@ -369,6 +406,7 @@ def _compare(args: argparse.Namespace) -> int:
     from ethogram.runner.compare import candidates, compare_jobs, find_point
     from ethogram.runner.overrides import apply_overrides
     from ethogram.runner.plot import plot_sweep
+    from ethogram.runner.progress import Progress
     from ethogram.runner.sweep import format_table, gather, summarise, write_csv
 
     pm = plugin_manager()
@@ -389,6 +427,10 @@ def _compare(args: argparse.Namespace) -> int:
                         f"{', '.join(sorted(fixed))} and events.<name> for each scene event")
     seeds = args.seeds or list(spec.seeds)
     out = args.out or _default_out("compare-", spec.name)
+    from ethogram.runner.experiment import Runner
+
+    _print_notes(spec.name, Runner(spec, pm, out, seeds=seeds,
+                                   trials=_positive("--trials", args.trials)))
     jobs = compare_jobs(args.spec, spec, learners, group, point, seeds, out,
                         _positive("--trials", args.trials), overrides)
     with _lock_sweep(out, args.resume), _Resumable("compare", args, out):
@@ -396,6 +438,12 @@ def _compare(args: argparse.Namespace) -> int:
         _execute(jobs, args, pm, spec.name)
     rows = gather(jobs)
     summary = summarise(rows, ["learner"])
+    if args.metric.startswith("events.") and not any(args.metric in s for s in summary):
+        # an event that never happened counts 0 (metrics lines only list those that did)
+        print(f"note: no run reported a {args.metric[len('events.'):]!r} event; every "
+              f"learner scores 0 on {args.metric}", file=sys.stderr)
+        for s in summary:
+            s[args.metric], s[f"{args.metric}.std"] = 0.0, 0.0
     if not any(args.metric in s for s in summary):
         names = sorted({k for s in summary for k in s if not k.endswith(".std")} - {"learner",
                                                                                    "runs"})
@@ -417,7 +465,8 @@ def _compare(args: argparse.Namespace) -> int:
     for name, why in sorted(rejected.items()):
         print(f"skipped {name}: cannot serve {group}.{point} ({why})")
     try:
-        figures = plot_sweep(out)
+        with Progress("plot", enabled=False if args.quiet else None, unit="figure") as bar:
+            figures = plot_sweep(out, progress=bar)
     except UserError as exc:
         print(f"no plot: {exc}")
     else:

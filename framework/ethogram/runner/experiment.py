@@ -33,6 +33,7 @@ from ethogram.controller import Controller
 from ethogram.errors import SpecError, UserError
 from ethogram.params import parameters
 from ethogram.runner import rundir
+from ethogram.runner.logs import parse_log
 from ethogram.runner.lock import LOCK_FILE, DirectoryLock
 from ethogram.runner.metadata import build_metadata
 from ethogram.runner.schedule import (
@@ -141,12 +142,14 @@ class Runner:
         trials: override the spec's number of trials.
         overrides: the ``--set`` overrides applied to ``spec`` (recorded in the metadata).
         progress: called after every trial with ``(done, total, sim_seconds, wall_seconds)``.
+        log: logger names to use besides those of the spec's ``[log] to`` (``--log``).
     """
 
     def __init__(self, spec: ExperimentSpec, pm: PluginManager, run_dir: str | Path, *,
                  seeds: Sequence[int] | None = None, trials: int | None = None,
                  overrides: Mapping[str, Any] | None = None,
-                 progress: Callable[[int, int, float, float], None] | None = None) -> None:
+                 progress: Callable[[int, int, float, float], None] | None = None,
+                 log: Sequence[str] = ()) -> None:
         if trials is not None:
             if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
                 raise UserError(f"--trials: expected a positive integer, got {trials!r}")
@@ -181,6 +184,9 @@ class Runner:
         self._lock = DirectoryLock(self.run_dir)
         self.metadata = build_metadata(spec, pm, self.schedule, self.record, list(spec.seeds),
                                        spec.trials, overrides or {})
+        # which loggers see the run (see ethogram.runner.logs); not a condition of the results,
+        # so a resumed run may log elsewhere
+        self.metadata["log"] = parse_log(spec.log, pm, extra=log, file=spec.file)
 
     # --- before the first trial ---------------------------------------------------------------
 
@@ -256,6 +262,17 @@ class Runner:
     def total(self) -> int:
         return len(self.spec.seeds) * self.spec.trials
 
+    def notes(self) -> list[str]:
+        """What the spec asks for that this run will not do, because ``trials`` cut it short:
+        recordings of later trials, schedule changes at later trials."""
+        trials = self.spec.trials
+        notes = [n for n in (self.record.note(trials),) if n]
+        late = sorted(c.trial for c in self.schedule.changes if c.trial >= trials)
+        if late:
+            notes.append(f"[[schedule]] changes at trials {late} come after this run's "
+                         f"{trials} trial{'s' if trials != 1 else ''}; they do not happen")
+        return notes
+
     # --- the run directory --------------------------------------------------------------------
 
     def _prepare(self, resume: bool) -> dict[str, Any]:
@@ -279,7 +296,7 @@ class Runner:
             stored = rundir.read_json(d / rundir.METADATA)
             mine = json.loads(meta_text)
             for key in sorted(set(stored) | set(mine)):
-                if key != "spec_file" and stored.get(key) != mine.get(key):
+                if key not in ("spec_file", "log") and stored.get(key) != mine.get(key):
                     raise UserError(f"--resume: {d} was made with a different {key!r} than "
                                     f"this command gives; resume with the same spec, --seeds, "
                                     f"--trials and --set, or start a new run with another --out")

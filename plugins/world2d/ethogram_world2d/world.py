@@ -50,7 +50,7 @@ import pymunk
 import pymunk.batch
 
 from ethogram import Body, Command, Pose
-from ethogram_world2d import noise
+from ethogram_world2d import _notice, noise
 from ethogram_world2d.arena import Arena, Shape
 from ethogram_world2d.body import DriveParams, drive_params
 from ethogram_world2d.sensors import OdometrySensor
@@ -298,6 +298,29 @@ class World:
         self.seed: int = 0
         self._labels: dict[str, str] = {}
 
+    # --- copies -------------------------------------------------------------------------------
+
+    def __getstate__(self) -> dict[str, Any]:
+        """What ``pickle`` and ``copy.deepcopy`` keep: the world as built, before a reset.
+
+        The running simulation lives in pymunk's C structures and in buffers shared with them
+        (cffi), which neither pickle nor copy; what vector envs and Ray need is a world to
+        ``reset`` in another process. So a copy has the arena, the timing, the robots (their
+        bodies and start poses) and the labels, and must be reset before it steps (as a new
+        world must); the same seed then gives it the same episode as the original.
+        """
+        return {"arena": self.arena, "control_period": self.control_period,
+                "substeps": self.substeps, "render_width": self.render_width,
+                "robots": [(r.name, r.body, r.start) for r in self._robots],
+                "labels": dict(self._labels)}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__init__(state["arena"], control_period=state["control_period"],
+                      substeps=state["substeps"], render_width=state["render_width"])
+        for name, body, start in state["robots"]:
+            self.add_robot(name, body, start)
+        self._labels = state["labels"]
+
     # --- building -----------------------------------------------------------------------------
 
     def add_robot(self, name: str, body: Body, pose: Pose | str | tuple[float, ...]) -> RobotHandle:
@@ -351,6 +374,7 @@ class World:
         Returns:
             The first observations, as :meth:`observe`.
         """
+        _notice.first_use_started()  # says so on stderr if the kernels compile for long
         self.seed = 0 if seed is None else int(seed)
         self._rng = np.random.default_rng(self.seed)
         poses = dict(poses or {})
@@ -580,6 +604,8 @@ class World:
         """
         if self._space is None:
             raise RuntimeError("call reset() before step()")
+        if self.steps == 1:  # a whole reset and step done: every kernel is built
+            _notice.first_use_finished()
 
         robots = self._robots
         n = len(robots)
