@@ -16,7 +16,7 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import NoReturn
 
-from ethogram.errors import UserError
+from ethogram.errors import Interrupted, UserError
 
 __all__ = ["main", "build_parser", "COMMANDS", "Parser"]
 
@@ -43,7 +43,8 @@ def _plugins_args(p: argparse.ArgumentParser) -> None:
 def _plugins(args: argparse.Namespace) -> int:
     from ethogram.plugins import get_plugin_manager
 
-    infos = get_plugin_manager().plugin_infos()
+    pm = get_plugin_manager()
+    infos = pm.plugin_infos()
     if args.json:
         print(json.dumps([i.as_dict() for i in infos], indent=2))
         return 0
@@ -51,11 +52,21 @@ def _plugins(args: argparse.Namespace) -> int:
     for info in infos:
         comps = "; ".join(f"{kind}: {', '.join(names)}" for kind, names in info.components.items())
         status = info.status if info.status != "broken" else f"broken: {info.error}"
+        if info.conflicts:
+            status += " (conflict)"
         rows.append((info.name, info.distribution or "-", info.version or "-", status,
                      comps or "-"))
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
     for row in rows:
         print("  ".join(c.ljust(w) for c, w in zip(row[:4], widths)) + "  " + row[4])
+    for conflict in pm.conflicts():
+        who = " and ".join(f"{p['plugin']} ({p['distribution'] or 'no distribution'})"
+                           for p in conflict["providers"])
+        names = " or ".join(f"{p['distribution'] or p['plugin']}:{conflict['name']}"
+                            for p in conflict["providers"])
+        print(f"conflict: {conflict['kind']} {conflict['name']!r} is provided by {who}; "
+              f"the bare name is an error: write {names}, or block one plugin with "
+              f"ETHOGRAM_BLOCK_PLUGINS")
     print("\nwhat a component takes (parameters, units, allowed values, spec text): "
           "ethogram describe NAME")
     return 0
@@ -68,11 +79,11 @@ def _validate_args(p: argparse.ArgumentParser) -> None:
 
 @command("validate", "check robot and experiment specs without running them", _validate_args)
 def _validate(args: argparse.Namespace) -> int:
-    from ethogram.plugins import get_plugin_manager
+    from ethogram.runner.commands import plugin_manager  # the plugins `run` would use
     from ethogram.runner.experiment import Runner
     from ethogram.spec import ExperimentSpec, load_spec, spec_path
 
-    pm = get_plugin_manager()
+    pm = plugin_manager()
     for path in args.files:
         spec = load_spec(spec_path(path, pm), pm)
         if isinstance(spec, ExperimentSpec):
@@ -193,6 +204,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except Interrupted as exc:
+        print(f"interrupted: {exc}", file=sys.stderr)
+        return 130
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

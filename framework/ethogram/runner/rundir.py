@@ -6,6 +6,7 @@ Layout (every file plain data; JSON lines are one object per line)::
     metrics.jsonl        one line per trial, appended and fsync'ed as the trial ends
     events.jsonl         the event log: scene events, learner choices, schedule changes
     timing.jsonl         wall-clock seconds per trial (the only non-deterministic file)
+    learners.jsonl       what learners record for figures only (``Learner.records``)
     resume.json          where to continue: next trial, file lengths, learner and RNG state
     checkpoints/         periodic learner-state checkpoints, seed-<s>-trial-<k>.json
     snapshots/           per-cycle scene snapshots of recorded trials, seed-<s>/trial-<k>.jsonl
@@ -23,6 +24,7 @@ Arrays in learner state are stored in JSON as ``{"__ndarray__": [...], "dtype": 
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import tempfile
@@ -39,6 +41,7 @@ __all__ = [
     "METRICS",
     "EVENTS",
     "TIMING",
+    "LEARNERS",
     "RESUME",
     "APPEND_FILES",
     "to_plain",
@@ -48,7 +51,11 @@ __all__ = [
     "write_atomic",
     "append_lines",
     "read_jsonl",
+    "read_metrics",
+    "damaged",
     "read_metadata",
+    "read_json",
+    "read_resume_point",
     "file_lengths",
     "truncate_to",
 ]
@@ -57,9 +64,10 @@ METADATA = "metadata.json"
 METRICS = "metrics.jsonl"
 EVENTS = "events.jsonl"
 TIMING = "timing.jsonl"
+LEARNERS = "learners.jsonl"
 RESUME = "resume.json"
 #: the append-only files whose lengths a resume point records
-APPEND_FILES = (METRICS, EVENTS, TIMING)
+APPEND_FILES = (METRICS, EVENTS, LEARNERS, TIMING)
 #: of which these are kept deterministic: their byte lengths are recorded; the timing file's
 #: line count is recorded instead (its byte length depends on the clock)
 _BY_LINES = (TIMING,)
@@ -134,14 +142,66 @@ def read_jsonl(path: Path) -> Iterator[dict[str, Any]]:
     """The objects of a JSON-lines file (a missing file has none)."""
     if not path.is_file():
         return
-    with open(path, encoding="utf-8") as f:
+    with open(path, encoding="utf-8", errors="replace") as f:
         for number, line in enumerate(f, 1):
             if line.strip():
                 try:
-                    yield json.loads(line)
-                except json.JSONDecodeError:
+                    value = json.loads(line)
+                except (json.JSONDecodeError, RecursionError):
                     raise UserError(f"{path}:{number}: not a JSON line (truncated by a crash?); "
                                     f"resume the run with 'ethogram run ... --resume'") from None
+                if not isinstance(value, dict):
+                    raise UserError(f"{path}:{number}: expected a JSON object, got "
+                                    f"{type(value).__name__}; the run directory is damaged")
+                yield value
+
+
+def read_metrics(path: Path) -> list[dict[str, Any]]:
+    """The rows of a metrics file, each checked to have integer ``seed`` and ``trial``."""
+    rows = []
+    seen: set[tuple[int, int]] = set()
+    for number, row in enumerate(read_jsonl(path), 1):
+        if not (_count(row.get("seed")) and _count(row.get("trial"))):
+            raise UserError(f"{path}:{number}: 'seed' and 'trial' must be non-negative "
+                            f"integers; the run directory is damaged (or was edited)")
+        key = (row["seed"], row["trial"])
+        if key in seen:
+            raise UserError(f"{path}:{number}: trial {key[1]} of seed {key[0]} is listed twice "
+                            f"(two processes wrote this run?); the run directory is damaged, "
+                            f"run the experiment again")
+        seen.add(key)
+        rows.append(row)
+    return rows
+
+
+@contextlib.contextmanager
+def damaged(path: Path) -> Iterator[None]:
+    """Turn what crafted data makes reading code trip over into a UserError naming ``path``.
+
+    For code that indexes into plain data it read from a run directory (``metadata["seeds"]``):
+    a missing key or a value of the wrong type there is a damaged file, not a bug.
+    """
+    try:
+        yield
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+        if isinstance(exc, UserError):
+            raise
+        raise UserError(f"{path}: damaged or not written by this version of ethogram "
+                        f"({type(exc).__name__}: {exc}); run the experiment again") from None
+
+
+def read_json(path: Path) -> dict[str, Any]:
+    """A JSON object from ``path``; a damaged or crafted file is a UserError naming it."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) else f"not valid JSON ({exc})"
+        raise UserError(f"{path}: cannot be read: {why}; the run directory is damaged, "
+                        f"start a new run") from None
+    if not isinstance(data, dict):
+        raise UserError(f"{path}: expected a JSON object, got {type(data).__name__}; the run "
+                        f"directory is damaged, start a new run")
+    return data
 
 
 def read_metadata(run_dir: str | Path) -> dict[str, Any]:
@@ -151,7 +211,44 @@ def read_metadata(run_dir: str | Path) -> dict[str, Any]:
     if not path.is_file():
         raise UserError(f"{run_dir}: not a run directory (no {METADATA}); "
                         f"give a directory written by 'ethogram run'")
-    return json.loads(path.read_text(encoding="utf-8"))
+    return read_json(path)
+
+
+def _count(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
+def read_resume_point(run_dir: Path, seeds: int, trials: int) -> dict[str, Any]:
+    """The resume point of ``run_dir``, checked against a run of ``seeds`` x ``trials``.
+
+    A point beyond the run's end (a crafted ``"next_trial": 99`` of 30), lengths that are not
+    byte counts, or robots that are not tables are refused with the file named.
+    """
+    path = run_dir / RESUME
+    point = read_json(path)
+
+    def bad(what: str) -> UserError:
+        return UserError(f"{path}: {what}; the run directory is damaged (or was edited), "
+                         f"start a new run")
+
+    seed_index, next_trial = point.get("seed_index"), point.get("next_trial")
+    if not (_count(seed_index) and _count(next_trial)):
+        raise bad("'seed_index' and 'next_trial' must be non-negative integers")
+    if seed_index > seeds or next_trial >= trials or (seed_index == seeds and next_trial):
+        raise bad(f"it claims {seed_index * trials + next_trial} of {seeds * trials} trials "
+                  f"done (seed {seed_index}, trial {next_trial}), beyond the run's "
+                  f"{seeds} seeds x {trials} trials")
+    lengths = point.get("lengths")
+    if not isinstance(lengths, dict) or not all(_count(v) for v in lengths.values()):
+        raise bad("'lengths' must be a table of non-negative file lengths")
+    robots = point.get("robots")
+    if not isinstance(robots, dict) or not all(
+            isinstance(r, dict) and {"group", "built_at", "state", "rng"} <= set(r)
+            for r in robots.values()):
+        raise bad("'robots' must be a table of {group, built_at, state, rng} per robot")
+    if next_trial and not robots:
+        raise bad(f"it resumes at trial {next_trial} but holds no robot state")
+    return point
 
 
 def file_lengths(run_dir: Path) -> dict[str, int]:
