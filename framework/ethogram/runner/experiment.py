@@ -505,11 +505,11 @@ class Runner:
 def run_experiment(spec: ExperimentSpec, pm: PluginManager, run_dir: str | Path, *,
                    resume: bool = False, seeds: Sequence[int] | None = None,
                    trials: int | None = None, overrides: Mapping[str, Any] | None = None,
-                   progress: Callable[[int, int, float, float], None] | None = None
-                   ) -> RunResult:
+                   progress: Callable[[int, int, float, float], None] | None = None,
+                   log: Sequence[str] = ()) -> RunResult:
     """Run ``spec`` into ``run_dir`` (see :class:`Runner`)."""
     runner = Runner(spec, pm, run_dir, seeds=seeds, trials=trials, overrides=overrides,
-                    progress=progress)
+                    progress=progress, log=log)
     return runner.run(resume=resume)
 
 

@@ -44,6 +44,9 @@ class TensorBoardLogger:
     #: the folder the seeds' event files go in (set by :meth:`start`)
     root: Path | None = attrs.field(default=None, init=False)
     _writers: dict[int, Any] = attrs.field(factory=dict, init=False)
+    #: every ``events.<name>`` seen so far in the run (a trial's metrics omit events that did
+    #: not happen; those are written as 0 once the name is known)
+    _events: set[str] = attrs.field(factory=set, init=False)
 
     def __attrs_post_init__(self) -> None:
         if not isinstance(self.dir, str) or not self.dir:
@@ -62,8 +65,11 @@ class TensorBoardLogger:
             self._writer(int(seed)).add_text("run", f"```\n{text}\n```", 0)
 
     def trial(self, trial: int, metrics: Mapping[str, Any]) -> None:
-        """One scalar per numeric metric of the trial, at step ``trial``."""
+        """One scalar per numeric metric of the trial, at step ``trial``; an event seen
+        earlier in the run but not in this trial is written as 0."""
         writer = self._writer(int(metrics["seed"]))
+        self._events.update(k for k in metrics if k.startswith("events."))
+        metrics = {**dict.fromkeys(sorted(self._events), 0), **metrics}
         for key, value in metrics.items():
             if key in _NOT_SCALARS or isinstance(value, bool) \
                     or not isinstance(value, int | float):

@@ -21,13 +21,16 @@ def test_hooks_write_every_trial_per_seed_and_read_back(tmp_path):
         for trial in range(3):
             _plugin.ethogram_trial_end(run=run, trial=trial, metrics={
                 "seed": seed, "trial": trial, "trial_seed": 99, "reward": trial + seed / 10,
-                "reward.pioneer": 1.0, "events.delivered": trial % 2, "cycles": 100})
+                "reward.pioneer": 1.0, "cycles": 100,
+                **({"events.delivered": 1} if trial % 2 else {})})  # as the runner omits 0s
     _plugin.ethogram_run_end(run=run, summary={"status": "completed", "completed": 6})
     scalars = read_scalars(tmp_path / "tb")
     assert sorted(scalars) == ["seed-0", "seed-1"]
     assert scalars["seed-1"]["reward"] == [(0, pytest.approx(0.1)), (1, pytest.approx(1.1)),
                                           (2, pytest.approx(2.1))]
-    assert scalars["seed-0"]["events/delivered"] == [(0, 0.0), (1, 1.0), (2, 0.0)]
+    # first seen in trial 1: from then on a trial without a delivery is a 0, not a gap
+    assert scalars["seed-0"]["events/delivered"] == [(1, 1.0), (2, 0.0)]
+    assert scalars["seed-1"]["events/delivered"] == [(0, 0.0), (1, 1.0), (2, 0.0)]
     assert set(scalars["seed-0"]) == {"reward", "reward/pioneer", "events/delivered", "cycles"}
     assert _plugin._open == {}
 
