@@ -50,6 +50,8 @@ def test_binary_metric_is_a_rate_with_a_band_and_the_window_in_the_title():
     assert ax.get_ylabel() == "rate of trials with delivered"
     mean = ax.lines[-1].get_ydata()
     assert 0.0 <= float(np.nanmin(mean)) and float(np.nanmax(mean)) <= 1.0
+    band = bands[0].get_paths()[0].vertices[:, 1]
+    assert band.min() >= 0.0 and band.max() <= 1.0  # a rate's band stays a rate
 
 
 def test_one_seed_has_no_band_and_the_figure_says_so():
@@ -73,4 +75,5 @@ def test_x_axis_says_what_a_trial_is():
                                               "robots": {"p": {"control_period": 0.1}}}}
     assert trial_label(meta) == ("trial (one episode of scene 'foraging': until the scene "
                                  "ends it or 2000 control cycles = 200 s)")
-    assert default_window(60) == 6 and default_window(3) == 1 and default_window(5000) == 50
+    assert default_window(60) == 6 and default_window(25) == 5 and default_window(3) == 3
+    assert default_window(5000) == 50

@@ -94,8 +94,9 @@ def is_binary(rows: Sequence[Mapping[str, Any]], metric: str) -> bool:
 
 
 def default_window(trials: int) -> int:
-    """A tenth of the trials, at least 1 and at most 50."""
-    return max(1, min(50, round(trials / 10)))
+    """A tenth of the trials, but at least 5 (fewer is noise) and at most 50 — and never more
+    than the trials there are."""
+    return max(1, min(trials, max(5, min(50, round(trials / 10)))))
 
 
 def rolling_mean(values: Sequence[float], window: int) -> np.ndarray:
@@ -179,7 +180,11 @@ def curve_figure(lines: Mapping[str, tuple[Sequence[Mapping[str, Any]], str]], *
         ax.plot(trials, mean, color=colour, linewidth=2.0,
                 label=f"{name} ({len(curves)} seed{'s' if len(curves) != 1 else ''})")
         if half is not None:
-            ax.fill_between(trials, mean - half, mean + half, color=colour, alpha=0.2,
+            # a mean of values in [lo, hi] lies in [lo, hi]: the band is clipped to the data's
+            # range (a rate's band to 0..1, a count's to >= 0)
+            lo, hi = np.nanmin(raw), np.nanmax(raw)
+            ax.fill_between(trials, np.clip(mean - half, lo, hi), np.clip(mean + half, lo, hi),
+                            color=colour, alpha=0.2,
                             linewidth=0, label=f"{name}: {CONFIDENCE:.0%} CI of the mean")
     for trial in changes:
         ax.axvline(trial, color="0.4", linestyle="--", linewidth=1.0)
