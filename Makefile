@@ -31,10 +31,10 @@ demo: setup
 	rm -rf $(DEMO)
 	$(VENV)/bin/ethogram run docs/examples/demo.toml --out $(DEMO)
 	$(VENV)/bin/ethogram plot $(DEMO) > /dev/null
-	$(VENV)/bin/ethogram replay $(DEMO) --trial 20 --out $(DEMO)/trial-20.gif > /dev/null
+	$(VENV)/bin/ethogram replay $(DEMO) --trial 19 --out $(DEMO)/trial-19.gif > /dev/null
 	@echo
 	@echo "plots:  $(DEMO)/figures/ (learning curves, behavior-history trees and E(eval))"
-	@echo "video:  $(DEMO)/trial-20.gif (seed 0; each robot labelled with its name and behavior)"
+	@echo "video:  $(DEMO)/trial-19.gif (a delivery; each robot labelled with its name and behavior)"
 	@echo "learned trees and choice trace: $(DEMO)/figures/behavior-history-report.txt"
 
 bench: setup

@@ -92,7 +92,7 @@ examples:
   ethogram validate docs/examples/demo.toml        check a spec without running it
   ethogram run docs/examples/demo.toml --out runs/demo --seeds 0:3
   ethogram plot runs/demo                          learning curves into runs/demo/figures
-  ethogram replay runs/demo --trial 20 --out runs/demo/trial-20.gif
+  ethogram replay runs/demo --trial 19 --out runs/demo/trial-19.gif
   ethogram COMMAND --help                          the options of one command
 """
 
