@@ -56,22 +56,25 @@ def _plugins(args: argparse.Namespace) -> int:
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
     for row in rows:
         print("  ".join(c.ljust(w) for c, w in zip(row[:4], widths)) + "  " + row[4])
+    print("\nwhat a component takes (parameters, units, allowed values, spec text): "
+          "ethogram describe NAME")
     return 0
 
 
 def _validate_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("files", nargs="+", metavar="FILE", help="robot or experiment spec (TOML)")
+    p.add_argument("files", nargs="+", metavar="SPEC",
+                   help="robot or experiment spec: a TOML file or a registered spec's name")
 
 
 @command("validate", "check robot and experiment specs without running them", _validate_args)
 def _validate(args: argparse.Namespace) -> int:
     from ethogram.plugins import get_plugin_manager
     from ethogram.runner.experiment import Runner
-    from ethogram.spec import ExperimentSpec, load_spec
+    from ethogram.spec import ExperimentSpec, load_spec, spec_path
 
     pm = get_plugin_manager()
     for path in args.files:
-        spec = load_spec(path, pm)
+        spec = load_spec(spec_path(path, pm), pm)
         if isinstance(spec, ExperimentSpec):
             Runner(spec, pm, ".").preflight()  # every check of `run` before its first trial
             robots = sum(g.count for g in spec.robots.values())
@@ -159,7 +162,7 @@ def _load_command_modules() -> None:
     """Import the kernel modules that define further subcommands (if present)."""
     import importlib
 
-    for module in ("ethogram.runner.commands",):
+    for module in ("ethogram.describe", "ethogram.runner.commands"):
         try:
             importlib.import_module(module)
         except ModuleNotFoundError as exc:

@@ -84,6 +84,16 @@ def ethogram_register_robots(registry: Registry) -> None:
 
 
 @hookspec
+def ethogram_register_experiments(registry: Registry) -> None:
+    """Add experiment specs: paths of experiment TOML files, which ``ethogram run NAME`` and
+    ``ethogram validate NAME`` accept by name (``registry.add(path, name="forage")``).
+
+    A robot spec or arena an experiment names is looked up in the registries, or, given as a
+    path, relative to the experiment file.
+    """
+
+
+@hookspec
 def ethogram_register_loggers(registry: Registry) -> None:
     """Add loggers: classes whose keyword parameters are the options of ``[log.<name>]``
     (``registry.add(TensorBoardLogger, name="tensorboard")``).
