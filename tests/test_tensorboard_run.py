@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -16,9 +17,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def small_demo(tmp_path, log=""):
     text = (ROOT / "docs" / "examples" / "demo.toml").read_text()
-    text = text.replace("trials = 60", "trials = 2").replace("max_cycles = 2000", "max_cycles = 40")
-    text = text.replace("snapshots = [55, 59]", 'snapshots = "none"')
-    text = __import__("re").sub(r"seeds = \[[^\]]*\]", "seeds = [0, 1]", text)
+    text = re.sub(r"^trials = \d+$", "trials = 2", text, flags=re.M)
+    text = re.sub(r"^max_cycles = \d+$", "max_cycles = 40", text, flags=re.M)
+    text = re.sub(r"^snapshots = .*$", 'snapshots = "none"', text, flags=re.M)
+    text = re.sub(r"seeds = \[[^\]]*\]", "seeds = [0, 1]", text)
     path = tmp_path / "demo.toml"
     path.write_text(text + log)
     return path

@@ -139,7 +139,7 @@ def _did_you_mean(word: str, names) -> str:
 
 def _formatter(prog: str) -> argparse.HelpFormatter:
     """Examples kept as written; one line per command unless the terminal is very narrow."""
-    width = max(100, shutil.get_terminal_size().columns)
+    width = max(132, shutil.get_terminal_size().columns)
     return argparse.RawDescriptionHelpFormatter(prog, width=width, max_help_position=14)
 
 
