@@ -47,10 +47,10 @@ demo: setup
 	rm -rf $(DEMO)
 	$(VENV)/bin/ethogram run docs/examples/demo.toml --out $(DEMO)
 	$(VENV)/bin/ethogram plot $(DEMO) > /dev/null
-	$(VENV)/bin/ethogram replay $(DEMO) --trial 55 --out $(DEMO)/trial-55.gif > /dev/null
+	$(VENV)/bin/ethogram replay $(DEMO) --trial 19 --out $(DEMO)/trial-19.gif > /dev/null
 	@echo
 	@echo "plots:  $(DEMO)/figures/ (learning curves, behavior-history trees and E(eval))"
-	@echo "video:  $(DEMO)/trial-55.gif (a delivery; behavior in control on each robot)"
+	@echo "video:  $(DEMO)/trial-19.gif (a delivery; each robot labelled with its name and behavior)"
 	@echo "learned trees and choice trace: $(DEMO)/figures/behavior-history-report.txt"
 
 # RL_MINUTES: wall-clock minutes of PPO training per run of the learning benchmark

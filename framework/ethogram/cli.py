@@ -106,7 +106,7 @@ examples:
   ethogram validate docs/examples/demo.toml        check a spec without running it
   ethogram run docs/examples/demo.toml --out runs/demo --seeds 0:3
   ethogram plot runs/demo                          learning curves into runs/demo/figures
-  ethogram replay runs/demo --trial 55 --out runs/demo/trial-55.gif
+  ethogram replay runs/demo --trial 19 --out runs/demo/trial-19.gif
   ethogram COMMAND --help                          the options of one command
 """
 
@@ -150,7 +150,7 @@ def _did_you_mean(word: str, names) -> str:
 
 def _formatter(prog: str) -> argparse.HelpFormatter:
     """Examples kept as written; one line per command unless the terminal is very narrow."""
-    width = max(100, shutil.get_terminal_size().columns)
+    width = max(132, shutil.get_terminal_size().columns)
     return argparse.RawDescriptionHelpFormatter(prog, width=width, max_help_position=14)
 
 
