@@ -350,51 +350,17 @@ def cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, 
     """
     n_poly = poly_body.shape[0]
     n_circ = circ_body.shape[0]
-    cand_p = np.empty(n_poly, dtype=np.int64)
-    near = np.empty(n_poly)
-    cand_c = np.empty(n_circ, dtype=np.int64)
+    cand_p, near, cand_c = _buffers(n_poly, n_circ)
     for i in range(rd_first.shape[0]):
         k0 = rd_first[i]
         if rd_count[i] == 0:
             continue
-        r = ray_robot[k0]
-        c = trig[r, 0]
-        s = trig[r, 1]
-        ox = pose[r, 0] + c * ray_local[k0, 0] - s * ray_local[k0, 1]
-        oy = pose[r, 1] + s * ray_local[k0, 0] + c * ray_local[k0, 1]
-        dx = c * rd_cone[i, 0] - s * rd_cone[i, 1]
-        dy = s * rd_cone[i, 0] + c * rd_cone[i, 1]
-        tan_h = rd_cone[i, 2]
-        sec_h = rd_cone[i, 3]
-        cos_h = 1.0 / sec_h
-        sin_h = tan_h * cos_h
-        reach = 0.0
-        for k in range(k0, k0 + rd_count[i]):
-            if ray_range[k] > reach:
-                reach = ray_range[k]
-        # from inside the walled arena, first_hit meets the enclosing walls through its box
-        # test and skips their polygons: leave them out here
-        inside = box[2] > 0.0 and 0.0 < ox < box[0] and 0.0 < oy < box[1]
+        r, c, s, ox, oy, dx, dy, reach, tan_h, sec_h, cos_h, sin_h, inside = _beam_setup(
+            i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone, box)
         n_p = 0
         for p in range(n_poly):
-            owner = poly_body[p]
-            if owner == r or (owner == -3 and inside):
-                continue
-            vx = pbound[p, 0] - ox
-            vy = pbound[p, 1] - oy
-            if owner == -3 or _in_cone(vx, vy, pbound[p, 2], dx, dy, reach, tan_h, sec_h,
-                                       cos_h, sin_h):
-                # nearest first (insertion sort on the near side of the bounding circle),
-                # so that the nearest hit is found early and cuts the rest short
-                key = vx * dx + vy * dy - pbound[p, 2]
-                j = n_p
-                while j > 0 and near[j - 1] > key:
-                    near[j] = near[j - 1]
-                    cand_p[j] = cand_p[j - 1]
-                    j -= 1
-                near[j] = key
-                cand_p[j] = p
-                n_p += 1
+            n_p = _beam_polygon(p, r, inside, ox, oy, dx, dy, reach, tan_h, sec_h, cos_h, sin_h,
+                                poly_body, pbound, cand_p, near, n_p)
         n_c = 0
         for q in range(n_circ):
             if circ_body[q] == r:
@@ -403,17 +369,87 @@ def cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, 
                         tan_h, sec_h, cos_h, sin_h):
                 cand_c[n_c] = q
                 n_c += 1
-        for k in range(k0, k0 + rd_count[i]):
-            lc = ray_local[k, 3]
-            ls = ray_local[k, 4]
-            length = ray_range[k]
-            ex = ox + length * (c * lc - s * ls)
-            ey = oy + length * (s * lc + c * ls)
-            alpha, hit = first_hit(ox, oy, ex, ey, r, r, cand_p, n_p, cand_c, n_c, poly_body,
-                                   poly_start, edges, pbound, circ_body, circ_local, wcirc,
-                                   box)
-            out_dist[k] = alpha * length
-            out_hit[k] = hit
+        _beam_cast(i, r, c, s, ox, oy, ray_local, ray_range, rd_first, rd_count, cand_p, n_p,
+                   cand_c, n_c, poly_body, poly_start, edges, pbound, circ_body, circ_local,
+                   wcirc, box, out_dist, out_hit)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _buffers(n_poly, n_circ):
+    """A beam's candidate buffers: polygons, their sort keys, circles."""
+    return (np.empty(n_poly, dtype=np.int64), np.empty(n_poly),
+            np.empty(n_circ, dtype=np.int64))
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _beam_setup(i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,
+                box):
+    """Reading ``i``'s beam in the arena frame: ``(robot, cos, sin of its heading, origin x,
+    y, axis x, y, reach, tan h, sec h, cos h, sin h, inside)`` (:func:`cast_beams`)."""
+    k0 = rd_first[i]
+    r = ray_robot[k0]
+    c = trig[r, 0]
+    s = trig[r, 1]
+    ox = pose[r, 0] + c * ray_local[k0, 0] - s * ray_local[k0, 1]
+    oy = pose[r, 1] + s * ray_local[k0, 0] + c * ray_local[k0, 1]
+    dx = c * rd_cone[i, 0] - s * rd_cone[i, 1]
+    dy = s * rd_cone[i, 0] + c * rd_cone[i, 1]
+    tan_h = rd_cone[i, 2]
+    sec_h = rd_cone[i, 3]
+    cos_h = 1.0 / sec_h
+    sin_h = tan_h * cos_h
+    reach = 0.0
+    for k in range(k0, k0 + rd_count[i]):
+        if ray_range[k] > reach:
+            reach = ray_range[k]
+    # from inside the walled arena, first_hit meets the enclosing walls through its box
+    # test and skips their polygons: the candidates leave them out
+    inside = box[2] > 0.0 and 0.0 < ox < box[0] and 0.0 < oy < box[1]
+    return r, c, s, ox, oy, dx, dy, reach, tan_h, sec_h, cos_h, sin_h, inside
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _beam_cast(i, r, c, s, ox, oy, ray_local, ray_range, rd_first, rd_count, cand_p, n_p,
+               cand_c, n_c, poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc,
+               box, out_dist, out_hit):
+    """Cast reading ``i``'s rays against its candidates (:func:`cast_beams`)."""
+    k0 = rd_first[i]
+    for k in range(k0, k0 + rd_count[i]):
+        lc = ray_local[k, 3]
+        ls = ray_local[k, 4]
+        length = ray_range[k]
+        ex = ox + length * (c * lc - s * ls)
+        ey = oy + length * (s * lc + c * ls)
+        alpha, hit = first_hit(ox, oy, ex, ey, r, r, cand_p, n_p, cand_c, n_c, poly_body,
+                               poly_start, edges, pbound, circ_body, circ_local, wcirc, box)
+        out_dist[k] = alpha * length
+        out_hit[k] = hit
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _beam_polygon(p, r, inside, ox, oy, dx, dy, reach, tan_h, sec_h, cos_h, sin_h, poly_body,
+                  pbound, cand_p, near, n_p):
+    """Add polygon ``p`` to a beam's candidates ``cand_p[:n_p]`` if it may meet the beam
+    (:func:`cast_beams`); returns the new count. The candidates stay ordered nearest first
+    (insertion sort on the near side of the bounding circle, ties by index), so that the
+    nearest hit is found early and cuts the rest short."""
+    owner = poly_body[p]
+    if owner == r or (owner == -3 and inside):
+        return n_p  # from inside the walled arena first_hit meets the walls through its box
+    vx = pbound[p, 0] - ox
+    vy = pbound[p, 1] - oy
+    if not (owner == -3 or _in_cone(vx, vy, pbound[p, 2], dx, dy, reach, tan_h, sec_h, cos_h,
+                                    sin_h)):
+        return n_p
+    key = vx * dx + vy * dy - pbound[p, 2]
+    j = n_p
+    while j > 0 and (near[j - 1] > key or (near[j - 1] == key and cand_p[j - 1] > p)):
+        near[j] = near[j - 1]
+        cand_p[j] = cand_p[j - 1]
+        j -= 1
+    near[j] = key
+    cand_p[j] = p
+    return n_p + 1
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -459,6 +495,78 @@ def respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model,
             out[i] = d if hit else np.inf
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def camera_mount(k, pose, trig, cam_robot, cam_mount, cam_fov, cam_off, out):
+    """Camera ``k``'s ``(robot, x, y, heading, half field of view)`` this step, its output
+    rows cleared (:func:`camera`)."""
+    r = cam_robot[k]
+    c = trig[r, 0]
+    s = trig[r, 1]
+    for row in range(cam_off[k], cam_off[k + 1]):
+        out[row, 0] = 0.0
+        out[row, 1] = 0.0
+        out[row, 2] = 0.0
+        out[row, 3] = 0.0
+    return (r, pose[r, 0] + c * cam_mount[k, 0] - s * cam_mount[k, 1],
+            pose[r, 1] + s * cam_mount[k, 0] + c * cam_mount[k, 1], pose[r, 2] + cam_mount[k, 2],
+            cam_fov[k] * 0.5)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def camera_aim(k, j, r, cx, cy, ch, half, pose, cam_range, cam_row, tgt_body, tgt_xy, tgt_r,
+               tgt_cls):
+    """Whether target ``j`` lies in camera ``k``'s field and range, before the line of sight:
+    ``(row, x, y, distance, bearing)``, ``row`` -1 when it does not (:func:`camera`)."""
+    b = tgt_body[j]
+    if b == r:
+        return -1, 0.0, 0.0, 0.0, 0.0
+    row = cam_row[k, tgt_cls[j]]
+    if row < 0:
+        return -1, 0.0, 0.0, 0.0, 0.0
+    if b >= 0:
+        tx = pose[b, 0]
+        ty = pose[b, 1]
+    else:
+        tx = tgt_xy[j, 0]
+        ty = tgt_xy[j, 1]
+    dx = tx - cx
+    dy = ty - cy
+    dist = math.sqrt(dx * dx + dy * dy)
+    if dist > cam_range[k] or dist <= tgt_r[j]:
+        return -1, 0.0, 0.0, 0.0, 0.0
+    bearing = _wrap(math.atan2(dy, dx) - ch)
+    if bearing < -half or bearing > half:
+        return -1, 0.0, 0.0, 0.0, 0.0
+    return row, tx, ty, dist, bearing
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def camera_record(k, j, row, dist, bearing, alpha, cam_key, cam_miss, cam_off, tgt_r, tgt_cls,
+                  step, out):
+    """Keep target ``j`` in camera ``k``'s row ``row`` if it is in sight (``alpha``: the line
+    of sight's first hit), not missed and the nearest of its class so far."""
+    if alpha * dist < dist - tgt_r[j] - 1e-9:
+        return
+    if uniform(cam_key[k], step, j) < cam_miss[k, tgt_cls[j]]:
+        return
+    slot = cam_off[k] + row
+    if out[slot, 0] == 0.0 or dist < out[slot, 2]:
+        out[slot, 0] = 1.0
+        out[slot, 1] = bearing
+        out[slot, 2] = dist
+        out[slot, 3] = 2.0 * math.asin(min(1.0, tgt_r[j] / dist))
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def camera_noise(k, cam_noise, cam_dnoise, cam_key, cam_off, step, out):
+    """Bearing and distance noise on camera ``k``'s seen rows."""
+    for slot in range(cam_off[k], cam_off[k + 1]):
+        if out[slot, 0] != 0.0:
+            row = slot - cam_off[k]
+            out[slot, 1] = _wrap(out[slot, 1] + cam_noise[k] * normal(cam_key[k], step, row))
+            out[slot, 2] *= 1.0 + cam_dnoise[k] * normal(cam_key[k], step, _CAM_DIST_BASE + row)
+
+
 @numba.njit(cache=True, error_model="numpy")
 def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise, cam_key,
            cam_miss, cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, poly_body, poly_start,
@@ -466,63 +574,25 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
     """Colour-blob camera: per camera and class, the nearest visible, unmissed target.
 
     ``out[cam_off[k] + row] = (seen, bearing, distance, angular width)``. The prepared arrays
-    must be current (call after :func:`prepare`).
+    must be current (call after :func:`prepare`). Every target is a candidate and every shape
+    may block a line of sight (:func:`ethogram_world2d._broadphase.camera` looks only near).
     """
     all_p = np.arange(poly_body.shape[0])
     all_c = np.arange(circ_body.shape[0])
     for k in range(cam_robot.shape[0]):
-        r = cam_robot[k]
-        c = trig[r, 0]
-        s = trig[r, 1]
-        cx = pose[r, 0] + c * cam_mount[k, 0] - s * cam_mount[k, 1]
-        cy = pose[r, 1] + s * cam_mount[k, 0] + c * cam_mount[k, 1]
-        ch = pose[r, 2] + cam_mount[k, 2]
-        half = cam_fov[k] * 0.5
-        for row in range(cam_off[k], cam_off[k + 1]):
-            out[row, 0] = 0.0
-            out[row, 1] = 0.0
-            out[row, 2] = 0.0
-            out[row, 3] = 0.0
+        r, cx, cy, ch, half = camera_mount(k, pose, trig, cam_robot, cam_mount, cam_fov,
+                                           cam_off, out)
         for j in range(tgt_body.shape[0]):
-            b = tgt_body[j]
-            if b == r:
-                continue
-            row = cam_row[k, tgt_cls[j]]
+            row, tx, ty, dist, bearing = camera_aim(k, j, r, cx, cy, ch, half, pose, cam_range,
+                                                    cam_row, tgt_body, tgt_xy, tgt_r, tgt_cls)
             if row < 0:
                 continue
-            if b >= 0:
-                tx = pose[b, 0]
-                ty = pose[b, 1]
-            else:
-                tx = tgt_xy[j, 0]
-                ty = tgt_xy[j, 1]
-            dx = tx - cx
-            dy = ty - cy
-            dist = math.sqrt(dx * dx + dy * dy)
-            if dist > cam_range[k] or dist <= tgt_r[j]:
-                continue
-            bearing = _wrap(math.atan2(dy, dx) - ch)
-            if bearing < -half or bearing > half:
-                continue
-            alpha, _hit = first_hit(cx, cy, tx, ty, r, b, all_p, all_p.shape[0], all_c,
-                                    all_c.shape[0], poly_body, poly_start, edges, pbound,
+            alpha, _hit = first_hit(cx, cy, tx, ty, r, tgt_body[j], all_p, all_p.shape[0],
+                                    all_c, all_c.shape[0], poly_body, poly_start, edges, pbound,
                                     circ_body, circ_local, wcirc, box)
-            if alpha * dist < dist - tgt_r[j] - 1e-9:
-                continue
-            if uniform(cam_key[k], step, j) < cam_miss[k, tgt_cls[j]]:
-                continue
-            slot = cam_off[k] + row
-            if out[slot, 0] == 0.0 or dist < out[slot, 2]:
-                out[slot, 0] = 1.0
-                out[slot, 1] = bearing
-                out[slot, 2] = dist
-                out[slot, 3] = 2.0 * math.asin(min(1.0, tgt_r[j] / dist))
-        for slot in range(cam_off[k], cam_off[k + 1]):
-            if out[slot, 0] != 0.0:
-                row = slot - cam_off[k]
-                out[slot, 1] = _wrap(out[slot, 1] + cam_noise[k] * normal(cam_key[k], step, row))
-                out[slot, 2] *= 1.0 + cam_dnoise[k] * normal(cam_key[k], step,
-                                                             _CAM_DIST_BASE + row)
+            camera_record(k, j, row, dist, bearing, alpha, cam_key, cam_miss, cam_off, tgt_r,
+                          tgt_cls, step, out)
+        camera_noise(k, cam_noise, cam_dnoise, cam_key, cam_off, step, out)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -820,107 +890,3 @@ def touches(pose, ct_robot, ct_arc, touch_n, touch_pt, bump, out):
             if -half <= rel <= half:
                 out[k] = 1
                 break
-
-
-#: the arrays :func:`observe_packed` finds in its two buffers, in this order: the geometry's
-#: (:class:`ethogram_world2d.raycast.Geometry`), then the sensor plan's
-#: (:class:`ethogram_world2d.raycast.SensorPlan`)
-PACKED = (
-    "poly_body", "poly_start", "poly_local", "wverts", "edges", "pbound", "circ_body",
-    "circ_local", "wcirc", "trig", "box",
-    "ray_robot", "ray_local", "ray_range", "out_dist", "out_hit", "rd_first", "rd_count",
-    "rd_cone", "rd_sensor", "rd_index", "s_model", "s_params", "s_key",
-    "cam_robot", "cam_mount", "cam_fov", "cam_range", "cam_noise", "cam_dnoise", "cam_key",
-    "cam_miss", "cam_row", "cam_off", "tgt_body", "tgt_xy", "tgt_r", "tgt_cls",
-    "fl_robot", "fl_mount", "fl_noise", "fl_key", "reg_kind", "reg_geom", "reg_dark",
-    "reg_start", "reg_pts", "ct_robot", "ct_arc", "_readings", "_cams", "_contact",
-)
-
-
-@numba.njit(cache=True, error_model="numpy")
-def observe_packed(pose, contact_ints, touch_pt, fbuf, ibuf, layout, step):
-    """Every batched reading of a step in one call: :func:`prepare`, :func:`cast_beams` and
-    :func:`respond` (range readings into ``out[:len(rd_first)]``), :func:`camera` (``cams``),
-    :func:`floor` (``out`` after the range readings) and :func:`touches` (``contact``).
-
-    The per-reset arrays, the output buffers ``out``, ``cams`` and ``contact`` included, come
-    packed into ``fbuf`` (float64) and ``ibuf`` (int64), laid out by ``layout`` in
-    :data:`PACKED` order; ``contact_ints`` holds the robots' ``touch_n`` then ``bump`` (the
-    world's contact buffer, ``touch_pt.shape[0]`` robots). Why: a numba call costs about 0.1 us per argument
-    to type-check and unbox, which at 58 arguments was more than the floor sensors and the
-    contact sensors together; unpacking views inside the compiled code is cheap. The stages
-    are called from here, and the arrays of the cameras and of the floor sensors unpacked
-    only when there are some: passing all 58 arrays down through an intermediate function
-    cost more than the ray casts of a Khepera's eight sensors (6.8 -> 4.7 us a call).
-    """
-    # one line per PACKED entry, in its order: ``layout[k] = (start, stop, rows, columns)``
-    poly_body = ibuf[layout[0, 0]:layout[0, 1]]
-    poly_start = ibuf[layout[1, 0]:layout[1, 1]]
-    poly_local = fbuf[layout[2, 0]:layout[2, 1]].reshape(layout[2, 2], layout[2, 3])
-    wverts = fbuf[layout[3, 0]:layout[3, 1]].reshape(layout[3, 2], layout[3, 3])
-    edges = fbuf[layout[4, 0]:layout[4, 1]].reshape(layout[4, 2], layout[4, 3])
-    pbound = fbuf[layout[5, 0]:layout[5, 1]].reshape(layout[5, 2], layout[5, 3])
-    circ_body = ibuf[layout[6, 0]:layout[6, 1]]
-    circ_local = fbuf[layout[7, 0]:layout[7, 1]].reshape(layout[7, 2], layout[7, 3])
-    wcirc = fbuf[layout[8, 0]:layout[8, 1]].reshape(layout[8, 2], layout[8, 3])
-    trig = fbuf[layout[9, 0]:layout[9, 1]].reshape(layout[9, 2], layout[9, 3])
-    box = fbuf[layout[10, 0]:layout[10, 1]]
-    ray_robot = ibuf[layout[11, 0]:layout[11, 1]]
-    ray_local = fbuf[layout[12, 0]:layout[12, 1]].reshape(layout[12, 2], layout[12, 3])
-    ray_range = fbuf[layout[13, 0]:layout[13, 1]]
-    out_dist = fbuf[layout[14, 0]:layout[14, 1]]
-    out_hit = ibuf[layout[15, 0]:layout[15, 1]]
-    rd_first = ibuf[layout[16, 0]:layout[16, 1]]
-    rd_count = ibuf[layout[17, 0]:layout[17, 1]]
-    rd_cone = fbuf[layout[18, 0]:layout[18, 1]].reshape(layout[18, 2], layout[18, 3])
-    rd_sensor = ibuf[layout[19, 0]:layout[19, 1]]
-    rd_index = ibuf[layout[20, 0]:layout[20, 1]]
-    s_model = ibuf[layout[21, 0]:layout[21, 1]]
-    s_params = fbuf[layout[22, 0]:layout[22, 1]].reshape(layout[22, 2], layout[22, 3])
-    s_key = ibuf[layout[23, 0]:layout[23, 1]]
-    out = fbuf[layout[49, 0]:layout[49, 1]]
-    n_robots = touch_pt.shape[0]
-    touch_n = contact_ints[:n_robots]
-    bump = contact_ints[n_robots:2 * n_robots]
-    prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound, circ_body,
-            circ_local, wcirc, trig)
-    cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,
-               poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc, box,
-               out_dist, out_hit)
-    respond(out_dist, out_hit, rd_first, rd_count, rd_sensor, rd_index, s_model, s_params,
-            s_key, step, out)
-    if layout[24, 1] > layout[24, 0]:  # cameras (cam_robot is not empty)
-        cams = fbuf[layout[50, 0]:layout[50, 1]].reshape(layout[50, 2], layout[50, 3])
-        cam_robot = ibuf[layout[24, 0]:layout[24, 1]]
-        cam_mount = fbuf[layout[25, 0]:layout[25, 1]].reshape(layout[25, 2], layout[25, 3])
-        cam_fov = fbuf[layout[26, 0]:layout[26, 1]]
-        cam_range = fbuf[layout[27, 0]:layout[27, 1]]
-        cam_noise = fbuf[layout[28, 0]:layout[28, 1]]
-        cam_dnoise = fbuf[layout[29, 0]:layout[29, 1]]
-        cam_key = ibuf[layout[30, 0]:layout[30, 1]]
-        cam_miss = fbuf[layout[31, 0]:layout[31, 1]].reshape(layout[31, 2], layout[31, 3])
-        cam_row = ibuf[layout[32, 0]:layout[32, 1]].reshape(layout[32, 2], layout[32, 3])
-        cam_off = ibuf[layout[33, 0]:layout[33, 1]]
-        tgt_body = ibuf[layout[34, 0]:layout[34, 1]]
-        tgt_xy = fbuf[layout[35, 0]:layout[35, 1]].reshape(layout[35, 2], layout[35, 3])
-        tgt_r = fbuf[layout[36, 0]:layout[36, 1]]
-        tgt_cls = ibuf[layout[37, 0]:layout[37, 1]]
-        camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise, cam_key,
-               cam_miss, cam_row, cam_off, tgt_body, tgt_xy, tgt_r, tgt_cls, poly_body,
-               poly_start, edges, pbound, circ_body, circ_local, wcirc, trig, box, step, cams)
-    if layout[38, 1] > layout[38, 0]:  # floor sensors (fl_robot is not empty)
-        fl_robot = ibuf[layout[38, 0]:layout[38, 1]]
-        fl_mount = fbuf[layout[39, 0]:layout[39, 1]].reshape(layout[39, 2], layout[39, 3])
-        fl_noise = fbuf[layout[40, 0]:layout[40, 1]]
-        fl_key = ibuf[layout[41, 0]:layout[41, 1]]
-        reg_kind = ibuf[layout[42, 0]:layout[42, 1]]
-        reg_geom = fbuf[layout[43, 0]:layout[43, 1]].reshape(layout[43, 2], layout[43, 3])
-        reg_dark = fbuf[layout[44, 0]:layout[44, 1]]
-        reg_start = ibuf[layout[45, 0]:layout[45, 1]]
-        reg_pts = fbuf[layout[46, 0]:layout[46, 1]].reshape(layout[46, 2], layout[46, 3])
-        floor(pose, trig, fl_robot, fl_mount, fl_noise, fl_key, reg_kind, reg_geom, reg_dark,
-              reg_start, reg_pts, step, out, rd_first.shape[0])
-    ct_robot = ibuf[layout[47, 0]:layout[47, 1]]
-    ct_arc = fbuf[layout[48, 0]:layout[48, 1]].reshape(layout[48, 2], layout[48, 3])
-    contact = ibuf[layout[51, 0]:layout[51, 1]]
-    touches(pose, ct_robot, ct_arc, touch_n, touch_pt, bump, contact)

@@ -58,6 +58,8 @@ class Geometry:
     wcirc: np.ndarray
     trig: np.ndarray
     box: np.ndarray
+    #: the broad phase's grid ``(x0, y0, cell, nx, ny, on)`` (:mod:`._broadphase`)
+    grid: np.ndarray
 
 
 @attrs.define
@@ -95,7 +97,40 @@ class GeometryBuilder:
             wcirc=np.zeros((len(self.circles), 2)),
             trig=np.zeros((n_bodies, 2)),
             box=np.array([box[0], box[1], 1.0 if box[2] else 0.0]),
+            grid=np.array(self.grid(box[0], box[1])),
         )
+
+    def grid(self, width: float, height: float) -> tuple[float, ...]:
+        """The broad phase's grid over ``0..width x 0..height`` (:mod:`._broadphase`), off
+        below :attr:`GRID_MIN` shapes.
+
+        The cell is :attr:`GRID_CELL` times the median bounding radius of the moving shapes
+        (robots and blocks), so that a cell holds a shape or two at contact density, and is
+        widened when the grid would have more than :attr:`GRID_CELLS_PER_SHAPE` cells per
+        shape (a large, sparse arena).
+        """
+        n = len(self.polys) + len(self.circles)
+        if n < self.GRID_MIN or not (width > 0 and height > 0):
+            return (0.0, 0.0, 1.0, 1.0, 1.0, 0.0)
+        radii = [max(math.hypot(x, y) for x, y in verts) for owner, verts in self.polys
+                 if owner >= 0 and verts]
+        radii += [math.hypot(x, y) + r for owner, (x, y, r) in self.circles if owner >= 0]
+        radius = float(np.median(radii)) if radii else 0.1
+        cell = max(self.GRID_CELL * radius, 1e-3)
+        most = self.GRID_CELLS_PER_SHAPE * n
+        if width * height / (cell * cell) > most:
+            cell = math.sqrt(width * height / most)
+        nx = max(1, math.ceil(width / cell))
+        ny = max(1, math.ceil(height / cell))
+        return (0.0, 0.0, cell, float(nx), float(ny), 1.0)
+
+    #: shapes from which the sensors use the broad phase (below it, testing every shape is
+    #: cheaper than binning them: measured with ``python -m ethogram_world2d.bench --scale``)
+    GRID_MIN = 48
+    #: grid cell, in median bounding radii of the moving shapes
+    GRID_CELL = 3.0
+    #: the most cells per shape
+    GRID_CELLS_PER_SHAPE = 4
 
 
 def pack(holders: Sequence[Any], names: Sequence[str]) -> tuple[np.ndarray, np.ndarray,
@@ -105,7 +140,7 @@ def pack(holders: Sequence[Any], names: Sequence[str]) -> tuple[np.ndarray, np.n
     that every path keeps reading and writing the same memory.
 
     Returns ``(floats, ints, layout)`` with ``layout[k] = (start, stop, rows, columns)`` of
-    array ``names[k]`` in its buffer (:func:`._kernels.observe_packed` unpacks them).
+    array ``names[k]`` in its buffer (:func:`._observe.observe_packed` unpacks them).
     """
     f64, i64 = np.dtype(np.float64), np.dtype(np.int64)
     found = []
@@ -134,6 +169,13 @@ def pack(holders: Sequence[Any], names: Sequence[str]) -> tuple[np.ndarray, np.n
         view[...] = arr
         setattr(holder, name, view)
     return floats, ints, layout
+
+
+def _observe_kernel() -> Any:
+    """:mod:`._observe`, imported at the first use (importing numba takes a while)."""
+    from ethogram_world2d import _observe
+
+    return _observe
 
 
 # observation entry kinds
@@ -389,7 +431,7 @@ class SensorPlan:
             out_hit=np.zeros(len(ray_robot), dtype=np.int64),
             goals=goal_rows,
         )
-        plan._packed = pack((world._geometry, plan), world._k.PACKED)
+        plan._packed = pack((world._geometry, plan), _observe_kernel().PACKED)
         return plan
 
     def targets(self, world: World) -> list[tuple[int, float, float, float, str]]:
@@ -409,8 +451,8 @@ class SensorPlan:
         step = world.steps
         fbuf, ibuf, layout = self._packed
         pose = world.pose_array
-        world._k.observe_packed(pose, world._contact_ints, world._touch_pt, fbuf, ibuf, layout,
-                                step)
+        _observe_kernel().observe_packed(pose, world._contact_ints, world._touch_pt, fbuf, ibuf,
+                                         layout, step)
         readings = self._readings  # views of fbuf / ibuf, rebound by pack()
         cams = self._cams
         contact = self._contact
