@@ -14,7 +14,7 @@ in ``docs/arenas.md``.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -384,6 +384,14 @@ class Arena:
     def regions_of(self, kind: str) -> tuple[Region, ...]:
         """The floor regions of ``kind`` (``"home"``, ``"dark"``...)."""
         return tuple(r for r in self.regions if r.kind == kind)
+
+    def free_poses(self, radii: Sequence[float], **options: Any) -> list[Any]:
+        """Start poses for robots of these radii, clear of the walls, obstacles, blocks and
+        one another (:func:`ethogram_world2d.placement.free_poses`, which takes the options:
+        ``rng`` or ``seed``, ``clearance``, ``avoid``, ``avoid_regions``)."""
+        from ethogram_world2d.placement import free_poses
+
+        return free_poses(self, radii, **options)
 
 
 # --- validation helpers -----------------------------------------------------------------------

@@ -126,6 +126,9 @@ class _Batch:
     #: spare elements past the most a call writes: pymunk grows an array (``realloc``, fatal
     #: on numpy's memory) as soon as fewer than three elements are free
     SLACK = 16
+    #: the most shape pairs for which the arbiter buffers are sized to hold every pair
+    #: (about 40 MB at 2 sub-steps; about 270 robots and blocks)
+    MAX_PAIRS = 40_000
 
     def __init__(self, space: pymunk.Space, n_bodies: int, substeps: int = 1) -> None:
         self.space = space
@@ -134,11 +137,19 @@ class _Batch:
         dynamic = sum(1 for s in space.shapes if s.body.body_type != pymunk.Body.STATIC)
         # one cached arbiter per pair of shapes, and never two static shapes
         pairs = dynamic * (dynamic - 1) // 2 + dynamic * (len(space.shapes) - dynamic)
+        #: whether the arbiters fit in fixed buffers sized for every pair (else, past
+        #: MAX_PAIRS -- 10,000 robots would need gigabytes -- they are read into one
+        #: pymunk-allocated buffer that pymunk may grow, after each sub-step)
+        self.periodic = pairs <= self.MAX_PAIRS
+        if not self.periodic:
+            pairs = 0
+            substeps = 1
         self.pairs = pairs
         self.arb_ints = np.zeros((substeps, 4 * pairs + self.SLACK), dtype=np.int64)
         self.arb_floats = np.zeros((substeps, 4 * pairs + self.SLACK))
         #: elements pymunk wrote into each sub-step's buffers (4 per arbiter)
         self.arb_counts = np.zeros(substeps, dtype=np.int64)
+        self._growable: Any = None
         self.fast = False
         try:
             self._setup()
@@ -182,6 +193,15 @@ class _Batch:
             raise TypeError("unexpected pymunk buffer types")
         self._get, self._get_f, _ = batched(_BODY_FIELDS, self.bodies.base, None)
         self._set, self._set_f, _ = batched(_VEL_FIELDS, self.velocities.base, None)
+        if not self.periodic:  # pymunk's own arrays, which it may grow (realloc) at will
+            fa = ffi.gc(lib.pmFloatArrayNew(4 * 1024), lib.pmFloatArrayFree)
+            ia = ffi.gc(lib.pmIntArrayNew(4 * 1024), lib.pmIntArrayFree)
+            data = ffi.new("pmBatchedData *")
+            data.fields = _ARB_FIELDS.value
+            data.floatArray = fa
+            data.intArray = ia
+            keep.extend((fa, ia, data))
+            self._growable = (ffi, data, fa, ia)
         #: per sub-step: (batched data, its float array, its int array)
         self.arb_structs = [batched(_ARB_FIELDS, self.arb_floats[k], self.arb_ints[k])
                             for k in range(self.arb_ints.shape[0])]
@@ -218,6 +238,15 @@ class _Batch:
     def get_arbiters(self) -> tuple[np.ndarray, np.ndarray, int]:
         """The space's arbiters: int rows ``(body A id, body B id, first contact, contact
         count)``, float rows ``(point A x, y, point B x, y)`` and how many rows are valid."""
+        if self._growable is not None:
+            ffi, data, fa, ia = self._growable
+            fa.num = 0
+            ia.num = 0
+            self._each_arbiter(self._ptr, self._arb_fn, data)
+            rows = ia.num >> 2
+            ints = np.frombuffer(ffi.buffer(ia.arr, 8 * 4 * rows), dtype=np.int64)
+            floats = np.frombuffer(ffi.buffer(fa.arr, 8 * 4 * rows), dtype=np.float64)
+            return ints.reshape(rows, 4), floats.reshape(rows, 4), rows
         if self.fast:
             self._arb_f.num = 0
             self._arb_i.num = 0
@@ -639,7 +668,7 @@ class World:
             for k in range(self.substeps):
                 advance(dt)
                 self._poll_contacts(k == 0, k == last)
-            if advance.fast is not None and self._batch.fast:
+            if advance.fast is not None and self._batch.fast and self._batch.periodic:
                 b = self._batch
                 self._loop = (advance.fast, b.ptr, dt, b.each_arbiter, b.arb_fn,
                               [(k, d, f, i) for k, (d, f, i) in enumerate(b.arb_structs)],
