@@ -11,7 +11,7 @@ from ethogram.testing import check_registered
 from ethogram_arenas import ARENAS, path
 
 NAMES = ["khepera-free", "khepera-goal", "pen-center", "pen-corners", "pen-divided",
-         "pen-multi"]
+         "pen-multi", "swarm-10", "swarm-100", "swarm-32"]
 FOOT = 0.3048
 Arena = pytest.importorskip("ethogram_world2d").Arena
 
@@ -102,3 +102,18 @@ def test_each_arena_has_a_picture_in_the_docs():
     if not images.is_dir():
         pytest.skip("not in a source checkout")
     assert sorted(p.stem for p in images.glob("*.png")) == NAMES
+
+
+@pytest.mark.parametrize("name", [n for n in NAMES if n.startswith("swarm")])
+def test_swarm_members_are_the_generator_s_output_and_hold_a_robot_per_square_metre(name):
+    swarm = pytest.importorskip("ethogram_world2d.swarm")
+    assert path(name).read_text() == swarm.member_toml(name)
+    arena = Arena.from_toml(path(name))
+    params = swarm.MEMBERS[name]
+    assert arena.width == arena.height == params["side"]
+    assert len(arena.regions_of("home")) == params["homes"] == len(arena.landmarks)
+    assert len(arena.blocks) == params["blocks"]
+    covered = sum(o.shape.area for o in arena.obstacles)
+    assert covered >= params["obstacle_density"] * params["side"] ** 2
+    poses = arena.free_poses([0.18] * int(params["side"] ** 2), seed=1)
+    assert len(poses) == int(params["side"] ** 2)
