@@ -272,6 +272,8 @@ class SensorPlan:
     _readings: np.ndarray = attrs.field(init=False, default=None)
     _cams: np.ndarray = attrs.field(init=False, default=None)
     _contact: np.ndarray = attrs.field(init=False, default=None)
+    #: :meth:`arrays`' layout, made at its first call (:meth:`_column_plan`)
+    _columns: list[tuple[Any, ...]] | None = attrs.field(init=False, default=None)
 
     def __attrs_post_init__(self) -> None:
         self.rows = [
@@ -447,19 +449,22 @@ class SensorPlan:
             out.append((b, x, y, float(self.tgt_r[j]), self.classes[self.tgt_cls[j]]))
         return out
 
-    def observe(self, world: World) -> dict[str, dict[str, Any]]:
-        step = world.steps
+    def _compute(self, world: World) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Run the kernel and the goal bearings: the readings, cameras and contacts buffers."""
         fbuf, ibuf, layout = self._packed
         pose = world.pose_array
         _observe_kernel().observe_packed(pose, world._contact_ints, world._touch_pt, fbuf, ibuf,
-                                         layout, step)
+                                         layout, world.steps)
         readings = self._readings  # views of fbuf / ibuf, rebound by pack()
-        cams = self._cams
-        contact = self._contact
         for a, i, gx, gy in self.goals:  # GoalBearingSensor.read's arithmetic, in its order
             x, y, th = pose[i].tolist()
             readings[a] = models.wrap_angle(math.atan2(gy - y, gx - x) - th)
             readings[a + 1] = math.hypot(gx - x, gy - y)
+        return readings, self._cams, self._contact
+
+    def observe(self, world: World) -> dict[str, dict[str, Any]]:
+        step = world.steps
+        readings, cams, contact = self._compute(world)
         r32 = readings.astype(np.float32)
         c32 = cams.astype(np.float32) if cams.size else cams  # no camera: nothing to copy
         touching = contact.tolist()
@@ -482,6 +487,59 @@ class SensorPlan:
                     d[key] = sensor.read(handle)
             out[name] = d
         return out
+
+    def arrays(self, world: World) -> dict[str, np.ndarray]:
+        """Every reading as one ``float32`` array per sensor key, a row per robot
+        (:meth:`World.observe_arrays <ethogram_world2d.World.observe_arrays>`)."""
+        readings, cams, contact = self._compute(world)
+        if self._columns is None:
+            self._columns = self._column_plan()
+        # the three kernel buffers end to end, then a NaN for the robots without a reading
+        flat = np.concatenate((readings, cams.ravel(), contact, (np.nan,))).astype(np.float32)
+        out = {}
+        for key, index, others in self._columns:
+            arr = flat[index]
+            for row, kind, a, b, sensor, handle, nkey in others:
+                if kind == _RAW:
+                    value = sensor.respond([None if math.isinf(v) else float(v)
+                                            for v in readings[a:b]], nkey, world.steps)
+                else:
+                    value = sensor.read(handle)
+                values = np.asarray(value, dtype=np.float32).ravel()[:arr.shape[1]]
+                arr[row, :len(values)] = values
+            out[key] = arr
+        return out
+
+    def _column_plan(self) -> list[tuple[Any, np.ndarray, list[tuple[Any, ...]]]]:
+        """Per sensor key, in order of first appearance: the ``(robots, width)`` index of
+        each robot's batched reading into :meth:`arrays`' joined buffer (its last element,
+        NaN, where the robot has no such reading or reads it in Python), and the readings
+        computed in Python, ``(row, kind, start, stop, sensor, handle, noise key)``."""
+        n_readings = len(self._readings)
+        n_cams = self._cams.size
+        nan = n_readings + n_cams + len(self._contact)
+        cols: dict[Any, tuple[dict[int, list[int]], list[tuple[Any, ...]]]] = {}
+        for i, (_name, mine) in enumerate(self.entries):
+            for key, kind, a, b, sensor, handle, nkey in mine:
+                rows, others = cols.setdefault(key, ({}, []))
+                if kind in (_RAYS, _FLOOR, _GOAL):
+                    rows[i] = list(range(a, b))
+                elif kind == _CAMERA:
+                    rows[i] = list(range(n_readings + 4 * a, n_readings + 4 * b))
+                elif kind == _TOUCH:
+                    rows[i] = [n_readings + n_cams + a]
+                else:
+                    shape = getattr(sensor.space, "shape", None) or (1,)
+                    rows[i] = [nan] * max(1, int(np.prod(shape)))
+                    others.append((i, kind, a, b, sensor, handle, nkey))
+        plan = []
+        for key, (rows, others) in cols.items():
+            index = np.full((len(self.entries), max(len(v) for v in rows.values())), nan,
+                            dtype=np.int64)
+            for i, idx in rows.items():
+                index[i, :len(idx)] = idx
+            plan.append((key, index, others))
+        return plan
 
     def sweep(self, world: World) -> np.ndarray:
         """Distances along every ray (kernel path), in plan order."""

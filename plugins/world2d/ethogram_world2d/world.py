@@ -750,6 +750,19 @@ class World:
                     for r in self._robots}
         return self._plan_data.observe(self)
 
+    def observe_arrays(self) -> dict[str, np.ndarray]:
+        """Every robot's readings as arrays, for swarms and batched learners: per sensor key,
+        one ``float32`` array of shape ``(robots, width)`` in :attr:`robots` order (a camera's
+        ``(classes, 4)`` reading flattened into its row, a contact sensor's 0 / 1 a column).
+
+        The values are :meth:`observe`'s, without building a dict per robot; a robot that
+        has no sensor under a key has a row of NaN there. Commands go back as one array too:
+        ``step(commands)`` with ``commands`` of shape ``(robots, 2)``.
+        """
+        if self._space is None:
+            raise RuntimeError("call reset() before observe_arrays()")
+        return self._plan_data.arrays(self)
+
     def noise_key(self, index: int, sensor: Any) -> int | None:
         """The noise key of ``sensor`` on robot ``index`` (``None``: not mounted there)."""
         if self._space is None or not 0 <= index < len(self._robots):
