@@ -12,6 +12,8 @@ the baseline measured in the same run on the same machine, their ratio and the t
    bumper) in ``pen-multi``, random wheel commands, ``step`` + ``observe`` per step, against
    PettingZoo MPE ``simple_spread`` with N = 10 (package ``mpe2``) stepped with random
    actions. Target: at least 20x the baseline's steps per second.
+3. **swarm scaling** — the table of :mod:`ethogram_world2d.scaling` (1 to 10,000 robots, R1
+   and Pioneer bodies), its two same-run ratio lines and the curve as a PNG.
 
 Both sides are warmed up first (numba kernels loaded, caches hot) and timed the same way:
 the fastest of five runs sharing the budget. The world runs in its default configuration
@@ -26,6 +28,7 @@ import math
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -187,10 +190,18 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="physics sub-steps per 0.1 s control period (default 2, the "
                              "world's default)")
     parser.add_argument("--quick", action="store_true",
-                        help="a smoke run: 0.2 s of timing per side (figures are rough)")
+                        help="a smoke run: 0.2 s of timing per side (figures are rough), the "
+                             "scaling curve to 1,000 robots")
+    parser.add_argument("--scale-max", type=int, default=None,
+                        help="largest robot count of the scaling curve (default 10000; 0 "
+                             "skips it)")
+    parser.add_argument("--png", type=Path, default=Path("runs/bench/world2d-scaling.png"),
+                        help="where the scaling curve is drawn")
     args = parser.parse_args(argv)
     if args.quick:
         args.budget = min(args.budget, 0.2)
+    if args.scale_max is None:
+        args.scale_max = 1000 if args.quick else 10000
     ok = True
 
     sweep = sweep_benchmark(args.budget, args.robots)
@@ -211,6 +222,12 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"pen-multi; {args.substeps} sub-steps): {step['steps_per_s']:,.0f} steps/s; "
           f"baseline MPE simple_spread N={args.robots} {base['steps_per_s']:,.0f} steps/s; "
           f"ratio {ratio:.1f}x; target >= {STEP_TARGET:g}x")
+
+    if args.scale_max:
+        from ethogram_world2d import scaling
+
+        counts = [n for n in scaling.COUNTS if n <= args.scale_max]
+        ok &= scaling.run(counts, min(1000, args.scale_max), min(args.budget, 1.0), args.png)
     return 0 if ok else 1
 
 

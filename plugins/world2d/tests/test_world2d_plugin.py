@@ -60,10 +60,22 @@ def test_bench_baseline_too_new_or_missing_is_a_clear_exit(monkeypatch, capsys):
 
 
 def test_bench_smoke(capsys):
-    code = bench.main(["--budget", "0.01", "--robots", "3"])
+    code = bench.main(["--budget", "0.01", "--robots", "3", "--scale-max", "0"])
     lines = capsys.readouterr().out.strip().splitlines()
     assert code in (0, 1)
     assert len(lines) == 2
     assert lines[0].startswith("sensor sweep") and "same readings" in lines[0]
     assert "ratio" in lines[0] and "target >= 5x" in lines[0]
     assert lines[1].startswith("world step") and "target >= 20x" in lines[1]
+
+
+def test_scaling_smoke(tmp_path, capsys):
+    from ethogram_world2d import scaling
+
+    scaling.run([1, 10, 100], pioneer_max=10, budget=0.01, png=tmp_path / "curve.png")
+    out = capsys.readouterr().out.splitlines()
+    assert out[1] == "| body | robots | steps/s | robot-steps/s | x real time |"
+    assert [line.split(" | ")[:2] for line in out[3:8]] == [
+        ["| R1", "1"], ["| R1", "10"], ["| R1", "100"], ["| Pioneer", "1"], ["| Pioneer", "10"]]
+    assert out[-2].startswith("broad phase (100 R1s, one sensing call)") and "ratio" in out[-2]
+    assert (tmp_path / "curve.png").stat().st_size > 1000

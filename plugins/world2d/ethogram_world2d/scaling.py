@@ -1,0 +1,224 @@
+"""The swarm-scale benchmark: steps per second from 1 to 10,000 robots, R1 and Pioneer bodies.
+
+Run ``python -m ethogram_world2d.bench`` (it ends with this table) or
+``python -m ethogram_world2d.scaling``. Each row is an open square arena of one robot per
+square metre (side ``ceil(sqrt(n))`` m, walls, nothing else), robots placed by
+:func:`ethogram_world2d.placement.free_poses`, random wheel commands as one array, and per
+period ``World.step`` + ``World.observe_arrays`` (the swarm path: no dict per robot). The
+figures: steps/s, robot-steps/s (robots x steps/s) and times real time (steps/s x the 0.1 s
+control period). Two lines compare against baselines of the same run:
+
+* **flat per robot** — robot-steps/s at the largest R1 count against the same at 100 (target:
+  within 2x, i.e. a ratio of at least 0.5);
+* **broad phase** — the sensing call at 1,000 R1s with the grid against the all-shapes kernel
+  on the same world (:attr:`ethogram_world2d.raycast.GeometryBuilder.GRID_MIN` raised).
+
+The R1- and Pioneer-class bodies are built here with the shipped bodies' sensor layouts (as
+:func:`ethogram_world2d.bench.pioneer_class_body` does), so world2d's benchmark needs no
+body plugin. ``--png PATH`` draws the curve (needs matplotlib, the ``[bench]`` extra).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["r1_class_body", "swarm_world", "scale_row", "scaling_table", "main", "COUNTS"]
+
+#: robot counts of the curve
+COUNTS = (1, 10, 100, 1000, 10000)
+#: the target at 10,000 R1s, times real time (issue: swarm scale, one core)
+REAL_TIME_TARGET = 2.0
+#: robot-steps/s at the largest count over the same at 100 (within 2x)
+FLAT_TARGET = 0.5
+
+
+def r1_class_body():
+    """An R1-class body: 27 x 20 cm, three front IR detectors, front contact, floor sensor
+    (``ethogram_r1.R1Body``'s layout)."""
+    from ethogram_world2d import ContactSensor, DriveBody, FloorSensor, InfraredSensor
+
+    class R1Class(DriveBody):
+        name = "bench_r1"
+
+        def make_sensors(self):
+            mounts = ((0.15, 0.08, math.radians(35.0)), (0.15, 0.0, 0.0),
+                      (0.15, -0.08, math.radians(-35.0)))
+            return {"ir": InfraredSensor(mounts=mounts, d_min=0.02, d_max=0.2, noise_rel=0.1,
+                                         noise_abs=5.0),
+                    "contact": ContactSensor(bearing=0.0, arc=math.radians(120.0)),
+                    "floor": FloorSensor(mount=(0.14, 0.0), noise_sd=0.15)}
+
+    return R1Class(radius=math.hypot(0.15, 0.1), wheel_base=0.18, max_wheel_speed=0.25,
+                   mass=2.5, wheel_noise=0.05,
+                   footprint=((-0.12, -0.1), (0.15, -0.1), (0.15, 0.1), (-0.12, 0.1)))
+
+
+def swarm_world(body_factory, n: int, seed: int = 0, substeps: int = 2):
+    """A reset world of ``n`` robots in an open square of one robot per square metre."""
+    from ethogram_world2d import Arena, World
+
+    side = float(max(2, math.ceil(math.sqrt(n))))
+    arena = Arena.from_dict({"arena": {"name": f"open-{side:g}", "width": side,
+                                       "height": side}})
+    bodies = [body_factory() for _ in range(n)]
+    world = World(arena, control_period=0.1, substeps=substeps)
+    poses = arena.free_poses([b.radius for b in bodies], seed=seed)
+    for i, (body, pose) in enumerate(zip(bodies, poses, strict=True)):
+        world.add_robot(f"robot_{i}", body, pose)
+    world.reset(seed)
+    return world
+
+
+def scale_row(body_factory, n: int, budget: float = 1.0, top: float = 0.25) -> dict[str, float]:
+    """Steps/s of ``step`` + ``observe_arrays`` at ``n`` robots (the fastest of three runs
+    sharing ``budget`` seconds, at least one step each)."""
+    world = swarm_world(body_factory, n)
+    rng = np.random.default_rng(1)
+
+    def once():
+        world.step(rng.uniform(-0.5 * top, top, (n, 2)))
+        world.observe_arrays()
+
+    once()
+    start = time.perf_counter()
+    once()
+    per = max(1, int(budget / 3 / max(time.perf_counter() - start, 1e-7)))
+    best = math.inf
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(per):
+            once()
+        best = min(best, (time.perf_counter() - t0) / per)
+    return {"robots": float(n), "steps_per_s": 1.0 / best, "robot_steps_per_s": n / best,
+            "real_time": 0.1 / best}
+
+
+def sensing_ratio(n: int = 1000, budget: float = 1.0) -> tuple[float, float]:
+    """Seconds per sensing call at ``n`` R1s with the grid and with the all-shapes kernel."""
+    from ethogram_world2d.raycast import GeometryBuilder
+
+    times = []
+    saved = GeometryBuilder.GRID_MIN
+    try:
+        for grid_min in (saved, 10**12):
+            GeometryBuilder.GRID_MIN = grid_min
+            world = swarm_world(r1_class_body, n)
+            world.observe_arrays()
+            reps = 0
+            t0 = time.perf_counter()
+            best = math.inf
+            while reps < 3 or time.perf_counter() - t0 < budget / 2:
+                t1 = time.perf_counter()
+                world.observe_arrays()
+                best = min(best, time.perf_counter() - t1)
+                reps += 1
+            times.append(best)
+    finally:
+        GeometryBuilder.GRID_MIN = saved
+    return times[0], times[1]
+
+
+def scaling_table(counts: Sequence[int] = COUNTS, pioneer_max: int = 1000, budget: float = 1.0
+                  ) -> dict[str, list[dict[str, float]]]:
+    """The curve's rows for R1- and Pioneer-class bodies."""
+    from ethogram_world2d.bench import pioneer_class_body
+
+    rows = {"R1": [scale_row(r1_class_body, n, budget) for n in counts]}
+    rows["Pioneer"] = [scale_row(pioneer_class_body, n, budget, top=0.6) for n in counts
+                       if n <= pioneer_max]
+    return rows
+
+
+def draw(rows: dict[str, list[dict[str, float]]], path: Path) -> Path:
+    """The curve as a PNG: robot-steps/s and times real time against robots, log-log."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.6))
+    for body, data in rows.items():
+        n = [r["robots"] for r in data]
+        left.plot(n, [r["robot_steps_per_s"] for r in data], "o-", label=body)
+        right.plot(n, [r["real_time"] for r in data], "o-", label=body)
+    right.axhline(1.0, color="grey", lw=0.8, ls="--")
+    for ax, title in ((left, "robot-steps / s"), (right, "x real time (0.1 s period)")):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("robots (one per m²)")
+        ax.set_title(title)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def report(rows: dict[str, list[dict[str, float]]], grid_s: float, all_s: float,
+           grid_n: int = 1000) -> bool:
+    """Print the table and the two ratio lines; whether the targets are met."""
+    print("swarm scaling (open square, one robot per m², step + observe_arrays, 2 sub-steps):")
+    print("| body | robots | steps/s | robot-steps/s | x real time |")
+    print("|---|---|---|---|---|")
+    for body, data in rows.items():
+        for r in data:
+            print(f"| {body} | {r['robots']:,.0f} | {r['steps_per_s']:,.1f} | "
+                  f"{r['robot_steps_per_s']:,.0f} | {r['real_time']:,.1f} |")
+    r1 = {int(r["robots"]): r for r in rows["R1"]}
+    ok = True
+    if 100 in r1 and max(r1) > 100:
+        big = max(r1)
+        flat = r1[big]["robot_steps_per_s"] / r1[100]["robot_steps_per_s"]
+        fast = r1[big]["real_time"]
+        ok = flat >= FLAT_TARGET and (big < 10000 or fast >= REAL_TIME_TARGET)
+        print(f"flat per robot: R1 robot-steps/s at {big:,} robots {r1[big]['robot_steps_per_s']:,.0f}"
+              f"; baseline the same at 100 robots {r1[100]['robot_steps_per_s']:,.0f}; ratio "
+              f"{flat:.2f}; target >= {FLAT_TARGET:g} (within 2x); {fast:.1f}x real time at "
+              f"{big:,} (target at 10,000: >= {REAL_TIME_TARGET:g}x, one core)")
+    ratio = all_s / grid_s
+    print(f"broad phase ({grid_n:,} R1s, one sensing call): grid {grid_s * 1e3:.2f} ms; "
+          f"baseline all-shapes kernel {all_s * 1e3:.2f} ms; ratio {ratio:.1f}x")
+    return ok
+
+
+def run(counts: Sequence[int] = COUNTS, pioneer_max: int = 1000, budget: float = 1.0,
+        png: Path | None = None) -> bool:
+    """The table, the ratio lines and (with ``png``) the curve; whether the targets are met."""
+    rows = scaling_table(counts, pioneer_max, budget)
+    grid_n = min(1000, max(counts))
+    grid_s, all_s = sensing_ratio(grid_n, budget)
+    ok = report(rows, grid_s, all_s, grid_n)
+    if png is not None:
+        try:
+            print(f"scaling curve: {draw(rows, png)}")
+        except ImportError:
+            print("scaling curve: not drawn (matplotlib is missing: pip install "
+                  "'ethogram-world2d[bench]')")
+    return ok
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m ethogram_world2d.scaling",
+                                     description=__doc__.split("\n\n")[0])
+    parser.add_argument("--max", type=int, default=10000, help="largest robot count")
+    parser.add_argument("--pioneer-max", type=int, default=1000,
+                        help="largest Pioneer count (default 1000)")
+    parser.add_argument("--budget", type=float, default=1.0, help="seconds of timing per row")
+    parser.add_argument("--png", type=Path, default=Path("runs/bench/world2d-scaling.png"),
+                        help="where to draw the curve (default runs/bench/world2d-scaling.png)")
+    args = parser.parse_args(argv)
+    counts = [n for n in COUNTS if n <= args.max]
+    return 0 if run(counts, args.pioneer_max, args.budget, args.png) else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
