@@ -259,9 +259,13 @@ class ForagingEnv(ParallelEnv):
         if self._random_start:
             fixed = {a: p for a, p in self._starts.items()
                      if self.possible_agents.index(a) not in self._random_start}
-            for i in self._random_start:
-                poses[self.possible_agents[i]] = self._free_pose(placed=fixed | poses,
-                                                                 live=False)
+            # all at once, never overlapping, as many as fit (ethogram_world2d.placement)
+            moved = self._block_starts if self._moved_starts else []  # else arena.blocks
+            avoid = [(p.x, p.y, _BLOCK_FREE) for p in [*fixed.values(), *moved]]
+            found = self.arena.free_poses([_extent(self._bodies[i]) for i in self._random_start],
+                                          rng=self._rng, clearance=0.1, avoid=avoid,
+                                          avoid_regions=("home",))
+            poses.update(zip([self.possible_agents[i] for i in self._random_start], found))
         given = (options or {}).get("poses", {})
         unknown = set(given) - set(self.possible_agents)
         if unknown:

@@ -80,6 +80,9 @@ def free_poses(arena: Arena, radii: Sequence[float], *, rng: np.random.Generator
                avoid_regions: Iterable[str] = ()) -> list[Pose]:
     """Free start poses, one per radius, that overlap nothing and each other.
 
+    Robots of different radii are placed by size, largest first, each size on its own
+    lattice around the robots placed before it (so that small robots fill the gaps).
+
     Args:
         arena: where.
         radii: each robot's radius (its farthest point from its centre), metres.
@@ -99,17 +102,29 @@ def free_poses(arena: Arena, radii: Sequence[float], *, rng: np.random.Generator
         raise ValueError(f"radii: every radius must be positive, got {radii}")
     if not clearance >= 0:
         raise ValueError(f"clearance: must not be negative, got {clearance!r}")
-    n = len(radii)
+    rng = rng if rng is not None else np.random.default_rng(0 if seed is None else seed)
+    avoid = list(avoid)
+    out: list[Pose | None] = [None] * len(radii)
+    for size in sorted(set(radii), reverse=True):
+        mine = [i for i, r in enumerate(radii) if r == size]
+        found = _same_size(arena, size, len(mine), rng, clearance, avoid, avoid_regions)
+        for i, pose in zip(mine, found, strict=True):
+            out[i] = pose
+            avoid.append((pose.x, pose.y, size))
+    return out  # type: ignore[return-value]
+
+
+def _same_size(arena: Arena, big: float, n: int, rng: np.random.Generator, clearance: float,
+               avoid: list[tuple[float, float, float]], avoid_regions: Iterable[str]
+               ) -> list[Pose]:
+    """:func:`free_poses` for ``n`` robots of radius ``big``."""
     if n == 0:
         return []
-    rng = rng if rng is not None else np.random.default_rng(0 if seed is None else seed)
-    big = max(radii)
     need = 2.0 * big + clearance  # the least distance between two centres
     edge = big + clearance
     box = (edge, edge, arena.width - edge, arena.height - edge)
     loose = math.sqrt(max(box[2] - box[0], 0.0) * max(box[3] - box[1], 0.0)
                       * 2.0 / math.sqrt(3.0) / n)
-    avoid = list(avoid)
     keep_out = [r.shape for r in arena.regions
                 if r.kind in set(avoid_regions) or r.name in set(avoid_regions)]
     found = 0
@@ -135,7 +150,7 @@ def free_poses(arena: Arena, radii: Sequence[float], *, rng: np.random.Generator
             return [Pose(float(x[k]), float(y[k]), float(t)) for k, t in zip(pick, headings)]
     raise PlacementError(
         f"arena {arena.name!r} ({arena.width:g} m x {arena.height:g} m): room for {found} "
-        f"robots of radius {big:g} m with {clearance:g} m clearance, not {n} (obstacles, "
+        f"robots of radius {big:.3g} m with {clearance:g} m clearance, not {n} (obstacles, "
         f"blocks{', kept-out regions' if keep_out else ''}"
         f"{' and the discs to avoid' if avoid else ''} take the rest); use a larger arena, "
         f"fewer robots or a smaller clearance")

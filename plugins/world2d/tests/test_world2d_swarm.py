@@ -24,7 +24,7 @@ def test_free_poses_overlap_nothing_and_are_reproducible():
                       blocks=[{"name": "b", "x": 2.0, "y": 2.0}],
                       regions=[{"name": "home", "kind": "home", "shape": "circle", "x": 6.5,
                                 "y": 6.5, "radius": 1.0}])
-    radii = [0.1, 0.25] * 60
+    radii = [0.1, 0.25] * 60  # the small ones fill the gaps between the large ones
     poses = free_poses(arena, radii, seed=3, clearance=0.05, avoid=[(1.0, 1.0, 0.5)],
                        avoid_regions=("home",))
     assert poses == arena.free_poses(radii, seed=3, clearance=0.05, avoid=[(1.0, 1.0, 0.5)],
@@ -33,12 +33,12 @@ def test_free_poses_overlap_nothing_and_are_reproducible():
     xy = np.array([(p.x, p.y) for p in poses])
     for i, (p, r) in enumerate(zip(poses, radii, strict=True)):
         assert r + 0.05 <= p.x <= 8.0 - r - 0.05 and r + 0.05 <= p.y <= 8.0 - r - 0.05
-        gaps = np.hypot(*(xy - xy[i]).T)
+        gaps = np.hypot(*(xy - xy[i]).T) - np.array(radii) - r
         gaps[i] = np.inf
-        assert (gaps >= 0.25 + r + 0.05 - 1e-9).all()  # the largest radius: conservative
+        assert (gaps >= 0.05 - 1e-9).all()
         for shape in [o.shape for o in arena.obstacles] + [b.shape for b in arena.blocks]:
-            assert shape_distance(shape, np.array(p.x), np.array(p.y)) >= 0.25 + 0.05 - 1e-9
-        assert math.hypot(p.x - 1.0, p.y - 1.0) >= 0.5 + 0.3 - 1e-9
+            assert shape_distance(shape, np.array(p.x), np.array(p.y)) >= r + 0.05 - 1e-9
+        assert math.hypot(p.x - 1.0, p.y - 1.0) >= 0.5 + r + 0.05 - 1e-9
         assert not arena.region("home").shape.contains(p.x, p.y)
         assert -math.pi <= p.theta <= math.pi
 
