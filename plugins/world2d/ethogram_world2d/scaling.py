@@ -207,8 +207,9 @@ def run(counts: Sequence[int] = COUNTS, pioneer_max: int = 1000, budget: float =
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m ethogram_world2d.scaling",
-                                     description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(
+        allow_abbrev=False, prog="python -m ethogram_world2d.scaling",
+        description=__doc__.split("\n\n")[0])
     parser.add_argument("--max", type=int, default=10000, help="largest robot count")
     parser.add_argument("--pioneer-max", type=int, default=1000,
                         help="largest Pioneer count (default 1000)")

@@ -147,8 +147,9 @@ def member_toml(name: str) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Print a member of the family as TOML (a shipped one by ``--name``)."""
-    parser = argparse.ArgumentParser(prog="python -m ethogram_world2d.swarm",
-                                     description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(
+        allow_abbrev=False, prog="python -m ethogram_world2d.swarm",
+        description=__doc__.split("\n\n")[0])
     parser.add_argument("--name", help=f"a shipped member ({', '.join(MEMBERS)}) or the name "
                                        "of a new one")
     parser.add_argument("--side", type=float, help="side of the square, metres")
