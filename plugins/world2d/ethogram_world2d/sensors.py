@@ -65,6 +65,8 @@ class WorldSensor(Sensor):
     name: ClassVar[str]
     #: ``"rays"`` or ``"camera"`` when the world computes it in the batched kernel
     batch: ClassVar[str | None] = None
+    #: whether the world integrates a dead-reckoned pose for it (:class:`OdometrySensor`)
+    dead_reckoning: ClassVar[bool] = False
 
     def reset(self, rng: np.random.Generator) -> None:
         """Draw the noise key used when this sensor is read outside a world that mounts it."""
@@ -78,7 +80,7 @@ class WorldSensor(Sensor):
     @classmethod
     def conformance_robot(cls) -> RobotHandle:
         """A robot in a small arena that mounts a default instance of this sensor."""
-        from ethogram_world2d.testing import probe_robot
+        from ethogram_world2d.probe import probe_robot
 
         return probe_robot(cls)
 
@@ -458,6 +460,9 @@ class OdometrySensor(WorldSensor):
     """
 
     name: ClassVar[str] = "odometry"
+    #: the world integrates this sensor's estimate every period (``World`` tests this flag
+    #: rather than the class, so that the world imports no sensor module)
+    dead_reckoning: ClassVar[bool] = True
 
     distance_noise: float = 0.02
     rotation_noise: float = 0.02

@@ -53,7 +53,6 @@ from ethogram import Body, Command, Pose
 from ethogram_world2d import noise
 from ethogram_world2d.arena import Arena, Shape
 from ethogram_world2d.body import DriveParams, drive_params
-from ethogram_world2d.sensors import OdometrySensor
 
 __all__ = ["World", "RobotHandle", "GRAVITY", "ROBOT", "BLOCK", "STATIC"]
 
@@ -416,7 +415,8 @@ class World:
                 s.reset(np.random.default_rng(noise.derive_key(self.seed, i, "reset")))
             start = self._starts[i]
             r.odometry = {id(s): [start.x, start.y, start.theta]
-                          for s in r.body.sensors().values() if isinstance(s, OdometrySensor)}
+                          for s in r.body.sensors().values()
+                          if getattr(s, "dead_reckoning", False)}
         self._odometers = [(i, r) for i, r in enumerate(self._robots) if r.odometry]
         self._plan()
         return self.observe()

@@ -79,3 +79,20 @@ def test_scaling_smoke(tmp_path, capsys):
         ["| R1", "1"], ["| R1", "10"], ["| R1", "100"], ["| Pioneer", "1"], ["| Pioneer", "10"]]
     assert out[-2].startswith("broad phase (100 R1s, one sensing call)") and "ratio" in out[-2]
     assert (tmp_path / "curve.png").stat().st_size > 1000
+
+
+def test_production_modules_import_no_test_helper_and_the_world_no_sensor_module():
+    import ast
+    from pathlib import Path
+
+    import ethogram_world2d
+
+    package = Path(ethogram_world2d.__file__).parent
+    for path in sorted(package.glob("*.py")):
+        if path.name == "testing.py":
+            continue
+        imported = {node.module for node in ast.walk(ast.parse(path.read_text()))
+                    if isinstance(node, ast.ImportFrom) and node.module}
+        assert not {"ethogram.testing", "ethogram_world2d.testing"} & imported, path.name
+        if path.name == "world.py":
+            assert "ethogram_world2d.sensors" not in imported
