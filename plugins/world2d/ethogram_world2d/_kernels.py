@@ -334,6 +334,10 @@ def cast(pose, trig, ray_robot, ray_local, ray_range, poly_body, poly_start, edg
         out_hit[k] = hit
 
 
+# The all-shapes cast_beams and camera below keep their loops written out rather than calling
+# the helpers above (which the broad phase shares): called through them, the 10-robot
+# Pioneer sensing call measured 2x slower (beams 55 -> 114 us, camera 7 -> 18 us, min of
+# 3,000 calls), and the papers' scale must not get slower.
 @numba.njit(cache=True, error_model="numpy")
 def cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,
                poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc, box,
@@ -350,17 +354,51 @@ def cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, 
     """
     n_poly = poly_body.shape[0]
     n_circ = circ_body.shape[0]
-    cand_p, near, cand_c = _buffers(n_poly, n_circ)
+    cand_p = np.empty(n_poly, dtype=np.int64)
+    near = np.empty(n_poly)
+    cand_c = np.empty(n_circ, dtype=np.int64)
     for i in range(rd_first.shape[0]):
         k0 = rd_first[i]
         if rd_count[i] == 0:
             continue
-        r, c, s, ox, oy, dx, dy, reach, tan_h, sec_h, cos_h, sin_h, inside = _beam_setup(
-            i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone, box)
+        r = ray_robot[k0]
+        c = trig[r, 0]
+        s = trig[r, 1]
+        ox = pose[r, 0] + c * ray_local[k0, 0] - s * ray_local[k0, 1]
+        oy = pose[r, 1] + s * ray_local[k0, 0] + c * ray_local[k0, 1]
+        dx = c * rd_cone[i, 0] - s * rd_cone[i, 1]
+        dy = s * rd_cone[i, 0] + c * rd_cone[i, 1]
+        tan_h = rd_cone[i, 2]
+        sec_h = rd_cone[i, 3]
+        cos_h = 1.0 / sec_h
+        sin_h = tan_h * cos_h
+        reach = 0.0
+        for k in range(k0, k0 + rd_count[i]):
+            if ray_range[k] > reach:
+                reach = ray_range[k]
+        # from inside the walled arena, first_hit meets the enclosing walls through its box
+        # test and skips their polygons: leave them out here
+        inside = box[2] > 0.0 and 0.0 < ox < box[0] and 0.0 < oy < box[1]
         n_p = 0
         for p in range(n_poly):
-            n_p = _beam_polygon(p, r, inside, ox, oy, dx, dy, reach, tan_h, sec_h, cos_h, sin_h,
-                                poly_body, pbound, cand_p, near, n_p)
+            owner = poly_body[p]
+            if owner == r or (owner == -3 and inside):
+                continue
+            vx = pbound[p, 0] - ox
+            vy = pbound[p, 1] - oy
+            if owner == -3 or _in_cone(vx, vy, pbound[p, 2], dx, dy, reach, tan_h, sec_h,
+                                       cos_h, sin_h):
+                # nearest first (insertion sort on the near side of the bounding circle),
+                # so that the nearest hit is found early and cuts the rest short
+                key = vx * dx + vy * dy - pbound[p, 2]
+                j = n_p
+                while j > 0 and near[j - 1] > key:
+                    near[j] = near[j - 1]
+                    cand_p[j] = cand_p[j - 1]
+                    j -= 1
+                near[j] = key
+                cand_p[j] = p
+                n_p += 1
         n_c = 0
         for q in range(n_circ):
             if circ_body[q] == r:
@@ -369,9 +407,17 @@ def cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, 
                         tan_h, sec_h, cos_h, sin_h):
                 cand_c[n_c] = q
                 n_c += 1
-        _beam_cast(i, r, c, s, ox, oy, ray_local, ray_range, rd_first, rd_count, cand_p, n_p,
-                   cand_c, n_c, poly_body, poly_start, edges, pbound, circ_body, circ_local,
-                   wcirc, box, out_dist, out_hit)
+        for k in range(k0, k0 + rd_count[i]):
+            lc = ray_local[k, 3]
+            ls = ray_local[k, 4]
+            length = ray_range[k]
+            ex = ox + length * (c * lc - s * ls)
+            ey = oy + length * (s * lc + c * ls)
+            alpha, hit = first_hit(ox, oy, ex, ey, r, r, cand_p, n_p, cand_c, n_c, poly_body,
+                                   poly_start, edges, pbound, circ_body, circ_local, wcirc,
+                                   box)
+            out_dist[k] = alpha * length
+            out_hit[k] = hit
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -574,25 +620,63 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
     """Colour-blob camera: per camera and class, the nearest visible, unmissed target.
 
     ``out[cam_off[k] + row] = (seen, bearing, distance, angular width)``. The prepared arrays
-    must be current (call after :func:`prepare`). Every target is a candidate and every shape
-    may block a line of sight (:func:`ethogram_world2d._broadphase.camera` looks only near).
+    must be current (call after :func:`prepare`).
     """
     all_p = np.arange(poly_body.shape[0])
     all_c = np.arange(circ_body.shape[0])
     for k in range(cam_robot.shape[0]):
-        r, cx, cy, ch, half = camera_mount(k, pose, trig, cam_robot, cam_mount, cam_fov,
-                                           cam_off, out)
+        r = cam_robot[k]
+        c = trig[r, 0]
+        s = trig[r, 1]
+        cx = pose[r, 0] + c * cam_mount[k, 0] - s * cam_mount[k, 1]
+        cy = pose[r, 1] + s * cam_mount[k, 0] + c * cam_mount[k, 1]
+        ch = pose[r, 2] + cam_mount[k, 2]
+        half = cam_fov[k] * 0.5
+        for row in range(cam_off[k], cam_off[k + 1]):
+            out[row, 0] = 0.0
+            out[row, 1] = 0.0
+            out[row, 2] = 0.0
+            out[row, 3] = 0.0
         for j in range(tgt_body.shape[0]):
-            row, tx, ty, dist, bearing = camera_aim(k, j, r, cx, cy, ch, half, pose, cam_range,
-                                                    cam_row, tgt_body, tgt_xy, tgt_r, tgt_cls)
+            b = tgt_body[j]
+            if b == r:
+                continue
+            row = cam_row[k, tgt_cls[j]]
             if row < 0:
                 continue
-            alpha, _hit = first_hit(cx, cy, tx, ty, r, tgt_body[j], all_p, all_p.shape[0],
-                                    all_c, all_c.shape[0], poly_body, poly_start, edges, pbound,
+            if b >= 0:
+                tx = pose[b, 0]
+                ty = pose[b, 1]
+            else:
+                tx = tgt_xy[j, 0]
+                ty = tgt_xy[j, 1]
+            dx = tx - cx
+            dy = ty - cy
+            dist = math.sqrt(dx * dx + dy * dy)
+            if dist > cam_range[k] or dist <= tgt_r[j]:
+                continue
+            bearing = _wrap(math.atan2(dy, dx) - ch)
+            if bearing < -half or bearing > half:
+                continue
+            alpha, _hit = first_hit(cx, cy, tx, ty, r, b, all_p, all_p.shape[0], all_c,
+                                    all_c.shape[0], poly_body, poly_start, edges, pbound,
                                     circ_body, circ_local, wcirc, box)
-            camera_record(k, j, row, dist, bearing, alpha, cam_key, cam_miss, cam_off, tgt_r,
-                          tgt_cls, step, out)
-        camera_noise(k, cam_noise, cam_dnoise, cam_key, cam_off, step, out)
+            if alpha * dist < dist - tgt_r[j] - 1e-9:
+                continue
+            if uniform(cam_key[k], step, j) < cam_miss[k, tgt_cls[j]]:
+                continue
+            slot = cam_off[k] + row
+            if out[slot, 0] == 0.0 or dist < out[slot, 2]:
+                out[slot, 0] = 1.0
+                out[slot, 1] = bearing
+                out[slot, 2] = dist
+                out[slot, 3] = 2.0 * math.asin(min(1.0, tgt_r[j] / dist))
+        for slot in range(cam_off[k], cam_off[k + 1]):
+            if out[slot, 0] != 0.0:
+                row = slot - cam_off[k]
+                out[slot, 1] = _wrap(out[slot, 1] + cam_noise[k] * normal(cam_key[k], step, row))
+                out[slot, 2] *= 1.0 + cam_dnoise[k] * normal(cam_key[k], step,
+                                                             _CAM_DIST_BASE + row)
 
 
 @numba.njit(cache=True, error_model="numpy")

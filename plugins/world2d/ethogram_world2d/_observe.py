@@ -4,6 +4,9 @@ Why a module of its own: this is the one entry point :class:`ethogram_world2d.ra
 calls, and it sits above both the narrow phase (:mod:`._kernels`) and the broad phase
 (:mod:`._broadphase`), choosing the all-shapes path for a few shapes and the grid for many
 (the grid's ``on`` flag, set per reset by :class:`ethogram_world2d.raycast.GeometryBuilder`).
+
+numba's cache (``cache=True``) checks only this file: after editing :mod:`._kernels` or
+:mod:`._broadphase`, delete ``__pycache__/_observe*.nb*`` or the old code keeps running here.
 """
 
 from __future__ import annotations
