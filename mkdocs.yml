@@ -8,6 +8,7 @@ validation:
   omitted_files: warn
   absolute_links: warn
   unrecognized_links: warn
+  anchors: warn           # a link to a missing #section fails the strict build too
 nav:
   - Home: index.md
   - Tutorial — write a behavior plugin: tutorial.md
@@ -21,6 +22,7 @@ nav:
   - Scenes:
       - Foraging (PettingZoo): scenes/foraging.md
       - Navigation (Gymnasium): scenes/navigation.md
+  - Training with RL libraries: rl.md
   - Learners:
       - Behavior history (Michaud & Mataric): learners/behavior-history.md
       - Perceptive graph (Davesne & Barret): learners/perceptive-graph.md
@@ -40,5 +42,6 @@ nav:
       - "Reinforcement: social learning": reproductions/reinforcement/social.md
       - "Reinforcement: planning with statistics": reproductions/reinforcement/planning.md
   - Reference:
+      - Component contracts: contracts.md
       - Hook reference: hooks.md
       - Testing your plugin: testing.md

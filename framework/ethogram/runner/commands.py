@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import sys
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -67,13 +68,26 @@ def _default_out(kind: str, name: str) -> Path:
 
 
 def _load(args: argparse.Namespace, pm: PluginManager):
-    from ethogram.spec import ExperimentSpec
+    """The experiment spec named by ``args.spec`` (a file or a registered experiment name);
+    ``args.spec`` becomes its path, which sweep and compare workers load again."""
+    from ethogram.errors import SpecError
+    from ethogram.spec import ExperimentSpec, is_robot_spec, load_toml, spec_path
 
     if isinstance(args.seeds, str):
         args.seeds = parse_seed_arg(args.seeds)
-    if not str(args.spec).endswith(".toml") and not Path(args.spec).is_file():
-        raise UserError(f"{args.spec}: no such spec file; give an experiment spec (TOML)")
-    return ExperimentSpec.from_toml(args.spec, pm)
+    name = getattr(args, "command", None) or "run"
+    takes = (f"this is a robot spec; 'ethogram {name}' takes an experiment spec",
+             "write one with [experiment], [scene] and [robots.<group>] spec = <this robot> "
+             "(see docs/specs.md), or run a registered experiment by name")
+    ref = str(args.spec)
+    if not Path(ref).is_file() and ref not in pm.experiments and ref in pm.robots:
+        raise SpecError(ref, "", *takes)
+    path = spec_path(ref, pm, kinds=("experiment",))
+    data = load_toml(path)
+    if is_robot_spec(data):
+        raise SpecError(path, "", *takes)
+    args.spec = str(path)
+    return ExperimentSpec.from_dict(data, pm, file=path)
 
 
 def _sets(args: argparse.Namespace) -> list[tuple[str, list[Any]]]:
@@ -92,7 +106,8 @@ def _summary_columns(rows: Sequence[dict[str, Any]], first: Sequence[str]) -> li
 
 
 def _common(p: argparse.ArgumentParser, *, resume: bool = False) -> None:
-    p.add_argument("spec", metavar="SPEC.toml", help="experiment spec")
+    p.add_argument("spec", metavar="SPEC",
+                   help="experiment spec: a TOML file, or the name of a registered experiment")
     p.add_argument("--seeds", metavar="SEEDS",
                    help="seeds instead of the spec's: 0:10, 0,1,2 or 7")
     p.add_argument("--trials", type=int, metavar="N", help="trials per seed instead of the spec's")
@@ -103,6 +118,12 @@ def _common(p: argparse.ArgumentParser, *, resume: bool = False) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--list-paths", action="store_true",
                    help="print the paths --set accepts for this spec and exit")
+
+
+def _print_notes(name: str, runner: Any) -> None:
+    """Say on stderr what the spec asks for that a run cut short by ``--trials`` skips."""
+    for note in runner.notes():
+        print(f"note: {name}: {note}", file=sys.stderr)
 
 
 def _list_paths(spec, pm) -> int:
@@ -154,6 +175,7 @@ def _run(args: argparse.Namespace) -> int:
     out = args.out or _default_out("", spec.name)
     runner = Runner(spec, pm, out, seeds=args.seeds, trials=_positive("--trials", args.trials),
                     overrides=overrides, log=args.log)
+    _print_notes(spec.name, runner)
     with Progress(spec.name, enabled=False if args.quiet else None) as progress:
         runner.progress = progress
         result = runner.run(resume=args.resume)
@@ -226,8 +248,10 @@ def _sweep(args: argparse.Namespace) -> int:
     cells = grid(sets)
     seeds = args.seeds or list(spec.seeds)
     out = args.out or _default_out("sweep-", spec.name)
-    for cell in cells:  # every cell is checked before anything runs
-        Runner(apply_overrides(spec, cell, pm), pm, out, seeds=seeds, trials=args.trials)
+    for i, cell in enumerate(cells):  # every cell is checked before anything runs
+        runner = Runner(apply_overrides(spec, cell, pm), pm, out, seeds=seeds, trials=args.trials)
+        if i == 0:
+            _print_notes(spec.name, runner)
     jobs = make_jobs(args.spec, cells, seeds, out, _positive("--trials", args.trials))
     by = [p for p, _v in sets]
     _write_sweep_info(out, spec.name, str(args.spec), by, jobs)
@@ -311,17 +335,30 @@ def _compare_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--metric", default="reward", metavar="NAME",
                    help="the metric ranked by (default reward; e.g. events.delivered)")
     p.add_argument("--minimize", action="store_true", help="lower --metric is better")
+    p.add_argument("--last", type=float, default=None, metavar="FRACTION",
+                   help="score each run by the mean over this share of its last trials "
+                        "(default 0.1; 1 = every trial)")
 
 
 @command("compare", "run every installed learner (and no learning) on the same seeds, ranked",
          _compare_args)
 def _compare(args: argparse.Namespace) -> int:
-    from ethogram.runner.compare import candidates, compare_jobs, find_point
+    from ethogram.runner.compare import (
+        candidates,
+        compare_jobs,
+        describe_settings,
+        find_point,
+        significance,
+    )
     from ethogram.runner.overrides import apply_overrides
     from ethogram.runner.plot import plot_sweep
     from ethogram.runner.progress import Progress
-    from ethogram.runner.sweep import format_table, gather, summarise, write_csv
+    from ethogram.runner.sweep import LAST_FRACTION, format_table, gather, summarise, write_csv
 
+    last = LAST_FRACTION if args.last is None else args.last
+    if not 0.0 < last <= 1.0:
+        raise UserError(f"--last {args.last}: expected a share of the trials in (0, 1], e.g. "
+                        f"0.1 for the last tenth or 1 for every trial")
     pm = plugin_manager()
     spec = _load(args, pm)
     if args.list_paths:
@@ -330,7 +367,7 @@ def _compare(args: argparse.Namespace) -> int:
     spec = apply_overrides(spec, overrides, pm)
     group, point = find_point(spec, args.point)
     only = [s.strip() for s in args.learners.split(",")] if args.learners else None
-    learners, rejected = candidates(spec, pm, group, point, only)
+    learners, rejected, used = candidates(spec, pm, group, point, only)
     if not learners:
         raise UserError("no learner can serve decision point "
                         f"{group}.{point}: " + "; ".join(f"{k}: {v}" for k, v in rejected.items()))
@@ -340,12 +377,22 @@ def _compare(args: argparse.Namespace) -> int:
                         f"{', '.join(sorted(fixed))} and events.<name> for each scene event")
     seeds = args.seeds or list(spec.seeds)
     out = args.out or _default_out("compare-", spec.name)
+    from ethogram.runner.experiment import Runner
+
+    _print_notes(spec.name, Runner(spec, pm, out, seeds=seeds,
+                                   trials=_positive("--trials", args.trials)))
     jobs = compare_jobs(args.spec, spec, learners, group, point, seeds, out,
-                        _positive("--trials", args.trials), overrides)
+                        _positive("--trials", args.trials), overrides, used)
     _write_sweep_info(out, spec.name, str(args.spec), ["learner"], jobs)
     _execute(jobs, args, pm, spec.name)
     rows = gather(jobs)
-    summary = summarise(rows, ["learner"])
+    summary = summarise(rows, ["learner"], last)
+    if args.metric.startswith("events.") and not any(args.metric in s for s in summary):
+        # an event that never happened counts 0 (metrics lines only list those that did)
+        print(f"note: no run reported a {args.metric[len('events.'):]!r} event; every "
+              f"learner scores 0 on {args.metric}", file=sys.stderr)
+        for s in summary:
+            s[args.metric], s[f"{args.metric}.std"] = 0.0, 0.0
     if not any(args.metric in s for s in summary):
         names = sorted({k for s in summary for k in s if not k.endswith(".std")} - {"learner",
                                                                                    "runs"})
@@ -355,15 +402,25 @@ def _compare(args: argparse.Namespace) -> int:
     summary.sort(key=lambda s: (sign * s[args.metric], s["learner"]))
     for rank, s in enumerate(summary, 1):
         s["rank"] = rank
+    significance(summary, rows, args.metric, last)
     write_csv(out / "results.csv", rows, ["learner", "seed", "trial"])
     write_csv(out / "compare.csv", summary, ["rank", "learner", "runs"])
     columns = _summary_columns(summary, ["rank", "learner"])
     columns.remove(args.metric) if args.metric in columns else None
-    columns.insert(3, args.metric)
+    for extra in (f"{args.metric} 95% CI", "p vs none"):
+        columns.remove(extra) if extra in columns else None
+    columns[3:3] = [args.metric, f"{args.metric} 95% CI"] + (
+        ["p vs none"] if any("p vs none" in s for s in summary) else [])
+    window = "every trial" if last >= 1.0 else f"the last {last:g} of the trials"
     print(f"{spec.name}: decision point {group}.{point}, {len(learners)} learners x "
           f"{len(seeds)} seeds, ranked by {args.metric} "
-          f"({'lower' if args.minimize else 'higher'} is better, mean over the last trials):")
+          f"({'lower' if args.minimize else 'higher'} is better, mean over {window}; 95 % t "
+          f"interval over seeds; p: two-sided permutation test against no learning):")
     print(format_table(summary, columns))
+    apart = [str(s["learner"]) for s in summary if s.get("p vs none", 1.0) < 0.05]
+    print("differ from no learning at p < 0.05: " + (", ".join(apart) or "none"))
+    for line in describe_settings(used):
+        print(line)
     for name, why in sorted(rejected.items()):
         print(f"skipped {name}: cannot serve {group}.{point} ({why})")
     try:
