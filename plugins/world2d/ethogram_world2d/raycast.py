@@ -58,6 +58,8 @@ class Geometry:
     wcirc: np.ndarray
     trig: np.ndarray
     box: np.ndarray
+    #: the broad phase's grid ``(x0, y0, cell, nx, ny, on)`` (:mod:`._broadphase`)
+    grid: np.ndarray
 
 
 @attrs.define
@@ -95,7 +97,40 @@ class GeometryBuilder:
             wcirc=np.zeros((len(self.circles), 2)),
             trig=np.zeros((n_bodies, 2)),
             box=np.array([box[0], box[1], 1.0 if box[2] else 0.0]),
+            grid=np.array(self.grid(box[0], box[1])),
         )
+
+    def grid(self, width: float, height: float) -> tuple[float, ...]:
+        """The broad phase's grid over ``0..width x 0..height`` (:mod:`._broadphase`), off
+        below :attr:`GRID_MIN` shapes.
+
+        The cell is :attr:`GRID_CELL` times the median bounding radius of the moving shapes
+        (robots and blocks), so that a cell holds a shape or two at contact density, and is
+        widened when the grid would have more than :attr:`GRID_CELLS_PER_SHAPE` cells per
+        shape (a large, sparse arena).
+        """
+        n = len(self.polys) + len(self.circles)
+        if n < self.GRID_MIN or not (width > 0 and height > 0):
+            return (0.0, 0.0, 1.0, 1.0, 1.0, 0.0)
+        radii = [max(math.hypot(x, y) for x, y in verts) for owner, verts in self.polys
+                 if owner >= 0 and verts]
+        radii += [math.hypot(x, y) + r for owner, (x, y, r) in self.circles if owner >= 0]
+        radius = float(np.median(radii)) if radii else 0.1
+        cell = max(self.GRID_CELL * radius, 1e-3)
+        most = self.GRID_CELLS_PER_SHAPE * n
+        if width * height / (cell * cell) > most:
+            cell = math.sqrt(width * height / most)
+        nx = max(1, math.ceil(width / cell))
+        ny = max(1, math.ceil(height / cell))
+        return (0.0, 0.0, cell, float(nx), float(ny), 1.0)
+
+    #: shapes from which the sensors use the broad phase (below it, testing every shape is
+    #: cheaper than binning them: measured with ``python -m ethogram_world2d.bench --scale``)
+    GRID_MIN = 48
+    #: grid cell, in median bounding radii of the moving shapes
+    GRID_CELL = 3.0
+    #: the most cells per shape
+    GRID_CELLS_PER_SHAPE = 4
 
 
 def pack(holders: Sequence[Any], names: Sequence[str]) -> tuple[np.ndarray, np.ndarray,
@@ -105,7 +140,7 @@ def pack(holders: Sequence[Any], names: Sequence[str]) -> tuple[np.ndarray, np.n
     that every path keeps reading and writing the same memory.
 
     Returns ``(floats, ints, layout)`` with ``layout[k] = (start, stop, rows, columns)`` of
-    array ``names[k]`` in its buffer (:func:`._kernels.observe_packed` unpacks them).
+    array ``names[k]`` in its buffer (:func:`._observe.observe_packed` unpacks them).
     """
     f64, i64 = np.dtype(np.float64), np.dtype(np.int64)
     found = []
@@ -134,6 +169,13 @@ def pack(holders: Sequence[Any], names: Sequence[str]) -> tuple[np.ndarray, np.n
         view[...] = arr
         setattr(holder, name, view)
     return floats, ints, layout
+
+
+def _observe_kernel() -> Any:
+    """:mod:`._observe`, imported at the first use (importing numba takes a while)."""
+    from ethogram_world2d import _observe
+
+    return _observe
 
 
 # observation entry kinds
@@ -230,6 +272,8 @@ class SensorPlan:
     _readings: np.ndarray = attrs.field(init=False, default=None)
     _cams: np.ndarray = attrs.field(init=False, default=None)
     _contact: np.ndarray = attrs.field(init=False, default=None)
+    #: :meth:`arrays`' layout, made at its first call (:meth:`_column_plan`)
+    _columns: list[tuple[Any, ...]] | None = attrs.field(init=False, default=None)
 
     def __attrs_post_init__(self) -> None:
         self.rows = [
@@ -389,7 +433,7 @@ class SensorPlan:
             out_hit=np.zeros(len(ray_robot), dtype=np.int64),
             goals=goal_rows,
         )
-        plan._packed = pack((world._geometry, plan), world._k.PACKED)
+        plan._packed = pack((world._geometry, plan), _observe_kernel().PACKED)
         return plan
 
     def targets(self, world: World) -> list[tuple[int, float, float, float, str]]:
@@ -405,19 +449,22 @@ class SensorPlan:
             out.append((b, x, y, float(self.tgt_r[j]), self.classes[self.tgt_cls[j]]))
         return out
 
-    def observe(self, world: World) -> dict[str, dict[str, Any]]:
-        step = world.steps
+    def _compute(self, world: World) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Run the kernel and the goal bearings: the readings, cameras and contacts buffers."""
         fbuf, ibuf, layout = self._packed
         pose = world.pose_array
-        world._k.observe_packed(pose, world._contact_ints, world._touch_pt, fbuf, ibuf, layout,
-                                step)
+        _observe_kernel().observe_packed(pose, world._contact_ints, world._touch_pt, fbuf, ibuf,
+                                         layout, world.steps)
         readings = self._readings  # views of fbuf / ibuf, rebound by pack()
-        cams = self._cams
-        contact = self._contact
         for a, i, gx, gy in self.goals:  # GoalBearingSensor.read's arithmetic, in its order
             x, y, th = pose[i].tolist()
             readings[a] = models.wrap_angle(math.atan2(gy - y, gx - x) - th)
             readings[a + 1] = math.hypot(gx - x, gy - y)
+        return readings, self._cams, self._contact
+
+    def observe(self, world: World) -> dict[str, dict[str, Any]]:
+        step = world.steps
+        readings, cams, contact = self._compute(world)
         r32 = readings.astype(np.float32)
         c32 = cams.astype(np.float32) if cams.size else cams  # no camera: nothing to copy
         touching = contact.tolist()
@@ -440,6 +487,59 @@ class SensorPlan:
                     d[key] = sensor.read(handle)
             out[name] = d
         return out
+
+    def arrays(self, world: World) -> dict[str, np.ndarray]:
+        """Every reading as one ``float32`` array per sensor key, a row per robot
+        (:meth:`World.observe_arrays <ethogram_world2d.World.observe_arrays>`)."""
+        readings, cams, contact = self._compute(world)
+        if self._columns is None:
+            self._columns = self._column_plan()
+        # the three kernel buffers end to end, then a NaN for the robots without a reading
+        flat = np.concatenate((readings, cams.ravel(), contact, (np.nan,))).astype(np.float32)
+        out = {}
+        for key, index, others in self._columns:
+            arr = flat[index]
+            for row, kind, a, b, sensor, handle, nkey in others:
+                if kind == _RAW:
+                    value = sensor.respond([None if math.isinf(v) else float(v)
+                                            for v in readings[a:b]], nkey, world.steps)
+                else:
+                    value = sensor.read(handle)
+                values = np.asarray(value, dtype=np.float32).ravel()[:arr.shape[1]]
+                arr[row, :len(values)] = values
+            out[key] = arr
+        return out
+
+    def _column_plan(self) -> list[tuple[Any, np.ndarray, list[tuple[Any, ...]]]]:
+        """Per sensor key, in order of first appearance: the ``(robots, width)`` index of
+        each robot's batched reading into :meth:`arrays`' joined buffer (its last element,
+        NaN, where the robot has no such reading or reads it in Python), and the readings
+        computed in Python, ``(row, kind, start, stop, sensor, handle, noise key)``."""
+        n_readings = len(self._readings)
+        n_cams = self._cams.size
+        nan = n_readings + n_cams + len(self._contact)
+        cols: dict[Any, tuple[dict[int, list[int]], list[tuple[Any, ...]]]] = {}
+        for i, (_name, mine) in enumerate(self.entries):
+            for key, kind, a, b, sensor, handle, nkey in mine:
+                rows, others = cols.setdefault(key, ({}, []))
+                if kind in (_RAYS, _FLOOR, _GOAL):
+                    rows[i] = list(range(a, b))
+                elif kind == _CAMERA:
+                    rows[i] = list(range(n_readings + 4 * a, n_readings + 4 * b))
+                elif kind == _TOUCH:
+                    rows[i] = [n_readings + n_cams + a]
+                else:
+                    shape = getattr(sensor.space, "shape", None) or (1,)
+                    rows[i] = [nan] * max(1, int(np.prod(shape)))
+                    others.append((i, kind, a, b, sensor, handle, nkey))
+        plan = []
+        for key, (rows, others) in cols.items():
+            index = np.full((len(self.entries), max(len(v) for v in rows.values())), nan,
+                            dtype=np.int64)
+            for i, idx in rows.items():
+                index[i, :len(idx)] = idx
+            plan.append((key, index, others))
+        return plan
 
     def sweep(self, world: World) -> np.ndarray:
         """Distances along every ray (kernel path), in plan order."""
