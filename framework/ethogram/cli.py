@@ -95,7 +95,7 @@ def _load_command_modules() -> None:
     """Import the kernel modules that define further subcommands (if present)."""
     import importlib
 
-    for module in ("ethogram.runner.commands",):
+    for module in ("ethogram.runner.commands", "ethogram.runner.serve"):
         try:
             importlib.import_module(module)
         except ModuleNotFoundError as exc:

@@ -123,5 +123,34 @@ def ethogram_figures(run_dir: Path, out_dir: Path, metadata: Mapping[str, Any]) 
 
 
 @hookspec
+def ethogram_view_panels(run_dir: Path, metadata: Mapping[str, Any]
+                         ) -> list[dict[str, Any]] | None:
+    """Contribute panels to the page of ``ethogram view RUN_DIR``: what a learner learned.
+
+    Called once per page (and again whenever a page served with ``--serve`` sees new trials)
+    for every plugin; a plugin returns panels only for what it recognises in the run (e.g. its
+    learner's states in the checkpoints) and ``None`` otherwise. A panel is plain data that the
+    page renders; no plugin code runs in the browser. Every panel is a dict with ``"title"``
+    (str), an optional ``"note"`` (str, shown under the title) and a ``"kind"``:
+
+    * ``"tree"``: ``"versions": [{"label": str, "roots": [node, ...]}, ...]`` — one version per
+      checkpoint (the page offers a slider over them); a node is ``{"label": str, "detail":
+      str (optional), "children": [node, ...]}``, drawn as a collapsible tree;
+    * ``"series"``: ``"x": str, "y": str`` (axis names) and ``"lines": [{"label": str, "x":
+      [number, ...], "y": [number or None, ...]}, ...]``, drawn as an interactive line chart;
+    * ``"table"``: ``"columns": [str, ...]`` and ``"rows": [[str or number, ...], ...]``;
+    * ``"text"``: ``"text": str``, shown as preformatted text.
+
+    Args:
+        run_dir: the run directory (metadata, per-trial metrics, checkpoints, event log).
+        metadata: the run's metadata as stored in the run directory.
+
+    Returns:
+        A list of panels, or ``None``. A malformed panel stops the command with an error that
+        names the plugin.
+    """
+
+
+@hookspec
 def ethogram_run_end(run: Mapping[str, Any], summary: Mapping[str, Any]) -> None:
     """The run ended (completed or interrupted) with ``summary``."""

@@ -24,6 +24,14 @@ conventions:
   (plain data: every body's pose and whatever else drawing needs, small enough to record
   every cycle) and ``render_snapshot(snapshot, labels=None) -> np.ndarray`` (an RGB frame of
   that snapshot, without touching the simulation).
+* **View.** A scene that ``ethogram view`` can draw implements ``drawing() -> dict``: the
+  arena as vector shapes, in metres (``{"bounds": [x0, y0, x1, y1], "background": "#rrggbb",
+  "shapes": [{"polygon": [[x, y], ...]} or {"circle": [x, y, r]}, each with "fill" and
+  "solid"], "robots": {agent: {"color", "radius", "footprint", "parts", "rays"}}, "blocks":
+  [{"color", "polygon" or "radius"}]}``, see :mod:`ethogram.runner.view`); its snapshots then
+  carry ``"robots": {agent: [x, y, theta]}`` and, if it has blocks, ``"blocks": [[x, y,
+  theta], ...]`` (``"touching": {agent: bool}`` outlines a robot in contact). A scene without
+  ``drawing()`` is drawn as circles at the snapshots' poses.
 """
 
 from __future__ import annotations

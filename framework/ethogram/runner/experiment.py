@@ -43,6 +43,7 @@ from ethogram.runner.schedule import (
     parse_schedule,
 )
 from ethogram.runner.seeding import generator_state, restore_generator, robot_generator, trial_seed
+from ethogram.runner.tracelog import TraceLog
 from ethogram.spec import ExperimentSpec, RobotSpec
 
 if TYPE_CHECKING:
@@ -288,15 +289,17 @@ class Runner:
         every = self.record.snapshot_every
         log_events = self.record.events
         snapshots: list[str] | None = None
+        tracer: TraceLog | None = None
         if record:
             if not (hasattr(env, "snapshot") and hasattr(env, "render_snapshot")):
                 raise SpecError(self.spec.file, "record.snapshots",
                                 f"scene {self.spec.scene.type!r} cannot record trials (it has no "
                                 f"snapshot() and render_snapshot())",
                                 'set snapshots = "none" for this scene')
-            snapshots = [rundir.dumps({"scene": self.spec.scene.type, "kwargs": env_kwargs,
-                                       "seed": seed, "trial": trial, "trial_seed": ts,
-                                       "agents": list(by_agent)})]
+            header = {"scene": self.spec.scene.type, "kwargs": env_kwargs, "seed": seed,
+                      "trial": trial, "trial_seed": ts, "agents": list(by_agent)}
+            snapshots = [rundir.dumps(header)]
+            tracer = TraceLog()
         rewards = dict.fromkeys(by_agent, 0.0)
         events: dict[str, dict[str, int]] = {a: {} for a in by_agent}
         ended = {a: (0, 0) for a in by_agent}
@@ -319,7 +322,8 @@ class Runner:
             ob, _info = env.reset(seed=ts)
             obs = {single: ob}
         if snapshots is not None:
-            snapshots.append(rundir.dumps({"cycle": 0, "snapshot": env.snapshot(), "labels": {}}))
+            snapshots.append(rundir.dumps({"cycle": 0, "snapshot": env.snapshot(), "labels": {},
+                                           "trace": {}}))
         limit = self.spec.max_cycles
         cycle = 0
         live = list(env.agents) if parallel else [single]
@@ -329,6 +333,8 @@ class Runner:
             for agent in live:
                 controller = controllers[agent]
                 actions[agent] = controller.act(obs[agent])
+                if tracer is not None:
+                    tracer.add(agent, controller.trace)
                 if log_events and controller.trace.choices:
                     for choice in controller.trace.choices:
                         log.append({"seed": seed, "trial": trial, "cycle": cycle, "agent": agent,
@@ -358,13 +364,16 @@ class Runner:
                         controllers[agent].conclude(obs[agent])
             cycle += 1
             if snapshots is not None and cycle % every == 0:
-                labels = {a: controllers[a].trace.behavior for a in live}
-                snapshots.append(rundir.dumps({"cycle": cycle, "snapshot": env.snapshot(),
-                                               "labels": labels}))
+                snapshots.append(self._snapshot_line(env, cycle, live, controllers, tracer))
             if parallel:
                 live = list(env.agents)
             elif term[single] or trunc[single]:
                 live = []
+        if snapshots is not None and tracer is not None:
+            if tracer.pending:  # the last cycles, when snapshot_every does not divide them
+                snapshots.append(self._snapshot_line(env, cycle, tracer.pending, controllers,
+                                                     tracer))
+            snapshots[0] = rundir.dumps({**header, **tracer.tables()})
         for agent in live:  # stopped by experiment.max_cycles: the last observation counts too
             if agent in obs:
                 controllers[agent].conclude(obs[agent])
@@ -388,6 +397,16 @@ class Runner:
                        **{f"events.{n}": float(c) for n, c in events[robot.agent].items()}}
             robot.controller.end_trial(outcome)
         return metrics, log, snapshots
+
+    @staticmethod
+    def _snapshot_line(env: Any, cycle: int, live: Sequence[str],
+                       controllers: Mapping[str, Controller], tracer: TraceLog) -> str:
+        """A recorded cycle: the scene's snapshot, the behavior in control of each live robot
+        (``labels``) and the trace entries since the previous line (see
+        :mod:`ethogram.runner.tracelog`)."""
+        labels = {a: controllers[a].trace.behavior for a in live}
+        return rundir.dumps({"cycle": cycle, "snapshot": env.snapshot(), "labels": labels,
+                             "trace": tracer.take()})
 
     def _commit(self, seed: int, seed_index: int, trial: int, metrics: Mapping[str, Any],
                 log: list[dict], snapshots: list[str] | None, wall: float,

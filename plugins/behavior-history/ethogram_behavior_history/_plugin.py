@@ -21,6 +21,13 @@ def ethogram_figures(run_dir, out_dir, metadata):
 
 
 @hookimpl
+def ethogram_view_panels(run_dir, metadata):
+    from ethogram_behavior_history.panels import run_panels
+
+    return run_panels(run_dir, metadata)
+
+
+@hookimpl
 def ethogram_register_robots(registry):
     from pathlib import Path
 

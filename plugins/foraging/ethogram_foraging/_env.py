@@ -429,6 +429,10 @@ class ForagingEnv(ParallelEnv):
         """An RGB frame of ``snapshot`` without touching the simulation."""
         return self.world.render_snapshot(snapshot, labels)
 
+    def drawing(self) -> dict[str, Any]:
+        """The arena, robots and blocks as vector shapes (``ethogram view``)."""
+        return self.world.drawing()
+
     # --- the task -----------------------------------------------------------------------------
 
     def _run_behavior(self, i: int, choice: int) -> Command:

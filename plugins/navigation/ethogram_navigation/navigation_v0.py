@@ -385,6 +385,10 @@ class NavigationEnv(gymnasium.Env):
         """An RGB frame of a snapshot, without touching the simulation."""
         return self.world.render_snapshot(snapshot, labels)
 
+    def drawing(self) -> dict[str, Any]:
+        """The arena and the robot as vector shapes (``ethogram view``)."""
+        return self.world.drawing()
+
 
 def env(**kwargs: Any) -> NavigationEnv:
     """The scene factory registered as ``navigation`` (keyword arguments as the class)."""

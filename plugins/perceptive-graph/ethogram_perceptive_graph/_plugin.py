@@ -27,3 +27,10 @@ def ethogram_register_behaviors(registry):
 def ethogram_register_robots(registry):
     for path in sorted(_ROBOTS.glob("*.toml")):
         registry.add(path, name=path.stem)
+
+
+@hookimpl
+def ethogram_view_panels(run_dir, metadata):
+    from ethogram_perceptive_graph.panels import run_panels
+
+    return run_panels(run_dir, metadata)

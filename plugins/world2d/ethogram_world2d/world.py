@@ -949,6 +949,12 @@ class World:
             "touching": {r.name: bool(self._touch_n[i]) for i, r in enumerate(self._robots)},
         }
 
+    def drawing(self) -> dict[str, Any]:
+        """The world as vector shapes for ``ethogram view`` (see :mod:`ethogram_world2d.drawing`)."""
+        from ethogram_world2d.drawing import drawing
+
+        return drawing(self)
+
     def set_labels(self, labels: Mapping[str, str]) -> None:
         """Text drawn beside each robot in later frames (e.g. the behavior in control)."""
         self._labels = dict(labels)
