@@ -28,10 +28,12 @@ demo: setup
 	$(VENV)/bin/ethogram run docs/examples/demo.toml --out $(DEMO)
 	$(VENV)/bin/ethogram plot $(DEMO) > /dev/null
 	$(VENV)/bin/ethogram replay $(DEMO) --trial 55 --out $(DEMO)/trial-55.gif > /dev/null
+	$(VENV)/bin/ethogram view $(DEMO) > /dev/null
 	@echo
 	@echo "plots:  $(DEMO)/figures/ (learning curves, behavior-history trees and E(eval))"
 	@echo "video:  $(DEMO)/trial-55.gif (a delivery; behavior in control on each robot)"
 	@echo "learned trees and choice trace: $(DEMO)/figures/behavior-history-report.txt"
+	@echo "page:   $(DEMO)/view.html (open it in a browser: playback, ethogram, curves, trees)"
 
 bench: setup
 	$(PY) -m ethogram.bench
