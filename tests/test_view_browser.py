@@ -136,19 +136,14 @@ checkpoint_every = 1
 #: P1's obstacle-avoidance agent A2 (Fig. 6) on its own: its constraint reads only the scene's
 #: bump, so the runner drives it as it is (the whole hierarchy needs P1Signals applied)
 AVOIDER = """
+body.type = "khepera"
+behaviors.forward.type = "khepera_move_forward"
+behaviors.move_right.type = "khepera_move_right"
+behaviors.turn_right.type = "khepera_turn_right"
+
 [robot]
 name = "avoider"
 control_period = 0.1
-
-[body]
-type = "khepera"
-
-[behaviors.forward]
-type = "khepera_move_forward"
-[behaviors.move_right]
-type = "khepera_move_right"
-[behaviors.turn_right]
-type = "khepera_turn_right"
 
 [arbiter]
 type = "hierarchy"
