@@ -15,6 +15,7 @@ nav:
   - Specs (TOML): specs.md
   - Command line: cli.md
   - Experiments (run, sweep, plot, replay, compare): experiments.md
+  - "Looking at a run: ethogram view": view.md
   - World and arenas:
       - The 2-D world: world2d.md
       - Arenas: arenas.md

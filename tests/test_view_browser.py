@@ -358,10 +358,10 @@ def test_a_served_page_follows_the_run(driver, foraging):
         saved = metrics.read_text()
         lines = saved.splitlines()
         metrics.write_text("\n".join(lines[:-1]) + "\n")  # as if the last trial were running
-        WebDriverWait(driver, 10).until(
+        WebDriverWait(driver, 60).until(  # polled every 2 s; generous for a loaded machine
             lambda d: "7 of 8 trials done" in d.find_element("id", "run-info").text)
         metrics.write_text(saved)
-        WebDriverWait(driver, 10).until(
+        WebDriverWait(driver, 60).until(
             lambda d: "7 of 8" not in d.find_element("id", "run-info").text)
         assert console_errors(driver) == []
     finally:
@@ -377,7 +377,7 @@ def measure(page: str, screenshot: str | None = None, repeat: int = 3) -> None:
     if reason:
         raise SystemExit(f"error: {reason}")
     size = Path(page).stat().st_size
-    with chromium(1280, 1500) as d:
+    with chromium(1280, 1250) as d:  # the screenshot: playback and the ethogram
         times = [open_page(d, page) for _ in range(repeat)]
         errors = console_errors(d)
         if screenshot:

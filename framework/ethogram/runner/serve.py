@@ -53,6 +53,7 @@ class ViewServer:
         self._data: dict[str, Any] | None = None
         self._json = b""
         self._thread: threading.Thread | None = None
+        self._cache = view.ViewCache(pm)
         self.data()  # a run directory the page cannot show is an error before serving
         handler = type("Handler", (_Handler,), {"server_view": self})
         try:
@@ -72,7 +73,8 @@ class ViewServer:
         with self._lock:
             now = view.stamp(self.run_dir)
             if self._data is None or self._data["stamp"] != now:
-                self._data = view.run_data(self.run_dir, self.pm, live=True)
+                self._data = view.run_data(self.run_dir, self.pm, live=True,
+                                           cache=self._cache)
                 self._json = json.dumps(self._data, separators=(",", ":"),
                                         allow_nan=False).encode()
             return self._data

@@ -40,8 +40,8 @@ from ethogram.runner.experiment import make_scene
 if TYPE_CHECKING:
     from ethogram.plugins import PluginManager
 
-__all__ = ["FORMAT", "PANEL_KINDS", "run_data", "trial_data", "page_html", "write_view",
-           "check_panel", "recorded_trials", "stamp"]
+__all__ = ["FORMAT", "PANEL_KINDS", "ViewCache", "run_data", "trial_data", "page_html",
+           "write_view", "check_panel", "recorded_trials", "stamp"]
 
 #: the version of the page's data layout (kept in the page, read by its script)
 FORMAT = "ethogram-view/1"
@@ -166,6 +166,25 @@ def _trace_from_lines(header: Mapping[str, Any], lines: Sequence[Mapping[str, An
             "control": control, "active": active, "choices": choices}
 
 
+class ViewCache:
+    """What a page's data is built from and does not change once written: the scenes'
+    drawings and the recorded trials (a snapshot file is written whole, once). A served page
+    keeps one, so that a rebuild after a new trial reads only what is new."""
+
+    def __init__(self, pm: PluginManager) -> None:
+        self.scenes = _Scenes(pm)
+        self._trials: dict[tuple[Any, ...], dict[str, Any]] = {}
+
+    def trial(self, path: Path, period: float, log: Sequence[Mapping[str, Any]]
+              ) -> dict[str, Any]:
+        info = path.stat()
+        key = (str(path), info.st_mtime_ns, info.st_size, period, len(log))
+        found = self._trials.get(key)
+        if found is None:
+            found = self._trials[key] = trial_data(path, self.scenes, period, log)
+        return found
+
+
 def trial_data(path: Path, scenes: _Scenes, period: float,
                log: Iterable[Mapping[str, Any]] = ()) -> dict[str, Any]:
     """What the page needs of one recorded trial (``log``: its lines of ``events.jsonl``)."""
@@ -257,8 +276,9 @@ def _curve_names(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     return curve_metrics(rows, skip=_NOT_CURVES)
 
 
-def run_data(run_dir: str | Path, pm: PluginManager, *, live: bool = False) -> dict[str, Any]:
-    """Everything the page shows, as plain data."""
+def run_data(run_dir: str | Path, pm: PluginManager, *, live: bool = False,
+             cache: ViewCache | None = None) -> dict[str, Any]:
+    """Everything the page shows, as plain data (``cache``: kept between calls by a server)."""
     run_dir = Path(run_dir)
     metadata = rundir.read_metadata(run_dir)
     seeds = list(metadata.get("seeds", []))
@@ -274,7 +294,7 @@ def run_data(run_dir: str | Path, pm: PluginManager, *, live: bool = False) -> d
     groups = (metadata.get("resolved") or {}).get("robots") or {}
     periods = [g.get("control_period") for g in groups.values() if g.get("control_period")]
     period = float(min(periods)) if periods else 0.1
-    scenes = _Scenes(pm)
+    cache = cache if cache is not None else ViewCache(pm)
     spec = metadata.get("spec") or {}
     experiment = spec.get("experiment", spec) if isinstance(spec, Mapping) else {}
     return {
@@ -290,7 +310,7 @@ def run_data(run_dir: str | Path, pm: PluginManager, *, live: bool = False) -> d
         "metrics": {"names": names,
                     "rows": [[r.get("seed"), r.get("trial"), *(r.get(n) for n in names)]
                              for r in rows]},
-        "trials": [trial_data(path, scenes, period, logs[(s, t)]) for s, t, path in recorded],
+        "trials": [cache.trial(path, period, logs[(s, t)]) for s, t, path in recorded],
         "panels": _panels(pm, run_dir, metadata),
     }
 

@@ -15,7 +15,7 @@ class ArenaView {
     this.trial = trial;
     this.layout = trial.layout || this.fallbackLayout(trial);
     const [x0, y0, x1, y1] = this.layout.bounds;
-    const width = Math.min(640, Math.max(360, this.canvas.parentElement.clientWidth * 0.55));
+    const width = Math.min(540, Math.max(360, this.canvas.parentElement.clientWidth * 0.5));
     const aspect = (y1 - y0) / (x1 - x0);
     this.canvas.width = Math.round(width);
     this.canvas.height = Math.round(width * aspect);

@@ -27,9 +27,7 @@ function makeColours(data) {
   const eventNames = new Set();
   for (const t of data.trials) for (const e of t.events) eventNames.add(e[2]);
   const events = new Colours([]);
-  // events get the palette from its far end, so that they differ from the behaviours
-  [...eventNames].sort().forEach((n, i) => events.map.set(n, PALETTE[(PALETTE.length - 1 - i)
-    % PALETTE.length]));
+  [...eventNames].sort().forEach((n, i) => events.map.set(n, EVENT_PALETTE[i % EVENT_PALETTE.length]));
   const robots = new Colours([]);
   return { behaviours, events, robot: (a) => robots.get(a) };
 }

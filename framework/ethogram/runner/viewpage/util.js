@@ -39,6 +39,10 @@ const PALETTE = [
   "#d4a6c8", "#fabfd2", "#d7b5a6", "#79706e",
 ];
 
+// Scene events are ticks under the ribbons: dark colours, none of them in PALETTE.
+const EVENT_PALETTE = ["#111111", "#b03a2e", "#1f3a93", "#1e8449", "#7d3c98", "#9a7d0a",
+                       "#566573", "#d35400", "#117a65", "#6e2c00"];
+
 /** One colour per name, stable for the whole page (names seen first get the first colours). */
 class Colours {
   constructor(names) {
