@@ -65,3 +65,27 @@ def test_rendering_needs_no_display(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          check=True, timeout=120)
     assert "False" in out.stdout  # no display was initialised
+
+
+def test_drawing_is_the_world_as_plain_vector_data():
+    world = small_world()
+    drawing = world.drawing()
+    assert json.loads(json.dumps(drawing)) == drawing  # plain data
+    x0, y0, x1, y1 = drawing["bounds"]
+    assert x0 < 0 < 2.0 < x1 and y0 < 0 < 1.0 < y1
+    walls = [s for s in drawing["shapes"] if s["solid"]]
+    assert len(walls) == 4  # four boxes outside the floor: rays stop at their inner faces
+    for wall in walls:
+        xs = [p[0] for p in wall["polygon"]]
+        ys = [p[1] for p in wall["polygon"]]
+        assert max(xs) <= 0 or min(xs) >= 2.0 or max(ys) <= 0 or min(ys) >= 1.0
+    home = next(s for s in drawing["shapes"] if s.get("name") == "home")
+    assert not home["solid"] and sorted(map(tuple, home["polygon"])) == [
+        (0.0, 0.0), (0.0, 0.4), (0.4, 0.0), (0.4, 0.4)]
+    robot = drawing["robots"]["r"]
+    assert robot["radius"] > 0 and robot["color"].startswith("#")
+    # the sonar's beam is a fan of rays from its mount: every ray of the sensor plan
+    assert len(robot["rays"]) == len(world._plan_data.ray_robot) > 1
+    assert {tuple(r[:2]) for r in robot["rays"]} == {(0.1, 0.0)}
+    assert 0.0 in [r[2] for r in robot["rays"]] and all(r[3] > 0 for r in robot["rays"])
+    assert len(drawing["blocks"]) == 1 and drawing["blocks"][0]["color"].startswith("#")

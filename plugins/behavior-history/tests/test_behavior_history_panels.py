@@ -1,0 +1,89 @@
+"""The panels ``ethogram view`` shows of a behavior-history learner (``ethogram_view_panels``)."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+from ethogram import OBSERVE
+from ethogram_behavior_history import BehaviorHistory
+from ethogram_behavior_history._tree import HistoryTree
+from ethogram_behavior_history.panels import run_panels, tree_roots
+from ethogram_behavior_history.streams import feed
+
+STREAMS = ["S3 A2 S4 H3 A1 H2", "S20 A1 F3 A2 S2 H2", "S2 A3 R2 A1 S2 H3 A2 H3"]
+
+
+def flatten(segment) -> str:
+    """A page segment back in list notation: "(" label branches... ")"."""
+    inner = segment["label"] + "".join(" " + flatten(c) for c in segment["children"])
+    return f"({inner})"
+
+
+def test_a_tree_is_folded_at_its_junctions_in_list_notation():
+    text = ("((S 5) (A 5) ((S 3) (A 3) (S 3) (E 3 60)) ((F 2) (A 2) ((S 1) (E 1 80)) "
+            "((T 1) (S 1) (E 1 70))))")  # P2 Fig. 1
+    tree = HistoryTree.from_list_notation(text)
+    (root,) = tree_roots(tree)
+    assert root["label"] == "(S 5) (A 5)"
+    assert [c["label"] for c in root["children"]] == ["(S 3) (A 3) (S 3) (E 3 60)",
+                                                       "(F 2) (A 2)"]
+    assert flatten(root) == text  # nothing lost, nothing added
+    # E(eval) where the paths part (Relation 2): (60 * 3 + 80 + 70) / 5 = 66
+    assert root["detail"].startswith("E(eval) 66.0; E_i S 60.0, F 75.0")
+    assert "detail" not in root["children"][0]  # a path's end: its eval is in its end node
+    assert tree_roots(HistoryTree("S")) == []
+
+
+def test_panels_walk_the_checkpoints(tmp_path, ethogram_installed_pm):
+    learner = BehaviorHistory()
+    learner.bind((OBSERVE, "follow_side", "rest", "turn_randomly"))
+    learner.reset(np.random.default_rng(0))
+    run = tmp_path / "run"
+    (run / "checkpoints").mkdir(parents=True)
+    for k in range(4):
+        learner.begin_trial(k)
+        feed(learner, STREAMS[k % len(STREAMS)])
+        learner.end_trial({})
+        if k % 2:
+            data = {"seed": 0, "trial": k, "learners": {"pioneer_0": {
+                "history": learner.state_dict()}, "r1_0": {"other": {"format": 9}}}}
+            (run / "checkpoints" / f"seed-0-trial-{k}.json").write_text(json.dumps(data))
+    panels = run_panels(run)
+    trees = [p for p in panels if p["kind"] == "tree"]
+    assert [p["title"] for p in trees] == ["Searching task tree: seed 0, pioneer_0, history",
+                                           "Homing task tree: seed 0, pioneer_0, history"]
+    labels = [v["label"] for v in trees[0]["versions"]]
+    assert [re.match(r"after trial (\d+):", x).group(1) for x in labels] == ["1", "3"]
+    nodes = learner.trees["S"].node_count()
+    assert labels[-1] == f"after trial 3: {nodes} nodes, {learner.trees['S'].paths} paths"
+    assert flatten(trees[0]["versions"][-1]["roots"][0]) == \
+        learner.trees["S"].to_list_notation(digits=1)
+    series = [p for p in panels if p["kind"] == "series"]
+    assert {p["title"] for p in series} >= {"Nodes in the Searching tree per trial of the task",
+                                            "E(eval) at the first junction, Searching task"}
+    nodes_line = series[0]["lines"][0]
+    assert nodes_line["label"] == "seed 0 pioneer_0" and nodes_line["y"][-1] == nodes
+    # the hook as the view calls it: plain data, checked by the kernel
+    from ethogram.runner.view import check_panel
+
+    for result in ethogram_installed_pm.hook.ethogram_view_panels(run_dir=run, metadata={}):
+        for panel in result or ():
+            check_panel(panel, "behavior-history")
+    assert run_panels(tmp_path) is None  # no checkpoint of this learner: no panel
+
+
+@pytest.mark.parametrize("stream", STREAMS)
+def test_every_stored_path_is_in_the_folded_tree(stream):
+    learner = BehaviorHistory()
+    learner.bind((OBSERVE, "follow_side", "rest", "turn_randomly"))
+    learner.reset(np.random.default_rng(1))
+    learner.begin_trial(0)
+    feed(learner, stream)
+    learner.end_trial({})
+    for tree in learner.trees.values():
+        (root,) = tree_roots(tree)
+        assert flatten(root) == tree.to_list_notation(digits=1)
