@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from importlib import resources
@@ -231,7 +232,8 @@ def trial_data(path: Path, scenes: _Scenes, period: float,
         "seed": header["seed"], "trial": header["trial"], "trial_seed": header["trial_seed"],
         "scene": header["scene"], "period": period, "agents": agents, "cycles": cycles,
         "frames": [int(line["cycle"]) for line in lines],
-        "labels": [line.get("labels") or {} for line in lines],
+        # the labels only where no trace says who had control (runs recorded before traces)
+        "labels": [] if trace["traced"] else [line.get("labels") or {} for line in lines],
         "poses": poses, "touching": touching, "blocks": blocks,
         "layout": scenes.drawing(header), "events": events, **trace,
     }
@@ -352,4 +354,7 @@ def write_view(run_dir: str | Path, out: str | Path | None = None,
     html = page_html(run_data(run_dir, pm))
     out.parent.mkdir(parents=True, exist_ok=True)
     rundir.write_atomic(out, html)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(out, 0o666 & ~umask)  # a page to share: the usual mode, not the temp file's 0600
     return out
