@@ -91,9 +91,9 @@ FORAGING = """
 [experiment]
 name = "forage-view"
 description = "a short demo: one learning Pioneer among three R1s"
-trials = 4
+trials = 3
 seeds = [0, 1]
-max_cycles = 400
+max_cycles = 300
 
 [scene]
 type = "foraging"
@@ -109,7 +109,7 @@ spec = "r1-wanderer"
 count = 3
 
 [record]
-snapshots = [1, 3]
+snapshots = [1, 2]
 checkpoint_every = 1
 """
 
@@ -245,7 +245,7 @@ def test_playback_advances_the_cursor(driver, foraging):
     assert start.startswith("cycle 0 of ")
     from selenium.webdriver.support.ui import Select
 
-    # 2x real time: 20 cycles per second, 20 s for the trial's 400 cycles, so that a slow
+    # 2x real time: 20 cycles per second, 15 s for the trial's 300 cycles, so that a slow
     # machine pauses it before its end
     Select(driver.find_element("id", "speed")).select_by_value("2")
     driver.find_element("id", "play").click()
@@ -318,7 +318,7 @@ def test_the_learner_panel_renders_for_a_behavior_history_run(driver, foraging):
     slider = first.find_element("css selector", "input.version")
     label = first.find_element("css selector", ".readout")
     last = label.text
-    assert last.startswith("after trial 3: ")
+    assert last.startswith("after trial 2: ")
     driver.execute_script("arguments[0].value = '0'; arguments[0].dispatchEvent(new Event('input'))",
                           slider)
     assert label.text.startswith("after trial 0: ") and label.text != last
@@ -353,16 +353,16 @@ def test_a_served_page_follows_the_run(driver, foraging):
         open_page(driver, server.url)
         assert driver.find_element("id", "live").is_displayed()
         info = driver.find_element("id", "run-info").text
-        assert "8 trials" in info
+        assert "6 trials" in info
         metrics = foraging / "metrics.jsonl"
         saved = metrics.read_text()
         lines = saved.splitlines()
         metrics.write_text("\n".join(lines[:-1]) + "\n")  # as if the last trial were running
         WebDriverWait(driver, 60).until(  # polled every 2 s; generous for a loaded machine
-            lambda d: "7 of 8 trials done" in d.find_element("id", "run-info").text)
+            lambda d: "5 of 6 trials done" in d.find_element("id", "run-info").text)
         metrics.write_text(saved)
         WebDriverWait(driver, 60).until(
-            lambda d: "7 of 8" not in d.find_element("id", "run-info").text)
+            lambda d: "5 of 6" not in d.find_element("id", "run-info").text)
         assert console_errors(driver) == []
     finally:
         server.close()
