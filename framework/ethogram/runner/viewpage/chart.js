@@ -11,7 +11,7 @@
  */
 function lineChart(container, spec) {
   const W = spec.width || 900, H = spec.height || 300;
-  const M = { l: 58, r: 14, t: 10, b: 40 };
+  const M = { l: 58, r: 14, t: 10, b: spec.marks && spec.marks.length ? 52 : 40 };
   const lines = spec.lines.filter((l) => l.x.length);
   let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
   for (const l of lines) {
@@ -38,13 +38,14 @@ function lineChart(container, spec) {
     svg("line", { class: "grid", x1: M.l, x2: W - M.r, y1: sy(v), y2: sy(v) }, root);
     svg("text", { x: M.l - 6, y: sy(v) + 4, "text-anchor": "end", text: fmt(v) }, root);
   }
-  for (const v of niceTicks(x0, x1, 8)) {
+  const integral = lines.every((l) => l.x.every((x) => Number.isInteger(x)));
+  for (const v of niceTicks(x0, x1, 8).filter((t) => !integral || Number.isInteger(t))) {
     svg("line", { class: "axis", x1: sx(v), x2: sx(v), y1: H - M.b, y2: H - M.b + 4 }, root);
     svg("text", { x: sx(v), y: H - M.b + 16, "text-anchor": "middle", text: fmt(v) }, root);
   }
   svg("line", { class: "axis", x1: M.l, x2: W - M.r, y1: H - M.b, y2: H - M.b }, root);
   svg("line", { class: "axis", x1: M.l, x2: M.l, y1: M.t, y2: H - M.b }, root);
-  svg("text", { x: (M.l + W - M.r) / 2, y: H - 6, "text-anchor": "middle",
+  svg("text", { x: (M.l + W - M.r) / 2, y: H - 4, "text-anchor": "middle",
                 text: spec.xLabel || "" }, root);
   svg("text", { x: 12, y: (M.t + H - M.b) / 2, "text-anchor": "middle",
                 transform: `rotate(-90 12 ${(M.t + H - M.b) / 2})`, text: spec.yLabel || "" },
