@@ -55,13 +55,15 @@ def test_the_page_has_console_lines_to_run():
 
 
 @pytest.mark.parametrize("line", [x for x in console_lines() if "--serve" not in x])
-def test_console_line_writes_the_page(cwd, line):
+def test_console_line_writes_the_page(cwd, line, monkeypatch, capsys):
+    from ethogram.cli import main
+
     argv = shlex.split(line)
-    out = subprocess.run([sys.executable, "-m", "ethogram", *argv[1:]], cwd=cwd,
-                         capture_output=True, text=True, timeout=300)
-    assert out.returncode == 0, out.stderr
-    path = cwd / out.stdout.split(" (")[0]
-    assert out.stdout.strip().endswith("MB): open it in a browser")
+    monkeypatch.chdir(cwd)
+    assert main(argv[1:]) == 0  # in this process: the same command, without a Python start
+    printed = capsys.readouterr().out
+    path = cwd / printed.split(" (")[0]
+    assert printed.strip().endswith("MB): open it in a browser")
     assert path.is_file() and path.read_text().startswith("<!DOCTYPE html>")
     expected = "runs/demo/view.html" if "--out" not in argv else argv[argv.index("--out") + 1]
     assert path == cwd / expected
