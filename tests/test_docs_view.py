@@ -88,26 +88,23 @@ def test_console_line_serves_the_page(cwd, line):
         server.wait(timeout=30)
 
 
-def test_documented_errors_are_what_the_cli_prints(cwd):
-    documented = blocks("text")[-1].splitlines()
-    runs = [["view", "runs/demo", "--out", "runs/demo/view.png"],
-            ["view", "runs/demo", "--port", "9"]]
-    for argv, expected in zip(runs, documented, strict=False):
-        out = subprocess.run([sys.executable, "-m", "ethogram", *argv], cwd=cwd,
-                             capture_output=True, text=True, timeout=300)
-        assert out.returncode == 2 and out.stderr.strip() == expected
-    # the port taken: the message names the port and the fix
+def test_documented_errors_are_what_the_cli_prints(cwd, monkeypatch, capsys):
     import socket
 
-    with socket.socket() as taken:
+    from ethogram.cli import main
+
+    monkeypatch.chdir(cwd)
+    documented = blocks("text")[-1].splitlines()
+    with socket.socket() as taken:  # the port taken: the message names the port and the fix
         taken.bind(("127.0.0.1", 0))
         taken.listen()
         port = taken.getsockname()[1]
-        out = subprocess.run([sys.executable, "-m", "ethogram", "view", "runs/demo", "--serve",
-                              "--port", str(port)], cwd=cwd, capture_output=True, text=True,
-                             timeout=300)
-    assert out.returncode == 2
-    assert out.stderr.strip() == documented[2].replace("8765", str(port))
+        runs = [["view", "runs/demo", "--out", "runs/demo/view.png"],
+                ["view", "runs/demo", "--port", "9"],
+                ["view", "runs/demo", "--serve", "--port", str(port)]]
+        for argv, expected in zip(runs, documented, strict=True):
+            assert main(argv) == 2
+            assert capsys.readouterr().err.strip() == expected.replace("8765", str(port))
 
 
 def test_the_panel_example_is_a_working_hook(cwd):
