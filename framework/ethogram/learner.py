@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from ethogram.copyable import KeepsState
 from ethogram.types import TraceEntry
 
 if TYPE_CHECKING:
@@ -27,7 +28,7 @@ if TYPE_CHECKING:
 __all__ = ["Learner"]
 
 
-class Learner(abc.ABC):
+class Learner(KeepsState, abc.ABC):
     """Base class of every learner.
 
     Class attributes a subclass sets:
@@ -110,6 +111,19 @@ class Learner(abc.ABC):
     def describe(self) -> str:
         """A human-readable account of what was learned."""
         return f"{type(self).__name__}"
+
+    @classmethod
+    def settings_for(cls, scene: str, observation: Mapping[str, Any]
+                     ) -> Mapping[str, Any] | None:
+        """Parameters under which this learner can learn at a decision point of a robot of
+        scene ``scene`` that observes ``observation`` (its first observation), or ``None``.
+
+        A learner whose defaults cannot see a scene's state (a tabular learner without a
+        discretiser, a modular one without goal activations) returns the configuration it
+        ships for that scene or observation layout; ``ethogram compare`` swaps it in with these
+        parameters and prints them. ``None`` (the default): its own defaults.
+        """
+        return None
 
     @classmethod
     def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
