@@ -24,8 +24,9 @@ def blocks(kind: str) -> list[str]:
 
 
 def console_lines() -> list[str]:
+    """The page's ``ethogram view`` lines (its ``ethogram run`` line is the fixture's run)."""
     return [line[2:] for block in blocks("console") for line in block.splitlines()
-            if line.startswith("$ ")]
+            if line.startswith("$ ethogram view ")]
 
 
 @pytest.fixture(scope="module")
@@ -52,6 +53,8 @@ def cwd(tmp_path_factory):
 
 def test_the_page_has_console_lines_to_run():
     assert [shlex.split(line)[:2] for line in console_lines()] == [["ethogram", "view"]] * 3
+    run = re.search(r"^\$ (ethogram run .*?)\s+#", TEXT, re.M).group(1)
+    assert run == "ethogram run docs/examples/demo.toml --out runs/demo"  # what the fixture runs
 
 
 @pytest.mark.parametrize("line", [x for x in console_lines() if "--serve" not in x])
