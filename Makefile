@@ -48,10 +48,12 @@ demo: setup
 	$(VENV)/bin/ethogram run docs/examples/demo.toml --out $(DEMO)
 	$(VENV)/bin/ethogram plot $(DEMO) > /dev/null
 	$(VENV)/bin/ethogram replay $(DEMO) --trial 19 --out $(DEMO)/trial-19.gif > /dev/null
+	$(VENV)/bin/ethogram view $(DEMO) > /dev/null
 	@echo
 	@echo "plots:  $(DEMO)/figures/ (learning curves, behavior-history trees and E(eval))"
 	@echo "video:  $(DEMO)/trial-19.gif (a delivery; each robot labelled with its name and behavior)"
 	@echo "learned trees and choice trace: $(DEMO)/figures/behavior-history-report.txt"
+	@echo "page:   $(DEMO)/view.html (open it in a browser: playback, ethogram, curves, trees)"
 
 # RL_MINUTES: wall-clock minutes of PPO training per run of the learning benchmark
 RL_MINUTES ?= 30
