@@ -42,8 +42,8 @@ def demo(pm, tmp_path_factory):
 def learners_of(spec, pm):
     from ethogram.runner.compare import candidates
 
-    serving, _rejected = candidates(spec, pm, "pioneer", "history")
-    return serving
+    serving, _rejected, params = candidates(spec, pm, "pioneer", "history")
+    return [(learner, params.get(learner)) for learner in serving]
 
 
 def check_page(run: Path, pm) -> dict:
@@ -74,9 +74,10 @@ def test_every_learner_of_the_demo_decision_point(demo, pm, tmp_path):
     from ethogram.runner.compare import swap_learner
 
     learners = learners_of(demo, pm)
-    assert None in learners and "behavior_history" in learners and len(learners) > 2
-    for learner in learners:
-        spec = swap_learner(demo, pm, "pioneer", "history", learner)
+    names = [name for name, _params in learners]
+    assert None in names and "behavior_history" in names and len(names) > 2
+    for learner, params in learners:  # with the parameters `ethogram compare` runs it with
+        spec = swap_learner(demo, pm, "pioneer", "history", learner, params)
         run = tmp_path / str(learner)
         run_experiment(spec, pm, run)
         data = check_page(run, pm)
