@@ -254,8 +254,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         _seeds,
     )
 
-    parser = argparse.ArgumentParser(prog="python -m ethogram_behavior_history.alternatives",
-                                     description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(
+        allow_abbrev=False, prog="python -m ethogram_behavior_history.alternatives",
+        description=__doc__.split("\n\n")[0])
     parser.add_argument("config", choices=list(CONFIGURATIONS), metavar="CONFIG")
     parser.add_argument("--seeds", default="0:2", help="seeds: 0:5 or 0,3,7 (default 0:2)")
     parser.add_argument("--trials", type=int, default=20, help="run trials per seed")
