@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ethogram.cli import command
-from ethogram.errors import UserError
+from ethogram.errors import Interrupted, UserError
 
 if TYPE_CHECKING:
     from ethogram.plugins import PluginManager
@@ -46,7 +46,12 @@ def parse_seed_arg(text: str) -> list[int]:
     text = text.strip()
     match = re.fullmatch(r"(\d+)\s*:\s*(\d+)", text)
     if match:
+        from ethogram.spec import MAX_SEEDS
+
         start, stop = int(match.group(1)), int(match.group(2))
+        if stop - start > MAX_SEEDS:
+            raise UserError(f"--seeds {text!r}: {stop - start} seeds, more than the "
+                            f"{MAX_SEEDS} a run may have; give a smaller range")
         if start < stop:
             return list(range(start, stop))
     elif re.fullmatch(r"\d+(\s*,\s*\d+)*", text):
@@ -74,6 +79,7 @@ def _load(args: argparse.Namespace, pm: PluginManager):
     from ethogram.spec import ExperimentSpec, is_robot_spec, load_toml, spec_path
 
     if isinstance(args.seeds, str):
+        args.seeds_text = args.seeds
         args.seeds = parse_seed_arg(args.seeds)
     name = getattr(args, "command", None) or "run"
     takes = (f"this is a robot spec; 'ethogram {name}' takes an experiment spec",
@@ -118,6 +124,53 @@ def _common(p: argparse.ArgumentParser, *, resume: bool = False) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--list-paths", action="store_true",
                    help="print the paths --set accepts for this spec and exit")
+
+
+class _Resumable:
+    """Turns Ctrl-C inside a command into a message saying how to resume it."""
+
+    def __init__(self, command: str, args: argparse.Namespace, out: Path) -> None:
+        self.out = out
+        self.line = _resume_line(command, args, out)
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, kind, exc, tb) -> None:
+        if kind is not None and issubclass(kind, KeyboardInterrupt):
+            raise Interrupted(f"every finished trial is kept in {self.out}; resume with: "
+                              f"{self.line}") from None
+
+
+def _resume_line(command: str, args: argparse.Namespace, out: Path) -> str:
+    """The command line that continues an interrupted ``command``."""
+    import shlex
+
+    parts = ["ethogram", command, str(args.spec), "--out", str(out), "--resume"]
+    if getattr(args, "seeds_text", None):
+        parts += ["--seeds", args.seeds_text]
+    if args.trials is not None:
+        parts += ["--trials", str(args.trials)]
+    for text in args.set or ():
+        parts += ["--set", text]
+    for flag in ("point", "learners", "metric"):
+        value = getattr(args, flag, None)
+        if value is not None and not (flag == "metric" and value == "reward"):
+            parts += [f"--{flag}", value]
+    return shlex.join(parts)
+
+
+def _lock_sweep(out: Path, resume: bool):
+    """Refuse a sweep ``--resume`` of a non-sweep directory; lock the sweep directory."""
+    from ethogram.runner.lock import DirectoryLock
+    from ethogram.runner.plot import SWEEP_FILE
+
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out}: is a file, not a directory; choose another --out")
+    if resume and not (out / SWEEP_FILE).is_file():
+        raise UserError(f"--resume: {out} is not a sweep directory (no {SWEEP_FILE}); give "
+                        f"the --out of the interrupted command")
+    return DirectoryLock(out, "sweep directory")
 
 
 def _print_notes(name: str, runner: Any) -> None:
@@ -176,7 +229,8 @@ def _run(args: argparse.Namespace) -> int:
     runner = Runner(spec, pm, out, seeds=args.seeds, trials=_positive("--trials", args.trials),
                     overrides=overrides, log=args.log)
     _print_notes(spec.name, runner)
-    with Progress(spec.name, enabled=False if args.quiet else None) as progress:
+    with _Resumable("run", args, out), \
+            Progress(spec.name, enabled=False if args.quiet else None) as progress:
         runner.progress = progress
         result = runner.run(resume=args.resume)
     from ethogram.runner import rundir
@@ -207,6 +261,13 @@ def _pool_args(p: argparse.ArgumentParser) -> None:
 def _sweep_args(p: argparse.ArgumentParser) -> None:
     _common(p)
     _pool_args(p)
+    _resume_arg(p)
+
+
+def _resume_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--resume", action="store_true",
+                   help="continue the interrupted command in --out (running it again with the "
+                        "same --out does the same)")
 
 
 def _write_sweep_info(out: Path, name: str, spec_file: str, by: list[str], jobs: list) -> None:
@@ -254,12 +315,13 @@ def _sweep(args: argparse.Namespace) -> int:
             _print_notes(spec.name, runner)
     jobs = make_jobs(args.spec, cells, seeds, out, _positive("--trials", args.trials))
     by = [p for p, _v in sets]
-    _write_sweep_info(out, spec.name, str(args.spec), by, jobs)
-    _execute(jobs, args, pm, spec.name)
-    rows = gather(jobs)
-    write_csv(out / "results.csv", rows, [*by, "seed", "trial"])
-    summary = summarise(rows, by)
-    write_csv(out / "summary.csv", summary, [*by, "runs"])
+    with _lock_sweep(out, args.resume), _Resumable("sweep", args, out):
+        _write_sweep_info(out, spec.name, str(args.spec), by, jobs)
+        _execute(jobs, args, pm, spec.name)
+        rows = gather(jobs)
+        write_csv(out / "results.csv", rows, [*by, "seed", "trial"])
+        summary = summarise(rows, by)
+        write_csv(out / "summary.csv", summary, [*by, "runs"])
     print(f"{spec.name}: {len(cells)} cells x {len(seeds)} seeds = {len(jobs)} runs in {out}")
     print("mean ± std over seeds of the mean over each run's last trials:")
     print(format_table(summary, _summary_columns(summary, by)))
@@ -330,22 +392,36 @@ def _replay(args: argparse.Namespace) -> int:
 def _compare_args(p: argparse.ArgumentParser) -> None:
     _common(p)
     _pool_args(p)
+    _resume_arg(p)
     p.add_argument("--point", metavar="NAME", help="decision point: <learner> or <group>.<learner>")
     p.add_argument("--learners", metavar="A,B", help="compare only these (none = no learning)")
     p.add_argument("--metric", default="reward", metavar="NAME",
                    help="the metric ranked by (default reward; e.g. events.delivered)")
     p.add_argument("--minimize", action="store_true", help="lower --metric is better")
+    p.add_argument("--last", type=float, default=None, metavar="FRACTION",
+                   help="score each run by the mean over this share of its last trials "
+                        "(default 0.1; 1 = every trial)")
 
 
 @command("compare", "run every installed learner (and no learning) on the same seeds, ranked",
          _compare_args)
 def _compare(args: argparse.Namespace) -> int:
-    from ethogram.runner.compare import candidates, compare_jobs, find_point
+    from ethogram.runner.compare import (
+        candidates,
+        compare_jobs,
+        describe_settings,
+        find_point,
+        significance,
+    )
     from ethogram.runner.overrides import apply_overrides
     from ethogram.runner.plot import plot_sweep
     from ethogram.runner.progress import Progress
-    from ethogram.runner.sweep import format_table, gather, summarise, write_csv
+    from ethogram.runner.sweep import LAST_FRACTION, format_table, gather, summarise, write_csv
 
+    last = LAST_FRACTION if args.last is None else args.last
+    if not 0.0 < last <= 1.0:
+        raise UserError(f"--last {args.last}: expected a share of the trials in (0, 1], e.g. "
+                        f"0.1 for the last tenth or 1 for every trial")
     pm = plugin_manager()
     spec = _load(args, pm)
     if args.list_paths:
@@ -354,7 +430,7 @@ def _compare(args: argparse.Namespace) -> int:
     spec = apply_overrides(spec, overrides, pm)
     group, point = find_point(spec, args.point)
     only = [s.strip() for s in args.learners.split(",")] if args.learners else None
-    learners, rejected = candidates(spec, pm, group, point, only)
+    learners, rejected, used = candidates(spec, pm, group, point, only)
     if not learners:
         raise UserError("no learner can serve decision point "
                         f"{group}.{point}: " + "; ".join(f"{k}: {v}" for k, v in rejected.items()))
@@ -369,11 +445,12 @@ def _compare(args: argparse.Namespace) -> int:
     _print_notes(spec.name, Runner(spec, pm, out, seeds=seeds,
                                    trials=_positive("--trials", args.trials)))
     jobs = compare_jobs(args.spec, spec, learners, group, point, seeds, out,
-                        _positive("--trials", args.trials), overrides)
-    _write_sweep_info(out, spec.name, str(args.spec), ["learner"], jobs)
-    _execute(jobs, args, pm, spec.name)
+                        _positive("--trials", args.trials), overrides, used)
+    with _lock_sweep(out, args.resume), _Resumable("compare", args, out):
+        _write_sweep_info(out, spec.name, str(args.spec), ["learner"], jobs)
+        _execute(jobs, args, pm, spec.name)
     rows = gather(jobs)
-    summary = summarise(rows, ["learner"])
+    summary = summarise(rows, ["learner"], last)
     if args.metric.startswith("events.") and not any(args.metric in s for s in summary):
         # an event that never happened counts 0 (metrics lines only list those that did)
         print(f"note: no run reported a {args.metric[len('events.'):]!r} event; every "
@@ -389,15 +466,25 @@ def _compare(args: argparse.Namespace) -> int:
     summary.sort(key=lambda s: (sign * s[args.metric], s["learner"]))
     for rank, s in enumerate(summary, 1):
         s["rank"] = rank
+    significance(summary, rows, args.metric, last)
     write_csv(out / "results.csv", rows, ["learner", "seed", "trial"])
     write_csv(out / "compare.csv", summary, ["rank", "learner", "runs"])
     columns = _summary_columns(summary, ["rank", "learner"])
     columns.remove(args.metric) if args.metric in columns else None
-    columns.insert(3, args.metric)
+    for extra in (f"{args.metric} 95% CI", "p vs none"):
+        columns.remove(extra) if extra in columns else None
+    columns[3:3] = [args.metric, f"{args.metric} 95% CI"] + (
+        ["p vs none"] if any("p vs none" in s for s in summary) else [])
+    window = "every trial" if last >= 1.0 else f"the last {last:g} of the trials"
     print(f"{spec.name}: decision point {group}.{point}, {len(learners)} learners x "
           f"{len(seeds)} seeds, ranked by {args.metric} "
-          f"({'lower' if args.minimize else 'higher'} is better, mean over the last trials):")
+          f"({'lower' if args.minimize else 'higher'} is better, mean over {window}; 95 % t "
+          f"interval over seeds; p: two-sided permutation test against no learning):")
     print(format_table(summary, columns))
+    apart = [str(s["learner"]) for s in summary if s.get("p vs none", 1.0) < 0.05]
+    print("differ from no learning at p < 0.05: " + (", ".join(apart) or "none"))
+    for line in describe_settings(used):
+        print(line)
     for name, why in sorted(rejected.items()):
         print(f"skipped {name}: cannot serve {group}.{point} ({why})")
     try:

@@ -34,6 +34,7 @@ from ethogram.errors import SpecError, UserError
 from ethogram.params import parameters
 from ethogram.runner import rundir
 from ethogram.runner.logs import parse_log
+from ethogram.runner.lock import LOCK_FILE, DirectoryLock
 from ethogram.runner.metadata import build_metadata
 from ethogram.runner.schedule import (
     Conditions,
@@ -44,8 +45,9 @@ from ethogram.runner.schedule import (
     parse_schedule,
 )
 from ethogram.runner.seeding import generator_state, restore_generator, robot_generator, trial_seed
+from ethogram.runner.tracelog import TraceLog
 from ethogram.scene import using_plugins
-from ethogram.spec import ExperimentSpec, RobotSpec
+from ethogram.spec import ExperimentSpec, RobotSpec, check_seeds
 
 if TYPE_CHECKING:
     from ethogram.plugins import PluginManager
@@ -109,6 +111,16 @@ def make_scene(scene_type: str, factory: Callable[..., Any], kwargs: Mapping[str
                         "see the scene's documentation for valid values") from None
 
 
+def reset_scene(env: Any, seed: int, spec: ExperimentSpec) -> tuple[Any, Any]:
+    """``env.reset(seed=seed)``; a scene refusing its layout there is a SpecError at ``scene``."""
+    try:
+        return env.reset(seed=seed)
+    except (TypeError, ValueError, KeyError) as exc:
+        raise SpecError(spec.file, "scene", f"scene {spec.scene.type!r} could not start a "
+                        f"trial: {exc}", "see the scene's documentation for valid values"
+                        ) from None
+
+
 @attrs.define(eq=False)
 class _Robot:
     agent: str
@@ -146,6 +158,10 @@ class Runner:
         if seeds is not None:
             if not seeds:
                 raise UserError("--seeds: no seeds given; write e.g. --seeds 0:10")
+            try:
+                check_seeds(list(seeds))
+            except SpecError as exc:
+                raise UserError(f"--seeds: {exc.problem}; {exc.fix}") from None
             spec = attrs.evolve(spec, seeds=tuple(seeds))
         for seed in spec.seeds:
             trial_seed(seed, 0)  # rejects negative seeds with a clear error
@@ -162,6 +178,11 @@ class Runner:
             group.spec.build(pm)
         self.factory = spec.scene.resolve(pm, "scene")
         self.progress = progress
+        #: trials committed by this call of :meth:`run`
+        self._committed = 0
+        self._created = False
+        self._wrote = False
+        self._lock = DirectoryLock(self.run_dir)
         self.metadata = build_metadata(spec, pm, self.schedule, self.record, list(spec.seeds),
                                        spec.trials, overrides or {})
         # which loggers see the run (see ethogram.runner.logs); not a condition of the results,
@@ -190,6 +211,9 @@ class Runner:
                              pm=self.pm)
             try:
                 self._check_fits(env, conditions, trial)
+                # placing robots and blocks happens at reset: robots that do not fit the arena
+                # are found here, before anything is written (nothing is stepped)
+                reset_scene(env, trial_seed(self.spec.seeds[0], trial), self.spec)
             finally:
                 env.close()
 
@@ -253,14 +277,24 @@ class Runner:
     # --- the run directory --------------------------------------------------------------------
 
     def _prepare(self, resume: bool) -> dict[str, Any]:
-        """Create (or check and rewind, when resuming) the run directory; the resume point."""
+        """Lock and create (or check and rewind, when resuming) the run directory.
+
+        Returns the resume point. Everything that can refuse the directory is checked before
+        anything is written into it; the lock is held until :meth:`run` returns.
+        """
         d = self.run_dir
         meta_text = rundir.dumps(self.metadata, indent=2) + "\n"
+        if d.exists() and not d.is_dir():
+            raise UserError(f"--out {d}: is a file, not a directory; choose another --out")
+        if resume and not (d / rundir.METADATA).is_file():
+            raise UserError(f"--resume: {d} is not a run directory (no {rundir.METADATA}); "
+                            f"give the --out of the interrupted run")
+        if not resume:
+            _refuse_non_empty(d)
+        self._created = not d.exists()
+        self._lock = DirectoryLock(d).acquire()
         if resume:
-            if not (d / rundir.METADATA).is_file():
-                raise UserError(f"--resume: {d} is not a run directory (no {rundir.METADATA}); "
-                                f"give the --out of the interrupted run")
-            stored = json.loads((d / rundir.METADATA).read_text(encoding="utf-8"))
+            stored = rundir.read_json(d / rundir.METADATA)
             mine = json.loads(meta_text)
             for key in sorted(set(stored) | set(mine)):
                 if key not in ("spec_file", "log") and stored.get(key) != mine.get(key):
@@ -269,13 +303,11 @@ class Runner:
                                     f"--trials and --set, or start a new run with another --out")
             point = {"seed_index": 0, "next_trial": 0, "lengths": {}, "robots": {}}
             if (d / rundir.RESUME).is_file():
-                point = json.loads((d / rundir.RESUME).read_text(encoding="utf-8"))
+                point = rundir.read_resume_point(d, len(self.spec.seeds), self.spec.trials)
             rundir.truncate_to(d, point["lengths"])
             return point
-        if d.exists() and any(d.iterdir()):
-            raise UserError(f"--out: {d} exists and is not empty; continue it with --resume or "
-                            f"choose another --out")
-        d.mkdir(parents=True, exist_ok=True)
+        _refuse_non_empty(d)  # again, now that no other writer can be filling it
+        self._wrote = True  # from here on, a failure before the first trial undoes this
         rundir.write_atomic(d / rundir.METADATA, meta_text)
         for name in rundir.APPEND_FILES:
             (d / name).touch()
@@ -306,27 +338,71 @@ class Runner:
     def _restore(self, seed: int, saved: Mapping[str, Any]) -> dict[str, _Robot]:
         robots = {}
         for agent, data in saved.items():
-            spec = self.schedule.at(int(data["built_at"])).groups[data["group"]][0]
-            robot = self._build_robot(seed, agent, data["group"], spec, int(data["built_at"]))
             try:
+                built_at = int(data["built_at"])
+                spec = self.schedule.at(built_at).groups[data["group"]][0]
+                robot = self._build_robot(seed, agent, data["group"], spec, built_at)
                 robot.controller.load_state_dict(rundir.from_plain(data["state"]))
-            except (KeyError, ValueError, TypeError) as exc:
-                raise UserError(f"--resume: cannot restore {agent}'s learners from "
-                                f"{self.run_dir / rundir.RESUME}: {exc}") from None
-            restore_generator(robot.generator, data["rng"])
+                restore_generator(robot.generator, data["rng"])
+            except (KeyError, ValueError, TypeError, IndexError, AttributeError) as exc:
+                raise UserError(f"--resume: cannot restore {agent} from "
+                                f"{self.run_dir / rundir.RESUME}: {type(exc).__name__}: {exc}; "
+                                f"the run directory is damaged, start a new run") from None
             robots[agent] = robot
         return robots
 
     # --- running ------------------------------------------------------------------------------
 
     def run(self, *, resume: bool = False) -> RunResult:
-        """Run every remaining trial of every seed; returns when done or interrupted."""
+        """Run every remaining trial of every seed; returns when done or interrupted.
+
+        The run directory is locked for the whole call. If the call fails before the first
+        trial is committed to a new directory, what it wrote is removed, so that the fixed
+        command can be run again with the same ``--out``.
+        """
+        self._committed = 0
+        self._wrote = False
         self.preflight()
-        point = self._prepare(resume)
+        try:
+            point = self._prepare(resume)
+            return self._run(point, resume)
+        except BaseException:
+            if self._wrote and self._committed == 0:
+                self._remove_half_made()
+            raise
+        finally:
+            self._lock.release()
+
+    def _remove_half_made(self) -> None:
+        d = self.run_dir
+        for name in (rundir.METADATA, rundir.RESUME, *rundir.APPEND_FILES):
+            (d / name).unlink(missing_ok=True)
+        for sub in ("checkpoints", "snapshots"):
+            shutil.rmtree(d / sub, ignore_errors=True)
+        if self._created:
+            (d / LOCK_FILE).unlink(missing_ok=True)
+            try:
+                d.rmdir()
+            except OSError:
+                pass
+
+    def _observe(self, name: str, **kwargs: Any) -> None:
+        """Call observer hook ``name``; a plugin raising in it is one line naming both."""
+        caller = getattr(self.pm.hook, name)
+        try:
+            caller(**kwargs)
+        except (Exception, SystemExit) as exc:
+            plugin = _culprit(caller, exc)
+            kept = (f"the {self._committed} trials finished in this session are kept; resume "
+                    f"with --resume" if self._committed else "no trial was finished")
+            raise UserError(f"plugin {plugin!r} raised in hook {name}: "
+                            f"{type(exc).__name__}: {exc}; {kept} once the plugin is fixed "
+                            f"(or blocked with ETHOGRAM_BLOCK_PLUGINS={plugin})") from None
+
+    def _run(self, point: dict[str, Any], resume: bool) -> RunResult:
         d = self.run_dir
         run_info = {**self.metadata, "run_dir": str(d), "resumed": resume}
-        hook = self.pm.hook
-        hook.ethogram_run_start(run=run_info)
+        self._observe("ethogram_run_start", run=run_info)
         seeds = list(self.spec.seeds)
         trials = self.spec.trials
         done = point["seed_index"] * trials + point["next_trial"]
@@ -351,14 +427,16 @@ class Runner:
                         env_kwargs = kwargs
                     active = self._robots_for(seed, trial, conditions, robots)
                     t0 = time.perf_counter()
-                    hook.ethogram_trial_start(run=run_info, trial=trial,
-                                              seed=trial_seed(seed, trial))
+                    self._observe("ethogram_trial_start", run=run_info, trial=trial,
+                                  seed=trial_seed(seed, trial))
                     metrics, log, snapshots = self._trial(env, env_kwargs, seed, trial, active)
                     for change in self.schedule.changes_at(trial):
                         log.insert(0, {"seed": seed, "trial": trial, "schedule": change.describe()})
                     wall = time.perf_counter() - t0
                     self._commit(seed, si, trial, metrics, log, snapshots, wall, robots)
-                    hook.ethogram_trial_end(run=run_info, trial=trial, metrics=metrics)
+                    self._committed += 1
+                    self._observe("ethogram_trial_end", run=run_info, trial=trial,
+                                  metrics=metrics)
                     done += 1
                     sim_total += metrics["sim_time"]
                     if self.progress is not None:
@@ -370,8 +448,14 @@ class Runner:
                 env.close()
             result = RunResult(d, seeds, trials, done, status,
                                time.perf_counter() - started, sim_total)
-            hook.ethogram_run_end(run=run_info, summary=attrs.asdict(result, recurse=False)
-                                  | {"run_dir": str(d)})
+            summary = attrs.asdict(result, recurse=False) | {"run_dir": str(d)}
+            if status == "completed":
+                self._observe("ethogram_run_end", run=run_info, summary=summary)
+            else:  # an error is already on its way: a second one from a hook must not hide it
+                try:
+                    self.pm.hook.ethogram_run_end(run=run_info, summary=summary)
+                except (Exception, SystemExit):
+                    pass
         return result
 
     def _trial(self, env: Any, env_kwargs: Mapping[str, Any], seed: int, trial: int,
@@ -384,22 +468,24 @@ class Runner:
         every = self.record.snapshot_every
         log_events = self.record.events
         snapshots: list[str] | None = None
+        tracer: TraceLog | None = None
         if record:
             if not (hasattr(env, "snapshot") and hasattr(env, "render_snapshot")):
                 raise SpecError(self.spec.file, "record.snapshots",
                                 f"scene {self.spec.scene.type!r} cannot record trials (it has no "
                                 f"snapshot() and render_snapshot())",
                                 'set snapshots = "none" for this scene')
-            snapshots = [rundir.dumps({"scene": self.spec.scene.type, "kwargs": env_kwargs,
-                                       "seed": seed, "trial": trial, "trial_seed": ts,
-                                       "agents": list(by_agent)})]
+            header = {"scene": self.spec.scene.type, "kwargs": env_kwargs, "seed": seed,
+                      "trial": trial, "trial_seed": ts, "agents": list(by_agent)}
+            snapshots = [rundir.dumps(header)]
+            tracer = TraceLog()
         rewards = dict.fromkeys(by_agent, 0.0)
         events: dict[str, dict[str, int]] = {a: {} for a in by_agent}
         ended = {a: (0, 0) for a in by_agent}
         log: list[dict[str, Any]] = []
         parallel = is_parallel(env)
         if parallel:
-            obs, _infos = env.reset(seed=ts)
+            obs, _infos = reset_scene(env, ts, self.spec)
             unknown = [a for a in env.agents if a not in by_agent]
             if unknown:
                 raise UserError(f"scene {self.spec.scene.type!r} made agents {unknown} that the "
@@ -412,10 +498,11 @@ class Runner:
                                 f"but trial {trial} has {len(active)} robots",
                                 "give exactly one robot (count = 1)")
             single = active[0].agent
-            ob, _info = env.reset(seed=ts)
+            ob, _info = reset_scene(env, ts, self.spec)
             obs = {single: ob}
         if snapshots is not None:
-            snapshots.append(rundir.dumps({"cycle": 0, "snapshot": env.snapshot(), "labels": {}}))
+            snapshots.append(rundir.dumps({"cycle": 0, "snapshot": env.snapshot(), "labels": {},
+                                           "trace": {}}))
         limit = self.spec.max_cycles
         cycle = 0
         live = list(env.agents) if parallel else [single]
@@ -425,6 +512,8 @@ class Runner:
             for agent in live:
                 controller = controllers[agent]
                 actions[agent] = controller.act(obs[agent])
+                if tracer is not None:
+                    tracer.add(agent, controller.trace)
                 if log_events and controller.trace.choices:
                     for choice in controller.trace.choices:
                         log.append({"seed": seed, "trial": trial, "cycle": cycle, "agent": agent,
@@ -454,13 +543,16 @@ class Runner:
                         controllers[agent].conclude(obs[agent])
             cycle += 1
             if snapshots is not None and cycle % every == 0:
-                labels = {a: controllers[a].trace.behavior for a in live}
-                snapshots.append(rundir.dumps({"cycle": cycle, "snapshot": env.snapshot(),
-                                               "labels": labels}))
+                snapshots.append(self._snapshot_line(env, cycle, live, controllers, tracer))
             if parallel:
                 live = list(env.agents)
             elif term[single] or trunc[single]:
                 live = []
+        if snapshots is not None and tracer is not None:
+            if tracer.pending:  # the last cycles, when snapshot_every does not divide them
+                snapshots.append(self._snapshot_line(env, cycle, tracer.pending, controllers,
+                                                     tracer))
+            snapshots[0] = rundir.dumps({**header, **tracer.tables()})
         for agent in live:  # stopped by experiment.max_cycles: the last observation counts too
             if agent in obs:
                 controllers[agent].conclude(obs[agent])
@@ -485,6 +577,16 @@ class Runner:
             robot.controller.end_trial(outcome)
         return metrics, log, snapshots
 
+    @staticmethod
+    def _snapshot_line(env: Any, cycle: int, live: Sequence[str],
+                       controllers: Mapping[str, Controller], tracer: TraceLog) -> str:
+        """A recorded cycle: the scene's snapshot, the behavior in control of each live robot
+        (``labels``) and the trace entries since the previous line (see
+        :mod:`ethogram.runner.tracelog`)."""
+        labels = {a: controllers[a].trace.behavior for a in live}
+        return rundir.dumps({"cycle": cycle, "snapshot": env.snapshot(), "labels": labels,
+                             "trace": tracer.take()})
+
     def _commit(self, seed: int, seed_index: int, trial: int, metrics: Mapping[str, Any],
                 log: list[dict], snapshots: list[str] | None, wall: float,
                 robots: Mapping[str, _Robot]) -> None:
@@ -494,6 +596,11 @@ class Runner:
             rundir.write_atomic(d / "snapshots" / f"seed-{seed}" / f"trial-{trial}.jsonl",
                                 "\n".join(snapshots) + "\n")
         rundir.append_lines(d / rundir.EVENTS, [rundir.dumps_plain(e) for e in log])
+        rundir.append_lines(d / rundir.LEARNERS, [
+            rundir.dumps({"seed": seed, "trial": trial, "agent": a, "learner": name,
+                          "record": record})
+            for a, r in robots.items() for name, learner in r.controller.learners().items()
+            for record in learner.records()])
         rundir.append_lines(d / rundir.TIMING, [rundir.dumps(
             {"seed": seed, "trial": trial, "wall_time": round(wall, 6)})])
         rundir.append_lines(d / rundir.METRICS, [rundir.dumps(metrics)])
@@ -513,14 +620,34 @@ class Runner:
         rundir.write_atomic(d / rundir.RESUME, rundir.dumps(point) + "\n")
 
 
+def _refuse_non_empty(d: Path) -> None:
+    if d.is_dir() and any(p.name != LOCK_FILE for p in d.iterdir()):
+        raise UserError(f"--out: {d} exists and is not empty; continue it with --resume or "
+                        f"choose another --out")
+
+
+def _culprit(caller: Any, exc: BaseException) -> str:
+    """The plugin whose hook implementation ``exc`` was raised in (deepest frame wins)."""
+    codes = {impl.function.__code__: impl.plugin_name for impl in caller.get_hookimpls()
+             if hasattr(impl.function, "__code__")}
+    found = None
+    tb = exc.__traceback__
+    while tb is not None:
+        found = codes.get(tb.tb_frame.f_code, found)
+        tb = tb.tb_next
+    if found is None:
+        found = ", ".join(impl.plugin_name for impl in caller.get_hookimpls()) or "?"
+    return found
+
+
 def run_experiment(spec: ExperimentSpec, pm: PluginManager, run_dir: str | Path, *,
                    resume: bool = False, seeds: Sequence[int] | None = None,
                    trials: int | None = None, overrides: Mapping[str, Any] | None = None,
-                   progress: Callable[[int, int, float, float], None] | None = None
-                   ) -> RunResult:
+                   progress: Callable[[int, int, float, float], None] | None = None,
+                   log: Sequence[str] = ()) -> RunResult:
     """Run ``spec`` into ``run_dir`` (see :class:`Runner`)."""
     runner = Runner(spec, pm, run_dir, seeds=seeds, trials=trials, overrides=overrides,
-                    progress=progress)
+                    progress=progress, log=log)
     return runner.run(resume=resume)
 
 

@@ -94,8 +94,9 @@ def is_binary(rows: Sequence[Mapping[str, Any]], metric: str) -> bool:
 
 
 def default_window(trials: int) -> int:
-    """A tenth of the trials, at least 1 and at most 50."""
-    return max(1, min(50, round(trials / 10)))
+    """A tenth of the trials, but at least 5 (fewer is noise) and at most 50 — and never more
+    than the trials there are."""
+    return max(1, min(trials, max(5, min(50, round(trials / 10)))))
 
 
 def rolling_mean(values: Sequence[float], window: int) -> np.ndarray:
@@ -179,7 +180,11 @@ def curve_figure(lines: Mapping[str, tuple[Sequence[Mapping[str, Any]], str]], *
         ax.plot(trials, mean, color=colour, linewidth=2.0,
                 label=f"{name} ({len(curves)} seed{'s' if len(curves) != 1 else ''})")
         if half is not None:
-            ax.fill_between(trials, mean - half, mean + half, color=colour, alpha=0.2,
+            # a mean of values in [lo, hi] lies in [lo, hi]: the band is clipped to the data's
+            # range (a rate's band to 0..1, a count's to >= 0)
+            lo, hi = np.nanmin(raw), np.nanmax(raw)
+            ax.fill_between(trials, np.clip(mean - half, lo, hi), np.clip(mean + half, lo, hi),
+                            color=colour, alpha=0.2,
                             linewidth=0, label=f"{name}: {CONFIDENCE:.0%} CI of the mean")
     for trial in changes:
         ax.axvline(trial, color="0.4", linestyle="--", linewidth=1.0)
@@ -248,7 +253,7 @@ def plot_run(run_dir: str | Path, out_dir: str | Path | None = None,
         return plot_sweep(run_dir, out_dir, window=window, progress=progress)
     metadata = rundir.read_metadata(run_dir)
     out = Path(out_dir) if out_dir is not None else run_dir / "figures"
-    rows = list(rundir.read_jsonl(run_dir / rundir.METRICS))
+    rows = rundir.read_metrics(run_dir / rundir.METRICS)
     if not rows:
         raise UserError(f"{run_dir}: no trial has finished yet (empty {rundir.METRICS}); "
                         f"plot again when the run has made progress")
@@ -304,13 +309,14 @@ def plot_sweep(sweep_dir: str | Path, out_dir: str | Path | None = None, *,
     from ethogram.runner.sweep import Job, gather
 
     sweep_dir = Path(sweep_dir)
-    info = json.loads((sweep_dir / SWEEP_FILE).read_text(encoding="utf-8"))
-    jobs = [Job(**job) for job in info["jobs"]]
+    info = rundir.read_json(sweep_dir / SWEEP_FILE)
+    with rundir.damaged(sweep_dir / SWEEP_FILE):
+        jobs = [Job(**job) for job in info["jobs"]]
+        by = list(info["by"])
     rows = gather(jobs)
     if not rows:
         raise UserError(f"{sweep_dir}: no trial has finished yet")
     window = _window(window, rows)
-    by = info["by"]
     groups: dict[str, list[Mapping[str, Any]]] = {}
     for row in rows:
         label = ", ".join(f"{b}={row.get(b)}" for b in by) if by else ""

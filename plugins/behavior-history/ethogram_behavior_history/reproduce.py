@@ -30,7 +30,6 @@ on any scene following the kernel's conventions (the tests use a small one).
 from __future__ import annotations
 
 import argparse
-import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -38,6 +37,13 @@ from typing import Any
 import attrs
 
 from ethogram_behavior_history._learner import TASK_NAMES, BehaviorHistory
+from ethogram_behavior_history.analysis import (
+    choices_section,
+    markdown_table,
+    shape_section,
+    specialisation_section,
+    variants_section,
+)
 
 __all__ = [
     "Configuration",
@@ -190,20 +196,9 @@ def _progress(label: str):
 
 def learners_of(run_dir: str | Path) -> dict[tuple[int, str, str], BehaviorHistory]:
     """``(seed, agent, learner name) -> learner`` restored from each seed's last checkpoint."""
-    from ethogram_behavior_history.figures import (
-        is_history_state,
-        latest_checkpoints,
-        learner_from_state,
-    )
+    from ethogram_behavior_history.figures import learners_in
 
-    found = {}
-    for seed, path in latest_checkpoints(run_dir).items():
-        data = json.loads(path.read_text(encoding="utf-8"))
-        for agent, states in sorted((data.get("learners") or {}).items()):
-            for lname, state in (states or {}).items():
-                if is_history_state(state):
-                    found[(seed, agent, lname)] = learner_from_state(state)
-    return found
+    return learners_in(run_dir)
 
 
 def predominant(learner: BehaviorHistory, task: str, last: int = TRACE_TRIALS
@@ -333,24 +328,18 @@ def _deliveries(rows: Sequence[Mapping[str, Any]]) -> dict[str, float]:
 # --- writing the report ------------------------------------------------------------------------
 
 
-def _table(rows: Sequence[Sequence[Any]], header: Sequence[str]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for row in rows:
-        lines.append("| " + " | ".join(_cell(v) for v in row) + " |")
-    return "\n".join(lines)
-
-
-def _cell(value: Any) -> str:
-    if isinstance(value, float):
-        return f"{value:.1f}"
-    return "-" if value is None else str(value)
+_table = markdown_table
 
 
 def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str | Path, *,
                  command: str = "", comparison: Mapping[str, Mapping[str, Any]] | None = None,
-                 link: str = "") -> list[Path]:
+                 link: str = "", variant_dirs: Mapping[str, str | Path] | None = None
+                 ) -> list[Path]:
     """Figures, text report and Markdown section of configuration ``name`` from its run
     directory, into ``docs_dir``.
+
+    ``variant_dirs`` (variant -> run directory, the history run among them) adds the
+    comparison of the variants' seconds per delivery with confidence intervals and tests.
 
     The section goes to ``<name>.section`` and its overview row to ``<name>.overview`` (plain
     text files, not pages: :func:`write_page` assembles them into the learner's page). ``link``
@@ -396,6 +385,8 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
         ["seed", "robot", "task", "task trials", "final nodes", "max nodes", "paths",
          "best E_i at first junction", "most recommended there (last 20 trials)",
          "alternatives recommended per trial", "TT (cycles)"]), ""]
+    lines += shape_section(learners) + choices_section(learners)
+    lines += specialisation_section(learners)
     if config.switch:
         lines += [f"#### Across the switch (run trial {config.switch[0]})", "",
                   f"Over the last {SWITCH_WINDOW} task trials before the switch and the last "
@@ -448,6 +439,16 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
                          ["variant", "run trials", "deliveries", "s per delivery",
                           "deliveries per hour", "s per delivery, per seed",
                           "s per delivery, per quarter of the trials"]), ""]
+    if variant_dirs and len(variant_dirs) > 1:
+        rows = {v: _metric_rows(d) for v, d in variant_dirs.items()}
+        lines += variants_section(rows, title="Seconds per delivery over the whole run, per "
+                                  "seed, with the 95 % t interval of the mean over seeds and "
+                                  "a two-sided permutation test of each pair of variants "
+                                  "(exact: every relabelling of the seeds):")
+        if config.switch:
+            lines += variants_section(rows, first_trial=config.switch[0],
+                                      title=f"The same from the switch (run trial "
+                                            f"{config.switch[0]}) on:")
     text_path = docs / f"{name}-learners.txt"
     text_path.write_text("\n".join(report(lr, title=f"({name}) seed {s} {a} {n}")
                                    for (s, a, n), lr in learners.items()), encoding="utf-8")
@@ -462,6 +463,25 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
     return written
 
 
+#: what :mod:`ethogram_behavior_history.alternatives` writes beside a configuration's section
+ALTERNATIVES_SUFFIX = "-alternatives.section"
+#: the summary table (:mod:`ethogram_behavior_history.summary`) in the docs directory
+SUMMARY_FILE = "summary.section"
+
+
+def write_summary(out_dir: str | Path, docs_dir: str | Path) -> Path:
+    """The summary table of every configuration run under ``out_dir``, into ``docs_dir``."""
+    from ethogram_behavior_history.summary import summary_table
+
+    path = Path(docs_dir) / SUMMARY_FILE
+    path.write_text("\n".join([
+        "#### Summary: P2's claims against these runs", "",
+        "Each row is computed from the run directories by the rule in "
+        "`ethogram_behavior_history.summary`; the sections below hold the numbers.", "",
+        summary_table(out_dir), ""]), encoding="utf-8")
+    return path
+
+
 #: the marks between which :func:`write_page` puts the reproduction in the learner's page
 PAGE_START = "<!-- reproduction: generated by ethogram_behavior_history.reproduce -->"
 PAGE_END = "<!-- reproduction: end -->"
@@ -474,9 +494,16 @@ def write_page(page: str | Path, docs_dir: str | Path) -> Path:
     names = [n for n in CONFIGURATIONS if (docs / f"{n}.section").is_file()]
     rows = [(docs / f"{n}.overview").read_text(encoding="utf-8").strip() for n in names]
     header = _table([], OVERVIEW_HEADER)
-    body = [PAGE_START, "", header, *rows, ""]
+    body = [PAGE_START, ""]
+    summary = docs / SUMMARY_FILE
+    if summary.is_file():
+        body += [summary.read_text(encoding="utf-8").rstrip(), ""]
+    body += ["Per configuration:", "", header, *rows, ""]
     for n in names:
         body += [(docs / f"{n}.section").read_text(encoding="utf-8").rstrip(), ""]
+        extra = docs / f"{n}{ALTERNATIVES_SUFFIX}"
+        if extra.is_file():  # written by ethogram_behavior_history.alternatives
+            body += [extra.read_text(encoding="utf-8").rstrip(), ""]
     body.append(PAGE_END)
     text = page.read_text(encoding="utf-8") if page.is_file() else ""
     if PAGE_START in text and PAGE_END in text:
@@ -574,8 +601,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             link = os.path.relpath(args.docs, args.page.parent).replace(os.sep, "/")
             written = write_report(name, args.out / f"{name}-history", args.docs,
                                    command=command, link=link,
-                                   comparison=comparison if len(comparison) > 1 else None)
+                                   comparison=comparison if len(comparison) > 1 else None,
+                                   variant_dirs={v: args.out / f"{name}-{v}"
+                                                 for v in comparison})
             print(f"({name}): wrote {', '.join(str(p) for p in written)}")
+        print(f"wrote {write_summary(args.out, args.docs)}")
         print(f"wrote {write_page(args.page, args.docs)}")
     except UserError as exc:
         print(f"error: {exc}")

@@ -53,7 +53,6 @@ from ethogram import Body, Command, Pose
 from ethogram_world2d import _notice, noise
 from ethogram_world2d.arena import Arena, Shape
 from ethogram_world2d.body import DriveParams, drive_params
-from ethogram_world2d.sensors import OdometrySensor
 
 __all__ = ["World", "RobotHandle", "GRAVITY", "ROBOT", "BLOCK", "STATIC"]
 
@@ -75,6 +74,9 @@ _ARB_FIELDS = (pymunk.batch.ArbiterFields.BODY_A_ID | pymunk.batch.ArbiterFields
                | pymunk.batch.ArbiterFields.POINT_A_1 | pymunk.batch.ArbiterFields.POINT_B_1)
 #: contact points kept per robot (what touches it now)
 MAX_CONTACTS = 8
+#: most physics steps per control period: the contact buffers are sized per sub-step, and
+#: 1,000 steps of a 0.1 s period is 0.1 ms each, far finer than pymunk needs
+MAX_SUBSTEPS = 1000
 _STOP = Command(0.0, 0.0)
 
 
@@ -126,6 +128,9 @@ class _Batch:
     #: spare elements past the most a call writes: pymunk grows an array (``realloc``, fatal
     #: on numpy's memory) as soon as fewer than three elements are free
     SLACK = 16
+    #: the most shape pairs for which the arbiter buffers are sized to hold every pair
+    #: (about 40 MB at 2 sub-steps; about 270 robots and blocks)
+    MAX_PAIRS = 40_000
 
     def __init__(self, space: pymunk.Space, n_bodies: int, substeps: int = 1) -> None:
         self.space = space
@@ -134,11 +139,19 @@ class _Batch:
         dynamic = sum(1 for s in space.shapes if s.body.body_type != pymunk.Body.STATIC)
         # one cached arbiter per pair of shapes, and never two static shapes
         pairs = dynamic * (dynamic - 1) // 2 + dynamic * (len(space.shapes) - dynamic)
+        #: whether the arbiters fit in fixed buffers sized for every pair (else, past
+        #: MAX_PAIRS -- 10,000 robots would need gigabytes -- they are read into one
+        #: pymunk-allocated buffer that pymunk may grow, after each sub-step)
+        self.periodic = pairs <= self.MAX_PAIRS
+        if not self.periodic:
+            pairs = 0
+            substeps = 1
         self.pairs = pairs
         self.arb_ints = np.zeros((substeps, 4 * pairs + self.SLACK), dtype=np.int64)
         self.arb_floats = np.zeros((substeps, 4 * pairs + self.SLACK))
         #: elements pymunk wrote into each sub-step's buffers (4 per arbiter)
         self.arb_counts = np.zeros(substeps, dtype=np.int64)
+        self._growable: Any = None
         self.fast = False
         try:
             self._setup()
@@ -182,6 +195,15 @@ class _Batch:
             raise TypeError("unexpected pymunk buffer types")
         self._get, self._get_f, _ = batched(_BODY_FIELDS, self.bodies.base, None)
         self._set, self._set_f, _ = batched(_VEL_FIELDS, self.velocities.base, None)
+        if not self.periodic:  # pymunk's own arrays, which it may grow (realloc) at will
+            fa = ffi.gc(lib.pmFloatArrayNew(4 * 1024), lib.pmFloatArrayFree)
+            ia = ffi.gc(lib.pmIntArrayNew(4 * 1024), lib.pmIntArrayFree)
+            data = ffi.new("pmBatchedData *")
+            data.fields = _ARB_FIELDS.value
+            data.floatArray = fa
+            data.intArray = ia
+            keep.extend((fa, ia, data))
+            self._growable = (ffi, data, fa, ia)
         #: per sub-step: (batched data, its float array, its int array)
         self.arb_structs = [batched(_ARB_FIELDS, self.arb_floats[k], self.arb_ints[k])
                             for k in range(self.arb_ints.shape[0])]
@@ -218,6 +240,15 @@ class _Batch:
     def get_arbiters(self) -> tuple[np.ndarray, np.ndarray, int]:
         """The space's arbiters: int rows ``(body A id, body B id, first contact, contact
         count)``, float rows ``(point A x, y, point B x, y)`` and how many rows are valid."""
+        if self._growable is not None:
+            ffi, data, fa, ia = self._growable
+            fa.num = 0
+            ia.num = 0
+            self._each_arbiter(self._ptr, self._arb_fn, data)
+            rows = ia.num >> 2
+            ints = np.frombuffer(ffi.buffer(ia.arr, 8 * 4 * rows), dtype=np.int64)
+            floats = np.frombuffer(ffi.buffer(fa.arr, 8 * 4 * rows), dtype=np.float64)
+            return ints.reshape(rows, 4), floats.reshape(rows, 4), rows
         if self.fast:
             self._arb_f.num = 0
             self._arb_i.num = 0
@@ -277,8 +308,9 @@ class World:
                  render_width: int = 480) -> None:
         if not control_period > 0:
             raise ValueError(f"control_period: must be positive, got {control_period!r}")
-        if not (isinstance(substeps, int) and substeps >= 1):
-            raise ValueError(f"substeps: must be a positive integer, got {substeps!r}")
+        if not (isinstance(substeps, int) and 1 <= substeps <= MAX_SUBSTEPS):
+            raise ValueError(f"substeps: must be an integer from 1 to {MAX_SUBSTEPS}, got "
+                             f"{substeps!r}")
         self.arena = arena
         self.control_period = float(control_period)
         self.substeps = substeps
@@ -411,7 +443,8 @@ class World:
                 s.reset(np.random.default_rng(noise.derive_key(self.seed, i, "reset")))
             start = self._starts[i]
             r.odometry = {id(s): [start.x, start.y, start.theta]
-                          for s in r.body.sensors().values() if isinstance(s, OdometrySensor)}
+                          for s in r.body.sensors().values()
+                          if getattr(s, "dead_reckoning", False)}
         self._odometers = [(i, r) for i, r in enumerate(self._robots) if r.odometry]
         self._plan()
         return self.observe()
@@ -665,7 +698,7 @@ class World:
             for k in range(self.substeps):
                 advance(dt)
                 self._poll_contacts(k == 0, k == last)
-            if advance.fast is not None and self._batch.fast:
+            if advance.fast is not None and self._batch.fast and self._batch.periodic:
                 b = self._batch
                 self._loop = (advance.fast, b.ptr, dt, b.each_arbiter, b.arb_fn,
                               [(k, d, f, i) for k, (d, f, i) in enumerate(b.arb_structs)],
@@ -746,6 +779,19 @@ class World:
             return {r.name: {k: s.read(r.handle) for k, s in r.body.sensors().items()}
                     for r in self._robots}
         return self._plan_data.observe(self)
+
+    def observe_arrays(self) -> dict[str, np.ndarray]:
+        """Every robot's readings as arrays, for swarms and batched learners: per sensor key,
+        one ``float32`` array of shape ``(robots, width)`` in :attr:`robots` order (a camera's
+        ``(classes, 4)`` reading flattened into its row, a contact sensor's 0 / 1 a column).
+
+        The values are :meth:`observe`'s, without building a dict per robot; a robot that
+        has no sensor under a key has a row of NaN there. Commands go back as one array too:
+        ``step(commands)`` with ``commands`` of shape ``(robots, 2)``.
+        """
+        if self._space is None:
+            raise RuntimeError("call reset() before observe_arrays()")
+        return self._plan_data.arrays(self)
 
     def noise_key(self, index: int, sensor: Any) -> int | None:
         """The noise key of ``sensor`` on robot ``index`` (``None``: not mounted there)."""
@@ -974,6 +1020,12 @@ class World:
                        for j in range(len(self._blocks))],
             "touching": {r.name: bool(self._touch_n[i]) for i, r in enumerate(self._robots)},
         }
+
+    def drawing(self) -> dict[str, Any]:
+        """The world as vector shapes for ``ethogram view`` (see :mod:`ethogram_world2d.drawing`)."""
+        from ethogram_world2d.drawing import drawing
+
+        return drawing(self)
 
     def set_labels(self, labels: Mapping[str, str]) -> None:
         """Text drawn beside each robot in later frames (e.g. the behavior in control)."""
