@@ -43,7 +43,7 @@ CASES = {
                                       "start pose 'r1_0' at (2.6, 2.2)) overlaps obstacle"),
     "deeply nested arena TOML": (("[arena]", "deep = " + "[" * 40 + "1" + "]" * 40 +
                                   "\n[arena]"), "", 1, "nested more than 32"),
-    "robots that do not fit": (None, "", 30, "no free place found for another robot"),
+    "robots that do not fit": (None, "", 30, "use a larger arena, fewer robots"),
     "huge substeps": (None, "substeps = 100000", 1, "substeps: must be an integer from 1 to"),
     "zero control period": (None, "control_period = 0", 1,
                             "scene.control_period: a span of time must be positive"),
