@@ -61,7 +61,8 @@ def check_page(run: Path, pm) -> dict:
                 assert trial["decisions"][d]["winner"] == label
         logged = [(e["cycle"], e["agent"], e["learner"], e["option"])
                   for e in map(json.loads, (run / "events.jsonl").read_text().splitlines())
-                  if "learner" in e and e["trial"] == trial["trial"]]
+                  if "learner" in e and e["trial"] == trial["trial"]
+                  and e["seed"] == trial["seed"]]
         assert sorted(c[:4] for c in trial["choices"]) == sorted(map(list, logged))
         assert trial["layout"] and trial["layout"]["robots"].keys() == set(trial["agents"])
     page = page_html(data)

@@ -24,7 +24,7 @@ from typing import Any
 
 from ethogram_behavior_history._learner import TASK_NAMES, BehaviorHistory
 from ethogram_behavior_history._tree import HistoryTree, Node, expectations_at, format_number
-from ethogram_behavior_history.figures import is_history_state, learner_from_state
+from ethogram_behavior_history.figures import is_history_state, learner_from_state, learners_in
 
 __all__ = ["tree_roots", "run_panels"]
 
@@ -101,7 +101,6 @@ def run_panels(run_dir: str | Path, metadata: Mapping[str, Any] | None = None
                 if not is_history_state(state):
                     continue
                 learner = learner_from_state(state)
-                last[f"seed {seed} {agent}"] = learner
                 for task, tree in learner.trees.items():
                     versions.setdefault((seed, agent, name, task), []).append({
                         "label": f"after trial {trial}: {tree.node_count()} nodes, "
@@ -109,6 +108,10 @@ def run_panels(run_dir: str | Path, metadata: Mapping[str, Any] | None = None
                         "roots": tree_roots(tree)})
     if not versions:
         return None
+    # the series need each learner's trial log, which lives in learners.jsonl (the state
+    # stays bounded): the learners of each seed's last checkpoint with their records
+    for (seed, agent, _name), learner in learners_in(run_dir).items():
+        last[f"seed {seed} {agent}"] = learner
     panels: list[dict[str, Any]] = []
     for (seed, agent, name, task), items in versions.items():
         panels.append({
