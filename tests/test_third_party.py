@@ -9,7 +9,6 @@ conformance tests, validate, and run in the foraging scene beside a shipped Pion
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -21,15 +20,8 @@ EXAMPLE = ROOT / "docs" / "examples" / "ethogram-critters"
 
 
 @pytest.fixture(scope="module")
-def installed(tmp_path_factory):
-    target = tmp_path_factory.mktemp("env") / "site-packages"
-    subprocess.run(
-        [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-         "--disable-pip-version-check", "--target", str(target), str(EXAMPLE)],
-        check=True, capture_output=True)
-    env = {**os.environ, "PYTHONPATH": str(target)}
-    env.pop("ETHOGRAM_PLUGINS", None)
-    return env
+def installed(install_example):
+    return install_example(EXAMPLE)
 
 
 def run(env, *args, cwd=EXAMPLE):

@@ -7,7 +7,6 @@ This is what a new user does after reading docs/tutorial.md: pip-install the plu
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -19,15 +18,8 @@ EXAMPLE = ROOT / "docs" / "examples" / "ethogram-spin"
 
 
 @pytest.fixture(scope="module")
-def installed(tmp_path_factory):
-    target = tmp_path_factory.mktemp("env") / "site-packages"
-    subprocess.run(
-        [sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-         "--disable-pip-version-check", "--target", str(target), str(EXAMPLE)],
-        check=True, capture_output=True)
-    env = {**os.environ, "PYTHONPATH": str(target)}
-    env.pop("ETHOGRAM_PLUGINS", None)
-    return env
+def installed(install_example):
+    return install_example(EXAMPLE)
 
 
 def run(env, *args):
