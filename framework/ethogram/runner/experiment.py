@@ -597,10 +597,8 @@ class Runner:
                                 "\n".join(snapshots) + "\n")
         rundir.append_lines(d / rundir.EVENTS, [rundir.dumps_plain(e) for e in log])
         rundir.append_lines(d / rundir.LEARNERS, [
-            rundir.dumps({"seed": seed, "trial": trial, "agent": a, "learner": name,
-                          "record": record})
-            for a, r in robots.items() for name, learner in r.controller.learners().items()
-            for record in learner.records()])
+            rundir.learner_line(seed, trial, a, name, record) for a, r in robots.items()
+            for name, learner in r.controller.learners().items() for record in learner.records()])
         rundir.append_lines(d / rundir.TIMING, [rundir.dumps(
             {"seed": seed, "trial": trial, "wall_time": round(wall, 6)})])
         rundir.append_lines(d / rundir.METRICS, [rundir.dumps(metrics)])

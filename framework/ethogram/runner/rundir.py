@@ -48,6 +48,7 @@ __all__ = [
     "from_plain",
     "dumps",
     "dumps_plain",
+    "learner_line",
     "write_atomic",
     "append_lines",
     "read_jsonl",
@@ -111,6 +112,12 @@ def dumps(value: Any, *, indent: int | None = None) -> str:
     """Deterministic JSON (sorted keys) of plain data; NaN and infinity are refused."""
     return json.dumps(to_plain(value), sort_keys=True, indent=indent, allow_nan=False,
                       separators=(",", ":") if indent is None else None)
+
+
+def learner_line(seed: int, trial: int, agent: str, learner: str, record: Any) -> str:
+    """One line of ``learners.jsonl``: a record a learner handed out after ``trial``."""
+    return dumps({"seed": seed, "trial": trial, "agent": agent, "learner": learner,
+                  "record": record})
 
 
 def write_atomic(path: Path, text: str) -> None:

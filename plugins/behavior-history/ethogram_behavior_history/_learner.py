@@ -64,6 +64,7 @@ __all__ = [
     "PAPER_SYMBOLS",
     "TASK_NAMES",
     "STATE_FORMAT",
+    "READABLE_FORMATS",
 ]
 
 #: Paths stored per tree before the oldest is deleted (Michaud & Mataric 1998, §2.4, §4.1).
@@ -74,7 +75,10 @@ PAPER_SYMBOLS = {"S": "task", "H": "task", "A": "maintenance",
 #: Names of the paper's tasks, for describe() and tables.
 TASK_NAMES = {"S": "Searching", "H": "Homing"}
 #: Version of the state_dict layout.
-STATE_FORMAT = 2  # 2: the trial log and choice trace left the state (see records())
+STATE_FORMAT = 3  # 2: the trial log and choice trace left the state (see records());
+# 3: trees as segments (HistoryTree.to_segments), not one row per node
+#: State formats :meth:`BehaviorHistory.load_state_dict` reads (2: trees as node rows).
+READABLE_FORMATS = (2, 3)
 
 _TASK = BehaviorKind.TASK
 _MAINTENANCE = BehaviorKind.MAINTENANCE
@@ -404,7 +408,7 @@ class BehaviorHistory(Learner):
         for task, tree in self.trees.items():
             index = tree.row_index()
             indices[task] = index
-            trees[task] = {"nodes": tree.to_data(), "ends": tree.end_order(index)}
+            trees[task] = tree.to_segments()
         episode = None
         if self._task is not None:
             index = indices[self._task]
@@ -446,14 +450,18 @@ class BehaviorHistory(Learner):
         }
 
     def load_state_dict(self, state: Mapping[str, Any]) -> None:
-        if state.get("format") != STATE_FORMAT:
+        if state.get("format") not in READABLE_FORMATS:
             raise ValueError(f"behavior_history state: format {state.get('format')!r} is not "
-                             f"{STATE_FORMAT}; it was saved by another version of the plugin")
+                             f"one of {list(READABLE_FORMATS)}; it was saved by another version "
+                             f"of the plugin")
         self._rng.bit_generator.state = state["rng"]
         made = {}
         self.trees = {}
         for task, data in state["trees"].items():
-            tree, nodes = HistoryTree.from_data(task, data["nodes"], data["ends"])
+            if state["format"] == 2:
+                tree, nodes = HistoryTree.from_data(task, data["nodes"], data["ends"])
+            else:
+                tree, nodes = HistoryTree.from_segments(task, data)
             self.trees[task] = tree
             made[task] = nodes
         self.got = {t: GlobalOptionsTable.from_data(d) for t, d in state["got"].items()}

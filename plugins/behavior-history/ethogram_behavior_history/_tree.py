@@ -29,7 +29,7 @@ figures omit it.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from typing import Any, NamedTuple
 
 from ethogram.errors import UserError
@@ -382,6 +382,97 @@ class HistoryTree:
             tree._ends = [node for node in made if node.is_end]
         else:
             tree._ends = [made[i] for i in ends]
+        tree._size = len(made)
+        refresh_all(tree.root)
+        return tree, made
+
+    def to_segments(self) -> dict[str, list[Any]]:
+        """Compact plain data: the tree as its segments, without a row per node.
+
+        A segment is a chain of nodes each with a single child but the last (the list
+        notation's segment): ``[parent_segment, symbols, n]`` — the index of the segment whose
+        last node is the parent (-1 for the root's), the chain's symbols as one string
+        (``"SASAT"``; a list when a symbol is longer than one letter) and the chain's count,
+        one integer when every node of the chain has the same ``n`` (always, between trials:
+        ``n = sum of children``) or one per node. Segments come in depth-first order, children
+        in creation order, so node ``i`` of the concatenated chains is node ``i`` of
+        :meth:`nodes`. ``ends`` holds, per end node in creation order, ``[segment, history,
+        trial]``. A P2 tree is mostly long chains (a trial's path of ~30 nodes branches at a
+        few junctions), so this is a fifth of :meth:`to_data`'s size, and it is rewritten into
+        ``resume.json`` after every trial.
+        """
+        segments: list[list[Any]] = []
+        end_segment: dict[int, int] = {}
+        stack: list[tuple[Node, int]] = [] if self.root is None else [(self.root, -1)]
+        while stack:
+            node, parent = stack.pop()
+            symbols = [node.symbol]
+            counts = [node.n]
+            while len(node.children) == 1:
+                node = next(iter(node.children.values()))
+                symbols.append(node.symbol)
+                counts.append(node.n)
+            index = len(segments)
+            if node.is_end:
+                end_segment[id(node)] = index
+            packed = "".join(symbols) if all(len(s) == 1 for s in symbols) else symbols
+            segments.append([parent, packed,
+                             counts[0] if counts.count(counts[0]) == len(counts) else counts])
+            stack.extend((child, index) for child in reversed(node.children.values()))
+        ends = [[end_segment[id(e)], list(e.history), e.trial] for e in self._ends]
+        return {"segments": segments, "ends": ends}
+
+    @classmethod
+    def from_segments(cls, task: str,
+                      data: Mapping[str, Sequence[Any]]) -> tuple[HistoryTree, list[Node]]:
+        """Rebuild a tree from :meth:`to_segments`; returns it and its nodes in order.
+
+        Raises:
+            ValueError: the data is not a tree (a second root, a parent that comes later or is
+                an end node, two sub-paths with one symbol, an end node without its entry).
+        """
+        tree = cls(task)
+        made: list[Node] = []
+        last: list[Node] = []
+        for i, (parent_index, packed, count) in enumerate(data["segments"]):
+            symbols = list(packed) if isinstance(packed, str) else [str(s) for s in packed]
+            counts = [int(count)] * len(symbols) if isinstance(count, int) else [
+                int(c) for c in count]
+            if not symbols or len(counts) != len(symbols):
+                raise ValueError(f"tree {task}: segment {i} has {len(symbols)} symbols and "
+                                 f"{len(counts)} counts")
+            parent_index = int(parent_index)
+            if parent_index >= i or (parent_index < 0 and tree.root is not None):
+                raise ValueError(f"tree {task}: segment {i} has parent {parent_index}, not an "
+                                 f"earlier segment (or is a second root)")
+            parent = None if parent_index < 0 else last[parent_index]
+            for symbol, n in zip(symbols, counts):
+                if parent is None:
+                    node = tree.root = Node(symbol)
+                elif parent.is_end or symbol in parent.children:
+                    raise ValueError(f"tree {task}: segment {i}: {symbol!r} cannot follow "
+                                     f"{parent.path()!r}")
+                else:
+                    node = parent.children[symbol] = Node(symbol, parent)
+                node.n = n
+                made.append(node)
+                parent = node
+            last.append(node)
+        for segment, history, trial in data["ends"]:
+            end = last[int(segment)]
+            if not end.is_end or end.trial is not None or end.history:
+                raise ValueError(f"tree {task}: end entry for segment {segment}, which does not "
+                                 f"end in a (single) end node")
+            end.history = [float(v) for v in history]
+            if not end.history:
+                raise ValueError(f"tree {task}: the end node of segment {segment} has no "
+                                 f"performance")
+            end.performance = sum(end.history) / len(end.history)
+            end.trial = None if trial is None else int(trial)
+            tree._ends.append(end)
+        if len(tree._ends) != sum(1 for node in made if node.is_end):
+            raise ValueError(f"tree {task}: {len(tree._ends)} end entries for "
+                             f"{sum(1 for node in made if node.is_end)} end nodes")
         tree._size = len(made)
         refresh_all(tree.root)
         return tree, made

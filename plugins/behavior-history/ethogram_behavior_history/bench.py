@@ -91,14 +91,16 @@ RESUME_BYTES_TARGET = 2.0
 
 
 def bench_resume_bytes(trials: int = 1000, cycles: int = 600, seed: int = 0,
-                       at: Sequence[int] = (10, 1000)) -> dict[int, int]:
+                       at: Sequence[int] = (10, 1000)) -> dict[int, dict[str, int]]:
     """Bytes the runner writes per trial to keep a run resumable, at the trials in ``at``.
 
     Per trial: the JSON of the learner's ``state_dict`` (``resume.json`` is rewritten with it)
-    plus the JSON lines of its ``records`` (appended to ``learners.jsonl``), measured as the
-    runner writes them (:func:`ethogram.runner.rundir.dumps`).
+    plus its ``records`` as the runner appends them to ``learners.jsonl``, one line each
+    (:func:`ethogram.runner.rundir.dumps`, :func:`~ethogram.runner.rundir.learner_line`; agent
+    and learner named as in configuration (e)). Returns, per trial in ``at``, ``total`` and its
+    parts: ``state`` (of which ``trees``) and ``records``.
     """
-    from ethogram.runner.rundir import dumps
+    from ethogram.runner.rundir import dumps, learner_line
     learner, rng, entries = _paper_learner(seed)
     found = {}
     for k in range(1, trials + 1):
@@ -111,9 +113,13 @@ def bench_resume_bytes(trials: int = 1000, cycles: int = 600, seed: int = 0,
             previous = symbol
         learner.end_trial({})
         records = learner.records()
-        written = len(dumps(learner.state_dict())) + sum(len(dumps(r)) + 1 for r in records)
         if k in at:
-            found[k] = written
+            state = learner.state_dict()
+            lines = sum(len(learner_line(seed, k - 1, "pioneer_0", "history", r)) + 1
+                        for r in records)
+            found[k] = {"state": len(dumps(state)), "trees": len(dumps(state["trees"])),
+                        "records": lines}
+            found[k]["total"] = found[k]["state"] + lines
     return found
 
 
@@ -161,12 +167,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         last = 100 if args.quick else 1000
         mid = last // 10
         sizes = bench_resume_bytes(trials=last, at=(10, mid, last))
-        ratio = sizes[last] / sizes[10]
+        ratio = sizes[last]["total"] / sizes[10]["total"]
         verdict = "ok" if ratio <= RESUME_BYTES_TARGET else "OVER TARGET"
-        print(f"behavior-history resume bytes: {sizes[10]} B written per trial at trial 10, "
-              f"{sizes[last]} B at trial {last}: {ratio:.2f}x ({verdict}, target "
-              f"{RESUME_BYTES_TARGET:.0f}x); {sizes[mid]} B at trial {mid}, "
-              f"{sizes[last] / sizes[mid]:.2f}x from there (the tree fills to its d paths first)")
+
+        def parts(k: int) -> str:
+            p = sizes[k]
+            return (f"{p['total']} B at trial {k} (state {p['state']} B, of which trees "
+                    f"{p['trees']} B; learners.jsonl {p['records']} B)")
+
+        print(f"behavior-history resume bytes written per trial: {parts(10)}, {parts(last)}: "
+              f"{ratio:.2f}x ({verdict}, target {RESUME_BYTES_TARGET:.0f}x); {parts(mid)}, "
+              f"{sizes[last]['total'] / sizes[mid]['total']:.2f}x from there (the tree fills "
+              f"to its d paths first)")
         if ratio > RESUME_BYTES_TARGET and not args.quick:
             status = 1
     if args.only in (None, "pen-multi"):

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ethogram_behavior_history._learner import STATE_FORMAT, TASK_NAMES, BehaviorHistory
+from ethogram_behavior_history._learner import READABLE_FORMATS, TASK_NAMES, BehaviorHistory
 
 __all__ = [
     "is_history_state",
@@ -46,7 +46,7 @@ _CHECKPOINT = re.compile(r"seed-(-?\d+)-trial-(\d+)\.json$")
 
 def is_history_state(state: Any) -> bool:
     """Whether ``state`` is a :class:`BehaviorHistory` ``state_dict``."""
-    return (isinstance(state, Mapping) and state.get("format") == STATE_FORMAT
+    return (isinstance(state, Mapping) and state.get("format") in READABLE_FORMATS
             and {"trees", "got", "unsent", "episode"} <= set(state))
 
 

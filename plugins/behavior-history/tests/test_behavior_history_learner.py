@@ -342,7 +342,7 @@ def test_state_round_trips_in_the_middle_of_a_trial(mode):
 
 
 def test_unknown_state_format_is_refused():
-    with pytest.raises(ValueError, match="format 0 is not 2"):
+    with pytest.raises(ValueError, match="format 0 is not one of \\[2, 3\\]"):
         make().load_state_dict({"format": 0})
 
 
@@ -525,11 +525,12 @@ def test_resume_bytes_bench_smoke(capsys):
     """The state stays bounded: bytes per trial do not grow with the trial count."""
     from ethogram_behavior_history.bench import bench_resume_bytes, main
 
-    sizes = bench_resume_bytes(trials=80, cycles=300, at=(10, 40, 80))
-    assert sizes[80] <= 2 * sizes[10], sizes  # measured 3892 -> 7175 B
-    assert sizes[80] <= 1.2 * sizes[40], sizes  # the tree is full: flat (6453 -> 7175 B)
+    sizes = {k: v["total"] for k, v in
+             bench_resume_bytes(trials=80, cycles=300, at=(10, 40, 80)).items()}
+    assert sizes[80] <= 2 * sizes[10], sizes
+    assert sizes[80] <= 1.2 * sizes[40], sizes  # the tree is full: flat
     assert main(["--only", "resume-bytes", "--quick"]) == 0
-    assert "B written per trial at trial 10" in capsys.readouterr().out
+    assert "resume bytes written per trial: " in capsys.readouterr().out
 
 
 def test_the_activated_task_behavior_decides_the_task():

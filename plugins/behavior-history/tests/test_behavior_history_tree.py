@@ -139,6 +139,63 @@ def test_plain_data_round_trip_is_exact(fig1):
     assert len(made) == fig1.node_count()
 
 
+def test_segments_round_trip_is_exact(fig1):
+    fig1.ends()[1].record(1.0 / 3.0)
+    data = json.loads(json.dumps(fig1.to_segments()))
+    # Fig. 1 is five chains: S A | S A S E | F A | S E | T S E
+    assert data["segments"] == [[-1, "SA", 5], [0, "SASE", 3], [0, "FA", 2], [2, "SE", 1],
+                                [2, "TSE", 1]]
+    back, made = HistoryTree.from_segments("S", data)
+    assert back.to_data() == fig1.to_data()
+    assert back.to_segments() == fig1.to_segments()
+    assert back.to_list_notation() == fig1.to_list_notation()
+    assert [e.performance for e in back.ends()] == [e.performance for e in fig1.ends()]
+    assert made == list(back.nodes())
+
+
+def test_segments_keep_a_path_in_progress_and_long_symbols():
+    """In the middle of a trial the new nodes have n = 0, and a hand-made stream may use
+    symbols longer than one letter."""
+    tree = HistoryTree("S")
+    a = tree.step(tree.start(), "A")[0]
+    tree.complete(a, 50.0, trial=1)
+    node = tree.step(tree.step(a, "Fx")[0], "A")[0]  # the trial in progress: S A Fx A
+    data = json.loads(json.dumps(tree.to_segments()))
+    assert data["segments"] == [[-1, "SA", 1], [0, "E", 1], [0, ["Fx", "A"], 0]]
+    back, made = HistoryTree.from_segments("S", data)
+    assert back.to_data() == tree.to_data()
+    assert made[-1].path() == node.path() == "SAFxA"
+    # counts that differ along a chain are written one per node
+    mixed = {"segments": [[-1, "SAT", [2, 2, 0]]], "ends": []}
+    assert [n.n for n in HistoryTree.from_segments("S", mixed)[1]] == [2, 2, 0]
+
+
+def test_segments_are_a_fraction_of_the_node_rows(rng):
+    """Long chains, as a forager's trials make them: one string per chain, not a row per node."""
+    tree = HistoryTree("S")
+    for trial in range(1, 100):
+        _random_trial(tree, rng, trial, 10, 40)
+        tree.forget(25)
+    rows, segments = json.dumps(tree.to_data()), json.dumps(tree.to_segments())
+    assert len(segments) < len(rows) / 3, (len(segments), len(rows))
+    assert HistoryTree.from_segments("S", json.loads(segments))[0].to_data() == tree.to_data()
+
+
+@pytest.mark.parametrize(("data", "message"), [
+    ({"segments": [[-1, "SA", 1], [-1, "SE", 1]], "ends": []}, "second root"),
+    ({"segments": [[1, "SA", 1]], "ends": []}, "not an earlier segment"),
+    ({"segments": [[-1, "SE", 1], [0, "A", 1]], "ends": [[0, [5.0], 1]]}, "cannot follow"),
+    ({"segments": [[-1, "SA", 1], [0, "E", 1], [0, "E", 1]], "ends": []}, "cannot follow"),
+    ({"segments": [[-1, "SE", 1]], "ends": []}, "0 end entries for 1 end nodes"),
+    ({"segments": [[-1, "SA", 1]], "ends": [[0, [5.0], 1]]}, "does not end in"),
+    ({"segments": [[-1, "SE", [1]]], "ends": []}, "2 symbols and 1 counts"),
+    ({"segments": [[-1, "SE", 1]], "ends": [[0, [], 1]]}, "has no performance"),
+])
+def test_segments_that_are_no_tree_are_refused(data, message):
+    with pytest.raises(ValueError, match=message):
+        HistoryTree.from_segments("S", data)
+
+
 def test_exact_floats_round_trip_through_notation():
     text = "((H 2) (A 2) ((R 1) (E 1 33.333333333333336 @7)) ((H 1) (E 1 0.1)))"
     assert HistoryTree.from_list_notation(text).to_list_notation() == text
@@ -180,17 +237,24 @@ def test_cached_masses_and_size_match_a_fresh_recomputation(rng):
     from plain data computes (so checkpoints reproduce decisions bit for bit)."""
     tree = HistoryTree("S")
     for trial in range(1, 300):
-        node = tree.start()
-        for _ in range(int(rng.integers(0, 6))):
-            node = tree.step(node, "AFRTS"[int(rng.integers(5))])[0]
-        tree.complete(node, float(rng.uniform(0, 100)), trial=trial)
+        _random_trial(tree, rng, trial, 0, 6)
         tree.forget(12)
         if trial % 37 == 0:
             rebuilt, _ = HistoryTree.from_data("S", tree.to_data(),
                                                tree.end_order(tree.row_index()))
             assert [n.mass for n in rebuilt.nodes()] == [n.mass for n in tree.nodes()]
+            compact, _ = HistoryTree.from_segments("S", tree.to_segments())
+            assert [n.mass for n in compact.nodes()] == [n.mass for n in tree.nodes()]
             assert rebuilt.node_count() == tree.node_count() == sum(1 for _ in tree.nodes())
             for node in tree.nodes():
                 if not node.is_end:
                     assert node.n == sum(c.n for c in node.children.values())
     assert tree.paths == 12
+
+
+def _random_trial(tree: HistoryTree, rng, trial: int, low: int, high: int) -> None:
+    """Store one path of ``low`` to ``high`` random symbols after the root."""
+    node = tree.start()
+    for _ in range(int(rng.integers(low, high))):
+        node = tree.step(node, "AFRTS"[int(rng.integers(5))])[0]
+    tree.complete(node, float(rng.uniform(0, 100)), trial=trial)
