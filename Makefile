@@ -46,9 +46,12 @@ DEMO := runs/demo
 demo: setup
 	rm -rf $(DEMO)
 	$(VENV)/bin/ethogram run docs/examples/demo.toml --out $(DEMO)
-	$(VENV)/bin/ethogram plot $(DEMO) > /dev/null
-	$(VENV)/bin/ethogram replay $(DEMO) --trial 19 --out $(DEMO)/trial-19.gif > /dev/null
-	$(VENV)/bin/ethogram view $(DEMO) > /dev/null
+	@# plot, replay and view only read the run: they run side by side (one per core), and
+	@# the demo fails if any of them does
+	$(VENV)/bin/ethogram plot $(DEMO) > /dev/null & plot=$$!; \
+	$(VENV)/bin/ethogram replay $(DEMO) --trial 19 --out $(DEMO)/trial-19.gif > /dev/null & \
+	replay=$$!; $(VENV)/bin/ethogram view $(DEMO) > /dev/null; view=$$?; \
+	wait $$plot && wait $$replay && test $$view -eq 0
 	@echo
 	@echo "plots:  $(DEMO)/figures/ (learning curves, behavior-history trees and E(eval))"
 	@echo "video:  $(DEMO)/trial-19.gif (a delivery; each robot labelled with its name and behavior)"

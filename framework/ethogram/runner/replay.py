@@ -31,6 +31,8 @@ __all__ = ["snapshot_file", "render_frames", "replay", "FORMATS"]
 
 FORMATS = (".gif", ".mp4", ".png")
 MAX_FPS = 50.0
+#: colours a GIF frame can have
+GIF_COLOURS = 256
 
 
 def snapshot_file(run_dir: Path, seed: int, trial: int) -> Path:
@@ -136,7 +138,7 @@ def replay(run_dir: str | Path, trial: int, out: str | Path, *, seed: int | None
         shapes = {f.shape for f in frames}
         if len(shapes) > 1:
             raise UserError(f"the scene drew frames of different sizes {sorted(shapes)}")
-        iio.imwrite(out, np.stack(frames), duration=1000.0 / fps, loop=0)
+        _write_gif(out, frames, fps)
     else:
         _write_mp4(out, frames, fps)
     return out
@@ -144,6 +146,46 @@ def replay(run_dir: str | Path, trial: int, out: str | Path, *, seed: int | None
 
 def _has(module: str) -> bool:
     return importlib.util.find_spec(module) is not None
+
+
+def gif_palette(images: list[Any]) -> Any:
+    """One palette image for every frame of a GIF: the frames' own colours when they have at
+    most 256 between them (then the GIF is exact), else a median cut of a sample of frames.
+
+    Why one palette: Pillow otherwise quantizes each frame anew (a median cut per frame), which
+    was four fifths of the demo's replay time; a scene drawn in flat colours has a few dozen.
+    """
+    from PIL import Image
+
+    colours: set[tuple[int, ...]] = set()
+    for im in images:
+        found = im.getcolors(maxcolors=GIF_COLOURS + 1)
+        if found is None:
+            break
+        colours.update(c for _n, c in found)
+        if len(colours) > GIF_COLOURS:
+            break
+    else:
+        flat = [v for c in sorted(colours) for v in c]
+        palette = Image.new("P", (1, 1))
+        palette.putpalette(flat + flat[:3] * (GIF_COLOURS - len(colours)))
+        return palette
+    sample = images[:: max(1, len(images) // 8)]
+    width, height = sample[0].size
+    montage = Image.new("RGB", (width, height * len(sample)))
+    for i, im in enumerate(sample):
+        montage.paste(im, (0, i * height))
+    return montage.quantize(GIF_COLOURS, method=Image.Quantize.MEDIANCUT)
+
+
+def _write_gif(out: Path, frames: list[np.ndarray], fps: float) -> None:
+    from PIL import Image
+
+    images = [Image.fromarray(np.ascontiguousarray(f[..., :3])) for f in frames]
+    palette = gif_palette(images)
+    indexed = [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in images]
+    indexed[0].save(out, format="GIF", save_all=True, append_images=indexed[1:],
+                    duration=1000.0 / fps, loop=0)
 
 
 def _write_mp4(out: Path, frames: list[np.ndarray], fps: float) -> None:

@@ -188,7 +188,10 @@ class Renderer:
                             colours[name])
         stamp = self.font.render(f"t = {snapshot.get('time', 0.0):.1f} s", True, (230, 230, 230))
         surf.blit(stamp, (4, 2))
-        return np.ascontiguousarray(pygame.surfarray.array3d(surf).transpose(1, 0, 2))
+        # one copy in pygame's row order (surfarray's is column-major, and transposing it back
+        # cost as much as drawing)
+        return np.frombuffer(bytearray(pygame.image.tobytes(surf, "RGB")), np.uint8).reshape(
+            surf.get_height(), surf.get_width(), 3)
 
     def _label(self, surf: pygame.Surface, name: str, text: str, at: tuple[float, float],
                colour: tuple[int, ...]) -> None:
