@@ -133,6 +133,29 @@ snapshots = "all"
 checkpoint_every = 1
 """
 
+#: the foraging Pioneer with P3's Q-learning at its decision point (asked whenever none of its
+#: alternative behaviors runs, so a short run makes many choices); alone in the pen it delivers
+#: a block within the two trials, so some values are not zero
+Q_LEARNING = """
+[experiment]
+name = "q-view"
+trials = 2
+seeds = [0]
+max_cycles = 1500
+
+[scene]
+type = "foraging"
+arena = "pen-multi"
+
+[robots.pioneer]
+spec = "pioneer-q-learning"
+count = 1
+
+[record]
+snapshots = [1]
+checkpoint_every = 1
+"""
+
 #: P1's obstacle-avoidance agent A2 (Fig. 6) on its own: its constraint reads only the scene's
 #: bump, so the runner drives it as it is (the whole hierarchy needs P1Signals applied)
 AVOIDER = """
@@ -193,6 +216,13 @@ def navigation(tmp_path_factory):
     pytest.importorskip("ethogram_navigation")
     pytest.importorskip("ethogram_perceptive_graph")
     return _run(tmp_path_factory, "navigation", NAVIGATION)
+
+
+@pytest.fixture(scope="module")
+def q_learning(tmp_path_factory):
+    pytest.importorskip("ethogram_foraging")
+    pytest.importorskip("ethogram_reinforcement")
+    return _run(tmp_path_factory, "q_learning", Q_LEARNING)
 
 
 def snapshot_lines(run: Path, seed: int, trial: int) -> list[dict]:
@@ -324,6 +354,38 @@ def test_the_learner_panel_renders_for_a_behavior_history_run(driver, foraging):
     assert label.text.startswith("after trial 0: ") and label.text != last
     series = driver.find_elements("css selector", ".panel[data-kind='series'] svg path")
     assert series
+
+
+def test_the_q_table_panel_renders_for_a_reinforcement_learner_run(driver, q_learning):
+    open_page(driver, str(q_learning / "view.html"))
+    assert console_errors(driver) == []
+    maps = driver.find_elements("css selector", ".panel[data-kind='heatmap']")
+    assert maps, "no Q-table panel"
+    panel = maps[0]
+    assert panel.find_element("tag name", "h3").text.startswith("Q of seed 0 pioneer_0 q")
+    columns = [th.text for th in panel.find_elements("css selector", "thead th")][1:]
+    assert columns == ["observe", "follow_side", "rest", "turn_randomly"]
+    rows = panel.find_elements("css selector", "tbody tr")
+    assert rows and all(r.find_element("tag name", "th").text for r in rows)
+    # each cell is coloured by its value and says it; the greedy actions are outlined
+    cell = rows[0].find_elements("tag name", "td")[0]
+    assert cell.get_attribute("title").startswith(rows[0].find_element("tag name", "th").text)
+    state = json.loads((q_learning / "checkpoints" / "seed-0-trial-1.json").read_text())
+    q = state["learners"]["pioneer_0"]["q"]["q"]
+    assert len(rows) == len(q)
+    greedy = {(i, j) for i, (_s, values) in enumerate(q) for j, v in enumerate(values)
+              if v == max(values) > min(values)}
+    marked = {(i, j) for i, r in enumerate(rows)
+              for j, td in enumerate(r.find_elements("tag name", "td"))
+              if "mark" in (td.get_attribute("class") or "")}
+    assert greedy and marked == greedy
+    label = panel.find_element("css selector", ".readout")
+    assert label.text == f"seed 0, trial 1: {len(q)} states"
+    slider = panel.find_element("css selector", "input.version")
+    driver.execute_script("arguments[0].value = '0'; arguments[0].dispatchEvent(new Event('input'))",
+                          slider)
+    assert label.text.startswith("seed 0, trial 0: ")
+    assert console_errors(driver) == []
 
 
 def test_a_navigation_run_with_perceptive_graphs(driver, navigation):

@@ -177,7 +177,7 @@ def test_plugins_contribute_panels_in_registration_order(run, pm):
 
 @pytest.mark.parametrize(("panel", "message"), [
     ("text", "str 'text', not a panel dict"),
-    ({"kind": "pie", "title": "x"}, "a panel of kind 'pie'; kinds: tree, series, table, text"),
+    ({"kind": "pie", "title": "x"}, "a panel of kind 'pie'; kinds: tree, heatmap, series, table, text"),
     ({"kind": "series", "title": "x"}, "a 'series' panel without lines"),
     ({"kind": "text", "title": "x", "text": float("nan")}, "not plain data"),
 ])

@@ -47,8 +47,8 @@ __all__ = ["FORMAT", "PANEL_KINDS", "ViewCache", "run_data", "trial_data", "page
 #: the version of the page's data layout (kept in the page, read by its script)
 FORMAT = "ethogram-view/1"
 #: the panel kinds a plugin may contribute, with the keys each needs (see the hook's contract)
-PANEL_KINDS = {"tree": ("versions",), "series": ("lines",), "table": ("columns", "rows"),
-               "text": ("text",)}
+PANEL_KINDS = {"tree": ("versions",), "heatmap": ("versions",), "series": ("lines",),
+               "table": ("columns", "rows"), "text": ("text",)}
 #: the page's script files, concatenated in this order (one scope)
 SCRIPTS = ("util.js", "arena.js", "ribbons.js", "chart.js", "panels.js", "main.js")
 _TRIAL_FILE = re.compile(r"trial-(\d+)\.jsonl$")

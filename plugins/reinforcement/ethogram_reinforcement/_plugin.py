@@ -41,3 +41,10 @@ def ethogram_register_robots(registry):
     robots = files("ethogram_reinforcement") / "robots"
     for name in ("pioneer-q-learning", "pioneer-statistical", "pioneer-modular-q"):
         registry.add(robots / f"{name}.toml", name=name)
+
+
+@hookimpl
+def ethogram_view_panels(run_dir, metadata):
+    from ethogram_reinforcement.panels import run_panels
+
+    return run_panels(run_dir, metadata)

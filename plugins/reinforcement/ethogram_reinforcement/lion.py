@@ -225,6 +225,9 @@ class LionLearner(TabularLearner):
             [[to_plain(v) for v in pending[0]], pending[1], to_plain(pending[2])],
             "suppressions": self.suppressions,
             "lion_updates": self.lion_updates,
+            # the columns of q and qp, for ``ethogram view``
+            "overt_options": list(getattr(self, "_overts", ())),
+            "perceptual_options": list(getattr(self, "_percepts", ())),
         })
         return state
 

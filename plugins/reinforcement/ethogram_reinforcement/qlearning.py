@@ -190,6 +190,8 @@ class TabularLearner(SceneSettings, Learner):
             "prev_action": self._prev_action,
             "reward": self._reward,
             "decisions": self.decisions,
+            # not needed to continue: what the table's columns are, for ``ethogram view``
+            "options": list(getattr(self, "options", ())),
         }
 
     def _load_base(self, state: Mapping[str, Any]) -> None:

@@ -1,5 +1,6 @@
 // panels.js -- the learned structures that plugins contribute (ethogram_view_panels):
-// collapsible trees with a slider over checkpoints, line charts, tables and text.
+// collapsible trees and heat maps with a slider over checkpoints, line charts, tables and
+// text.
 "use strict";
 
 const OPEN_DEPTH = 3;   // tree levels shown unfolded
@@ -15,27 +16,80 @@ function treeNode(node, depth) {
   return details;
 }
 
-function treePanel(body, panel) {
-  const versions = panel.versions || [];
-  const holder = el("div", { class: "tree" });
+/** A slider over a panel's versions (one per checkpoint), calling show(i); starts at the last. */
+function versionSlider(body, versions, show) {
   const caption = el("span", { class: "readout" });
-  const show = (i) => {
-    const v = versions[i];
-    caption.textContent = v ? v.label : "";
-    holder.replaceChildren(...(v ? v.roots.map((r) => treeNode(r, 0)) : []));
-    if (v && !v.roots.length) holder.append(el("div", { class: "note", text: "empty" }));
-  };
+  const pick = (i) => { caption.textContent = versions[i] ? versions[i].label : ""; show(i); };
   if (versions.length > 1) {
     const slider = el("input", { type: "range", min: 0, max: versions.length - 1, step: 1,
                                  value: versions.length - 1, class: "version",
                                  "aria-label": "checkpoint" });
-    slider.addEventListener("input", () => show(Number(slider.value)));
+    slider.addEventListener("input", () => pick(Number(slider.value)));
     body.append(el("div", { class: "controls" }, el("label", {}, "checkpoint ", slider), caption));
   } else {
     body.append(el("div", { class: "controls" }, caption));
   }
+  return pick;
+}
+
+function treePanel(body, panel) {
+  const versions = panel.versions || [];
+  const holder = el("div", { class: "tree" });
+  const pick = versionSlider(body, versions, (i) => {
+    const v = versions[i];
+    holder.replaceChildren(...(v ? v.roots.map((r) => treeNode(r, 0)) : []));
+    if (v && !v.roots.length) holder.append(el("div", { class: "note", text: "empty" }));
+  });
   body.append(holder);
-  show(versions.length - 1);
+  pick(versions.length - 1);
+}
+
+/** A cell colour for value v on a scale symmetric about 0 up to `top`: red above, blue below. */
+function heatColour(v, top) {
+  if (v === null || v === undefined) return "#f4f4f4";
+  const t = top > 0 ? Math.max(-1, Math.min(1, v / top)) : 0;
+  const light = Math.round(100 - 45 * Math.abs(t));
+  return t >= 0 ? `hsl(5, 75%, ${light}%)` : `hsl(215, 70%, ${light}%)`;
+}
+
+/** Rows x columns of numbers with a slider over versions; marked cells are outlined, and each
+ * cell's title gives its value and its change since the previous version. */
+function heatmapPanel(body, panel) {
+  const versions = panel.versions || [];
+  let top = 0;
+  for (const v of versions) for (const row of v.values) for (const x of row) {
+    if (x !== null && Math.abs(x) > top) top = Math.abs(x);
+  }
+  const holder = el("div", { class: "heatmap" });
+  const pick = versionSlider(body, versions, (i) => {
+    const v = versions[i];
+    if (!v) return holder.replaceChildren();
+    const marked = new Set((v.marks || []).map(([r, c]) => `${r},${c}`));
+    const before = new Map();
+    const prev = versions[i - 1];
+    if (prev) {
+      prev.rows.forEach((r, ri) => prev.columns.forEach((c, ci) =>
+        before.set(`${r}\u0000${c}`, prev.values[ri][ci])));
+    }
+    const head = el("tr", {}, el("th", { text: panel.corner || "" }),
+                    ...v.columns.map((c) => el("th", { text: c })));
+    const rows = v.rows.map((r, ri) => el("tr", {}, el("th", { text: r }),
+      ...v.columns.map((c, ci) => {
+        const x = v.values[ri][ci];
+        const was = before.get(`${r}\u0000${c}`);
+        const change = prev ? (was === undefined ? "; new since the previous checkpoint"
+          : `; change since the previous checkpoint ${fmt(x === null || was === null ? null
+                                                           : x - was)}`) : "";
+        const text = v.text ? v.text[ri][ci] : fmt(x);
+        return el("td", { class: marked.has(`${ri},${ci}`) ? "mark" : null,
+                          style: `background:${heatColour(x, top)}`,
+                          title: `${r} / ${c}: ${fmt(x)}${change}` }, text);
+      })));
+    holder.replaceChildren(el("table", {}, el("thead", {}, head), el("tbody", {}, ...rows)));
+    if (!v.rows.length) holder.append(el("div", { class: "note", text: "empty" }));
+  });
+  body.append(holder);
+  pick(versions.length - 1);
 }
 
 function seriesPanel(body, panel) {
@@ -74,6 +128,7 @@ function renderPanels(container, panels) {
     if (panel.kind === "tree") treePanel(body, panel);
     else if (panel.kind === "series") seriesPanel(body, panel);
     else if (panel.kind === "table") tablePanel(body, panel);
+    else if (panel.kind === "heatmap") heatmapPanel(body, panel);
     else body.append(el("pre", { text: panel.text }));
     container.append(body);
   }
