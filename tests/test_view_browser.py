@@ -397,6 +397,12 @@ def test_a_navigation_run_with_perceptive_graphs(driver, navigation):
     assert shown == lines[len(lines) // 2]["labels"]
     robots = driver.find_element("id", "robots").text
     assert "khepera_0" in robots
+    # the hierarchy's task a2 chose (Arbiter.choices): its last choice is in the table, and
+    # the ribbon has a mark for each choice
+    cell = driver.find_element("css selector", "#robots tr[data-agent='khepera_0'] td.choice")
+    assert cell.text.startswith("cycle ") and ": a2: " in cell.text
+    choices = driver.execute_script("return window.ethogramView.trial.choices")
+    assert choices and {c[2] for c in choices} == {"a2"}
     titles = [h.text for h in driver.find_elements("css selector", ".panel h3")]
     assert any(t.startswith("Perceptive graph nodes per agent") for t in titles)
     assert any(t.startswith("Constraint failures blamed on each agent") for t in titles)

@@ -104,6 +104,14 @@ def test_a_hierarchy_of_perceptive_graph_agents_on_the_navigation_scene(pm, tmp_
     data = check_page(tmp_path / "run", pm)
     trial = data["trials"][0]
     assert {d["path"][0] for d in trial["decisions"] if d["path"]} == {"a2"}  # the task path
+    # the task's learner reports its choices through the hierarchy (Arbiter.choices), each
+    # with its criterion, and only when the answer or the criterion changes
+    choices = [c for t in data["trials"] for c in t["choices"]]
+    assert choices and {c[2] for c in choices} == {"a2"}
+    assert {c[4] for c in choices} <= {"quality", "priority", "lost", "execute"}
+    for t in data["trials"]:  # a2 is the root: it never leaves the path within a trial
+        mine = sorted(t["choices"], key=lambda c: c[0])
+        assert all((a[3], a[4]) != (b[3], b[4]) for a, b in zip(mine, mine[1:]))
     titles = [p["title"] for p in data["panels"] if p["plugin"] == "perceptive_graph"]
     assert titles == ["Perceptive graph nodes per agent", "Constraint failures blamed on each agent",
                       "Perceptive graphs at the last checkpoint"]

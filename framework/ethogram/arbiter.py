@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from ethogram.copyable import KeepsState
-from ethogram.types import Command, Decision
+from ethogram.types import Command, Decision, LearnerChoice
 
 if TYPE_CHECKING:
     from ethogram.behavior import Behavior
@@ -32,6 +32,13 @@ class Arbiter(KeepsState, abc.ABC):
     """
 
     name: ClassVar[str]
+    #: the choices the arbiter's own learners (:meth:`learners`) made in the last
+    #: :meth:`select`, as :class:`~ethogram.types.LearnerChoice` values named as in
+    #: :meth:`learners`: the controller puts them in the cycle's trace entry, so that they are
+    #: recorded and drawn on the ethogram like a decision point's. Report a choice when it is
+    #: one — a new option or a new criterion — not every cycle a learner keeps the same one;
+    #: leave it empty (the default) when none was made
+    choices: tuple[LearnerChoice, ...] = ()
     #: whether :meth:`select` looks at ``proposals``; when ``False`` the controller computes
     #: only the winner's command (hierarchies choose before anyone proposes)
     uses_proposals: ClassVar[bool] = True

@@ -7,7 +7,8 @@
    activated for its preset time (:attr:`Behavior.duration`);
 2. each behavior is *active* if its activation condition holds (an alternative behavior also
    needs a running activation) and, if the arbiter looks at proposals, proposes a command;
-3. the arbiter decides who controls; the winner's command is returned (stop if nobody);
+3. the arbiter decides who controls (and reports the choices its own learners made, e.g. a
+   hierarchy's tasks); the winner's command is returned (stop if nobody);
 4. the trace entry is updated in place: behavior in use, its symbol, kind, the decision, the
    active behaviors, and the learner choices of this cycle;
 5. decision points due *after* arbitration (``when = "maintenance"``: control has just passed
@@ -272,6 +273,8 @@ class Controller:
         else:
             active, listed = self._lists(mask, pmask)
             decision = self.arbiter.select(observation, active, listed)
+        if self.arbiter.choices:  # the arbiter's own learners chose (a task of a hierarchy)
+            choices += self.arbiter.choices
         winner = decision.winner
         if self._lifecycle and winner != self._previous:
             if self._previous in self._loses:

@@ -20,6 +20,12 @@ cycle the tasks that were on the path are checked against the new observation. *
 (``learner.feedback(failure=True)``); the tasks above it fail *because of* it and blame
 nobody. The blamed task of the last cycle is in :attr:`Hierarchy.blamed`.
 
+**Choices in the trace.** A task's learner answers every cycle, but it *chooses* only when its
+answer or the rule that gave it changes (P1's execute-while-the-state-is-unchanged repeats an
+answer): those cycles' choices, named by the task, are :attr:`Hierarchy.choices`, which the
+controller puts in the trace (and so on the ethogram of ``ethogram view``). A task that leaves
+the path and comes back chooses anew.
+
 The walk runs every control cycle (P1's learning step), so :meth:`Hierarchy.bind` compiles
 what it reads: per task its sub-tasks and choice positions, the priority rule's conditions up
 to the first choice that always applies, the constraint's (key, sign) pairs; per path met so
@@ -37,7 +43,7 @@ import numpy as np
 from ethogram.arbiter import Arbiter
 from ethogram.behavior import always_applicable
 from ethogram.learner import Learner
-from ethogram.types import Command, Decision
+from ethogram.types import Command, Decision, LearnerChoice
 
 __all__ = ["Hierarchy", "Task", "Literal"]
 
@@ -93,6 +99,8 @@ class Task:
     _fallback: int = 0
     #: the constraint as ``(key, negated, literal)`` triples
     _checks: tuple[tuple[str, bool, Literal], ...] = ()
+    #: the learner's last reported ``(option, criterion)`` while the task stays on the path
+    _said: tuple[str, str] | None = None
 
     def satisfied(self, observation: Mapping[str, Any]) -> bool:
         for literal in self.constraint:
@@ -129,6 +137,10 @@ class Hierarchy(Arbiter):
     #: its decision, tasks and blame checks
     _cache: dict[int, tuple[Decision, tuple[Task, ...], tuple[Any, ...]]] = attrs.field(
         init=False, factory=dict)
+    #: the choices of the tasks' learners in the last walk (see :attr:`Arbiter.choices`)
+    choices: tuple[LearnerChoice, ...] = attrs.field(init=False, default=())
+    #: the walk's list of them, reused
+    _made: list[LearnerChoice] = attrs.field(init=False, factory=list)
     _root: Task | None = attrs.field(init=False, default=None)
     _width: int = attrs.field(init=False, default=2)
     #: whether ``select`` is this class's (then the controller's fast path need not build lists)
@@ -257,7 +269,9 @@ class Hierarchy(Arbiter):
         for task in self._path:
             if task.learner is not None:
                 task.learner.release()
+            task._said = None
         self._path = self._blame_checks = ()
+        self.choices = ()
 
     def satisfied(self, task: str, observation: Mapping[str, Any]) -> bool:
         """Whether ``task``'s constraint holds in ``observation``."""
@@ -266,6 +280,9 @@ class Hierarchy(Arbiter):
     def reset(self, rng: np.random.Generator) -> None:
         self._path = self._blame_checks = ()
         self.blamed = None
+        self.choices = ()
+        for task in self._tasks.values():
+            task._said = None
 
     def select(
         self,
@@ -295,14 +312,23 @@ class Hierarchy(Arbiter):
         task = self._root
         width = self._width
         key = 0
+        made = self._made
+        if made:
+            made.clear()
         while True:
-            if task.learner is not None:
-                option = task.learner.choose(observation)
+            learner = task.learner
+            if learner is not None:
+                option = learner.choose(observation)
                 try:
                     index = task._positions[option]
                 except KeyError:
                     raise ValueError(f"tasks.{task.name}.learner chose {option!r}, not one of "
                                      f"the task's choices {task.choices}") from None
+                said = task._said
+                if said is None or said[0] != option or said[1] != learner.last_criterion:
+                    task._said = (option, learner.last_criterion)
+                    made.append(LearnerChoice(task.name, option, learner.last_criterion,
+                                              learner.last_values))
             else:
                 index = task._fallback
                 for i, behavior in task._conditions:
@@ -323,8 +349,10 @@ class Hierarchy(Arbiter):
             for old in previous:
                 if old not in path and old.learner is not None:
                     old.learner.release()
+                    old._said = None  # back on the path, its first choice is a new one
             self._path = path
             self._blame_checks = checks
+        self.choices = tuple(made) if made else ()
         return decision
 
     def _entry(self, key: int) -> tuple[Decision, tuple[Task, ...], tuple[Any, ...]]:

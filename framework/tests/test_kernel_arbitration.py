@@ -158,6 +158,52 @@ def test_switching_away_releases_the_lower_task():
     assert low.releases == 1
 
 
+def test_a_hierarchy_reports_its_tasks_choices_when_they_change():
+    """Arbiter.choices: a task's answer is a choice when the option or the criterion changes,
+    or when the task comes back on the path; the cycles that repeat it report nothing."""
+    h, top, low = make_hierarchy(["A1", "A1", "forward", "A1"], ["seek", "seek", "wiggle"])
+    low.last_criterion = "scripted"
+    said = []
+    for _ in range(6):
+        h.select(OK, [], [])
+        said.append([(c.learner, c.option, c.criterion) for c in h.choices])
+    assert said == [
+        [("A0", "A1", ""), ("A1", "seek", "scripted")],  # both tasks choose first
+        [],                                                # the same again: nothing to say
+        [("A0", "forward", "")],                           # A1 leaves the path
+        [("A0", "A1", ""), ("A1", "wiggle", "scripted")],  # and chooses anew when back
+        [], [],
+    ]
+    h.conclude(OK)
+    assert h.choices == ()
+
+
+def test_the_controller_traces_the_arbiter_s_choices():
+    """A third party's arbiter sets ``choices``; the trace entry carries them after the
+    decision points' choices of the cycle."""
+    from ethogram import Arbiter, Controller
+    from ethogram.types import Decision, LearnerChoice
+
+    class Picky(Arbiter):
+        name = "picky"
+
+        def select(self, observation, active, proposals):
+            decision = Decision("forward")
+            first = observation.get("first", False)
+            self.choices = (LearnerChoice("mine", decision.winner, "because", (("x", 1.0),)),
+                            ) if first else ()
+            return decision
+
+    controller = Controller({"forward": Forward()}, Picky())
+    controller.reset(0)
+    controller.act({"first": True})
+    assert controller.trace.choices == (LearnerChoice("mine", "forward", "because",
+                                                      (("x", 1.0),)),)
+    controller.act({})
+    assert controller.trace.choices == ()
+    assert isinstance(controller.trace.decision, Decision)
+
+
 def test_missing_observation_key_is_named():
     h, _, _ = make_hierarchy(["A1"], ["seek"])
     h.select(OK, [], [])

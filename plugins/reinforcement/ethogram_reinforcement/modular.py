@@ -35,7 +35,7 @@ import numpy as np
 
 from ethogram.arbiter import Arbiter
 from ethogram.behavior import Behavior
-from ethogram.types import BehaviorKind, Command, Decision, Suppression
+from ethogram.types import BehaviorKind, Command, Decision, LearnerChoice, Suppression
 
 from ethogram_reinforcement.discretise import from_plain, to_plain
 from ethogram_reinforcement.qlearning import (
@@ -484,6 +484,9 @@ class QMergingArbiter(Arbiter):
     learner: ModularQ = attrs.field(init=False, default=None)
     _cache: dict[tuple[int, tuple[bool, ...]], Decision] = attrs.field(init=False, factory=dict)
     _none: Decision = attrs.field(init=False, factory=lambda: Decision(None))
+    #: the learner's choices of the last select, for the trace (see ``Arbiter.choices``)
+    choices: tuple[LearnerChoice, ...] = attrs.field(init=False, default=())
+    _said: tuple[int, str] | None = attrs.field(init=False, default=None)
 
     def __attrs_post_init__(self) -> None:
         cls = HybridQ if self.hybrid else ModularQ
@@ -503,6 +506,8 @@ class QMergingArbiter(Arbiter):
 
     def reset(self, rng: np.random.Generator) -> None:
         self.learner.release()
+        self._said = None
+        self.choices = ()
 
     def select(self, observation, active, proposals) -> Decision:
         allowed = self._allowed
@@ -511,8 +516,18 @@ class QMergingArbiter(Arbiter):
             if p is not None:
                 allowed.append(i)
         if not allowed:
+            self.choices = ()
             return self._none
-        winner = self.learner.choose_index(observation, allowed)
+        learner = self.learner
+        winner = learner.choose_index(observation, allowed)
+        said = self._said
+        if said is None or said[0] != winner or said[1] != learner.last_criterion:
+            # a choice, reported in the trace (not the cycles the same one is made again)
+            self._said = (winner, learner.last_criterion)
+            self.choices = (LearnerChoice(self.learner_name, self.order[winner],
+                                          learner.last_criterion, learner.last_values),)
+        elif self.choices:
+            self.choices = ()
         key = (winner, tuple(p is not None for p in proposals))
         decision = self._cache.get(key)
         if decision is None:

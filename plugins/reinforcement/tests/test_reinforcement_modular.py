@@ -156,6 +156,28 @@ def test_merging_arbiter_gives_control_to_a_proposing_behaviour_and_learns():
     assert controller.state_dict()["q_merging"]["modules"]
 
 
+def test_merging_arbiter_reports_its_learner_s_choices_in_the_trace():
+    behaviours = {n: _Probe() for n in ("to_food", "to_water", "wander")}
+    arbiter = QMergingArbiter(goals=["food"], goal_values=[1.0], p=1.0)
+    controller = Controller(behaviours, arbiter)
+    controller.reset(0)
+    previous = None
+    reported = 0
+    for _ in range(12):  # equal values: the greedy choice breaks ties at random
+        controller.act({"state": 0, "food": 1})
+        winner, choices = controller.trace.behavior, controller.trace.choices
+        if winner == previous:  # the same choice again (p = 1: always greedy): nothing said
+            assert choices == ()
+        else:
+            (choice,) = choices
+            assert (choice.learner, choice.option, choice.criterion) == (
+                "q_merging", winner, "nearest_neighbour")
+            assert dict(choice.values).keys() == {"Q"}
+            reported += 1
+        previous = winner
+    assert 1 < reported < 12
+
+
 def test_modular_learns_faster_early_than_monolithic():
     """Smoke version of the learning curves: 2 seeds, 6000 steps, 4 goals."""
     curves = multigoal.learning_curves(seeds=2, steps=6000, window=3000, goals=4,
