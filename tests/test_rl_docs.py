@@ -71,8 +71,6 @@ def test_documented_command_runs(command, tmp_path):
     env = dict(os.environ, PYTHONHASHSEED="0")
     proc = subprocess.run(_short(command, tmp_path), cwd=ROOT, capture_output=True, text=True,
                           timeout=900, env=env)
-    if "rllib" in command and "node timed out during startup" in proc.stderr:
-        pytest.skip("Ray's node did not start within its fixed 30 s wait (a busy machine)")
     assert proc.returncode == 0, proc.stderr[-3000:]
     if "rl_benchmark" in command:
         lines = [x for x in proc.stdout.splitlines() if x.startswith("learning ")]

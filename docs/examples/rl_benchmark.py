@@ -47,30 +47,38 @@ NAVIGATION_TARGET = 0.5  # share of episodes reaching the goal
 #: foraging evaluation episodes: 300 simulated seconds (the scene's default episode)
 FORAGING_CYCLES = 3000
 #: evaluation episodes per policy
-FORAGING_EPISODES = 3
-NAVIGATION_EPISODES = 10
+FORAGING_EPISODES = 10
+NAVIGATION_EPISODES = 20
 #: foraging training episodes: 100 simulated seconds (more start states per step of training)
 TRAIN_CYCLES = 1000
 NAV_ID = "ethogram_navigation:ethogram/Navigation-v0"  # gymnasium imports the plugin
+#: both scenes' simulated seconds per step (their default control period)
+CONTROL_PERIOD = 0.1
+#: PPO's discount, and the scenes' ``shaping_gamma``: potential-based shaping leaves the optimal
+#: policies unchanged only for a learner with the shaping's discount. With 0.99 the shaping
+#: term ``gamma * phi(s') - phi(s) = (phi(s') - phi(s)) - (1 - gamma) phi(s)`` pays for
+#: standing still far away (``phi < 0``) more than moving closer earns (see docs/rl.md)
+GAMMA = 0.999
 
 
 # --- scenes ---------------------------------------------------------------------------------
 
-def foraging_env(action_type: str, rl: bool = True, max_cycles: int = FORAGING_CYCLES) -> Any:
+def foraging_env(action_type: str, rl: bool = True, max_cycles: int = FORAGING_CYCLES,
+                 gamma: float = GAMMA) -> Any:
     from ethogram_foraging import foraging_v0
 
     kwargs: dict[str, Any] = {"arena": "pen-corners", "robots": {"pioneer": ("pioneer", 1)},
                               "max_cycles": max_cycles, "action_type": action_type}
     if rl:
-        kwargs |= {"observation": "vector", "reward": "shaped"}
+        kwargs |= {"observation": "vector", "reward": "shaped", "shaping_gamma": gamma}
         if action_type == "wheels":
             kwargs["action_scale"] = "unit"
     return foraging_v0.parallel_env(**kwargs)
 
 
-def navigation_kwargs(action_type: str) -> dict[str, Any]:
+def navigation_kwargs(action_type: str, gamma: float = GAMMA) -> dict[str, Any]:
     kwargs: dict[str, Any] = {"observation": "vector", "reward": "shaped",
-                              "action_type": action_type}
+                              "shaping_gamma": gamma, "action_type": action_type}
     if action_type == "wheels":
         kwargs["action_scale"] = "unit"
     return kwargs
@@ -113,8 +121,29 @@ def _callback(minutes: float, curve: list[dict[str, Any]], task: str, period: fl
     return Clock()
 
 
-def train(run: str, minutes: float, steps: int, seed: int, curve: list[dict[str, Any]]) -> Any:
-    """A PPO model trained on ``run``'s scene for ``minutes`` (or ``steps``)."""
+def _time_limits(venv: Any) -> Any:
+    """SuperSuit 3.11's SB3 vector env reports a truncation as a plain ``done``, so SB3 would
+    value the last state of every episode as terminal (0). ``foraging_v0`` without
+    ``end_on_delivery`` never terminates: every end is the time limit, which SB3 bootstraps
+    when the info says ``TimeLimit.truncated``."""
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    class TimeLimits(VecEnvWrapper):
+        def reset(self):
+            return self.venv.reset()
+
+        def step_wait(self):
+            obs, rewards, dones, infos = self.venv.step_wait()
+            for done, info in zip(dones, infos):
+                if done:
+                    info["TimeLimit.truncated"] = True
+            return obs, rewards, dones, infos
+
+    return TimeLimits(venv)
+
+
+def train(run: str, args: argparse.Namespace, curve: list[dict[str, Any]]) -> Any:
+    """A PPO model trained on ``run``'s scene for ``args.minutes`` (or ``args.steps``)."""
     from stable_baselines3 import PPO
     import torch
     from stable_baselines3.common.utils import set_random_seed
@@ -123,25 +152,30 @@ def train(run: str, minutes: float, steps: int, seed: int, curve: list[dict[str,
     if task == "foraging":
         import supersuit as ss
 
-        venv = ss.pettingzoo_env_to_vec_env_v1(foraging_env(action_type, max_cycles=TRAIN_CYCLES))
-        venv = ss.concat_vec_envs_v1(venv, 4, num_cpus=0, base_class="stable_baselines3")
+        venv = ss.pettingzoo_env_to_vec_env_v1(
+            foraging_env(action_type, max_cycles=TRAIN_CYCLES, gamma=args.gamma))
+        venv = ss.concat_vec_envs_v1(venv, args.envs, num_cpus=0,
+                                     base_class="stable_baselines3")
         # SuperSuit's SB3 wrapper cannot seed (3.11); its inner vector env can: every copy of
         # the scene then draws its own reproducible episode seeds
-        venv.venv.reset(seed=seed)
-        period = 0.1
+        venv.venv.reset(seed=args.seed)
+        venv = _time_limits(venv)
     else:
         from stable_baselines3.common.env_util import make_vec_env
 
-        venv = make_vec_env(NAV_ID, n_envs=4, seed=seed, env_kwargs=navigation_kwargs(action_type))
-        period = 0.1
-    n_steps = 512 if steps > 10_000 else 64
+        venv = make_vec_env(NAV_ID, n_envs=args.envs, seed=args.seed,
+                            env_kwargs=navigation_kwargs(action_type, args.gamma))
+    n_steps = args.n_steps if args.steps > 10_000 else 64
     # the seed goes to torch and numpy here, not through PPO(seed=): that seeds the vector env,
     # which SuperSuit's cannot do
-    set_random_seed(seed)
+    set_random_seed(args.seed)
     torch.set_num_threads(1)  # small networks: threads only fight the simulation for cores
-    model = PPO("MlpPolicy", venv, n_steps=n_steps, batch_size=min(256, n_steps * 4),
-                gamma=0.99, ent_coef=0.01 if action_type == "behavior" else 0.0, verbose=0)
-    model.learn(total_timesteps=steps, callback=_callback(minutes, curve, task, period))
+    ent_coef = args.ent_coef if action_type == "behavior" else 0.0
+    model = PPO("MlpPolicy", venv, n_steps=n_steps,
+                batch_size=min(args.batch, n_steps * args.envs), gamma=args.gamma,
+                gae_lambda=args.gae_lambda, ent_coef=ent_coef, verbose=0)
+    model.learn(total_timesteps=args.steps,
+                callback=_callback(args.minutes, curve, task, CONTROL_PERIOD))
     venv.close()
     return model
 
@@ -325,7 +359,7 @@ def plot(out: Path) -> Path | None:
 def run_one(run: str, args: argparse.Namespace, out: Path) -> dict[str, Any]:
     curve: list[dict[str, Any]] = []
     t0, c0 = time.perf_counter(), time.process_time()
-    model = train(run, args.minutes, args.steps, args.seed, curve)
+    model = train(run, args, curve)
     minutes = (time.perf_counter() - t0) / 60
     cpu_minutes = (time.process_time() - c0) / 60
     steps = int(model.num_timesteps)
@@ -344,6 +378,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=10_000_000,
                         help="at most this many environment steps per run")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--gamma", type=float, default=GAMMA,
+                        help=f"PPO's discount and the scenes' shaping_gamma (default {GAMMA})")
+    parser.add_argument("--envs", type=int, default=4, help="vector envs (default 4)")
+    parser.add_argument("--n-steps", type=int, default=512,
+                        help="PPO steps per env per update (default 512)")
+    parser.add_argument("--batch", type=int, default=256, help="PPO minibatch (default 256)")
+    parser.add_argument("--gae-lambda", type=float, default=0.95)
+    parser.add_argument("--ent-coef", type=float, default=0.01,
+                        help="entropy bonus of the behavior-action runs (default 0.01)")
     parser.add_argument("--out", default="runs/rl-benchmark", help="results directory")
     parser.add_argument("--plot", action="store_true", help="only draw learning.png")
     parser.add_argument("--quick", action="store_true", help="smoke run (numbers mean nothing)")

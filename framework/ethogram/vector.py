@@ -29,11 +29,12 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+import attrs
 import gymnasium
 import numpy as np
 
-__all__ = ["VectorLayout", "unit_box", "from_unit", "check_rl_options", "OBSERVATIONS",
-           "ACTION_SCALES", "REWARDS"]
+__all__ = ["VectorLayout", "unit_box", "from_unit", "check_rl_options", "RLOptions",
+           "OBSERVATIONS", "ACTION_SCALES", "REWARDS"]
 
 #: a scene's ``observation`` option: its native ``Dict`` or a :class:`VectorLayout` vector
 OBSERVATIONS = ("dict", "vector")
@@ -52,6 +53,34 @@ def check_rl_options(observation: str, action_scale: str, reward: str) -> bool:
         if value not in allowed:
             raise ValueError(f"{key}: {value!r}; use one of {', '.join(map(repr, allowed))}")
     return (observation, action_scale, reward) != ("dict", "native", "sparse")
+
+
+@attrs.define(eq=False)
+class RLOptions:
+    """A scene's RL options, checked once: the base of each scene's adapter.
+
+    A scene subclasses it with what the options change there (its vector layouts, the native
+    action spaces behind the unit ones, its potential) and builds one per env from its own
+    keyword arguments, so that each plugin keeps its own defaults and documentation.
+    """
+
+    observation: str = "dict"
+    action_scale: str = "native"
+    reward: str = "sparse"
+    #: reward per unit of potential (``reward="shaped"``)
+    shaping_scale: float = 1.0
+    #: the discount of the shaping term: the learner's discount for exact policy invariance
+    shaping_gamma: float = 0.99
+    #: whether any option differs from the default (the scene then calls its adapter)
+    active: bool = attrs.field(default=False, init=False)
+
+    def __attrs_post_init__(self) -> None:
+        self.active = check_rl_options(self.observation, self.action_scale, self.reward)
+
+    def shaping(self, old: float, new: float) -> float:
+        """``F = gamma * phi(s') - phi(s)``, the potential-based shaping term (Ng, Harada &
+        Russell 1999, Theorem 1) of a step from potential ``old`` to ``new``."""
+        return self.shaping_gamma * new - old
 
 
 class VectorLayout:

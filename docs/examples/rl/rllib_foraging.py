@@ -11,12 +11,14 @@ Run: ``python docs/examples/rl/rllib_foraging.py --iterations 20``
 from __future__ import annotations
 
 import argparse
-import os
+import sys
 from typing import Any
 
 #: the scene as the policies see it: P2's default team (two Pioneers, three R1s), pen-multi
 ENV_CONFIG = {"observation": "vector", "action_scale": "unit", "reward": "shaped",
               "max_cycles": 500}
+#: how many times to start Ray's node before giving up (see :func:`start_ray`)
+START_ATTEMPTS = 4
 
 
 def env_creator(config: dict[str, Any]):
@@ -47,6 +49,28 @@ def build(runners: int = 0, batch: int = 4000, config: dict[str, Any] | None = N
     return cfg.build_algo()
 
 
+def start_ray(num_cpus: int, attempts: int = START_ATTEMPTS) -> None:
+    """``ray.init``, tried again when the node does not come up in time.
+
+    Ray 2.x waits a fixed 30 s for the new node to register (``ray/_private/node.py``; no
+    setting changes it), which a loaded machine can exceed: a failed start is shut down and
+    tried again, up to ``attempts`` times, before its error goes to the caller.
+    """
+    import ray
+
+    for attempt in range(1, attempts + 1):
+        try:
+            ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False,
+                     configure_logging=False)
+            return
+        except Exception as error:  # Ray raises a bare Exception for the start time-out
+            ray.shutdown()
+            if attempt == attempts or "timed out during startup" not in str(error):
+                raise
+            print(f"Ray's node did not start in 30 s (attempt {attempt} of {attempts}); "
+                  f"trying again", file=sys.stderr, flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--iterations", type=int, default=20)
@@ -55,12 +79,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="remote env runners (0: sample in the driver)")
     parser.add_argument("--max-cycles", type=int, default=ENV_CONFIG["max_cycles"])
     args = parser.parse_args(argv)
-    # Ray's raylet waits 30 s by default for its helper processes, too short on a busy machine
-    os.environ.setdefault("RAY_raylet_start_wait_time_s", "180")
     import ray
 
-    ray.init(num_cpus=max(1, args.runners + 1), include_dashboard=False,
-             log_to_driver=False, configure_logging=False)
+    start_ray(max(1, args.runners + 1))
     try:
         algo = build(args.runners, args.batch, {"max_cycles": args.max_cycles})
         for i in range(args.iterations):

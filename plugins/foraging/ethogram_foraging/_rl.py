@@ -27,7 +27,7 @@ from typing import Any
 
 import attrs
 import numpy as np
-from ethogram.vector import VectorLayout, check_rl_options, from_unit, unit_box
+from ethogram.vector import RLOptions, VectorLayout, from_unit, unit_box
 
 __all__ = ["ForagingRL", "SHAPING_SCALE",
            "SHAPING_GAMMA", "ROBOT_WEIGHT", "HOME_WEIGHT", "SINCE_DROP_CAP"]
@@ -46,24 +46,13 @@ SINCE_DROP_CAP = 60.0
 
 
 @attrs.define(eq=False)
-class ForagingRL:
+class ForagingRL(RLOptions):
     """What the options change in one :class:`~ethogram_foraging.ForagingEnv`."""
 
-    observation: str = "dict"
-    action_scale: str = "native"
-    reward: str = "sparse"
-    shaping_scale: float = SHAPING_SCALE
-    shaping_gamma: float = SHAPING_GAMMA
     layouts: dict[str, VectorLayout] = attrs.field(factory=dict)
     native: dict[str, Any] = attrs.field(factory=dict)
     #: potential of each forager's last state (agent index -> phi)
     potential: dict[int, float] = attrs.field(factory=dict)
-
-    #: whether any option differs from the default
-    active: bool = False
-
-    def __attrs_post_init__(self) -> None:
-        self.active = check_rl_options(self.observation, self.action_scale, self.reward)
 
     def bind(self, env: Any) -> None:
         """Replace ``env``'s per-agent spaces as the options say."""
@@ -111,7 +100,7 @@ class ForagingRL:
                 phi = self._phi(env, i, old)
                 self.potential[i] = phi
                 if agent in rewards:
-                    rewards[agent] += self.shaping_gamma * phi - old
+                    rewards[agent] += self.shaping(old, phi)
         return self._encode(obs), rewards
 
     def _encode(self, obs: dict[str, Any]) -> dict[str, Any]:

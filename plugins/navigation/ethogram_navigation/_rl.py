@@ -22,10 +22,9 @@ from typing import Any
 
 import attrs
 import numpy as np
-from ethogram.vector import VectorLayout, check_rl_options, from_unit, unit_box
+from ethogram.vector import RLOptions, VectorLayout, from_unit, unit_box
 
-__all__ = ["RLOptions", "SHAPING_SCALE",
-           "SHAPING_GAMMA"]
+__all__ = ["NavigationRL", "SHAPING_SCALE", "SHAPING_GAMMA"]
 
 #: reward per metre of shortest-path progress toward the goal: the Khepera's top speed
 #: (0.04 m/s, 4 mm a step) then earns at most 0.004 a step, and the whole way from
@@ -38,25 +37,14 @@ FIELD_CELL = 0.01
 
 
 @attrs.define(eq=False)
-class RLOptions:
+class NavigationRL(RLOptions):
     """What the options change in one :class:`~ethogram_navigation.NavigationEnv`."""
 
-    observation: str = "dict"
-    action_scale: str = "native"
-    reward: str = "sparse"
-    shaping_scale: float = SHAPING_SCALE
-    shaping_gamma: float = SHAPING_GAMMA
     layout: VectorLayout | None = None
     native_action_space: Any = None
     field: Any = None
     #: the potential of the last observed state
     potential: float = 0.0
-
-    #: whether any option differs from the default
-    active: bool = False
-
-    def __attrs_post_init__(self) -> None:
-        self.active = check_rl_options(self.observation, self.action_scale, self.reward)
 
     def bind(self, env: Any) -> None:
         """Replace ``env``'s spaces as the options say; build the distance field."""
@@ -96,7 +84,7 @@ class RLOptions:
         """The observation and reward returned by ``step``."""
         if self.field is not None:
             phi = self._phi(env)
-            reward += self.shaping_gamma * phi - self.potential
+            reward += self.shaping(self.potential, phi)
             self.potential = phi
         return (self.layout.encode(obs) if self.layout is not None else obs), reward
 

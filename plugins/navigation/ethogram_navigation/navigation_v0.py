@@ -144,7 +144,7 @@ import numpy as np
 from ethogram import Pose
 from ethogram.scene import RobotRequest, make_behavior, normalise_robots, scene_plugins
 
-from ethogram_navigation._rl import SHAPING_GAMMA, SHAPING_SCALE, RLOptions
+from ethogram_navigation._rl import SHAPING_GAMMA, SHAPING_SCALE, NavigationRL
 
 __all__ = ["NavigationEnv", "env", "KHEPERA_SIDES", "KHEPERA_BEHAVIORS"]
 
@@ -255,7 +255,7 @@ class NavigationEnv(gymnasium.Env):
             self.action_space = gymnasium.spaces.Discrete(len(names))
         self._obs: dict[str, Any] = {}
         self._steps = 0
-        self._rl = RLOptions(observation, action_scale, reward, shaping_scale, shaping_gamma)
+        self._rl = NavigationRL(observation, action_scale, reward, shaping_scale, shaping_gamma)
         self._rl.bind(self)
 
     # --- set-up -------------------------------------------------------------------------------
