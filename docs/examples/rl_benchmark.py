@@ -33,6 +33,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -59,18 +60,21 @@ CONTROL_PERIOD = 0.1
 #: term ``gamma * phi(s') - phi(s) = (phi(s') - phi(s)) - (1 - gamma) phi(s)`` pays for
 #: standing still far away (``phi < 0``) more than moving closer earns (see docs/rl.md)
 GAMMA = 0.999
+#: foraging-behavior's action_repeat: a chosen behavior runs 0.5 s, a decision at 2 Hz
+REPEAT = 5
 
 
 # --- scenes ---------------------------------------------------------------------------------
 
 def foraging_env(action_type: str, rl: bool = True, max_cycles: int = FORAGING_CYCLES,
-                 gamma: float = GAMMA) -> Any:
+                 gamma: float = GAMMA, repeat: int = 1) -> Any:
     from ethogram_foraging import foraging_v0
 
     kwargs: dict[str, Any] = {"arena": "pen-corners", "robots": {"pioneer": ("pioneer", 1)},
                               "max_cycles": max_cycles, "action_type": action_type}
     if rl:
-        kwargs |= {"observation": "vector", "reward": "shaped", "shaping_gamma": gamma}
+        kwargs |= {"observation": "vector", "reward": "shaped", "shaping_gamma": gamma,
+                   "action_repeat": repeat}
         if action_type == "wheels":
             kwargs["action_scale"] = "unit"
     return foraging_v0.parallel_env(**kwargs)
@@ -142,6 +146,11 @@ def _time_limits(venv: Any) -> Any:
     return TimeLimits(venv)
 
 
+def repeat_of(run: str, args: argparse.Namespace) -> int:
+    """Control periods per action of ``run`` (``action_repeat`` of foraging's behavior runs)."""
+    return args.repeat if run == "foraging-behavior" else 1
+
+
 def train(run: str, args: argparse.Namespace, curve: list[dict[str, Any]]) -> Any:
     """A PPO model trained on ``run``'s scene for ``args.minutes`` (or ``args.steps``)."""
     from stable_baselines3 import PPO
@@ -153,7 +162,8 @@ def train(run: str, args: argparse.Namespace, curve: list[dict[str, Any]]) -> An
         import supersuit as ss
 
         venv = ss.pettingzoo_env_to_vec_env_v1(
-            foraging_env(action_type, max_cycles=TRAIN_CYCLES, gamma=args.gamma))
+            foraging_env(action_type, max_cycles=TRAIN_CYCLES, gamma=args.gamma,
+                         repeat=repeat_of(run, args)))
         venv = ss.concat_vec_envs_v1(venv, args.envs, num_cpus=0,
                                      base_class="stable_baselines3")
         # SuperSuit's SB3 wrapper cannot seed (3.11); its inner vector env can: every copy of
@@ -175,7 +185,8 @@ def train(run: str, args: argparse.Namespace, curve: list[dict[str, Any]]) -> An
                 batch_size=min(args.batch, n_steps * args.envs), gamma=args.gamma,
                 gae_lambda=args.gae_lambda, ent_coef=ent_coef, verbose=0)
     model.learn(total_timesteps=args.steps,
-                callback=_callback(args.minutes, curve, task, CONTROL_PERIOD))
+                callback=_callback(args.minutes, curve, task,
+                                   CONTROL_PERIOD * repeat_of(run, args)))
     venv.close()
     return model
 
@@ -186,10 +197,11 @@ def _rate(deliveries: int, cycles: int, period: float = 0.1) -> float:
     return deliveries / (cycles * period) * 3600
 
 
-def eval_foraging_policy(action_type: str, act, seeds: list[int], cycles: int) -> float:
+def eval_foraging_policy(action_type: str, act, seeds: list[int], cycles: int,
+                         repeat: int = 1) -> float:
     """Deliveries per simulated hour of ``act(obs) -> action`` on the RL form of the scene."""
     deliveries = total = 0
-    env = foraging_env(action_type, max_cycles=cycles)
+    env = foraging_env(action_type, max_cycles=cycles, repeat=repeat)
     for seed in seeds:
         obs, _ = env.reset(seed=seed)
         while env.agents:
@@ -259,7 +271,7 @@ def eval_navigation_go_to_goal(seeds: list[int]) -> float:
     return reached / len(seeds)
 
 
-def evaluate(run: str, model: Any, quick: bool, seed: int) -> dict[str, Any]:
+def evaluate(run: str, model: Any, quick: bool, seed: int, repeat: int = 1) -> dict[str, Any]:
     task, action_type = run.split("-")
     greedy = (lambda obs: model.predict(obs, deterministic=True)[0])
     if task == "foraging":
@@ -268,9 +280,9 @@ def evaluate(run: str, model: Any, quick: bool, seed: int) -> dict[str, Any]:
         space = foraging_env(action_type).action_space("pioneer_0")
         space.seed(seed)
         out = {"unit": "deliveries per simulated hour",
-               "ppo": eval_foraging_policy(action_type, greedy, seeds, cycles),
+               "ppo": eval_foraging_policy(action_type, greedy, seeds, cycles, repeat),
                "random": eval_foraging_policy(action_type, lambda _o: space.sample(), seeds,
-                                              cycles),
+                                              cycles, repeat),
                "hand_written": eval_foraging_controller("pioneer-forager", seeds, cycles),
                "behavior_history": eval_foraging_controller("pioneer-history", seeds, cycles),
                "episodes": len(seeds), "episode_seconds": cycles * 0.1}
@@ -298,8 +310,12 @@ def evaluate(run: str, model: Any, quick: bool, seed: int) -> dict[str, Any]:
 def line(run: str, result: dict[str, Any]) -> str:
     """The benchmark line of one run."""
     ev = result["eval"]
-    head = (f"learning {run} (PPO, {result['action']}, shaped reward, "
+    repeat = result.get("action_repeat", 1)
+    held = f" held {repeat * CONTROL_PERIOD:g} s" if repeat > 1 else ""
+    head = (f"learning {run} (PPO, {result['action']}{held}, shaped reward with gamma "
+            f"{result['ppo']['gamma']:g}, "
             f"{result['minutes']:.1f} min wall, {result.get('cpu_minutes', 0):.1f} min CPU, "
+            f"load average {result['load_average'][0]:.1f} -> {result['load_average'][1]:.1f}, "
             f"{result['steps']:,} steps of training): ")
     if run.startswith("foraging"):
         return (head + f"{ev['ppo']:.1f} deliveries/simulated h; random {ev['random']:.1f}, "
@@ -335,11 +351,16 @@ def plot(out: Path) -> Path | None:
         steps = np.array([p["steps"] for p in curve])
         k = max(1, len(values) // 20)
         smooth = np.convolve(values, np.ones(k) / k, mode="valid")
-        ax.plot(steps[k - 1:], smooth, label=f"PPO, {action_type} actions, shaped reward "
-                                             f"(greedy eval {result['eval']['ppo']:.2g})")
+        gamma = result.get("ppo", {}).get("gamma", 0.99)
+        ax.plot(steps[k - 1:], smooth, label=f"PPO, {action_type} actions, shaped reward, "
+                                             f"gamma {gamma:g} (greedy eval "
+                                             f"{result['eval']['ppo']:.2g})")
         ev = result["eval"]
         ax.axhline(ev["hand_written"], ls="--", color="grey")
         ax.axhline(ev["random"], ls=":", color="black")
+        if "behavior_history" in ev:
+            ax.axhline(ev["behavior_history"], ls="-.", color="tab:brown")
+    axes[0].plot([], [], ls="-.", color="tab:brown", label="behavior-history learner")
     axes[0].set_title("foraging_v0, 1 Pioneer, pen-corners")
     axes[0].set_ylabel("deliveries per simulated hour (training episodes)")
     axes[1].set_title("Navigation-v0, khepera-goal")
@@ -359,13 +380,19 @@ def plot(out: Path) -> Path | None:
 def run_one(run: str, args: argparse.Namespace, out: Path) -> dict[str, Any]:
     curve: list[dict[str, Any]] = []
     t0, c0 = time.perf_counter(), time.process_time()
+    load = os.getloadavg()[0]
     model = train(run, args, curve)
     minutes = (time.perf_counter() - t0) / 60
     cpu_minutes = (time.process_time() - c0) / 60
     steps = int(model.num_timesteps)
+    ppo = {"gamma": args.gamma, "envs": args.envs, "n_steps": args.n_steps,
+           "batch": args.batch, "gae_lambda": args.gae_lambda,
+           "ent_coef": args.ent_coef if run.endswith("behavior") else 0.0}
     result = {"run": run, "action": run.split("-")[1] + " actions", "reward": "shaped",
-              "minutes": minutes, "cpu_minutes": cpu_minutes, "steps": steps, "seed": args.seed, "curve": curve,
-              "eval": evaluate(run, model, args.quick, args.seed)}
+              "ppo": ppo, "action_repeat": repeat_of(run, args), "minutes": minutes,
+              "cpu_minutes": cpu_minutes, "load_average": [load, os.getloadavg()[0]], "steps": steps,
+              "seed": args.seed, "curve": curve,
+              "eval": evaluate(run, model, args.quick, args.seed, repeat_of(run, args))}
     (out / f"{run}.json").write_text(json.dumps(result, indent=1))
     return result
 
@@ -385,6 +412,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="PPO steps per env per update (default 512)")
     parser.add_argument("--batch", type=int, default=256, help="PPO minibatch (default 256)")
     parser.add_argument("--gae-lambda", type=float, default=0.95)
+    parser.add_argument("--repeat", type=int, default=REPEAT,
+                        help=f"foraging-behavior: control periods per chosen behavior "
+                             f"(action_repeat, default {REPEAT})")
     parser.add_argument("--ent-coef", type=float, default=0.01,
                         help="entropy bonus of the behavior-action runs (default 0.01)")
     parser.add_argument("--out", default="runs/rl-benchmark", help="results directory")

@@ -21,7 +21,10 @@ from torch import nn
 from torch.distributions.normal import Normal
 
 ENV_ID = "ethogram_navigation:ethogram/Navigation-v0"
-ENV_KWARGS = {"observation": "vector", "action_scale": "unit", "reward": "shaped"}
+#: PPO's discount and the scene's shaping_gamma (docs/rl.md, "Why the discount")
+GAMMA = 0.999
+ENV_KWARGS = {"observation": "vector", "action_scale": "unit", "reward": "shaped",
+              "shaping_gamma": GAMMA}
 
 
 def layer(n_in: int, n_out: int, std: float = np.sqrt(2)) -> nn.Linear:
@@ -60,7 +63,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--envs", type=int, default=4)
     p.add_argument("--rollout", type=int, default=256, help="steps per env per update")
     p.add_argument("--lr", type=float, default=3e-4)
-    p.add_argument("--gamma", type=float, default=0.99)
+    p.add_argument("--gamma", type=float, default=GAMMA,
+                   help="the discount, and the scene's shaping_gamma")
     p.add_argument("--gae-lambda", type=float, default=0.95)
     p.add_argument("--epochs", type=int, default=10)
     p.add_argument("--minibatches", type=int, default=8)
@@ -72,7 +76,8 @@ def main(argv: list[str] | None = None) -> int:
     rng = np.random.default_rng(args.seed)
 
     envs = gymnasium.vector.SyncVectorEnv(
-        [lambda: gymnasium.make(ENV_ID, **ENV_KWARGS) for _ in range(args.envs)],
+        [lambda: gymnasium.make(ENV_ID, **ENV_KWARGS | {"shaping_gamma": args.gamma})
+         for _ in range(args.envs)],
         autoreset_mode=gymnasium.vector.AutoresetMode.SAME_STEP)
     n_obs = envs.single_observation_space.shape[0]
     n_act = envs.single_action_space.shape[0]

@@ -15,8 +15,10 @@ import sys
 from typing import Any
 
 #: the scene as the policies see it: P2's default team (two Pioneers, three R1s), pen-multi
+#: PPO's discount and the scene's shaping_gamma, equal and near 1 (docs/rl.md, "Why the discount")
+GAMMA = 0.999
 ENV_CONFIG = {"observation": "vector", "action_scale": "unit", "reward": "shaped",
-              "max_cycles": 500}
+              "shaping_gamma": GAMMA, "max_cycles": 500}
 #: how many times to start Ray's node before giving up (see :func:`start_ray`)
 START_ATTEMPTS = 4
 
@@ -44,8 +46,8 @@ def build(runners: int = 0, batch: int = 4000, config: dict[str, Any] | None = N
            .environment("ethogram_foraging", env_config=dict(ENV_CONFIG | (config or {})))
            .multi_agent(policies={"pioneer", "r1"}, policy_mapping_fn=policy_of)
            .env_runners(num_env_runners=runners, rollout_fragment_length="auto")
-           .training(train_batch_size_per_learner=batch, minibatch_size=min(batch, 128),
-                     num_epochs=2))
+           .training(gamma=GAMMA, train_batch_size_per_learner=batch,
+                     minibatch_size=min(batch, 128), num_epochs=2))
     return cfg.build_algo()
 
 

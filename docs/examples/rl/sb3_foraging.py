@@ -20,12 +20,15 @@ from ethogram_foraging import foraging_v0
 from stable_baselines3 import PPO
 from stable_baselines3.common.utils import set_random_seed
 
+#: PPO's discount and the scene's shaping_gamma (docs/rl.md, "Why the discount")
+GAMMA = 0.999
+
 
 def make_env(action_type: str, max_cycles: int = 1000):
     """The scene as the policy sees it: two Pioneers in pen-corners, vector observations."""
     kwargs = {"arena": "pen-corners", "robots": {"pioneer": ("pioneer", 2)},
               "max_cycles": max_cycles, "action_type": action_type,
-              "observation": "vector", "reward": "shaped"}
+              "observation": "vector", "reward": "shaped", "shaping_gamma": GAMMA}
     if action_type == "wheels":
         kwargs["action_scale"] = "unit"
     return foraging_v0.parallel_env(**kwargs)
@@ -51,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
     # the seed goes to torch and numpy here: PPO(seed=) would seed the vector env, which
     # SuperSuit's cannot do
     set_random_seed(args.seed)
-    model = PPO("MlpPolicy", venv, n_steps=per_rollout, batch_size=64, verbose=0)
+    model = PPO("MlpPolicy", venv, n_steps=per_rollout, batch_size=64, gamma=GAMMA, verbose=0)
     model.learn(total_timesteps=args.steps)
     venv.close()
 

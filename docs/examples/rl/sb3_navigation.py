@@ -16,6 +16,11 @@ import gymnasium
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
+#: PPO's discount and the scene's shaping_gamma, equal (what keeps the shaping potential-based)
+#: and near 1: with 0.99 the shaping pays more for staying far from the goal than for going
+#: there (docs/rl.md, "Why the discount")
+GAMMA = 0.999
+
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -26,11 +31,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     # "module:id": gymnasium imports the plugin, which registers the id
-    kwargs = {"observation": "vector", "action_scale": "unit", "reward": "shaped"}
+    kwargs = {"observation": "vector", "action_scale": "unit", "reward": "shaped",
+              "shaping_gamma": GAMMA}
     venv = make_vec_env("ethogram_navigation:ethogram/Navigation-v0", n_envs=args.envs,
                         seed=args.seed, env_kwargs=kwargs)
     model = PPO("MlpPolicy", venv, n_steps=max(64, min(1024, args.steps // args.envs)),
-                batch_size=64, seed=args.seed, verbose=0)
+                batch_size=64, gamma=GAMMA, seed=args.seed, verbose=0)
     model.learn(total_timesteps=args.steps)
 
     env = gymnasium.make("ethogram_navigation:ethogram/Navigation-v0", **kwargs)

@@ -99,6 +99,7 @@ class ForagingEnv(ParallelEnv):
         reward: str = "sparse",
         shaping_scale: float = SHAPING_SCALE,
         shaping_gamma: float = SHAPING_GAMMA,
+        action_repeat: int = 1,
     ) -> None:
         from ethogram_foraging._memory import BlockMemory
         from ethogram_world2d import Arena, World
@@ -116,6 +117,9 @@ class ForagingEnv(ParallelEnv):
             raise ValueError(f"respawn: {respawn!r} is not one of {RESPAWN}")
         if respawn_delay < 0:
             raise ValueError(f"respawn_delay: must not be negative, got {respawn_delay!r}")
+        if not (isinstance(action_repeat, int) and action_repeat >= 1):
+            raise ValueError(f"action_repeat: expected a positive integer (control periods "
+                             f"per action), got {action_repeat!r}")
         if rescue_after < 0:
             raise ValueError(f"rescue_after: must not be negative (0: never), got "
                              f"{rescue_after!r}")
@@ -138,6 +142,8 @@ class ForagingEnv(ParallelEnv):
         self.render_mode = render_mode
         self.control_period = float(control_period)
         self.action_type = action_type
+        #: control periods each action lasts (a behavior runs that long)
+        self.action_repeat = action_repeat
         self.reward_delivery = float(reward_delivery)
         self.respawn = respawn
         self._respawn_cycles = round(respawn_delay / self.control_period)
@@ -329,6 +335,23 @@ class ForagingEnv(ParallelEnv):
                            f"{', '.join(self.possible_agents)}")
         if self._rl.native:
             actions = self._rl.actions(actions)
+        obs, rewards, terminations, truncations, infos = self._advance(actions)
+        for _ in range(self.action_repeat - 1):
+            if not self.agents:
+                break
+            obs, more, terminations, truncations, later = self._advance(actions)
+            for agent, r in more.items():
+                rewards[agent] += r
+            for agent, info in later.items():
+                info["events"] = infos[agent]["events"] + info["events"]
+            infos = later
+        if self._rl.active:
+            obs, rewards = self._rl.step(self, obs, rewards)
+        return obs, rewards, terminations, truncations, infos
+
+    def _advance(self, actions: Mapping[str, Any]):
+        """One control period: ``actions`` applied (a behavior's command computed afresh from
+        the latest observation), the world stepped, deliveries and respawns done."""
         world = self.world
         names = self.possible_agents
         behavior_mode = self.action_type == "behavior"
@@ -400,8 +423,6 @@ class ForagingEnv(ParallelEnv):
             self.agents = []
         if self.render_mode == "human":
             self.render()
-        if self._rl.active:
-            obs, rewards = self._rl.step(self, obs, rewards)
         return obs, rewards, terminations, truncations, infos
 
     def render(self) -> np.ndarray | None:

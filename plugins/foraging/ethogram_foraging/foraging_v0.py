@@ -116,7 +116,7 @@ foraging_v0.parallel_env(arena="pen-multi", robots=None, max_cycles=3000, render
                          rescue_after=30.0, end_on_delivery="", repertoires=None,
                          render_width=480, block_places=None, observation="dict",
                          action_scale="native", reward="sparse", shaping_scale=1.0,
-                         shaping_gamma=0.99)
+                         shaping_gamma=0.99, action_repeat=1)
 ```
 
 * `arena`: a registered arena name (`pen-corners`, `pen-center`, `pen-divided`, `pen-multi`)
@@ -137,6 +137,13 @@ foraging_v0.parallel_env(arena="pen-multi", robots=None, max_cycles=3000, render
 * `render_width`: frame width in pixels.
 * `block_places`: `[[x, y], ...]` (or `[x, y, theta]`), one per arena block: start places
   overriding the arena's.
+* `action_repeat`: control periods each `step` lasts (default 1). A wheel command is held that
+  long; a chosen behavior runs that long, its command computed afresh every period from the
+  latest readings (a policy choosing behaviors then decides at `1 / (action_repeat *
+  control_period)` Hz, which suits behaviors made to run for a while). Rewards are summed over
+  the periods, `events` concatenated; `max_cycles` still counts control periods, so an
+  episode has `max_cycles / action_repeat` steps. With `reward="shaped"` the shaping term
+  is taken once per step, from the potential before it to the potential after it.
 
 `reset(seed=None, options=None)`: the seed determines everything (sensor and wheel noise,
 random places); `options={"poses": {agent: (x, y, theta)}}` overrides start poses for the
@@ -161,8 +168,11 @@ Stable-Baselines3 (through SuperSuit) and RLlib take as they are (see `docs/rl.m
   pushing it home both lower the potential, the push twice as much per metre.
   Potential-based shaping (Ng, Harada & Russell 1999) leaves the optimal policies unchanged
   for a learner whose discount is `shaping_gamma` (default 0.99); `shaping_scale` default 1
-  per metre. While no block is in play the potential is held. Default `reward="sparse"`:
-  P2's delivery reward alone.
+  per metre. While no block is in play the potential is held. Give `shaping_gamma` the
+  learner's discount, near 1: the term is `(phi(s') - phi(s)) - (1 - gamma) * phi(s)`, and with
+  0.99 at ten steps a second its second part, paid for every step spent far from a block
+  (about 0.035 a step at the start), is as large as the first (at most 0.03 a step going to a block): 0.999 for
+  both (see `docs/rl.md`). Default `reward="sparse"`: P2's delivery reward alone.
 
 ### Vector observation
 

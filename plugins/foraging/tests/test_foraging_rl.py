@@ -70,6 +70,40 @@ def test_shaping_is_potential_based():
         before = after
 
 
+def test_action_repeat_is_that_many_periods_of_one_action():
+    """One step of ``action_repeat=5`` = five steps of the same behavior: the same poses, the
+    rewards summed, the events in order; the shaping taken once, over the whole step."""
+    kwargs = {"arena": "pen-corners", "robots": ONE, "action_type": "behavior",
+              "max_cycles": 200, "reward": "shaped"}
+    single = foraging_v0.parallel_env(**kwargs)
+    held = foraging_v0.parallel_env(action_repeat=5, **kwargs)
+    single.reset(seed=4)
+    held.reset(seed=4)
+    rng = np.random.default_rng(1)
+    steps = 0
+    while held.agents:
+        action = {"pioneer_0": int(rng.integers(8))}
+        before, delivered = held._rl.potential[0], held.deliveries[0]
+        _o, reward, _t, truncated, info = held.step(action)
+        events: tuple[str, ...] = ()
+        for _ in range(5):
+            _o, _r, _t, _tr, one = single.step(action)
+            events += one["pioneer_0"]["events"]
+        np.testing.assert_array_equal(held.world.pose_array, single.world.pose_array)
+        assert info["pioneer_0"]["events"] == events
+        after = held._rl.potential[0]
+        sparse = held.reward_delivery * (held.deliveries[0] - delivered)
+        assert reward["pioneer_0"] == pytest.approx(sparse + SHAPING_GAMMA * after - before,
+                                                    abs=1e-9)
+        steps += 1
+    assert steps == 40 and truncated["pioneer_0"] and not single.agents
+
+
+def test_action_repeat_must_be_a_positive_integer():
+    with pytest.raises(ValueError, match="action_repeat: expected a positive integer"):
+        foraging_v0.parallel_env(action_repeat=0)
+
+
 def test_unit_actions_are_scaled_per_body():
     env = foraging_v0.parallel_env(action_scale="unit")
     got = env._rl.actions({"pioneer_0": [1.0, -1.0], "r1_0": [1.0, 0.0]})

@@ -98,8 +98,12 @@ Stable-Baselines3, SuperSuit, RLlib and CleanRL take as they are (see ``docs/rl.
   line, whose descent ends in ``khepera-goal``'s cul-de-sac): potential-based shaping (Ng,
   Harada & Russell 1999), which leaves the optimal policies unchanged for a learner whose
   discount is ``shaping_gamma`` (default 0.99; ``shaping_scale`` default 1 per metre). A terminal
-  state keeps its potential, so a crash far from the goal earns nothing. Default
-  ``reward="sparse"``: the rewards above.
+  state keeps its potential, so a crash far from the goal earns nothing. Give
+  ``shaping_gamma`` the learner's discount, near 1: the term is
+  ``(phi(s') - phi(s)) - (1 - gamma) * phi(s)``, and with 0.99 at ten steps a second its second
+  part, paid for every step spent far from the goal (0.013 a step at the start), outweighs the
+  first (at most 0.004 a step): PPO then learns to stay away. 0.999 for both learns (see
+  ``docs/rl.md``). Default ``reward="sparse"``: the rewards above.
 
 The horizon comes with the registration: ``gymnasium.make("ethogram/Navigation-v0")`` truncates
 after ``spec.max_episode_steps`` = 1300 steps (130 s; four times the shortest way from
