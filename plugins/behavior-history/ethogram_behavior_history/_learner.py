@@ -64,6 +64,7 @@ __all__ = [
     "PAPER_SYMBOLS",
     "TASK_NAMES",
     "STATE_FORMAT",
+    "upgrade_state",
 ]
 
 #: Paths stored per tree before the oldest is deleted (Michaud & Mataric 1998, §2.4, §4.1).
@@ -75,6 +76,24 @@ PAPER_SYMBOLS = {"S": "task", "H": "task", "A": "maintenance",
 TASK_NAMES = {"S": "Searching", "H": "Homing"}
 #: Version of the state_dict layout.
 STATE_FORMAT = 2  # 2: the trial log and choice trace left the state (see records())
+
+
+
+def upgrade_state(state: Mapping[str, Any]) -> Mapping[str, Any]:
+    """``state`` in the current layout: a format-1 state (choice trace and trial log inside
+    it, as checkpoints written before format 2 hold them) becomes format 2 with both as its
+    not-yet-handed-out records, so an older run directory still restores, resumes and reports
+    the same learner; any other state is returned as it is."""
+    if not isinstance(state, Mapping) or state.get("format") != 1 or "unsent" in state:
+        return state
+    upgraded = {k: v for k, v in state.items() if k not in ("choices", "log")}
+    upgraded["format"] = 2
+    upgraded["unsent"] = (
+        [{"choice": list(c)} for c in state.get("choices", ())]
+        + [{"task": task, "trial_log": dict(record)}
+           for task, records in (state.get("log") or {}).items() for record in records])
+    return upgraded
+
 
 _TASK = BehaviorKind.TASK
 _MAINTENANCE = BehaviorKind.MAINTENANCE
@@ -446,6 +465,7 @@ class BehaviorHistory(Learner):
         }
 
     def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        state = upgrade_state(state)
         if state.get("format") != STATE_FORMAT:
             raise ValueError(f"behavior_history state: format {state.get('format')!r} is not "
                              f"{STATE_FORMAT}; it was saved by another version of the plugin")

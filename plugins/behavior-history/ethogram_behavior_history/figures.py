@@ -28,7 +28,12 @@ from typing import Any
 
 import numpy as np
 
-from ethogram_behavior_history._learner import STATE_FORMAT, TASK_NAMES, BehaviorHistory
+from ethogram_behavior_history._learner import (
+    STATE_FORMAT,
+    TASK_NAMES,
+    BehaviorHistory,
+    upgrade_state,
+)
 
 __all__ = [
     "is_history_state",
@@ -46,6 +51,7 @@ _CHECKPOINT = re.compile(r"seed-(-?\d+)-trial-(\d+)\.json$")
 
 def is_history_state(state: Any) -> bool:
     """Whether ``state`` is a :class:`BehaviorHistory` ``state_dict``."""
+    state = upgrade_state(state)
     return (isinstance(state, Mapping) and state.get("format") == STATE_FORMAT
             and {"trees", "got", "unsent", "episode"} <= set(state))
 
@@ -55,6 +61,7 @@ def learner_from_state(state: Mapping[str, Any], options: Sequence[str] | None =
     """A learner restored from ``state`` and the ``records`` it handed out before it
     (options: those seen in its choices and GOT)."""
     learner = BehaviorHistory()
+    state = upgrade_state(state)
     if options is None:
         seen = {r["choice"][3] for r in [*records, *state["unsent"]] if "choice" in r}
         for table in state["got"].values():
@@ -63,7 +70,9 @@ def learner_from_state(state: Mapping[str, Any], options: Sequence[str] | None =
         options = ["observe"] + sorted(seen - {"observe"})
     learner.bind(options)
     learner.load_state_dict(state)
+    # the state's own records (load_state_dict replayed them) come after those handed out
     unsent = learner.records()
+    learner.choices, learner.log = [], {}
     learner.replay_records(records)
     learner.replay_records(unsent)
     return learner

@@ -569,7 +569,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--compare", action="store_true",
                         help="also run the forager without alternative behaviors and with "
                              "random choice on the same seeds")
-    parser.add_argument("--resume", action="store_true", help="continue interrupted runs")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue interrupted runs (with --jobs: also keep the seeds a "
+                             "finished run directory holds and run only the missing ones)")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N",
+                        help="run the seeds in N worker processes, one run directory per seed, "
+                             "joined afterwards (ethogram_behavior_history.seeds; default 1: "
+                             "one process, seeds in turn)")
     parser.add_argument("--report-only", action="store_true",
                         help="run nothing: write the reports from the run directories in --out")
     parser.add_argument("--quiet", action="store_true")
@@ -578,13 +584,24 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     names = list(CONFIGURATIONS) if "all" in args.configs else list(dict.fromkeys(args.configs))
     seeds = _seeds(args.seeds)
+    variants = ["history", "none", "random"] if args.compare else ["history"]
+    if args.jobs < 1:
+        print(f"error: --jobs {args.jobs}: expected a number of worker processes, 1 or more")
+        return 2
     try:
+        parallel = args.jobs > 1 and not args.report_only
+        if parallel:
+            from ethogram_behavior_history.seeds import run_parallel
+
+            run_parallel([(n, v) for n in names for v in variants], seeds, args.out,
+                         jobs=args.jobs, resume=args.resume, trials=args.trials,
+                         max_cycles=args.max_cycles,
+                         report=None if args.quiet else print)
         for name in names:
-            variants = ["history", "none", "random"] if args.compare else ["history"]
             comparison = {}
             for variant in variants:
                 run_dir = args.out / f"{name}-{variant}"
-                if not args.report_only:
+                if not args.report_only and not parallel:
                     resume = args.resume and (run_dir / "metadata.json").is_file()
                     run_configuration(name, run_dir, seeds=seeds, trials=args.trials,
                                       variant=variant, max_cycles=args.max_cycles,

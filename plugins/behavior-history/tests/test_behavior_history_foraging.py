@@ -100,3 +100,25 @@ def test_learning_foragers_are_the_forager_plus_a_learner(pm, name):
         assert ours[key] == forager[key], (
             f"{name}.toml [{key}] differs from pioneer-forager.toml's; copy it over")
     assert set(ours) - set(forager) == {"learners"}
+
+
+def test_seeds_run_in_worker_processes_and_are_joined(tmp_path, capsys):
+    """``reproduce --jobs 2``: one process and run directory per seed, joined into the one the
+    reports read; the per-seed metrics are those of a run of the same seeds in turn."""
+    import json
+
+    from ethogram_behavior_history.reproduce import main
+    from ethogram_behavior_history.seeds import run_parallel
+
+    out = tmp_path / "runs"
+    run_parallel([("c", "history")], [0, 1], out, jobs=2, trials=1, max_cycles=60,
+                 report=None)
+    assert (out / "c-history-seeds" / "seed-1" / "metadata.json").is_file()
+    joined = [json.loads(line) for line in (out / "c-history" / "metrics.jsonl").open()]
+    assert [r["seed"] for r in joined] == [0, 1]
+    run_configuration("c", tmp_path / "seq", seeds=[0, 1], trials=1, max_cycles=60,
+                      quiet=True)
+    sequential = [json.loads(line) for line in (tmp_path / "seq" / "metrics.jsonl").open()]
+    assert joined == sequential
+    assert main(["c", "--seeds", "0:2", "--jobs", "0", "--out", str(out)]) == 2
+    assert "error: --jobs 0" in capsys.readouterr().out

@@ -210,10 +210,7 @@ NONE = ROBOT.split("[learners.history]")[0]
 
 
 def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_path):
-    import attrs
-
     from ethogram_behavior_history.reproduce import (
-        CONFIGURATIONS,
         deliveries_by_quarter,
         delivery_times,
         PAGE_END,
@@ -224,12 +221,8 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
         write_report,
     )
 
-    robots = {}
-    for variant, text in (("history", ROBOT), ("none", NONE), ("random", RANDOM)):
-        path = tmp_path / f"{variant}.toml"
-        path.write_text(text)
-        robots[variant] = str(path)
-    config = attrs.evolve(CONFIGURATIONS["d"], switch=(3, "pen-divided"))
+    config, options = _setup(tmp_path, switch=3)
+    robots = options["robots"]
     comparison = {}
     for variant in robots:
         result = run_configuration(config, tmp_path / f"d-{variant}", seeds=[0, 1], trials=5,
@@ -303,3 +296,103 @@ def test_across_the_switch_the_preferred_option_and_node_counts_are_compared():
     assert nodes_before == pytest.approx((300 + 9 * 120) / 10)  # the last 10 before
     assert (most_after, nodes_end) == (400, 200)
     assert across_switch(log, 0) is None  # nothing before the switch
+
+
+# --- seeds run apart and joined (reproduce --jobs), format-1 checkpoints -------------------
+
+
+def _files(run_dir):
+    """Every file of a run directory but the wall-clock one, by relative path."""
+    return {p.relative_to(run_dir).as_posix(): p.read_bytes() for p in sorted(run_dir.rglob("*"))
+            if p.is_file() and p.name not in ("timing.jsonl", ".lock")}
+
+
+def _setup(tmp_path, switch=2):
+    """Configuration (d) on the toy pen, switched at ``switch``, and its three robot specs."""
+    from ethogram_behavior_history.reproduce import CONFIGURATIONS
+
+    robots = {}
+    for variant, text in (("history", ROBOT), ("none", NONE), ("random", RANDOM)):
+        path = tmp_path / f"{variant}.toml"
+        path.write_text(text)
+        robots[variant] = str(path)
+    config = attrs.evolve(CONFIGURATIONS["d"], switch=(switch, "pen-divided"))
+    return config, {"scene": "toy_pen", "robots": robots}
+
+
+def test_seeds_run_apart_and_joined_equal_a_sequential_run(pm, tmp_path):
+    from ethogram_behavior_history.reproduce import run_configuration, summarise
+    from ethogram_behavior_history.seeds import finished_seeds, run_parallel, seed_dir
+
+    config, options = _setup(tmp_path)
+    run_configuration(config, tmp_path / "seq" / "d-history", seeds=[0, 1, 2], trials=4,
+                      pm=pm, quiet=True, **options)
+    joined = run_parallel([(config, "history")], [0, 1, 2], tmp_path / "par", jobs=2,
+                          trials=4, report=None, pm=pm, **options)
+    whole = joined[("d", "history")]
+    assert whole == tmp_path / "par" / "d-history"
+    assert _files(whole) == _files(tmp_path / "seq" / "d-history")
+    assert finished_seeds(whole) == [0, 1, 2]
+    assert summarise(whole) == summarise(tmp_path / "seq" / "d-history")
+    assert (seed_dir(tmp_path / "par", "d", "history", 1) / "metadata.json").is_file()
+    # a joined directory resumes as a finished run of its seeds: nothing left to do
+    result = run_configuration(config, whole, seeds=[0, 1, 2], trials=4, pm=pm, quiet=True,
+                               resume=True, **options)
+    assert result.status == "completed" and _files(whole) == _files(tmp_path / "seq" / "d-history")
+
+
+def test_a_run_extended_by_seeds_keeps_the_seeds_it_has(pm, tmp_path):
+    from ethogram.errors import UserError
+    from ethogram_behavior_history.reproduce import run_configuration
+    from ethogram_behavior_history.seeds import run_parallel, seed_dir
+
+    config, options = _setup(tmp_path)
+    run_configuration(config, tmp_path / "seq" / "d-none", seeds=[0, 1, 2], trials=3,
+                      variant="none", pm=pm, quiet=True, **options)
+    run_configuration(config, tmp_path / "ext" / "d-none", seeds=[0, 1], trials=3,
+                      variant="none", pm=pm, quiet=True, **options)
+    with pytest.raises(UserError, match="exists and is not empty; continue it with --resume"):
+        run_parallel([(config, "none")], [0, 1, 2], tmp_path / "ext", jobs=2, trials=3,
+                     report=None, pm=pm, **options)
+    seen = []
+    run_parallel([(config, "none")], [0, 1, 2], tmp_path / "ext", jobs=2, trials=3,
+                 resume=True, report=seen.append, pm=pm, **options)
+    assert seen == ["(d) none: seed 2 completed"]  # seeds 0 and 1 were not run again
+    assert not seed_dir(tmp_path / "ext", "d", "none", 0).exists()
+    assert _files(tmp_path / "ext" / "d-none") == _files(tmp_path / "seq" / "d-none")
+    # parts of another experiment (other trials) are refused, not mixed in
+    run_configuration(config, tmp_path / "other" / "d-none", seeds=[0], trials=2,
+                      variant="none", pm=pm, quiet=True, **options)
+    run_configuration(config, seed_dir(tmp_path / "other", "d", "none", 1), seeds=[1], trials=3,
+                      variant="none", pm=pm, quiet=True, **options)
+    with pytest.raises(UserError, match="not a run of the same experiment .* trials"):
+        run_parallel([(config, "none")], [0, 1], tmp_path / "other", jobs=2, trials=3,
+                     resume=True, report=None, pm=pm, **options)
+
+
+def test_format_1_checkpoints_restore_the_same_learner(pm, tmp_path):
+    """Run directories written before the trace left the state (format 1: choices and trial
+    log inside each checkpoint, no learners.jsonl) report the same learner."""
+    from ethogram_behavior_history.figures import learners_in
+    from ethogram_behavior_history.reproduce import run_configuration
+
+    config, options = _setup(tmp_path)
+    new = tmp_path / "new"
+    run_configuration(config, new, seeds=[0], trials=4, pm=pm, quiet=True, **options)
+    learner = learners_in(new)[(0, "pioneer_0", "history")]
+    old = tmp_path / "old"
+    old.mkdir()
+    for name in ("metadata.json", "metrics.jsonl", "resume.json"):
+        (old / name).write_bytes((new / name).read_bytes())
+    (old / "checkpoints").mkdir()
+    for path in (new / "checkpoints").glob("*.json"):
+        data = json.loads(path.read_text())
+        state = data["learners"]["pioneer_0"]["history"]
+        assert state.pop("unsent") == []
+        state["format"] = 1
+        state["choices"] = [list(c) for c in learner.choices]
+        state["log"] = {task: learner.trial_log(task) for task in learner.trees}
+        (old / "checkpoints" / path.name).write_text(json.dumps(data))
+    restored = learners_in(old)[(0, "pioneer_0", "history")]
+    assert restored.choices == learner.choices and learner.choices
+    assert restored.log == learner.log and restored.describe() == learner.describe()
