@@ -28,7 +28,7 @@ from ethogram_behavior_history.analysis import (
     tree_shape,
 )
 
-__all__ = ["HEADER", "summary_rows", "summary_table"]
+__all__ = ["HEADER", "binomial_tail", "fisher_greater", "summary_rows", "summary_table"]
 
 HEADER = ["P2's claim", "P2's figure", "ours", "reproduced?"]
 #: the middle of P2 Fig. 10's ~200-250 Searching nodes by trial 60
@@ -128,11 +128,16 @@ def _follow_side(runs: Mapping[str, Learners]) -> list[str] | None:
     if hits > n / 2 and f_got > n / 2:
         return ["Searching in (b) learns Follow-side and Rest; Follow-side best in the GOT",
                 "Fig. 5, Table 1 (Follow-side 56 %)", ours, "reproduced"]
-    if hits or f_got:
-        verdict = (f"partly: Follow-side or Rest preferred on {hits} of {n} seeds, Follow-side "
-                   f"best in the GOT on {f_got}")
+    k = max(len(lr.options) for lr in learners.values())
+    p_hits = binomial_tail(hits, n, 2 / k)
+    if p_hits < 0.05 or f_got > n / 2:
+        verdict = (f"partly: Follow-side or Rest preferred on {hits} of {n} seeds (p = "
+                   f"{p_hits:.3f} against a uniform preference), Follow-side best in the GOT "
+                   f"on {f_got}")
     else:
-        verdict = "not"
+        verdict = (f"not reproduced: Follow-side or Rest preferred on {hits} of {n} seeds, no "
+                   f"more than a uniform preference among the {k} options gives ({2 / k:.0%} "
+                   f"of seeds), Follow-side best in the GOT on {f_got}")
     verdict += ("; measured cause: Follow-side keeps the robot along the wall, where the "
                 "centre block is rarely in view, and subsumes Searching-block when it is "
                 "(see \"Why Follow-side does not pay in (b)\")")
@@ -172,14 +177,44 @@ def _fig10(runs: Mapping[str, Learners]) -> list[str] | None:
             ours, verdict]
 
 
+def binomial_tail(k: int, n: int, q: float) -> float:
+    """P(X >= k) for X ~ Binomial(n, q): how often chance does at least as well."""
+    return sum(math.comb(n, i) * q ** i * (1 - q) ** (n - i) for i in range(k, n + 1))
+
+
+def fisher_greater(a: int, n: int, b: int, m: int) -> float:
+    """One-sided Fisher exact p that a of n is a higher rate than b of m (hypergeometric)."""
+    total, hits = n + m, a + b
+    denominator = math.comb(total, hits)
+    return sum(math.comb(n, i) * math.comb(m, hits - i)
+               for i in range(a, min(n, hits) + 1)) / denominator
+
+
 def _strategies(runs: Mapping[str, Learners], name: str, claim: str, figure: str,
                 wanted: Sequence[str]) -> list[str] | None:
+    """P2's strategies for configuration ``name`` against the seeds' preferred options, and
+    against chance: P2 names several strategies, so "the preferred option is one of P2's"
+    is met by a uniform preference among the options len(wanted) / len(options) of the time."""
     if name not in runs:
         return None
-    best = [best_options(lr).get("S") for lr in runs[name].values()]
+    learners = list(runs[name].values())
+    best = [best_options(lr).get("S") for lr in learners]
+    n, k = len(best), max(len(lr.options) for lr in learners)
     hits = sum(o in wanted for o in best)
-    verdict = ("reproduced" if hits > len(best) / 2 else
-               f"partly: {hits} of {len(best)} seeds" if hits else "not")
+    p_hits = binomial_tail(hits, n, len(wanted) / k)
+    top, t = Counter(best).most_common(1)[0]
+    p_top = binomial_tail(t, n, 1 / k)
+    if top in wanted and t > n / 2 and p_top < 0.05:
+        verdict = (f"reproduced: {top} preferred on {t} of {n} seeds (a uniform preference "
+                   f"among the {k} options: p = {p_top:.3f})")
+    elif hits > n / 2 and p_hits < 0.05:
+        verdict = f"reproduced: {hits} of {n} seeds prefer one of P2's (p = {p_hits:.3f})"
+    elif hits > n / 2:
+        verdict = (f"consistent, not beyond chance: {hits} of {n} seeds prefer one of P2's "
+                   f"options, but they are {len(wanted)} of the {k} (a uniform preference: "
+                   f"p = {p_hits:.2f}); the most common, {top}, on {t} (p = {p_top:.2f})")
+    else:
+        verdict = f"partly: {hits} of {n} seeds" if hits else "not"
     return [claim, figure, f"Searching, best E_i at the first junction: {_count(best)}",
             verdict + f" (P2's options: {', '.join(wanted)})"]
 
@@ -196,11 +231,31 @@ def _switch(runs: Mapping[str, Learners]) -> list[str] | None:
     if not moved:
         return None
     changed = sum(m[2] == "yes" for m in moved)
-    ours = (f"preferred Searching option changed on {changed} of {len(moved)} seeds in the 40 "
-            f"run trials after the switch; nodes {_span([m[3] for m in moved])} before, up to "
-            f"{_span([m[4] for m in moved])}, {_span([m[5] for m in moved])} at the end")
-    verdict = ("reproduced" if changed > len(moved) / 2 else
-               f"partly: on {changed} of {len(moved)} seeds" if changed else "not")
+    # the drift without a switch over as many run trials: (d) before its switch, and (b)
+    gap = CONFIGURATIONS["d"].trials - switch
+    drift = []
+    for lr in runs["d"].values():
+        drift.append(across_switch([r for r in lr.trial_log("S") if r["run_trial"] < switch],
+                                   switch - gap))
+    for lr in runs.get("b", {}).values():
+        drift.append(across_switch(lr.trial_log("S"), CONFIGURATIONS["b"].trials - gap))
+    drift = [m for m in drift if m]
+    drifted = sum(m[2] == "yes" for m in drift)
+    ours = (f"preferred Searching option changed on {changed} of {len(moved)} seeds in the "
+            f"{gap} run trials after the switch; without a switch, over {gap} run trials "
+            f"((d) trials {switch - gap}–{switch}, (b) {CONFIGURATIONS['b'].trials - gap}–"
+            f"{CONFIGURATIONS['b'].trials}), on {drifted} of {len(drift)}; nodes "
+            f"{_span([m[3] for m in moved])} before, up to {_span([m[4] for m in moved])}, "
+            f"{_span([m[5] for m in moved])} at the end")
+    p = fisher_greater(changed, len(moved), drifted, len(drift)) if drift else math.nan
+    if changed > len(moved) / 2 and p < 0.05:
+        verdict = f"reproduced: it changes more often than without a switch (Fisher p = {p:.3f})"
+    elif changed > len(moved) / 2:
+        verdict = (f"not beyond the drift: the preferred option changes as often without a "
+                   f"switch ({changed}/{len(moved)} against {drifted}/{len(drift)}, one-sided "
+                   f"Fisher p = {p:.2f})")
+    else:
+        verdict = f"partly: on {changed} of {len(moved)} seeds" if changed else "not"
     return ["After the switch (b) -> (c) the strategy changes and the node count re-stabilises",
             "Figs. 11, 12: by trial 87", ours, verdict]
 

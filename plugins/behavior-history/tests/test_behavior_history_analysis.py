@@ -118,3 +118,18 @@ def test_the_alternatives_command_writes_the_section_the_page_includes(tmp_path,
     assert text.startswith("#### What each option does where it is chosen (b)")
     assert "python -m ethogram_behavior_history.alternatives b --seeds 0 --trials 1" in text
     assert "| follow_side |" in text
+
+
+def test_summary_verdicts_are_set_against_chance():
+    """The summary calls a strategy reproduced only beyond chance: with P2 naming 3 of the 4
+    options, 4 of 4 seeds in P2's set happen to a uniform preference 32 % of the time; a change
+    of preference after the switch must beat the change without one (values as scipy's
+    binomtest and fisher_exact give them)."""
+    from ethogram_behavior_history.summary import binomial_tail, fisher_greater
+
+    assert binomial_tail(4, 4, 0.75) == pytest.approx(0.31640625)
+    assert binomial_tail(3, 3, 0.25) == pytest.approx(1 / 64)
+    assert binomial_tail(0, 5, 0.3) == pytest.approx(1.0)
+    assert fisher_greater(3, 4, 2, 8) == pytest.approx(0.15151515)
+    assert fisher_greater(4, 4, 0, 8) == pytest.approx(1 / 495)
+    assert fisher_greater(0, 4, 8, 8) == pytest.approx(1.0)
