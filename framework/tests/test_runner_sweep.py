@@ -183,6 +183,8 @@ def test_compare_ranks_every_learner_and_the_baseline(tmp_path, cli, capsys):
     assert "decision point walker.pick, 3 learners x 2 seeds, ranked by events.bump" in out
     assert "events.bump 95% CI" in out and "p vs none" in out
     assert "differ from no learning at p < 0.05: " in out  # 2 seeds each: p >= 1/3, none
+    assert "rank against the next (p, two-sided permutation test over seeds): " in out
+    assert "pairs apart at p < 0.05: none" in out
     ranking = read_csv(tmp_path / "cmp" / "compare.csv")
     assert [r["rank"] for r in ranking] == ["1", "2", "3"]
     assert {r["learner"] for r in ranking} == {BASELINE, "random_choice", "toy_tally"}
@@ -195,6 +197,23 @@ def test_compare_ranks_every_learner_and_the_baseline(tmp_path, cli, capsys):
     baseline_events = [e for run in (tmp_path / "cmp").glob(f"*-{BASELINE}/seed-*")
                        for e in rundir.read_jsonl(run / rundir.EVENTS)]
     assert not any("learner" in e for e in baseline_events)  # nobody chose anything
+
+
+def test_compare_tests_every_pair_and_each_rank_against_the_next():
+    from ethogram.runner.compare import describe_pairs, pairwise
+
+    rows = [{"learner": name, "seed": seed, "trial": 0, "score": value}
+            for name, values in (("a", [9, 8, 9, 8]), ("b", [5, 6, 5, 6]), ("c", [5, 6, 6, 5]))
+            for seed, value in enumerate(values)]
+    summary = [{"learner": "a"}, {"learner": "b"}, {"learner": "c"}]
+    pairs = pairwise(summary, rows, "score", 1.0)
+    assert [(a, b) for a, b, _p in pairs] == [("a", "b"), ("a", "c"), ("b", "c")]
+    p = {(a, b): v for a, b, v in pairs}
+    assert p[("a", "b")] == pytest.approx(2 / 70)  # the two extreme relabellings of 8 seeds
+    assert p[("b", "c")] == pytest.approx(1.0)
+    steps, apart = describe_pairs(pairs)
+    assert steps.endswith("a / b 0.029, b / c 1")
+    assert apart == "pairs apart at p < 0.05: a above b (0.029), a above c (0.029)"
 
 
 def test_compare_bad_input_is_one_line(tmp_path, cli, capsys):

@@ -409,8 +409,10 @@ def _compare(args: argparse.Namespace) -> int:
     from ethogram.runner.compare import (
         candidates,
         compare_jobs,
+        describe_pairs,
         describe_settings,
         find_point,
+        pairwise,
         significance,
     )
     from ethogram.runner.overrides import apply_overrides
@@ -483,6 +485,8 @@ def _compare(args: argparse.Namespace) -> int:
     print(format_table(summary, columns))
     apart = [str(s["learner"]) for s in summary if s.get("p vs none", 1.0) < 0.05]
     print("differ from no learning at p < 0.05: " + (", ".join(apart) or "none"))
+    for line in describe_pairs(pairwise(summary, rows, args.metric, last)):
+        print(line)
     for line in describe_settings(used):
         print(line)
     for name, why in sorted(rejected.items()):

@@ -39,7 +39,8 @@ if TYPE_CHECKING:
     from ethogram.plugins import PluginManager
 
 __all__ = ["BASELINE", "decision_points", "find_point", "swap_learner", "settings",
-           "candidates", "compare_jobs", "seed_scores", "significance", "describe_settings"]
+           "candidates", "compare_jobs", "seed_scores", "significance", "pairwise",
+           "describe_pairs", "describe_settings"]
 
 #: the label of the no-learning baseline
 BASELINE = "none"
@@ -243,6 +244,31 @@ def significance(summary: Sequence[dict[str, Any]], rows: Sequence[Mapping[str, 
         s[f"{metric} 95% CI"] = f"{low:.4g} .. {high:.4g}"
         if base is not None and s["learner"] != BASELINE:
             s["p vs none"] = permutation_p(mine, base)
+
+
+def pairwise(summary: Sequence[Mapping[str, Any]], rows: Sequence[Mapping[str, Any]],
+             metric: str, last_fraction: float) -> list[tuple[str, str, float]]:
+    """``(higher-ranked, lower-ranked, p)`` for every pair of learners of the ranked
+    ``summary``, in rank order: the two-sided permutation test over seeds of each pair, so that
+    a rank can be read as apart from the next only where its p is small."""
+    from ethogram.runner.stats import permutation_p
+
+    scores = seed_scores(rows, metric, last_fraction)
+    labels = [str(s["learner"]) for s in summary]
+    return [(a, b, permutation_p(scores.get(a, []), scores.get(b, [])))
+            for i, a in enumerate(labels) for b in labels[i + 1:]]
+
+
+def describe_pairs(pairs: Sequence[tuple[str, str, float]], alpha: float = 0.05) -> list[str]:
+    """The lines ``compare`` prints from :func:`pairwise`: each rank against the next, and
+    every pair that differs at ``alpha``."""
+    order = list(dict.fromkeys([a for a, _b, _p in pairs] + [b for _a, b, _p in pairs]))
+    p = {(a, b): v for a, b, v in pairs}
+    steps = [f"{a} / {b} {p[(a, b)]:.2g}" for a, b in zip(order, order[1:])]
+    apart = [f"{a} above {b} ({v:.2g})" for a, b, v in pairs if v < alpha]
+    return ["rank against the next (p, two-sided permutation test over seeds): "
+            + (", ".join(steps) or "-"),
+            f"pairs apart at p < {alpha:g}: " + (", ".join(apart) or "none")]
 
 
 def describe_settings(used: Mapping[str, Mapping[str, Any]]) -> list[str]:
