@@ -373,6 +373,7 @@ def test_a_run_extended_by_seeds_keeps_the_seeds_it_has(pm, tmp_path):
 def test_format_1_checkpoints_restore_the_same_learner(pm, tmp_path):
     """Run directories written before the trace left the state (format 1: choices and trial
     log inside each checkpoint, no learners.jsonl) report the same learner."""
+    from ethogram_behavior_history._tree import HistoryTree
     from ethogram_behavior_history.figures import learners_in
     from ethogram_behavior_history.reproduce import run_configuration
 
@@ -390,6 +391,10 @@ def test_format_1_checkpoints_restore_the_same_learner(pm, tmp_path):
         state = data["learners"]["pioneer_0"]["history"]
         assert state.pop("unsent") == []
         state["format"] = 1
+        for task, segments in state["trees"].items():  # format 1 stores trees as node rows
+            tree, _ = HistoryTree.from_segments(task, segments)
+            state["trees"][task] = {"nodes": tree.to_data(),
+                                    "ends": tree.end_order(tree.row_index())}
         state["choices"] = [list(c) for c in learner.choices]
         state["log"] = {task: learner.trial_log(task) for task in learner.trees}
         (old / "checkpoints" / path.name).write_text(json.dumps(data))
