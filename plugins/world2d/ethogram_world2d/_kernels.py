@@ -889,6 +889,46 @@ def gather(bodies, slot_row, pose, velocities):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def drive_forces(vel, col, slot_row, target, inertia, cap, dt, out):
+    """The force drive of one sub-step (:mod:`ethogram_world2d.physics`), for every body.
+
+    ``out`` rows (pymunk's native order) become ``(vx, vy, w, fx, fy, torque)``: the current
+    velocity, read from columns ``col .. col + 2`` of ``vel`` (the same rows), and for body
+    slot ``s`` (robots, then blocks) at row ``slot_row[s]`` the force and torque that bring
+    its velocity to ``target[s] = (vx, vy, w)`` in ``dt`` — ``inertia[s] * (target - v) /
+    dt`` — capped at ``cap[s]`` (the force's length, then the torque's size), as the capped
+    pivot and gear joints of the reference drive would in their first iteration. ``inertia``
+    rows are ``(mass, moment)``, ``cap`` rows ``(force, torque)``; a block's target is zero
+    and its caps its floor friction. Returns 1 when some force or torque is not zero.
+    """
+    for row in range(out.shape[0]):
+        out[row, 0] = vel[row, col]
+        out[row, 1] = vel[row, col + 1]
+        out[row, 2] = vel[row, col + 2]
+        out[row, 3] = 0.0
+        out[row, 4] = 0.0
+        out[row, 5] = 0.0
+    found = 0
+    for b in range(slot_row.shape[0]):
+        row = slot_row[b]
+        fx = inertia[b, 0] * (target[b, 0] - out[row, 0]) / dt
+        fy = inertia[b, 0] * (target[b, 1] - out[row, 1]) / dt
+        t = inertia[b, 1] * (target[b, 2] - out[row, 2]) / dt
+        size = math.sqrt(fx * fx + fy * fy)
+        if size > cap[b, 0]:
+            scale = cap[b, 0] / size
+            fx *= scale
+            fy *= scale
+        t = min(cap[b, 1], max(-cap[b, 1], t))
+        if fx != 0.0 or fy != 0.0 or t != 0.0:
+            found = 1
+        out[row, 3] = fx
+        out[row, 4] = fy
+        out[row, 5] = t
+    return found
+
+
+@numba.njit(cache=True, error_model="numpy")
 def darkness(px, py, reg_kind, reg_geom, reg_dark, reg_start, reg_pts):
     """Darkness of the floor at ``(px, py)``: the darkest region holding the point, else 0.
 

@@ -22,6 +22,7 @@ import attrs
 
 from ethogram.errors import SpecError, suggest
 from ethogram.spec import load_toml
+from ethogram_world2d.physics import PROFILES
 
 __all__ = [
     "Arena",
@@ -42,7 +43,7 @@ SHAPES = ("box", "circle", "polygon")
 
 _TOP_KEYS = ("arena", "obstacles", "blocks", "regions", "landmarks", "starts")
 _ARENA_KEYS = ("name", "description", "source", "width", "height", "walls", "wall_thickness",
-               "floor_color", "start_clearance")
+               "floor_color", "start_clearance", "physics")
 _SHAPE_KEYS = ("shape", "x", "y", "theta", "w", "h", "radius", "points")
 _OBSTACLE_KEYS = ("name", "color", *_SHAPE_KEYS)
 _BLOCK_KEYS = ("name", "color", "mass", "friction", "class", *_SHAPE_KEYS)
@@ -233,6 +234,9 @@ class Arena:
     description: str = ""
     source: str = ""
     file: str | None = None
+    #: the physics profile worlds of this arena use unless told otherwise
+    #: (:mod:`ethogram_world2d.physics`)
+    physics: str = "reference"
 
     # --- constructors -------------------------------------------------------------------------
 
@@ -290,6 +294,12 @@ class Arena:
         if not isinstance(name, str) or not name:
             raise SpecError(file, "arena.name", f"expected a non-empty string, got {name!r}",
                             'write name = "my-arena"')
+        physics = head.get("physics", "reference")
+        if physics not in PROFILES:
+            close = suggest(str(physics), PROFILES)
+            raise SpecError(file, "arena.physics", f"unknown physics profile {physics!r}",
+                            (f"did you mean {close!r}? " if close else "")
+                            + f"use one of: {', '.join(PROFILES)}")
         ctx = _Context(file, width, height)
         obstacles = tuple(
             Obstacle(_name(t, "obstacles", i, file), ctx.shape(t, f"obstacles[{i}]"),
@@ -370,7 +380,7 @@ class Arena:
             floor_color=_color(head["floor_color"], file, "arena.floor_color")
             if "floor_color" in head else (235, 235, 225),
             description=str(head.get("description", "")), source=str(head.get("source", "")),
-            file=None if file is None else str(file),
+            file=None if file is None else str(file), physics=physics,
         )
 
     # --- queries ------------------------------------------------------------------------------

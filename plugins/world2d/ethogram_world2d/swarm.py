@@ -15,7 +15,8 @@ The recipe: ``homes`` (a square number) home discs at the centres of a ``sqrt(ho
 none within a metre of a home or of another obstacle; ``blocks`` blocks at free places
 (:func:`ethogram_world2d.placement.free_poses`) outside the homes. No start poses: robots are
 placed with :func:`~ethogram_world2d.placement.free_poses` (one robot per square metre fits
-with room to spare).
+with room to spare). Every member names the ``"swarm"`` physics profile
+(:mod:`ethogram_world2d.physics`: the force drive and a spatial hash).
 """
 
 from __future__ import annotations
@@ -101,7 +102,7 @@ def swarm_layout(side: float, homes: int = 1, blocks: int = 20, obstacle_density
                   "source": f"ethogram_world2d.swarm.swarm_layout(side={side:g}, homes={homes}, "
                             f"blocks={blocks}, obstacle_density={obstacle_density:g}, "
                             f"seed={seed})",
-                  "width": float(side), "height": float(side)},
+                  "width": float(side), "height": float(side), "physics": "swarm"},
         "obstacles": obstacles, "regions": regions, "landmarks": landmarks,
     }
     if blocks:

@@ -53,6 +53,8 @@ from ethogram import Body, Command, Pose
 from ethogram_world2d import _notice, noise
 from ethogram_world2d.arena import Arena, Shape
 from ethogram_world2d.body import DriveParams, drive_params
+from ethogram_world2d.physics import HASH_CELL_ROBOTS, HASH_CELLS_PER_SHAPE, Physics
+from ethogram_world2d.physics import resolve as resolve_physics
 
 __all__ = ["World", "RobotHandle", "GRAVITY", "ROBOT", "BLOCK", "STATIC"]
 
@@ -68,6 +70,7 @@ _SENSED = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ LOW_PART_CATE
 _BODY_FIELDS = (pymunk.batch.BodyFields.ANGLE | pymunk.batch.BodyFields.POSITION
                 | pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY)
 _VEL_FIELDS = pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY
+_DRIVE_FIELDS = _VEL_FIELDS | pymunk.batch.BodyFields.FORCE | pymunk.batch.BodyFields.TORQUE
 _ARB_FIELDS = (pymunk.batch.ArbiterFields.BODY_A_ID | pymunk.batch.ArbiterFields.BODY_B_ID
                | pymunk.batch.ArbiterFields.IS_FIRST_CONTACT
                | pymunk.batch.ArbiterFields.CONTACT_COUNT
@@ -136,6 +139,9 @@ class _Batch:
         self.space = space
         self.bodies = self._array(n_bodies, 6, np.float64)
         self.velocities = self._array(n_bodies, 3, np.float64)
+        #: every body's ``(vx, vy, w, fx, fy, torque)``, native order, for the force drive
+        #: (:mod:`ethogram_world2d.physics`): one write sets velocities and forces
+        self.drive = self._array(n_bodies, 6, np.float64)
         dynamic = sum(1 for s in space.shapes if s.body.body_type != pymunk.Body.STATIC)
         # one cached arbiter per pair of shapes, and never two static shapes
         pairs = dynamic * (dynamic - 1) // 2 + dynamic * (len(space.shapes) - dynamic)
@@ -162,6 +168,8 @@ class _Batch:
             self._arb_buf = pymunk.batch.Buffer()
             self._set_buf = pymunk.batch.Buffer()
             self._set_buf.set_float_buf(self.velocities)
+            self._drive_buf = pymunk.batch.Buffer()
+            self._drive_buf.set_float_buf(self.drive)
 
     @classmethod
     def _array(cls, rows: int, width: int, dtype: Any) -> np.ndarray:
@@ -195,6 +203,7 @@ class _Batch:
             raise TypeError("unexpected pymunk buffer types")
         self._get, self._get_f, _ = batched(_BODY_FIELDS, self.bodies.base, None)
         self._set, self._set_f, _ = batched(_VEL_FIELDS, self.velocities.base, None)
+        self._drv, self._drv_f, _ = batched(_DRIVE_FIELDS, self.drive.base, None)
         if not self.periodic:  # pymunk's own arrays, which it may grow (realloc) at will
             fa = ffi.gc(lib.pmFloatArrayNew(4 * 1024), lib.pmFloatArrayFree)
             ia = ffi.gc(lib.pmIntArrayNew(4 * 1024), lib.pmIntArrayFree)
@@ -236,6 +245,15 @@ class _Batch:
             self._each_body(self._ptr, self._set_fn, self._set)
         else:
             pymunk.batch.set_space_bodies(self.space, _VEL_FIELDS, self._set_buf)
+
+    def set_drive(self) -> None:
+        """Every body's velocity and force from :attr:`drive`, native order."""
+        if self.fast:
+            self._drv_f.num = 0
+            self._each_body(self._ptr, self._set_fn, self._drv)
+        else:
+            self._drive_buf.set_float_buf(self.drive)
+            pymunk.batch.set_space_bodies(self.space, _DRIVE_FIELDS, self._drive_buf)
 
     def get_arbiters(self) -> tuple[np.ndarray, np.ndarray, int]:
         """The space's arbiters: int rows ``(body A id, body B id, first contact, contact
@@ -302,16 +320,21 @@ class World:
         control_period: seconds per :meth:`step`.
         substeps: physics steps per control period.
         render_width: width in pixels of rendered frames (height follows the arena's aspect).
+        physics: the physics profile, ``"reference"`` or ``"swarm"`` (or a
+            :class:`~ethogram_world2d.physics.Physics`); default: the arena's ``physics`` key
+            (see :mod:`ethogram_world2d.physics`).
     """
 
     def __init__(self, arena: Arena, *, control_period: float = 0.1, substeps: int = 2,
-                 render_width: int = 480) -> None:
+                 render_width: int = 480, physics: str | Physics | None = None) -> None:
         if not control_period > 0:
             raise ValueError(f"control_period: must be positive, got {control_period!r}")
         if not (isinstance(substeps, int) and 1 <= substeps <= MAX_SUBSTEPS):
             raise ValueError(f"substeps: must be an integer from 1 to {MAX_SUBSTEPS}, got "
                              f"{substeps!r}")
         self.arena = arena
+        #: the physics profile (:mod:`ethogram_world2d.physics`)
+        self.physics = resolve_physics(physics, arena.physics)
         self.control_period = float(control_period)
         self.substeps = substeps
         self.dt = self.control_period / substeps
@@ -339,12 +362,14 @@ class World:
         """
         return {"arena": self.arena, "control_period": self.control_period,
                 "substeps": self.substeps, "render_width": self.render_width,
+                "physics": self.physics,
                 "robots": [(r.name, r.body, r.start) for r in self._robots],
                 "labels": dict(self._labels)}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__init__(state["arena"], control_period=state["control_period"],
-                      substeps=state["substeps"], render_width=state["render_width"])
+                      substeps=state["substeps"], render_width=state["render_width"],
+                      physics=state["physics"])
         for name, body, start in state["robots"]:
             self.add_robot(name, body, start)
         self._labels = state["labels"]
@@ -458,7 +483,11 @@ class World:
         space = pymunk.Space()
         space.gravity = (0.0, 0.0)
         space.collision_slop = 0.0005  # metres: pymunk's default (0.1) is meant for pixels
-        space.iterations = 15
+        physics = self.physics
+        space.iterations = physics.iterations
+        joints = physics.drive == "joints"
+        if physics.index == "hash":
+            self._use_hash(space)
         self._space = space
         static = space.static_body
         geom = raycast.GeometryBuilder()
@@ -487,6 +516,8 @@ class World:
             add_static(ob.shape, "obstacle", i)
 
         # robots take body slots 0 .. R-1, blocks R .. R+B-1
+        #: per body slot: (mass, moment, force cap, torque cap) -- the force drive's
+        self._caps: list[tuple[float, float, float, float]] = []
         for i, r in enumerate(self._robots):
             p = r.params
             if p.footprint:
@@ -508,15 +539,19 @@ class World:
             shp.elasticity = 0.0
             shp.collision_type = ROBOT
             shp.filter = pymunk.ShapeFilter(group=i + 1)
-            control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-            control.position = b.position
-            pivot = pymunk.PivotJoint(control, b, (0, 0), (0, 0))
-            pivot.max_bias = 0.0
-            pivot.max_force = p.motor_force
-            gear = pymunk.GearJoint(control, b, 0.0, 1.0)
-            gear.max_bias = 0.0
-            gear.max_force = p.motor_torque
-            space.add(b, shp, control, pivot, gear)
+            space.add(b, shp)
+            control = None
+            if joints:  # the reference drive (else the force drive: physics.py)
+                control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+                control.position = b.position
+                pivot = pymunk.PivotJoint(control, b, (0, 0), (0, 0))
+                pivot.max_bias = 0.0
+                pivot.max_force = p.motor_force
+                gear = pymunk.GearJoint(control, b, 0.0, 1.0)
+                gear.max_bias = 0.0
+                gear.max_force = p.motor_torque
+                space.add(control, pivot, gear)
+            self._caps.append((p.mass, b.moment, p.motor_force, p.motor_torque))
             for part in p.low_parts:
                 low = pymunk.Poly(b, raycast.counter_clockwise(part))
                 low.friction = shp.friction
@@ -547,13 +582,17 @@ class World:
             shp.elasticity = 0.0
             shp.collision_type = BLOCK
             friction = blk.friction * blk.mass * GRAVITY
-            pivot = pymunk.PivotJoint(static, b, (0, 0), (0, 0))
-            pivot.max_bias = 0.0
-            pivot.max_force = friction
-            gear = pymunk.GearJoint(static, b, 0.0, 1.0)
-            gear.max_bias = 0.0
-            gear.max_force = friction * grip * 2.0 / 3.0  # a uniform disc's friction torque
-            space.add(b, shp, pivot, gear)
+            torque = friction * grip * 2.0 / 3.0  # a uniform disc's friction torque
+            space.add(b, shp)
+            if joints:
+                pivot = pymunk.PivotJoint(static, b, (0, 0), (0, 0))
+                pivot.max_bias = 0.0
+                pivot.max_force = friction
+                gear = pymunk.GearJoint(static, b, 0.0, 1.0)
+                gear.max_bias = 0.0
+                gear.max_force = torque
+                space.add(pivot, gear)
+            self._caps.append((blk.mass, b.moment, friction, torque))
             self._blocks.append(b)
         self._geometry = geom.build(n_robots + len(arena.blocks),
                                     (arena.width, arena.height, arena.walls))
@@ -585,15 +624,33 @@ class World:
         self._id_slots = np.array(order, dtype=np.int64)
         self._idmap = np.stack([self._ids, self._id_slots])
         self._robot_row = self._slot_row[:n_robots].copy()
-        self._ctrl_row = np.array([row[r.control.id] for r in self._robots], dtype=np.int64)
         self._n_rows = len(ids)
         self._batch = _Batch(space, self._n_rows, self.substeps)
-        self._set_arr = self._batch.velocities
+        if joints:
+            self._ctrl_row = np.array([row[r.control.id] for r in self._robots], dtype=np.int64)
+            self._set_arr = self._batch.velocities
+        else:
+            # the command kernel writes each robot's target velocity where the reference
+            # drive has its control body's row: here rows past pymunk's, one per body slot
+            # (a block's stays zero), which the force kernel reads as its targets
+            self._ctrl_row = np.arange(self._n_rows, self._n_rows + n_robots, dtype=np.int64)
+            self._set_arr = np.zeros((self._n_rows + len(slots), 3))
+            self._targets = self._set_arr[self._n_rows:]
+            caps = np.array(self._caps, dtype=np.float64).reshape(len(slots), 4)
+            self._inertia = np.ascontiguousarray(caps[:, :2])
+            self._force_cap = np.ascontiguousarray(caps[:, 2:])
         self.pose_array = np.zeros((len(slots), 3))
         self._prev_pose = np.zeros((n_robots, 3))
         self._sync()
         self._poll_contacts(True, True)  # the touching state at the start, and
         self._warm_control()  # every kernel of the step loaded now, not in the first step
+
+    def _use_hash(self, space: pymunk.Space) -> None:
+        """Index the shapes by a spatial hash sized for the robots (physics.py)."""
+        radii = [r.params.radius for r in self._robots]
+        cell = HASH_CELL_ROBOTS * 2.0 * (sum(radii) / len(radii) if radii else 0.2)
+        shapes = len(self._robots) + len(self.arena.blocks) + len(self.arena.obstacles) + 4
+        space.use_spatial_hash(cell, HASH_CELLS_PER_SHAPE * shapes)
 
     def _warm_control(self) -> None:
         """Call the command kernel once on no robots: numba loads (or, in a fresh environment,
@@ -603,12 +660,14 @@ class World:
                                layout, np.zeros((0, 3)), np.zeros(0, dtype=np.int64),
                                self.control_period, np.zeros((0, 3)))
 
-    def _poll_contacts(self, first: bool, final: bool) -> None:
+    def _poll_contacts(self, first: bool, final: bool) -> int:
+        """Fold the space's arbiters into the contact state; how many there were."""
         ints, floats, rows = self._batch.get_arbiters()
         self._k.contacts(ints, floats, rows, self._ids, self._id_slots, len(self._robots),
                           len(self._id_slots), first, final, self._touch_n, self._touch_pt,
                           self._touch_other, self._bump, self._block_bump)
         self._contact_set = True
+        return rows
 
     def _sync(self) -> None:
         """Read every body's pose from pymunk (one batched call)."""
@@ -687,7 +746,9 @@ class World:
                 raise ValueError(f"robot {robots[bad].name!r}: non-finite command "
                                  f"{cmds[bad]!r}")
         loop = self._loop
-        if loop is not None and self.period_contacts:
+        if self.physics.drive == "forces":
+            self._step_forces()
+        elif loop is not None and self.period_contacts:
             self._step_period(loop, n > 0)
         else:
             if n:
@@ -742,6 +803,24 @@ class World:
         get_f.num = 0
         each_body(ptr, get_fn, get_data)
         self._k.gather(bodies, self._slot_row, self.pose_array, self._set_arr)
+
+    def _step_forces(self) -> None:
+        """A control period under the force drive (:mod:`ethogram_world2d.physics`): before
+        each sub-step every body's drive force is set from its velocity then -- read back
+        from pymunk after a sub-step that had contacts or forces, else unchanged -- and the
+        contacts are polled after each one, as in the reference drive's first period."""
+        batch, k = self._batch, self._k
+        advance, dt, last = self._advance, self.dt, self.substeps - 1
+        args = (self._slot_row, self._targets, self._inertia, self._force_cap, dt, batch.drive)
+        fresh = k.drive_forces(self._set_arr, 0, *args)
+        batch.set_drive()
+        for sub in range(self.substeps):
+            if sub and fresh:
+                fresh = k.drive_forces(batch.get_bodies(), 3, *args)
+                batch.set_drive()
+            advance(dt)
+            fresh |= self._poll_contacts(sub == 0, sub == last)
+        self._sync()
 
     def _integrate_odometry(self, i: int, r: _Robot) -> None:
         """Dead reckoning: this period's displacement in the body frame, measured with noise,
@@ -902,6 +981,8 @@ class World:
         pose = pose if isinstance(pose, Pose) else Pose(*pose)
         r = self._robots[self._index[name]]
         for b in (r.pm_body, r.control):
+            if b is None:  # the force drive has no control body
+                continue
             b.position = (pose.x, pose.y)
             b.angle = pose.theta
             b.velocity = (0.0, 0.0)
