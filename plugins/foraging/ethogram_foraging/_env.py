@@ -124,7 +124,9 @@ class ForagingEnv(ParallelEnv):
         if not homes:
             raise ValueError(f"arena: {self.arena.name!r} has no region of kind 'home'; "
                              f"add a [[regions]] table with kind = \"home\"")
-        self._home = homes[0].shape
+        #: every home region's shape: a block in any of them is delivered (the swarm arenas
+        #: have several)
+        self._homes = tuple(h.shape for h in homes)
         self._block_starts = [Pose(b.shape.x, b.shape.y, b.shape.theta)
                               for b in self.arena.blocks]
         if block_places is not None:
@@ -507,16 +509,17 @@ class ForagingEnv(ParallelEnv):
 
     def _deliver(self, events: list[list[str]], rewards: dict[str, float],
                  cycle: int) -> bool:
-        """Blocks whose centre is in home are delivered; returns whether the episode ends."""
+        """Blocks whose centre is in a home region (any of them) are delivered; returns
+        whether the episode ends."""
         pose = self._pose
         n = self._n
-        home = self._home
+        homes = self._homes
         end = False
         for j, state in enumerate(self._block_state):
             if state:
                 continue
             x, y, _ = pose[n + j]
-            if not home.contains(x, y):
+            if not any(home.contains(x, y) for home in homes):
                 continue
             self._block_state[j] = cycle + max(1, self._respawn_cycles)
             self._any_due = True
@@ -620,7 +623,7 @@ class ForagingEnv(ParallelEnv):
         for _ in range(200):
             x = float(self._rng.uniform(margin, arena.width - margin))
             y = float(self._rng.uniform(margin, arena.height - margin))
-            if self._home.contains(x, y):
+            if any(home.contains(x, y) for home in self._homes):
                 continue
             if any(_near_shape(o.shape, x, y, margin) for o in arena.obstacles):
                 continue

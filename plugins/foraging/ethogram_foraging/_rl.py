@@ -125,13 +125,14 @@ class ForagingRL:
         pose = env.world.pose_array
         x, y = float(pose[i][0]), float(pose[i][1])
         n = env._n
-        x0, y0, x1, y1 = env._home.bounds()
+        boxes = [h.bounds() for h in env._homes]
         best = math.inf
         for j, state in enumerate(env._block_state):
             if state:
                 continue
             bx, by = float(pose[n + j][0]), float(pose[n + j][1])
-            home = math.hypot(max(x0 - bx, 0.0, bx - x1), max(y0 - by, 0.0, by - y1))
+            home = min(math.hypot(max(x0 - bx, 0.0, bx - x1), max(y0 - by, 0.0, by - y1))
+                       for x0, y0, x1, y1 in boxes)
             best = min(best, ROBOT_WEIGHT * math.hypot(bx - x, by - y) + HOME_WEIGHT * home)
         if best == math.inf:
             return 0.0 if held == -math.inf else held

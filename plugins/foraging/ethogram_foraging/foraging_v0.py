@@ -22,7 +22,8 @@ from ``ethogram-world2d``.
 ## Description
 
 Each Pioneer searches for a block, pushes it into the home region and drops it there. A block
-whose centre enters the home region is *delivered*: the robot that pushed it last (within
+whose centre enters a home region (any of them, in an arena with several, such as the swarm
+arenas) is *delivered*: the robot that pushed it last (within
 3 s) gets the delivery reward, and the block is put back after `respawn_delay` seconds at its
 start place (P2's experimenters put it back) or at a random free place (`respawn="random"`).
 The R1s move forward, and back up and turn away from obstacles and dark (forbidden) floor:
@@ -157,8 +158,9 @@ Stable-Baselines3 (through SuperSuit) and RLlib take as they are (see `docs/rl.m
   each body's top speed (Pioneer 0.6, R1 0.25 m/s).
 * `reward="shaped"`: the delivery reward plus, for each forager, `gamma * phi(s') - phi(s)`
   with `phi = -shaping_scale * min_j (0.5 |robot - block_j| + 1.0 d(block_j, home))` over the
-  blocks in play (ground truth; `d(block, home)` is 0 inside home): going to a block and then
-  pushing it home both lower the potential, the push twice as much per metre.
+  blocks in play (ground truth; `d(block, home)` is the distance to the nearest home, 0 inside
+  one): going to a block and then pushing it home both lower the potential, the push twice as
+  much per metre.
   Potential-based shaping (Ng, Harada & Russell 1999) leaves the optimal policies unchanged
   for a learner whose discount is `shaping_gamma` (default 0.99); `shaping_scale` default 1
   per metre. While no block is in play the potential is held. Default `reward="sparse"`:

@@ -17,6 +17,7 @@ from pettingzoo.test import (
 
 from ethogram import Command, Pose
 from ethogram_foraging import foraging_v0
+from ethogram_world2d import Arena
 
 SMALL = {"pioneer": ("pioneer", 1), "r1": ("r1", 1)}
 #: the agents are named after their bodies, ``r1_2`` included (the issue's own example);
@@ -268,3 +269,22 @@ def test_state():
 
     state_test(foraging_v0.env(robots=SMALL, max_cycles=20),
                foraging_v0.parallel_env(robots=SMALL, max_cycles=20))
+
+
+def test_a_block_pushed_into_any_home_of_several_is_delivered():
+    homes = [{"name": f"home_{k}", "kind": "home", "shape": "circle", "x": x, "y": y,
+              "radius": 0.35} for k, (x, y) in enumerate(((0.5, 0.5), (3.5, 2.5)))]
+    arena = Arena.from_dict({"arena": {"name": "two-homes", "width": 4.0, "height": 3.0},
+                             "regions": homes,
+                             "blocks": [{"name": "block_0", "x": 2.9, "y": 1.9}]})
+    env = foraging_v0.parallel_env(arena=arena, robots={"pioneer": ("pioneer", 1)})
+    env.reset(seed=0)
+    heading = math.atan2(2.5 - 1.9, 3.5 - 2.9)  # at the second home, away from the first
+    env.world.set_pose("pioneer_0", Pose(2.9 - 0.31 * math.cos(heading),
+                                         1.9 - 0.31 * math.sin(heading), heading))
+    for _ in range(60):
+        _, rewards, _, _, infos = env.step({"pioneer_0": Command(0.25, 0.25)})
+        if "delivered" in infos["pioneer_0"]["events"]:
+            break
+    assert "delivered" in infos["pioneer_0"]["events"] and rewards["pioneer_0"] == 1.0
+    assert env.world.block_regions(0) == ("home_1",) and env.deliveries == [1]

@@ -49,7 +49,7 @@ def test_shaping_is_potential_based():
 
     def phi(env):
         pose = env.world.pose_array
-        x0, y0, x1, y1 = env._home.bounds()
+        x0, y0, x1, y1 = env._homes[0].bounds()
         best = math.inf
         for j, state in enumerate(env._block_state):
             if not state:
