@@ -4,12 +4,18 @@ Run ``python -m ethogram_world2d.bench`` (it ends with this table) or
 ``python -m ethogram_world2d.scaling``. Each row is an open square arena of one robot per
 square metre (side ``ceil(sqrt(n))`` m, walls, nothing else), robots placed by
 :func:`ethogram_world2d.placement.free_poses`, random wheel commands as one array, and per
-period ``World.step`` + ``World.observe_arrays`` (the swarm path: no dict per robot). The
+period ``World.step`` + ``World.observe_arrays`` (the swarm path: no dict per robot), under
+the ``"swarm"`` physics profile the swarm arenas name (:mod:`ethogram_world2d.physics`). The
 figures: steps/s, robot-steps/s (robots x steps/s) and times real time (steps/s x the 0.1 s
-control period). Two lines compare against baselines of the same run:
+control period), each from the wall clock and from this process's CPU time (what one core
+gives it alone; on a shared machine the wall clock also counts the neighbours' turns). Four
+lines compare against targets or baselines of the same run:
 
+* **real time** — times real time at 10,000 R1s (target: at least 2x on one core);
 * **flat per robot** — robot-steps/s at the largest R1 count against the same at 100 (target:
   within 2x, i.e. a ratio of at least 0.5);
+* **physics profile** — a step at 1,000 R1s under the swarm profile against the reference
+  profile (drive joints, bounding-box tree) on the same placement;
 * **broad phase** — the sensing call at 1,000 R1s with the grid against the all-shapes kernel
   on the same world (:attr:`ethogram_world2d.raycast.GeometryBuilder.GRID_MIN` raised).
 
@@ -60,7 +66,8 @@ def r1_class_body():
                    footprint=((-0.12, -0.1), (0.15, -0.1), (0.15, 0.1), (-0.12, 0.1)))
 
 
-def swarm_world(body_factory, n: int, seed: int = 0, substeps: int = 2):
+def swarm_world(body_factory, n: int, seed: int = 0, substeps: int = 2,
+                physics: str = "swarm"):
     """A reset world of ``n`` robots in an open square of one robot per square metre."""
     from ethogram_world2d import Arena, World
 
@@ -68,7 +75,7 @@ def swarm_world(body_factory, n: int, seed: int = 0, substeps: int = 2):
     arena = Arena.from_dict({"arena": {"name": f"open-{side:g}", "width": side,
                                        "height": side}})
     bodies = [body_factory() for _ in range(n)]
-    world = World(arena, control_period=0.1, substeps=substeps)
+    world = World(arena, control_period=0.1, substeps=substeps, physics=physics)
     poses = arena.free_poses([b.radius for b in bodies], seed=seed)
     for i, (body, pose) in enumerate(zip(bodies, poses, strict=True)):
         world.add_robot(f"robot_{i}", body, pose)
@@ -76,10 +83,12 @@ def swarm_world(body_factory, n: int, seed: int = 0, substeps: int = 2):
     return world
 
 
-def scale_row(body_factory, n: int, budget: float = 1.0, top: float = 0.25) -> dict[str, float]:
-    """Steps/s of ``step`` + ``observe_arrays`` at ``n`` robots (the fastest of three runs
-    sharing ``budget`` seconds, at least one step each)."""
-    world = swarm_world(body_factory, n)
+def scale_row(body_factory, n: int, budget: float = 1.0, top: float = 0.25,
+              physics: str = "swarm") -> dict[str, float]:
+    """Steps/s of ``step`` + ``observe_arrays`` at ``n`` robots: the fastest of three runs
+    sharing ``budget`` seconds (at least one step each), by the wall clock and by this
+    process's CPU time (``cpu_*``)."""
+    world = swarm_world(body_factory, n, physics=physics)
     rng = np.random.default_rng(1)
 
     def once():
@@ -90,14 +99,15 @@ def scale_row(body_factory, n: int, budget: float = 1.0, top: float = 0.25) -> d
     start = time.perf_counter()
     once()
     per = max(1, int(budget / 3 / max(time.perf_counter() - start, 1e-7)))
-    best = math.inf
+    best = cpu = math.inf
     for _ in range(3):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(per):
             once()
         best = min(best, (time.perf_counter() - t0) / per)
+        cpu = min(cpu, max(time.process_time() - c0, 1e-9) / per)
     return {"robots": float(n), "steps_per_s": 1.0 / best, "robot_steps_per_s": n / best,
-            "real_time": 0.1 / best}
+            "real_time": 0.1 / best, "cpu_robot_steps_per_s": n / cpu, "cpu_real_time": 0.1 / cpu}
 
 
 def sensing_ratio(n: int = 1000, budget: float = 1.0) -> tuple[float, float]:
@@ -122,6 +132,27 @@ def sensing_ratio(n: int = 1000, budget: float = 1.0) -> tuple[float, float]:
             times.append(best)
     finally:
         GeometryBuilder.GRID_MIN = saved
+    return times[0], times[1]
+
+
+def profile_ratio(n: int = 1000, budget: float = 1.0) -> tuple[float, float]:
+    """CPU seconds of one ``World.step`` at ``n`` R1s under the swarm and the reference
+    physics profiles (same placement, same commands; the fastest of runs sharing
+    ``budget``)."""
+    times = []
+    for physics in ("swarm", "reference"):
+        world = swarm_world(r1_class_body, n, physics=physics)
+        rng = np.random.default_rng(3)
+        world.step(rng.uniform(-0.125, 0.25, (n, 2)))
+        best, steps = math.inf, 0
+        t0 = time.perf_counter()
+        while steps < 3 or time.perf_counter() - t0 < budget / 2:
+            commands = rng.uniform(-0.125, 0.25, (n, 2))
+            c0 = time.process_time()
+            world.step(commands)
+            best = min(best, max(time.process_time() - c0, 1e-9))
+            steps += 1
+        times.append(best)
     return times[0], times[1]
 
 
@@ -163,27 +194,50 @@ def draw(rows: dict[str, list[dict[str, float]]], path: Path) -> Path:
     return path
 
 
+def _verdict(ok: bool) -> str:
+    return "met" if ok else "NOT MET"
+
+
 def report(rows: dict[str, list[dict[str, float]]], grid_s: float, all_s: float,
-           grid_n: int = 1000) -> bool:
-    """Print the table and the two ratio lines; whether the targets are met."""
-    print("swarm scaling (open square, one robot per m², step + observe_arrays, 2 sub-steps):")
-    print("| body | robots | steps/s | robot-steps/s | x real time |")
-    print("|---|---|---|---|---|")
+           grid_n: int = 1000, profile: tuple[float, float] | None = None) -> bool:
+    """Print the table and the target and ratio lines; whether the targets are met (by the
+    wall clock)."""
+    import os
+
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
+    print("swarm scaling (open square, one robot per m², step + observe_arrays, 2 sub-steps, "
+          f"swarm physics; one core; load average {load:.1f}):")
+    print("| body | robots | steps/s | robot-steps/s | x real time | CPU: robot-steps/s | "
+          "CPU: x real time |")
+    print("|---|---|---|---|---|---|---|")
     for body, data in rows.items():
         for r in data:
             print(f"| {body} | {r['robots']:,.0f} | {r['steps_per_s']:,.1f} | "
-                  f"{r['robot_steps_per_s']:,.0f} | {r['real_time']:,.1f} |")
+                  f"{r['robot_steps_per_s']:,.0f} | {r['real_time']:,.1f} | "
+                  f"{r['cpu_robot_steps_per_s']:,.0f} | {r['cpu_real_time']:,.1f} |")
     r1 = {int(r["robots"]): r for r in rows["R1"]}
     ok = True
+    if 10000 in r1:
+        fast, cpu = r1[10000]["real_time"], r1[10000]["cpu_real_time"]
+        ok &= fast >= REAL_TIME_TARGET
+        print(f"real time (10,000 R1s, step + observe_arrays, one core): {fast:.2f}x real time "
+              f"by the wall clock, {cpu:.2f}x by CPU time; target >= {REAL_TIME_TARGET:g}x; "
+              f"{_verdict(fast >= REAL_TIME_TARGET)} (wall), {_verdict(cpu >= REAL_TIME_TARGET)}"
+              f" (CPU)")
     if 100 in r1 and max(r1) > 100:
         big = max(r1)
         flat = r1[big]["robot_steps_per_s"] / r1[100]["robot_steps_per_s"]
-        fast = r1[big]["real_time"]
-        ok = flat >= FLAT_TARGET and (big < 10000 or fast >= REAL_TIME_TARGET)
+        flat_cpu = r1[big]["cpu_robot_steps_per_s"] / r1[100]["cpu_robot_steps_per_s"]
+        ok &= flat >= FLAT_TARGET
         print(f"flat per robot: R1 robot-steps/s at {big:,} robots {r1[big]['robot_steps_per_s']:,.0f}"
               f"; baseline the same at 100 robots {r1[100]['robot_steps_per_s']:,.0f}; ratio "
-              f"{flat:.2f}; target >= {FLAT_TARGET:g} (within 2x); {fast:.1f}x real time at "
-              f"{big:,} (target at 10,000: >= {REAL_TIME_TARGET:g}x, one core)")
+              f"{flat:.2f} (CPU time: {flat_cpu:.2f}); target >= {FLAT_TARGET:g} (within 2x); "
+              f"{_verdict(flat >= FLAT_TARGET)}")
+    if profile is not None:
+        swarm_s, reference_s = profile
+        print(f"physics profile ({grid_n:,} R1s, one World.step, CPU time): swarm "
+              f"{swarm_s * 1e3:.2f} ms; baseline reference profile (drive joints, tree) "
+              f"{reference_s * 1e3:.2f} ms; ratio {reference_s / swarm_s:.1f}x")
     ratio = all_s / grid_s
     print(f"broad phase ({grid_n:,} R1s, one sensing call): grid {grid_s * 1e3:.2f} ms; "
           f"baseline all-shapes kernel {all_s * 1e3:.2f} ms; ratio {ratio:.1f}x")
@@ -196,7 +250,7 @@ def run(counts: Sequence[int] = COUNTS, pioneer_max: int = 1000, budget: float =
     rows = scaling_table(counts, pioneer_max, budget)
     grid_n = min(1000, max(counts))
     grid_s, all_s = sensing_ratio(grid_n, budget)
-    ok = report(rows, grid_s, all_s, grid_n)
+    ok = report(rows, grid_s, all_s, grid_n, profile_ratio(grid_n, budget))
     if png is not None:
         try:
             print(f"scaling curve: {draw(rows, png)}")
