@@ -127,6 +127,7 @@ class ForagingEnv(ParallelEnv):
         #: every home region's shape: a block in any of them is delivered (the swarm arenas
         #: have several)
         self._homes = tuple(h.shape for h in homes)
+        self._home_boxes = tuple(h.bounds() for h in self._homes)
         self._block_starts = [Pose(b.shape.x, b.shape.y, b.shape.theta)
                               for b in self.arena.blocks]
         if block_places is not None:
@@ -507,19 +508,24 @@ class ForagingEnv(ParallelEnv):
                     if not self._block_state[j]:
                         events[i].append("block_lost")
 
+    def _blocks_home(self, blocks: np.ndarray) -> list[int]:
+        """Indices (ascending) of the blocks whose centre lies in some home region: a bounding
+        box test over all blocks per home, the exact test only inside it (a swarm arena has
+        hundreds of blocks and several homes)."""
+        found: set[int] = set()
+        xs, ys = blocks[:, 0], blocks[:, 1]
+        for home, (x0, y0, x1, y1) in zip(self._homes, self._home_boxes, strict=True):
+            near = np.flatnonzero((xs >= x0) & (xs <= x1) & (ys >= y0) & (ys <= y1))
+            found.update(j for j in near.tolist() if home.contains(xs[j], ys[j]))
+        return sorted(found)
+
     def _deliver(self, events: list[list[str]], rewards: dict[str, float],
                  cycle: int) -> bool:
         """Blocks whose centre is in a home region (any of them) are delivered; returns
         whether the episode ends."""
-        pose = self._pose
-        n = self._n
-        homes = self._homes
         end = False
-        for j, state in enumerate(self._block_state):
-            if state:
-                continue
-            x, y, _ = pose[n + j]
-            if not any(home.contains(x, y) for home in homes):
+        for j in self._blocks_home(self.world.pose_array[self._n:]):
+            if self._block_state[j]:
                 continue
             self._block_state[j] = cycle + max(1, self._respawn_cycles)
             self._any_due = True

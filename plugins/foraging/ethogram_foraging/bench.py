@@ -8,7 +8,12 @@ Run ``python -m ethogram_foraging.bench`` (``--quick`` for a smoke run). Three l
 * **closed loop**: every robot driven by its behavior controller (``pioneer-forager``,
   ``r1-wanderer``), the control cycles included — target >= 3x;
 * **simulated time / wall time** of the closed loop (P2's 80-trial multi-robot runs lasted
-  1.5-2 hours of real time).
+  1.5-2 hours of real time);
+* **swarm closed loop**: the same loop at swarm scale — 1,000 robots in ``swarm-32`` (one
+  ``pioneer-forager`` per ten robots, the rest ``r1-wanderer``), controllers included, times
+  real time by the wall clock and by this process's CPU time, with the controllers' share —
+  target >= 20x real time on one core; 10,000 robots in ``swarm-100`` (target >= 1x) with
+  ``--swarm-max 10000`` (building 10,000 controllers takes minutes).
 
 The three are timed in interleaved rounds (a chunk of MPE, a chunk of the env, a chunk of
 the closed loop, then again), so that a change in the machine's load hits every side alike;
@@ -106,6 +111,43 @@ def _mpe_stepper() -> Callable[[], None]:
     return once
 
 
+#: swarm closed loop, times real time on one core, by robot count (issue: swarm scale)
+SWARM_TARGETS = {1000: 20.0, 10000: 1.0}
+#: the swarm arena of each count: one robot per square metre
+SWARM_ARENAS = {1000: "swarm-32", 10000: "swarm-100"}
+
+
+def swarm_loop(n: int, steps: int = 5, control_period: float = 0.1) -> dict[str, float]:
+    """The closed loop at ``n`` robots (a tenth Pioneer foragers) in its swarm arena: seconds
+    per cycle by the wall clock and by CPU time, and the controllers' share of the CPU time
+    (the mean over ``steps`` cycles after three warm-up cycles)."""
+    from ethogram_foraging import foraging_v0
+    from ethogram_foraging.drive import build_controllers
+
+    foragers = n // 10
+    env = foraging_v0.parallel_env(arena=SWARM_ARENAS[n], max_cycles=10**9,
+                                   robots={"pioneer": ("pioneer", foragers),
+                                           "r1": ("r1", n - foragers)})
+    controllers = build_controllers(env, seed=0)
+    obs = env.reset(seed=0)[0]
+    items = [(a, controllers[a].act) for a in env.possible_agents]
+    for _ in range(3):
+        obs = env.step({a: act(obs[a]) for a, act in items})[0]
+    wall = control = world = 0.0
+    for _ in range(steps):
+        t0, c0 = time.perf_counter(), time.process_time()
+        actions = {a: act(obs[a]) for a, act in items}
+        c1 = time.process_time()
+        obs = env.step(actions)[0]
+        c2 = time.process_time()
+        wall += time.perf_counter() - t0
+        control += c1 - c0
+        world += c2 - c1
+    cpu = max(control + world, 1e-9) / steps
+    return {"real_time": control_period * steps / wall, "cpu_real_time": control_period / cpu,
+            "controller_share": control / max(control + world, 1e-9)}
+
+
 def env_steps(budget: float) -> float:
     """Steps per second of the default scene with random wheel commands."""
     return 1.0 / _timed(_env_stepper(), budget)
@@ -148,6 +190,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--budget", type=float, default=3.0,
                         help="seconds of timing per measured side (default 3)")
     parser.add_argument("--quick", action="store_true", help="a short smoke run (0.3 s each)")
+    parser.add_argument("--swarm-max", type=int, default=1000, choices=(0, 1000, 10000),
+                        help="largest swarm closed loop: 0 skips it, 10000 adds the 10,000-robot "
+                             "line (default 1000)")
     args = parser.parse_args(argv)
     budget = 0.3 if args.quick else args.budget
     control_period = 0.1
@@ -165,7 +210,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"foraging simulated time / wall time (closed loop, {control_period:g} s per step): "
           f"{loop * control_period:,.0f}x (an 80-trial P2 run of 1.5-2 h real time takes "
           f"{5400 / (loop * control_period):.0f}-{7200 / (loop * control_period):.0f} s)")
-    return 0 if ratio >= STEP_TARGET and loop_ratio >= LOOP_TARGET else 1
+    ok = ratio >= STEP_TARGET and loop_ratio >= LOOP_TARGET
+    if not args.quick:
+        for n, target in SWARM_TARGETS.items():
+            if n > args.swarm_max:
+                print(f"swarm closed loop ({n:,} robots, {SWARM_ARENAS[n]}): not run (give "
+                      f"--swarm-max {n}); target >= {target:g}x real time, one core")
+                continue
+            got = swarm_loop(n)
+            ok &= got["real_time"] >= target
+            print(f"swarm closed loop ({n:,} robots in {SWARM_ARENAS[n]}: {n // 10:,} "
+                  f"pioneer-foragers, {n - n // 10:,} r1-wanderers, controllers included): "
+                  f"{got['real_time']:.2f}x real time by the wall clock, "
+                  f"{got['cpu_real_time']:.2f}x by CPU time; controllers "
+                  f"{got['controller_share']:.0%} of the CPU time; target >= {target:g}x, one "
+                  f"core; {'met' if got['real_time'] >= target else 'NOT MET'}")
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":

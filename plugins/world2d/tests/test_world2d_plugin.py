@@ -74,11 +74,34 @@ def test_scaling_smoke(tmp_path, capsys):
 
     scaling.run([1, 10, 100], pioneer_max=10, budget=0.01, png=tmp_path / "curve.png")
     out = capsys.readouterr().out.splitlines()
-    assert out[1] == "| body | robots | steps/s | robot-steps/s | x real time |"
+    assert out[1] == ("| body | robots | steps/s | robot-steps/s | x real time | "
+                      "CPU: robot-steps/s | CPU: x real time |")
     assert [line.split(" | ")[:2] for line in out[3:8]] == [
         ["| R1", "1"], ["| R1", "10"], ["| R1", "100"], ["| Pioneer", "1"], ["| Pioneer", "10"]]
     assert out[-2].startswith("broad phase (100 R1s, one sensing call)") and "ratio" in out[-2]
     assert (tmp_path / "curve.png").stat().st_size > 1000
+
+
+def test_scaling_report_says_which_targets_are_met(capsys):
+    from ethogram_world2d import scaling
+
+    def row(n, per_robot, cpu_per_robot):
+        return {"robots": float(n), "steps_per_s": per_robot / n, "robot_steps_per_s": per_robot,
+                "real_time": per_robot / n / 10, "cpu_robot_steps_per_s": cpu_per_robot,
+                "cpu_real_time": cpu_per_robot / n / 10}
+
+    rows = {"R1": [row(100, 100_000, 150_000), row(10_000, 150_000, 250_000)], "Pioneer": []}
+    assert not scaling.report(rows, 1e-3, 1e-1, profile=(1e-3, 3e-3))  # 1.5x < 2x (wall)
+    out = capsys.readouterr().out
+    assert ("1.50x real time by the wall clock, 2.50x by CPU time; target >= 2x; NOT MET "
+            "(wall), met (CPU)") in out
+    assert "ratio 1.50 (CPU time: 1.67); target >= 0.5 (within 2x); met" in out
+    assert "baseline reference profile (drive joints, tree) 3.00 ms; ratio 3.0x" in out
+    rows["R1"][1] = row(10_000, 40_000, 40_000)
+    assert not scaling.report(rows, 1e-3, 1e-1)
+    assert "ratio 0.40 (CPU time: 0.27); target >= 0.5 (within 2x); NOT MET" in capsys.readouterr().out
+    rows["R1"][1] = row(10_000, 250_000, 250_000)
+    assert scaling.report(rows, 1e-3, 1e-1)
 
 
 def test_production_modules_import_no_test_helper_and_the_world_no_sensor_module():
