@@ -24,7 +24,9 @@ through a pivot joint and a gear joint whose forces are capped at the motors' fo
 a robot driving into a wall is stopped by the contact — its wheels cannot out-push a static
 body — while a robot driving into a block pushes it with at most its motor force. Blocks rest
 on the floor through the same kind of joints to the static body, capped at Coulomb friction
-``mu m g``, so a pushed block slides and stops when no longer pushed.
+``mu m g``, so a pushed block slides and stops when no longer pushed. That is the reference
+physics profile; the swarm profile applies the same caps as forces, without control bodies or
+joints (:mod:`ethogram_world2d.physics`, :meth:`World._step_forces`).
 
 **Sensing.** ``observe`` casts every ray of every robot, and computes every camera, floor sensor
 and contact sensor, in one compiled call (:mod:`ethogram_world2d._kernels`); the plain

@@ -46,3 +46,9 @@ def test_swarm_family_rejects_bad_parameters(capsys):
     assert exit_.value.code == 2
     assert capsys.readouterr().err == ("error: homes: expected a square number (1, 4, 9...), "
                                        "got 3\n")
+
+
+def test_physics_profiles_example_runs():
+    block = re.search(r"```python\n(.*?)```", _section("world2d.md", "## Physics profiles"),
+                      re.S).group(1)
+    exec(compile(block, "docs/world2d.md", "exec"), {})
