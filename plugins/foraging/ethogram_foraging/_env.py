@@ -508,13 +508,23 @@ class ForagingEnv(ParallelEnv):
                     if not self._block_state[j]:
                         events[i].append("block_lost")
 
-    def _blocks_home(self, blocks: np.ndarray) -> list[int]:
-        """Indices (ascending) of the blocks whose centre lies in some home region: a bounding
-        box test over all blocks per home, the exact test only inside it (a swarm arena has
-        hundreds of blocks and several homes)."""
+    #: blocks from which :meth:`_blocks_home` prefilters with numpy (fewer: a plain loop, as
+    #: a few numpy calls cost more than testing the papers' one to three blocks)
+    MANY_BLOCKS = 32
+
+    def _blocks_home(self) -> list[int]:
+        """Indices (ascending) of the blocks whose centre lies in some home region. With many
+        blocks (a swarm arena has hundreds, and several homes), a bounding-box test over all
+        blocks per home and the exact test only inside it."""
+        n = self._n
+        homes = self._homes
+        if len(self._block_state) < self.MANY_BLOCKS:
+            return [j for j, (x, y, _) in enumerate(self._pose[n:])
+                    if any(home.contains(x, y) for home in homes)]
+        blocks = self.world.pose_array[n:]
         found: set[int] = set()
         xs, ys = blocks[:, 0], blocks[:, 1]
-        for home, (x0, y0, x1, y1) in zip(self._homes, self._home_boxes, strict=True):
+        for home, (x0, y0, x1, y1) in zip(homes, self._home_boxes, strict=True):
             near = np.flatnonzero((xs >= x0) & (xs <= x1) & (ys >= y0) & (ys <= y1))
             found.update(j for j in near.tolist() if home.contains(xs[j], ys[j]))
         return sorted(found)
@@ -524,7 +534,7 @@ class ForagingEnv(ParallelEnv):
         """Blocks whose centre is in a home region (any of them) are delivered; returns
         whether the episode ends."""
         end = False
-        for j in self._blocks_home(self.world.pose_array[self._n:]):
+        for j in self._blocks_home():
             if self._block_state[j]:
                 continue
             self._block_state[j] = cycle + max(1, self._respawn_cycles)

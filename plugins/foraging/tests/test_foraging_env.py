@@ -288,3 +288,20 @@ def test_a_block_pushed_into_any_home_of_several_is_delivered():
             break
     assert "delivered" in infos["pioneer_0"]["events"] and rewards["pioneer_0"] == 1.0
     assert env.world.block_regions(0) == ("home_1",) and env.deliveries == [1]
+
+
+def test_the_many_blocks_home_test_agrees_with_the_plain_one():
+    env = foraging_v0.parallel_env(arena="swarm-32", robots={"r1": ("r1", 4)})
+    env.reset(seed=0)
+    world = env.world
+    n = len(world.robots)
+    for j in range(0, len(world.blocks), 7):  # some blocks into (and onto the rim of) homes
+        home = env._homes[j % len(env._homes)]
+        world.move_block(j, (home.x + home.radius * (j % 3) / 2.5, home.y, 0.0))
+    env._pose = world.pose_array.tolist()
+    many = env._blocks_home()
+    assert len(many) > 20
+    env.MANY_BLOCKS = 10**9
+    assert env._blocks_home() == many
+    assert many == [j for j in range(len(world.blocks))
+                    if "home" in world.region_kinds_at(*world.pose_array[n + j][:2])]
