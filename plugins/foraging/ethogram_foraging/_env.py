@@ -128,7 +128,10 @@ class ForagingEnv(ParallelEnv):
         if not homes:
             raise ValueError(f"arena: {self.arena.name!r} has no region of kind 'home'; "
                              f"add a [[regions]] table with kind = \"home\"")
-        self._home = homes[0].shape
+        #: every home region's shape: a block in any of them is delivered (the swarm arenas
+        #: have several)
+        self._homes = tuple(h.shape for h in homes)
+        self._home_boxes = tuple(h.bounds() for h in self._homes)
         self._block_starts = [Pose(b.shape.x, b.shape.y, b.shape.theta)
                               for b in self.arena.blocks]
         if block_places is not None:
@@ -526,18 +529,34 @@ class ForagingEnv(ParallelEnv):
                     if not self._block_state[j]:
                         events[i].append("block_lost")
 
+    #: blocks from which :meth:`_blocks_home` prefilters with numpy (fewer: a plain loop, as
+    #: a few numpy calls cost more than testing the papers' one to three blocks)
+    MANY_BLOCKS = 32
+
+    def _blocks_home(self) -> list[int]:
+        """Indices (ascending) of the blocks whose centre lies in some home region. With many
+        blocks (a swarm arena has hundreds, and several homes), a bounding-box test over all
+        blocks per home and the exact test only inside it."""
+        n = self._n
+        homes = self._homes
+        if len(self._block_state) < self.MANY_BLOCKS:
+            return [j for j, (x, y, _) in enumerate(self._pose[n:])
+                    if any(home.contains(x, y) for home in homes)]
+        blocks = self.world.pose_array[n:]
+        found: set[int] = set()
+        xs, ys = blocks[:, 0], blocks[:, 1]
+        for home, (x0, y0, x1, y1) in zip(homes, self._home_boxes, strict=True):
+            near = np.flatnonzero((xs >= x0) & (xs <= x1) & (ys >= y0) & (ys <= y1))
+            found.update(j for j in near.tolist() if home.contains(xs[j], ys[j]))
+        return sorted(found)
+
     def _deliver(self, events: list[list[str]], rewards: dict[str, float],
                  cycle: int) -> bool:
-        """Blocks whose centre is in home are delivered; returns whether the episode ends."""
-        pose = self._pose
-        n = self._n
-        home = self._home
+        """Blocks whose centre is in a home region (any of them) are delivered; returns
+        whether the episode ends."""
         end = False
-        for j, state in enumerate(self._block_state):
-            if state:
-                continue
-            x, y, _ = pose[n + j]
-            if not home.contains(x, y):
+        for j in self._blocks_home():
+            if self._block_state[j]:
                 continue
             self._block_state[j] = cycle + max(1, self._respawn_cycles)
             self._any_due = True
@@ -641,7 +660,7 @@ class ForagingEnv(ParallelEnv):
         for _ in range(200):
             x = float(self._rng.uniform(margin, arena.width - margin))
             y = float(self._rng.uniform(margin, arena.height - margin))
-            if self._home.contains(x, y):
+            if any(home.contains(x, y) for home in self._homes):
                 continue
             if any(_near_shape(o.shape, x, y, margin) for o in arena.obstacles):
                 continue
