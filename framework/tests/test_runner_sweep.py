@@ -197,6 +197,15 @@ def test_compare_ranks_every_learner_and_the_baseline(tmp_path, cli, capsys):
     baseline_events = [e for run in (tmp_path / "cmp").glob(f"*-{BASELINE}/seed-*")
                        for e in rundir.read_jsonl(run / rundir.EVENTS)]
     assert not any("learner" in e for e in baseline_events)  # nobody chose anything
+    # --report-only ranks the finished runs again, here over every trial, running nothing
+    before = {p: p.stat().st_mtime_ns for p in (tmp_path / "cmp").rglob("metrics.jsonl")}
+    assert cli("compare", spec_file, "--seeds", "0:2", "--metric", "events.bump", "--minimize",
+               "--last", "1", "--report-only", "--quiet", "--out", tmp_path / "cmp") == 0
+    assert "mean over every trial" in capsys.readouterr().out
+    assert before == {p: p.stat().st_mtime_ns for p in (tmp_path / "cmp").rglob("metrics.jsonl")}
+    assert cli("compare", spec_file, "--seeds", "0:3", "--metric", "events.bump",
+               "--report-only", "--quiet", "--out", tmp_path / "cmp") == 2
+    assert "seed-2 is not a finished run of this command" in capsys.readouterr().err
 
 
 def test_compare_tests_every_pair_and_each_rank_against_the_next():

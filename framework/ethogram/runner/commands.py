@@ -389,6 +389,18 @@ def _replay(args: argparse.Namespace) -> int:
 # --- compare ----------------------------------------------------------------------------------
 
 
+def _finished(jobs: list, out: Path) -> None:
+    """``--report-only``: every job's run must be finished in ``out`` (nothing is run)."""
+    from ethogram.runner import rundir
+
+    for job in jobs:
+        d = Path(job.run_dir)
+        point = rundir.read_json(d / rundir.RESUME) if (d / rundir.RESUME).is_file() else {}
+        if point.get("seed_index") != 1:
+            raise UserError(f"--report-only: {d} is not a finished run of this command; run "
+                            f"it first ('ethogram compare ... --out {out}', or --resume)")
+
+
 def _compare_args(p: argparse.ArgumentParser) -> None:
     _common(p)
     _pool_args(p)
@@ -401,6 +413,9 @@ def _compare_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--last", type=float, default=None, metavar="FRACTION",
                    help="score each run by the mean over this share of its last trials "
                         "(default 0.1; 1 = every trial)")
+    p.add_argument("--report-only", action="store_true",
+                   help="run nothing: rank the finished runs in --out again (e.g. with "
+                        "another --metric or --last)")
 
 
 @command("compare", "run every installed learner (and no learning) on the same seeds, ranked",
@@ -448,9 +463,12 @@ def _compare(args: argparse.Namespace) -> int:
                                    trials=_positive("--trials", args.trials)))
     jobs = compare_jobs(args.spec, spec, learners, group, point, seeds, out,
                         _positive("--trials", args.trials), overrides, used)
-    with _lock_sweep(out, args.resume), _Resumable("compare", args, out):
-        _write_sweep_info(out, spec.name, str(args.spec), ["learner"], jobs)
-        _execute(jobs, args, pm, spec.name)
+    if args.report_only:
+        _finished(jobs, out)
+    else:
+        with _lock_sweep(out, args.resume), _Resumable("compare", args, out):
+            _write_sweep_info(out, spec.name, str(args.spec), ["learner"], jobs)
+            _execute(jobs, args, pm, spec.name)
     rows = gather(jobs)
     summary = summarise(rows, ["learner"], last)
     if args.metric.startswith("events.") and not any(args.metric in s for s in summary):
