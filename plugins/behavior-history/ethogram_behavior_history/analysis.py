@@ -40,6 +40,7 @@ __all__ = [
     "best_options",
     "specialisation",
     "seed_delivery_times",
+    "seed_delivery_rates",
     "compare_variants",
 ]
 
@@ -226,17 +227,35 @@ def seed_delivery_times(rows: Sequence[Mapping[str, Any]], *, first_trial: int =
     return out
 
 
+def seed_delivery_rates(rows: Sequence[Mapping[str, Any]], *, first_trial: int = 0
+                        ) -> dict[int, float]:
+    """Per seed, deliveries per hour simulated over the trials from ``first_trial`` on (0 for a
+    seed that delivered nothing: its seconds per delivery would be infinite)."""
+    out = {}
+    for seed in sorted({r["seed"] for r in rows}):
+        mine = [r for r in rows if r["seed"] == seed and r["trial"] >= first_trial]
+        sim = sum(float(r.get("sim_time", 0.0)) for r in mine)
+        delivered = sum(int(r.get("events.delivered", 0)) for r in mine)
+        out[seed] = 3600.0 * delivered / sim if sim else math.nan
+    return out
+
+
 def compare_variants(rows: Mapping[str, Sequence[Mapping[str, Any]]], *,
                      first_trial: int = 0) -> dict[str, Any]:
-    """Seconds per delivery per variant (mean over seeds, 95 % t interval) and the permutation
-    p-value of every pair of variants, from trial ``first_trial`` on."""
+    """Deliveries per hour per variant (mean over seeds, 95 % t interval) and the permutation
+    p-value of every pair of variants, from trial ``first_trial`` on.
+
+    The statistics are on the rate, not on seconds per delivery: a seed that delivers nothing
+    has rate 0 but no finite seconds per delivery, and leaving it out would favour the variant
+    that fails most (random choice after (d)'s switch, two seeds of six)."""
     from ethogram.runner.stats import permutation_p, t_interval
 
-    per_seed = {v: seed_delivery_times(r, first_trial=first_trial) for v, r in rows.items()}
+    per_seed = {v: seed_delivery_rates(r, first_trial=first_trial) for v, r in rows.items()}
+    seconds = {v: seed_delivery_times(r, first_trial=first_trial) for v, r in rows.items()}
     summary = {v: t_interval(list(s.values())) for v, s in per_seed.items()}
     tests = {(a, b): permutation_p(list(per_seed[a].values()), list(per_seed[b].values()))
              for a, b in itertools.combinations(per_seed, 2)}
-    return {"per seed": per_seed, "summary": summary, "p": tests}
+    return {"per seed": per_seed, "seconds": seconds, "summary": summary, "p": tests}
 
 
 # --- Markdown ------------------------------------------------------------------------------
@@ -347,13 +366,17 @@ def specialisation_section(learners: Learners) -> list[str]:
 
 def variants_section(rows: Mapping[str, Sequence[Mapping[str, Any]]], *,
                      first_trial: int = 0, title: str = "") -> list[str]:
-    """Seconds per delivery per variant with 95 % t intervals over seeds and the permutation
-    p-value of each pair of variants."""
+    """Deliveries per hour per variant with 95 % t intervals over seeds and the permutation
+    p-value of each pair of variants (and, per seed, seconds per delivery)."""
     result = compare_variants(rows, first_trial=first_trial)
-    table = [(v, len(result["per seed"][v]), m, f"{lo:.0f} .. {hi:.0f}",
-              ", ".join(f"{x:.0f}" for x in result["per seed"][v].values()))
+    table = [(v, len(result["per seed"][v]), m, f"{lo:.2f} .. {hi:.2f}",
+              ", ".join(f"{x:.2f}" for x in result["per seed"][v].values()),
+              ", ".join("none delivered" if math.isnan(x) else f"{x:.0f}"
+                        for x in result["seconds"][v].values()))
              for v, (m, lo, hi) in result["summary"].items()]
+    table = [(v, n, f"{m:.2f}", *rest) for v, n, m, *rest in table]
     tests = [(f"{a} vs {b}", f"{p:.3f}") for (a, b), p in result["p"].items()]
-    return [title, "", markdown_table(table, ["variant", "seeds", "s per delivery (mean of "
-                                              "seeds)", "95 % t interval", "per seed"]), "",
+    return [title, "", markdown_table(table, ["variant", "seeds", "deliveries per hour (mean "
+                                              "of seeds)", "95 % t interval", "per seed",
+                                              "s per delivery, per seed"]), "",
             markdown_table(tests, ["pair", "p (two-sided permutation test over seeds)"]), ""]

@@ -250,12 +250,10 @@ def _switch(runs: Mapping[str, Learners]) -> list[str] | None:
     p = fisher_greater(changed, len(moved), drifted, len(drift)) if drift else math.nan
     if changed > len(moved) / 2 and p < 0.05:
         verdict = f"reproduced: it changes more often than without a switch (Fisher p = {p:.3f})"
-    elif changed > len(moved) / 2:
-        verdict = (f"not beyond the drift: the preferred option changes as often without a "
-                   f"switch ({changed}/{len(moved)} against {drifted}/{len(drift)}, one-sided "
-                   f"Fisher p = {p:.2f})")
     else:
-        verdict = f"partly: on {changed} of {len(moved)} seeds" if changed else "not"
+        verdict = (f"not beyond the drift: the preferred option changed on {changed} of "
+                   f"{len(moved)} seeds after the switch and on {drifted} of {len(drift)} over "
+                   f"as many run trials without one (one-sided Fisher p = {p:.2f})")
     return ["After the switch (b) -> (c) the strategy changes and the node count re-stabilises",
             "Figs. 11, 12: by trial 87", ours, verdict]
 
@@ -319,16 +317,16 @@ def _outcome(dirs: Mapping[str, Mapping[str, Path]]) -> list[list[str]]:
             result = compare_variants(rows, first_trial=first)
             summary = result["summary"]
             parts.append(f"{label}: " + ", ".join(
-                f"{v} {m:.0f} s ({lo:.0f}–{hi:.0f})" for v, (m, lo, hi) in summary.items())
-                + " per delivery; p: " + ", ".join(
-                f"{a}/{b} {p:.2f}" for (a, b), p in result["p"].items()))
-            ranked = sorted(summary, key=lambda v: summary[v][0])
+                f"{v} {m:.2f} ({lo:.2f}–{hi:.2f})" for v, (m, lo, hi) in summary.items())
+                + " deliveries per hour; p: " + ", ".join(
+                f"{a}/{b} {p:.2g}" for (a, b), p in result["p"].items()))
+            ranked = sorted(summary, key=lambda v: -summary[v][0])
             apart = [f"{a} vs {b}" for (a, b), p in result["p"].items() if p < 0.05]
-            verdicts.append(f"{label}: {' < '.join(ranked)}; significant at 5 %: "
+            verdicts.append(f"{label}: {' > '.join(ranked)}; significant at 5 %: "
                             + (", ".join(apart) or "no pair"))
         out.append([f"(not in P2) the learner against no alternative behaviors and random "
                     f"choice, ({name})", "-", "; ".join(parts),
-                    "s per delivery, " + "; ".join(verdicts)])
+                    "deliveries per hour, " + "; ".join(verdicts)])
     return out
 
 

@@ -84,10 +84,24 @@ def test_variants_get_intervals_and_permutation_tests():
     result = analysis.compare_variants({"history": rows([300, 310, 320, 330]),
                                         "none": rows([200, 205, 210, 215])})
     mean, low, high = result["summary"]["history"]
-    assert mean == 315 and low < 315 < high
+    assert mean == pytest.approx(3600 * sum(1 / v for v in (300, 310, 320, 330)) / 4)
+    assert low < mean < high
+    assert result["seconds"]["history"] == {0: 300, 1: 310, 2: 320, 3: 330}
     assert result["p"][("history", "none")] == pytest.approx(2 / 70)
     assert math.isnan(analysis.seed_delivery_times(
         [{"seed": 0, "trial": 0, "sim_time": 9.0}])[0])
+    # a seed without a delivery counts as 0 per hour: it is not dropped from the test
+    failing = analysis.compare_variants({"history": rows([300, 310, 320, 330]),
+                                         "random": rows([900, 950, 1000]) + [
+                                             {"seed": 3, "trial": 0, "sim_time": 300.0}]})
+    assert failing["per seed"]["random"][3] == 0.0
+    assert math.isnan(failing["seconds"]["random"][3])
+    assert failing["p"][("history", "random")] == pytest.approx(2 / 70)
+    section = "\n".join(analysis.variants_section({"history": rows([300, 310, 320, 330]),
+                                                   "random": rows([900, 950, 1000]) + [
+                                                       {"seed": 3, "trial": 0,
+                                                        "sim_time": 300.0}]}))
+    assert "none delivered" in section and "| history | 4 | 11.44 | 10.70 .. 12.19 |" in section
 
 
 def test_follow_side_keeps_searching_block_out_of_control_in_the_centre_pen():

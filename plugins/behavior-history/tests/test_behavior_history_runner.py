@@ -247,7 +247,7 @@ def test_reproduction_driver_compares_variants_and_writes_the_report(pm, tmp_pat
                            variant_dirs={v: tmp_path / f"d-{v}" for v in robots})
     section = (tmp_path / "docs" / "repro" / "d.section").read_text()
     for heading in ("#### What the trees hold", "#### How the choices were made",
-                    "Seconds per delivery over the whole run", "The same from the switch"):
+                    "Deliveries per hour simulated over the whole run", "The same from the switch"):
         assert heading in section, heading
     assert "| history vs none |" in section and "95 % t interval" in section
     from ethogram_behavior_history.reproduce import write_summary
