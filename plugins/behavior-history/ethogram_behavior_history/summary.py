@@ -202,17 +202,21 @@ def _strategies(runs: Mapping[str, Learners], name: str, claim: str, figure: str
     n, k = len(best), max(len(lr.options) for lr in learners)
     hits = sum(o in wanted for o in best)
     p_hits = binomial_tail(hits, n, len(wanted) / k)
-    top, t = Counter(best).most_common(1)[0]
-    p_top = binomial_tail(t, n, 1 / k)
-    if top in wanted and t > n / 2 and p_top < 0.05:
-        verdict = (f"reproduced: {top} preferred on {t} of {n} seeds (a uniform preference "
-                   f"among the {k} options: p = {p_top:.3f})")
+    # P2's first-named strategy is the one tested on its own (named before the runs, so no
+    # correction for picking the most common option after them)
+    first, t = wanted[0], sum(o == wanted[0] for o in best)
+    p_first = binomial_tail(t, n, 1 / k)
+    top, most = Counter(best).most_common(1)[0]
+    if t > n / 2 and p_first < 0.05:
+        verdict = (f"reproduced: {first}, P2's first-named strategy, preferred on {t} of {n} "
+                   f"seeds (a uniform preference among the {k} options: p = {p_first:.3f})")
     elif hits > n / 2 and p_hits < 0.05:
         verdict = f"reproduced: {hits} of {n} seeds prefer one of P2's (p = {p_hits:.3f})"
     elif hits > n / 2:
         verdict = (f"consistent, not beyond chance: {hits} of {n} seeds prefer one of P2's "
                    f"options, but they are {len(wanted)} of the {k} (a uniform preference: "
-                   f"p = {p_hits:.2f}); the most common, {top}, on {t} (p = {p_top:.2f})")
+                   f"p = {p_hits:.2f}); P2's first-named, {first}, on {t} (p = "
+                   f"{p_first:.2f}), the most common, {top}, on {most}")
     else:
         verdict = f"partly: {hits} of {n} seeds" if hits else "not"
     return [claim, figure, f"Searching, best E_i at the first junction: {_count(best)}",
