@@ -125,27 +125,6 @@ def _callback(minutes: float, curve: list[dict[str, Any]], task: str, period: fl
     return Clock()
 
 
-def _time_limits(venv: Any) -> Any:
-    """SuperSuit 3.11's SB3 vector env reports a truncation as a plain ``done``, so SB3 would
-    value the last state of every episode as terminal (0). ``foraging_v0`` without
-    ``end_on_delivery`` never terminates: every end is the time limit, which SB3 bootstraps
-    when the info says ``TimeLimit.truncated``."""
-    from stable_baselines3.common.vec_env import VecEnvWrapper
-
-    class TimeLimits(VecEnvWrapper):
-        def reset(self):
-            return self.venv.reset()
-
-        def step_wait(self):
-            obs, rewards, dones, infos = self.venv.step_wait()
-            for done, info in zip(dones, infos):
-                if done:
-                    info["TimeLimit.truncated"] = True
-            return obs, rewards, dones, infos
-
-    return TimeLimits(venv)
-
-
 def repeat_of(run: str, args: argparse.Namespace) -> int:
     """Control periods per action of ``run`` (``action_repeat`` of foraging's behavior runs)."""
     return args.repeat if run == "foraging-behavior" else 1
@@ -169,7 +148,6 @@ def train(run: str, args: argparse.Namespace, curve: list[dict[str, Any]]) -> An
         # SuperSuit's SB3 wrapper cannot seed (3.11); its inner vector env can: every copy of
         # the scene then draws its own reproducible episode seeds
         venv.venv.reset(seed=args.seed)
-        venv = _time_limits(venv)
     else:
         from stable_baselines3.common.env_util import make_vec_env
 

@@ -413,6 +413,11 @@ class ForagingEnv(ParallelEnv):
                      {"events": tuple(events[i]),
                       "task": "home" if memories[i].block_in_front else "search"}
                      for i, agent in enumerate(names)}
+        if truncated and not end:
+            # Stable-Baselines3 reads this to value the last state as non-terminal; SuperSuit
+            # 3.11's SB3 vector env reports a truncation only as a plain ``done``
+            for info in infos.values():
+                info["TimeLimit.truncated"] = True
         if end or truncated:
             if behavior_mode:
                 for i, agent in enumerate(names):

@@ -98,7 +98,10 @@ otherwise.
 
 A forager's info also has `task` (`"search"` or `"home"`); with `action_type="behavior"`,
 `behavior` (the behavior run this step) and, on the last step, `behavior_time` (seconds each
-behavior had an output).
+behavior had an output). On the step that truncates the episode, every agent's info has
+`"TimeLimit.truncated": True`: Stable-Baselines3 then values the last state as the time limit's
+and not as an end (SuperSuit 3.11's SB3 vector env passes infos on but reports truncation as a
+plain `done`).
 
 ## Episode end
 

@@ -129,3 +129,21 @@ def test_supersuit_takes_the_vector_scene_as_it_is():
     obs, rew, term, trunc, _ = venv.step(np.zeros((10, 2), np.float32))
     assert obs.shape == (10, 18) and rew.shape == (10,)
     venv.close()
+
+
+def test_sb3_through_supersuit_sees_the_time_limit_as_a_truncation():
+    """SuperSuit's SB3 vector env reports the time limit as a plain ``done``; the scene's
+    ``TimeLimit.truncated`` info is what makes SB3 bootstrap there instead of valuing 0."""
+    ss = pytest.importorskip("supersuit", reason="SuperSuit is in the rl dependency group")
+    pytest.importorskip("stable_baselines3", reason="SB3 is in the rl dependency group")
+    env = foraging_v0.parallel_env(robots=ONE, arena="pen-corners", observation="vector",
+                                   action_scale="unit", max_cycles=3)
+    venv = ss.concat_vec_envs_v1(ss.pettingzoo_env_to_vec_env_v1(env), 1, num_cpus=0,
+                                 base_class="stable_baselines3")
+    venv.reset()
+    for step in range(3):
+        _obs, _rew, dones, infos = venv.step(np.zeros((1, 2), np.float32))
+        assert bool(dones[0]) == (step == 2)
+        assert infos[0].get("TimeLimit.truncated", False) == (step == 2)
+    assert infos[0]["terminal_observation"].shape == (18,)
+    venv.close()
