@@ -249,12 +249,14 @@ def eval_navigation_go_to_goal(seeds: list[int]) -> float:
     return reached / len(seeds)
 
 
-def evaluate(run: str, model: Any, quick: bool, seed: int, repeat: int = 1) -> dict[str, Any]:
+def evaluate(run: str, model: Any, quick: bool, seed: int, repeat: int = 1,
+             episodes: int = 0) -> dict[str, Any]:
     task, action_type = run.split("-")
     greedy = (lambda obs: model.predict(obs, deterministic=True)[0])
     if task == "foraging":
         cycles = 200 if quick else FORAGING_CYCLES
-        seeds = [10_000 + seed * 100 + k for k in range(1 if quick else FORAGING_EPISODES)]
+        seeds = [10_000 + seed * 100 + k
+                 for k in range(1 if quick else episodes or FORAGING_EPISODES)]
         space = foraging_env(action_type).action_space("pioneer_0")
         space.seed(seed)
         out = {"unit": "deliveries per simulated hour",
@@ -270,7 +272,8 @@ def evaluate(run: str, model: Any, quick: bool, seed: int, repeat: int = 1) -> d
         return out
     import gymnasium
 
-    seeds = [20_000 + seed * 100 + k for k in range(2 if quick else NAVIGATION_EPISODES)]
+    seeds = [20_000 + seed * 100 + k
+             for k in range(2 if quick else episodes or NAVIGATION_EPISODES)]
     space = gymnasium.make(NAV_ID, **navigation_kwargs(action_type)).action_space
     space.seed(seed)
     out = {"unit": "share of episodes reaching the goal",
@@ -370,7 +373,8 @@ def run_one(run: str, args: argparse.Namespace, out: Path) -> dict[str, Any]:
               "ppo": ppo, "action_repeat": repeat_of(run, args), "minutes": minutes,
               "cpu_minutes": cpu_minutes, "load_average": [load, os.getloadavg()[0]], "steps": steps,
               "seed": args.seed, "curve": curve,
-              "eval": evaluate(run, model, args.quick, args.seed, repeat_of(run, args))}
+              "eval": evaluate(run, model, args.quick, args.seed, repeat_of(run, args),
+                               args.eval_episodes)}
     (out / f"{run}.json").write_text(json.dumps(result, indent=1))
     return result
 
@@ -390,6 +394,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="PPO steps per env per update (default 512)")
     parser.add_argument("--batch", type=int, default=256, help="PPO minibatch (default 256)")
     parser.add_argument("--gae-lambda", type=float, default=0.95)
+    parser.add_argument("--eval-episodes", type=int, default=0,
+                        help=f"evaluation episodes per policy (default {FORAGING_EPISODES} "
+                             f"foraging, {NAVIGATION_EPISODES} navigation)")
     parser.add_argument("--repeat", type=int, default=REPEAT,
                         help=f"foraging-behavior: control periods per chosen behavior "
                              f"(action_repeat, default {REPEAT})")

@@ -14,8 +14,13 @@ Stable-Baselines3 through SuperSuit, and RLlib, take as they are:
   (a Pioneer's and an R1's actions then share one space too).
 * ``reward="shaped"``: P2's delivery reward plus potential-based shaping (Ng, Harada & Russell
   1999: ``F = gamma * phi(s') - phi(s)`` keeps the optimal policies) for each forager, with
-  ``phi = -scale * min_j (ROBOT_WEIGHT * |robot - block_j| + HOME_WEIGHT * d(block_j, home))``
-  over the blocks in play: going to a block, then pushing it home, both lower the potential.
+  ``phi = scale * (ladder * k - min_j (ROBOT_WEIGHT * |robot - block_j| + HOME_WEIGHT *
+  d(block_j, home)))`` over the blocks in play, ``k`` the robot's deliveries in the episode and
+  ``ladder = (ROBOT_WEIGHT + HOME_WEIGHT) * the arena's diagonal``: going to a block, then
+  pushing it home, both raise the potential, and so does a delivery, by more than the next
+  block costs (without the ``ladder * k`` term the delivery step paid about -3.5 in
+  ``pen-corners``: the potential fell from the block at home to the next block far away).
+  ``k`` is part of the scene's state, so this is still potential-based.
   The potential uses the scene's ground truth (the reward is the experimenter's, not the
   robot's percept). While no block is in play the potential is held.
 """
@@ -53,10 +58,14 @@ class ForagingRL(RLOptions):
     native: dict[str, Any] = attrs.field(factory=dict)
     #: potential of each forager's last state (agent index -> phi)
     potential: dict[int, float] = attrs.field(factory=dict)
+    #: what each delivery adds to the potential: more than any block's cost in the arena
+    ladder: float = 0.0
 
     def bind(self, env: Any) -> None:
         """Replace ``env``'s per-agent spaces as the options say."""
         agents = env.possible_agents
+        self.ladder = (ROBOT_WEIGHT + HOME_WEIGHT) * math.hypot(env.arena.width,
+                                                                env.arena.height)
         if self.observation == "vector":
             diagonal = math.hypot(env.arena.width, env.arena.height)
             layouts = {a: VectorLayout(env._observation_spaces[a],
@@ -124,7 +133,7 @@ class ForagingRL(RLOptions):
             best = min(best, ROBOT_WEIGHT * math.hypot(bx - x, by - y) + HOME_WEIGHT * home)
         if best == math.inf:
             return 0.0 if held == -math.inf else held
-        return -self.shaping_scale * best
+        return self.shaping_scale * (self.ladder * env.deliveries[i] - best)
 
 
 def _caps(space: Any, diagonal: float) -> dict[str, tuple[Any, Any]]:

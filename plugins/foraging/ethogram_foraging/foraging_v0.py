@@ -166,10 +166,12 @@ Stable-Baselines3 (through SuperSuit) and RLlib take as they are (see `docs/rl.m
 * `action_scale="unit"`: wheel actions in `Box(-1, 1, (2,), float32)` for every agent, times
   each body's top speed (Pioneer 0.6, R1 0.25 m/s).
 * `reward="shaped"`: the delivery reward plus, for each forager, `gamma * phi(s') - phi(s)`
-  with `phi = -shaping_scale * min_j (0.5 |robot - block_j| + 1.0 d(block_j, home))` over the
-  blocks in play (ground truth; `d(block, home)` is 0 inside home): going to a block and then
-  pushing it home both lower the potential, the push twice as much per metre.
-  Potential-based shaping (Ng, Harada & Russell 1999) leaves the optimal policies unchanged
+  with `phi = shaping_scale * (1.5 D k - min_j (0.5 |robot - block_j| + 1.0 d(block_j, home)))`
+  over the blocks in play (ground truth; `d(block, home)` is 0 inside home; `k` the robot's
+  deliveries in the episode, `D` the arena's diagonal): going to a block and then pushing it
+  home both raise the potential, the push twice as much per metre, and a delivery raises it by
+  `1.5 D`, more than any next block can cost (without that term the step of a delivery paid
+  about -3.5 in `pen-corners`, the cost of the next block far away). Potential-based shaping (Ng, Harada & Russell 1999) leaves the optimal policies unchanged
   for a learner whose discount is `shaping_gamma` (default 0.99); `shaping_scale` default 1
   per metre. While no block is in play the potential is held. Give `shaping_gamma` the
   learner's discount, near 1: the term is `(phi(s') - phi(s)) - (1 - gamma) * phi(s)`, and with

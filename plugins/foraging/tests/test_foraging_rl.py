@@ -57,7 +57,8 @@ def test_shaping_is_potential_based():
                 home = math.hypot(max(x0 - bx, 0, bx - x1), max(y0 - by, 0, by - y1))
                 best = min(best, ROBOT_WEIGHT * math.dist(pose[0][:2], (bx, by))
                            + HOME_WEIGHT * home)
-        return -best
+        ladder = (ROBOT_WEIGHT + HOME_WEIGHT) * math.hypot(env.arena.width, env.arena.height)
+        return ladder * env.deliveries[0] - best
 
     before = phi(shaped)
     rng = np.random.default_rng(0)
