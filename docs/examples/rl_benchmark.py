@@ -6,8 +6,9 @@ Runs (each its own process with ``--run NAME``, or all of them one after the oth
 * ``foraging-wheels`` / ``foraging-behavior``: Stable-Baselines3 PPO through SuperSuit on
   ``foraging_v0``, one Pioneer in ``pen-corners``, ``observation="vector"``,
   ``reward="shaped"``; wheel actions (``action_scale="unit"``) or behaviors as actions
-  (``Discrete(8)``, the Pioneer's repertoire). Measured: deliveries per simulated hour of the
-  greedy policy, against uniformly random actions of the same type, the hand-written forager
+  (``Discrete(8)``, the Pioneer's repertoire, each choice held ``--repeat`` control periods,
+  ``action_repeat``). Measured: deliveries per simulated hour of the trained policy (its
+  actions sampled, as in training; the greedy policy's rate is printed beside it), against uniformly random actions of the same type, the hand-written forager
   (``pioneer-forager``: P2's subsumption wiring) and the behavior-history learner
   (``pioneer-history``: P2's learner, learning while it is measured), all on the same seeds.
   Target: PPO at least a quarter of the hand-written forager's rate.
@@ -19,7 +20,8 @@ Runs (each its own process with ``--run NAME``, or all of them one after the oth
   goal seeker, ``khepera-goal-seeker``, is a learning hierarchy that needs P1's two-stage
   training, ``python -m ethogram_perceptive_graph.reproduce``). Target: at least half.
 
-Training stops after ``--minutes`` of wall-clock time (or ``--steps``). Every run writes
+PPO's discount and the scenes' ``shaping_gamma`` are both ``--gamma`` (0.999: see docs/rl.md,
+"Why the discount"). Training stops after ``--minutes`` of wall-clock time (or ``--steps``). Every run writes
 ``<out>/<run>.json`` (the curve: training episodes' outcomes against environment steps and
 minutes; the evaluation); ``--plot`` draws ``<out>/learning.png`` from whatever runs are
 there. ``--quick`` is the smoke mode of the test suite (a few hundred steps, one short
@@ -253,6 +255,8 @@ def evaluate(run: str, model: Any, quick: bool, seed: int, repeat: int = 1,
              episodes: int = 0) -> dict[str, Any]:
     task, action_type = run.split("-")
     greedy = (lambda obs: model.predict(obs, deterministic=True)[0])
+    # the policy PPO trains and is measured by: its actions sampled (torch's generator, seeded)
+    sampled = (lambda obs: model.predict(obs, deterministic=False)[0])
     if task == "foraging":
         cycles = 200 if quick else FORAGING_CYCLES
         seeds = [10_000 + seed * 100 + k
@@ -260,7 +264,8 @@ def evaluate(run: str, model: Any, quick: bool, seed: int, repeat: int = 1,
         space = foraging_env(action_type).action_space("pioneer_0")
         space.seed(seed)
         out = {"unit": "deliveries per simulated hour",
-               "ppo": eval_foraging_policy(action_type, greedy, seeds, cycles, repeat),
+               "ppo": eval_foraging_policy(action_type, sampled, seeds, cycles, repeat),
+               "ppo_greedy": eval_foraging_policy(action_type, greedy, seeds, cycles, repeat),
                "random": eval_foraging_policy(action_type, lambda _o: space.sample(), seeds,
                                               cycles, repeat),
                "hand_written": eval_foraging_controller("pioneer-forager", seeds, cycles),
@@ -277,7 +282,8 @@ def evaluate(run: str, model: Any, quick: bool, seed: int, repeat: int = 1,
     space = gymnasium.make(NAV_ID, **navigation_kwargs(action_type)).action_space
     space.seed(seed)
     out = {"unit": "share of episodes reaching the goal",
-           "ppo": eval_navigation_policy(action_type, greedy, seeds),
+           "ppo": eval_navigation_policy(action_type, sampled, seeds),
+           "ppo_greedy": eval_navigation_policy(action_type, greedy, seeds),
            "random": eval_navigation_policy(action_type, lambda _o: space.sample(), seeds),
            "hand_written": eval_navigation_go_to_goal(seeds),
            "episodes": len(seeds)}
@@ -299,12 +305,14 @@ def line(run: str, result: dict[str, Any]) -> str:
             f"load average {result['load_average'][0]:.1f} -> {result['load_average'][1]:.1f}, "
             f"{result['steps']:,} steps of training): ")
     if run.startswith("foraging"):
-        return (head + f"{ev['ppo']:.1f} deliveries/simulated h; random {ev['random']:.1f}, "
+        return (head + f"{ev['ppo']:.1f} deliveries/simulated h (greedy: "
+                f"{ev['ppo_greedy']:.1f}); random {ev['random']:.1f}, "
                 f"hand-written pioneer-forager {ev['hand_written']:.1f}, behavior-history "
                 f"learner {ev['behavior_history']:.1f}; ratio to hand-written "
                 f"{ev['ratio']:.2f} (target >= {FORAGING_TARGET:g}) "
                 f"{'MET' if ev['met'] else 'NOT MET'}")
-    return (head + f"{ev['ppo']:.0%} of {ev['episodes']} episodes reach the goal; random "
+    return (head + f"{ev['ppo']:.0%} of {ev['episodes']} episodes reach the goal (greedy: "
+            f"{ev['ppo_greedy']:.0%}); random "
             f"{ev['random']:.0%}, hand-written go_to_goal {ev['hand_written']:.0%} "
             f"(target >= {NAVIGATION_TARGET:.0%}) {'MET' if ev['met'] else 'NOT MET'}")
 
@@ -334,8 +342,8 @@ def plot(out: Path) -> Path | None:
         smooth = np.convolve(values, np.ones(k) / k, mode="valid")
         gamma = result.get("ppo", {}).get("gamma", 0.99)
         ax.plot(steps[k - 1:], smooth, label=f"PPO, {action_type} actions, shaped reward, "
-                                             f"gamma {gamma:g} (greedy eval "
-                                             f"{result['eval']['ppo']:.2g})")
+                                             f"gamma {gamma:g} (eval {result['eval']['ppo']:.2g}"
+                                             f", greedy {result['eval']['ppo_greedy']:.2g})")
         ev = result["eval"]
         ax.axhline(ev["hand_written"], ls="--", color="grey")
         ax.axhline(ev["random"], ls=":", color="black")
