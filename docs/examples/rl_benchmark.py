@@ -6,8 +6,9 @@ Runs (each its own process with ``--run NAME``, or all of them one after the oth
 * ``foraging-wheels`` / ``foraging-behavior``: Stable-Baselines3 PPO through SuperSuit on
   ``foraging_v0``, one Pioneer in ``pen-corners``, ``observation="vector"``,
   ``reward="shaped"``; wheel actions (``action_scale="unit"``) or behaviors as actions
-  (``Discrete(8)``, the Pioneer's repertoire). Measured: deliveries per simulated hour of the
-  greedy policy, against uniformly random actions of the same type, the hand-written forager
+  (``Discrete(8)``, the Pioneer's repertoire, each choice held ``--repeat`` control periods,
+  ``action_repeat``). Measured: deliveries per simulated hour of the trained policy (its
+  actions sampled, as in training; the greedy policy's rate is printed beside it), against uniformly random actions of the same type, the hand-written forager
   (``pioneer-forager``: P2's subsumption wiring) and the behavior-history learner
   (``pioneer-history``: P2's learner, learning while it is measured), all on the same seeds.
   Target: PPO at least a quarter of the hand-written forager's rate.
@@ -19,7 +20,8 @@ Runs (each its own process with ``--run NAME``, or all of them one after the oth
   goal seeker, ``khepera-goal-seeker``, is a learning hierarchy that needs P1's two-stage
   training, ``python -m ethogram_perceptive_graph.reproduce``). Target: at least half.
 
-Training stops after ``--minutes`` of wall-clock time (or ``--steps``). Every run writes
+PPO's discount and the scenes' ``shaping_gamma`` are both ``--gamma`` (0.999: see docs/rl.md,
+"Why the discount"). Training stops after ``--minutes`` of wall-clock time (or ``--steps``). Every run writes
 ``<out>/<run>.json`` (the curve: training episodes' outcomes against environment steps and
 minutes; the evaluation); ``--plot`` draws ``<out>/learning.png`` from whatever runs are
 there. ``--quick`` is the smoke mode of the test suite (a few hundred steps, one short
@@ -125,27 +127,6 @@ def _callback(minutes: float, curve: list[dict[str, Any]], task: str, period: fl
     return Clock()
 
 
-def _time_limits(venv: Any) -> Any:
-    """SuperSuit 3.11's SB3 vector env reports a truncation as a plain ``done``, so SB3 would
-    value the last state of every episode as terminal (0). ``foraging_v0`` without
-    ``end_on_delivery`` never terminates: every end is the time limit, which SB3 bootstraps
-    when the info says ``TimeLimit.truncated``."""
-    from stable_baselines3.common.vec_env import VecEnvWrapper
-
-    class TimeLimits(VecEnvWrapper):
-        def reset(self):
-            return self.venv.reset()
-
-        def step_wait(self):
-            obs, rewards, dones, infos = self.venv.step_wait()
-            for done, info in zip(dones, infos):
-                if done:
-                    info["TimeLimit.truncated"] = True
-            return obs, rewards, dones, infos
-
-    return TimeLimits(venv)
-
-
 def repeat_of(run: str, args: argparse.Namespace) -> int:
     """Control periods per action of ``run`` (``action_repeat`` of foraging's behavior runs)."""
     return args.repeat if run == "foraging-behavior" else 1
@@ -169,7 +150,6 @@ def train(run: str, args: argparse.Namespace, curve: list[dict[str, Any]]) -> An
         # SuperSuit's SB3 wrapper cannot seed (3.11); its inner vector env can: every copy of
         # the scene then draws its own reproducible episode seeds
         venv.venv.reset(seed=args.seed)
-        venv = _time_limits(venv)
     else:
         from stable_baselines3.common.env_util import make_vec_env
 
@@ -271,16 +251,21 @@ def eval_navigation_go_to_goal(seeds: list[int]) -> float:
     return reached / len(seeds)
 
 
-def evaluate(run: str, model: Any, quick: bool, seed: int, repeat: int = 1) -> dict[str, Any]:
+def evaluate(run: str, model: Any, quick: bool, seed: int, repeat: int = 1,
+             episodes: int = 0) -> dict[str, Any]:
     task, action_type = run.split("-")
     greedy = (lambda obs: model.predict(obs, deterministic=True)[0])
+    # the policy PPO trains and is measured by: its actions sampled (torch's generator, seeded)
+    sampled = (lambda obs: model.predict(obs, deterministic=False)[0])
     if task == "foraging":
         cycles = 200 if quick else FORAGING_CYCLES
-        seeds = [10_000 + seed * 100 + k for k in range(1 if quick else FORAGING_EPISODES)]
+        seeds = [10_000 + seed * 100 + k
+                 for k in range(1 if quick else episodes or FORAGING_EPISODES)]
         space = foraging_env(action_type).action_space("pioneer_0")
         space.seed(seed)
         out = {"unit": "deliveries per simulated hour",
-               "ppo": eval_foraging_policy(action_type, greedy, seeds, cycles, repeat),
+               "ppo": eval_foraging_policy(action_type, sampled, seeds, cycles, repeat),
+               "ppo_greedy": eval_foraging_policy(action_type, greedy, seeds, cycles, repeat),
                "random": eval_foraging_policy(action_type, lambda _o: space.sample(), seeds,
                                               cycles, repeat),
                "hand_written": eval_foraging_controller("pioneer-forager", seeds, cycles),
@@ -292,11 +277,13 @@ def evaluate(run: str, model: Any, quick: bool, seed: int, repeat: int = 1) -> d
         return out
     import gymnasium
 
-    seeds = [20_000 + seed * 100 + k for k in range(2 if quick else NAVIGATION_EPISODES)]
+    seeds = [20_000 + seed * 100 + k
+             for k in range(2 if quick else episodes or NAVIGATION_EPISODES)]
     space = gymnasium.make(NAV_ID, **navigation_kwargs(action_type)).action_space
     space.seed(seed)
     out = {"unit": "share of episodes reaching the goal",
-           "ppo": eval_navigation_policy(action_type, greedy, seeds),
+           "ppo": eval_navigation_policy(action_type, sampled, seeds),
+           "ppo_greedy": eval_navigation_policy(action_type, greedy, seeds),
            "random": eval_navigation_policy(action_type, lambda _o: space.sample(), seeds),
            "hand_written": eval_navigation_go_to_goal(seeds),
            "episodes": len(seeds)}
@@ -318,12 +305,14 @@ def line(run: str, result: dict[str, Any]) -> str:
             f"load average {result['load_average'][0]:.1f} -> {result['load_average'][1]:.1f}, "
             f"{result['steps']:,} steps of training): ")
     if run.startswith("foraging"):
-        return (head + f"{ev['ppo']:.1f} deliveries/simulated h; random {ev['random']:.1f}, "
+        return (head + f"{ev['ppo']:.1f} deliveries/simulated h (greedy: "
+                f"{ev['ppo_greedy']:.1f}); random {ev['random']:.1f}, "
                 f"hand-written pioneer-forager {ev['hand_written']:.1f}, behavior-history "
                 f"learner {ev['behavior_history']:.1f}; ratio to hand-written "
                 f"{ev['ratio']:.2f} (target >= {FORAGING_TARGET:g}) "
                 f"{'MET' if ev['met'] else 'NOT MET'}")
-    return (head + f"{ev['ppo']:.0%} of {ev['episodes']} episodes reach the goal; random "
+    return (head + f"{ev['ppo']:.0%} of {ev['episodes']} episodes reach the goal (greedy: "
+            f"{ev['ppo_greedy']:.0%}); random "
             f"{ev['random']:.0%}, hand-written go_to_goal {ev['hand_written']:.0%} "
             f"(target >= {NAVIGATION_TARGET:.0%}) {'MET' if ev['met'] else 'NOT MET'}")
 
@@ -353,8 +342,8 @@ def plot(out: Path) -> Path | None:
         smooth = np.convolve(values, np.ones(k) / k, mode="valid")
         gamma = result.get("ppo", {}).get("gamma", 0.99)
         ax.plot(steps[k - 1:], smooth, label=f"PPO, {action_type} actions, shaped reward, "
-                                             f"gamma {gamma:g} (greedy eval "
-                                             f"{result['eval']['ppo']:.2g})")
+                                             f"gamma {gamma:g} (eval {result['eval']['ppo']:.2g}"
+                                             f", greedy {result['eval']['ppo_greedy']:.2g})")
         ev = result["eval"]
         ax.axhline(ev["hand_written"], ls="--", color="grey")
         ax.axhline(ev["random"], ls=":", color="black")
@@ -392,7 +381,8 @@ def run_one(run: str, args: argparse.Namespace, out: Path) -> dict[str, Any]:
               "ppo": ppo, "action_repeat": repeat_of(run, args), "minutes": minutes,
               "cpu_minutes": cpu_minutes, "load_average": [load, os.getloadavg()[0]], "steps": steps,
               "seed": args.seed, "curve": curve,
-              "eval": evaluate(run, model, args.quick, args.seed, repeat_of(run, args))}
+              "eval": evaluate(run, model, args.quick, args.seed, repeat_of(run, args),
+                               args.eval_episodes)}
     (out / f"{run}.json").write_text(json.dumps(result, indent=1))
     return result
 
@@ -412,6 +402,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="PPO steps per env per update (default 512)")
     parser.add_argument("--batch", type=int, default=256, help="PPO minibatch (default 256)")
     parser.add_argument("--gae-lambda", type=float, default=0.95)
+    parser.add_argument("--eval-episodes", type=int, default=0,
+                        help=f"evaluation episodes per policy (default {FORAGING_EPISODES} "
+                             f"foraging, {NAVIGATION_EPISODES} navigation)")
     parser.add_argument("--repeat", type=int, default=REPEAT,
                         help=f"foraging-behavior: control periods per chosen behavior "
                              f"(action_repeat, default {REPEAT})")
