@@ -235,6 +235,13 @@ class NavigationEnv(gymnasium.Env):
         if self._sides and range_key not in sensors.spaces:
             raise ValueError(f"range_key: body {robot!r} has no reading {range_key!r} for the "
                              f"d_* inputs (readings: {', '.join(sensors.spaces)})")
+        if self._sides:
+            n = int(np.prod(sensors[range_key].shape))
+            for key, slots in self._sides:
+                if not slots or any(not -n <= i < n for i in slots):
+                    raise ValueError(f"sides.{key}: readings {list(slots)} of {range_key!r}, but "
+                                     f"body {request.body!r} has {n} (0 to {n - 1}); give sides for "
+                                     f"this body (the default is the Khepera's eight IR)")
         spaces = dict(sensors.spaces)
         scalar = {"alpha": (-math.pi, math.pi), "goal_distance": (0.0, math.inf)}
         scalar |= {k: (0.0, float(np.max(sensors[range_key].high))) for k, _ in self._sides}

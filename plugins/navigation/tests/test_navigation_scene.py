@@ -153,6 +153,10 @@ def test_truncation_and_bad_arguments():
         NavigationEnv(robots={"khepera": 2})
     with pytest.raises(Exception, match="nowhere"):
         NavigationEnv(start="nowhere")
+    # a body with fewer range readings than the sides name: said when built, not an IndexError
+    with pytest.raises(ValueError, match=r"sides.d_forward: readings \[2, 3\] of 'ir', but "
+                                         r"body 'r1' has 3 \(0 to 2\)"):
+        NavigationEnv(robots={"r1": 1})
 
 
 def test_rgb_array_rendering():
