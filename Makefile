@@ -45,7 +45,8 @@ DEMO := runs/demo
 
 demo: setup
 	rm -rf $(DEMO)
-	$(VENV)/bin/ethogram run docs/examples/demo.toml --out $(DEMO)
+	@# the three seeds side by side (the run directory is the same for any --jobs)
+	$(VENV)/bin/ethogram run docs/examples/demo.toml --out $(DEMO) --jobs 3
 	@# plot, replay and view only read the run: they run side by side (one per core), and
 	@# the demo fails if any of them does
 	$(VENV)/bin/ethogram plot $(DEMO) > /dev/null & plot=$$!; \

@@ -339,3 +339,61 @@ def test_progress_bar_shows_trials_speed_factor_and_eta_only_on_a_terminal(capsy
     with Progress("forage", enabled=False) as off:  # --quiet
         off(4, 10, 20.0, 0.04)
     assert capsys.readouterr().err == ""
+
+
+# --- seeds side by side (--jobs) ---------------------------------------------------------------
+
+
+class Calls:
+    """An observer plugin recording the hooks' order."""
+
+    def __init__(self):
+        self.calls = []
+
+    @hookimpl
+    def ethogram_trial_start(self, trial, seed):
+        self.calls.append(("start", trial, seed))
+
+    @hookimpl
+    def ethogram_trial_end(self, trial, metrics):
+        self.calls.append(("end", trial, metrics["seed"]))
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="workers are forked on Linux only")
+def test_any_number_of_jobs_gives_the_same_run_directory(tmp_path, pm):
+    spec_file = toy.write_specs(tmp_path, trials=5, extra=SCHEDULE + (
+        "[record]\nsnapshots = [1, 4]\ncheckpoint_every = 2\n"))
+    spec = load(spec_file, pm)
+    seeds = [0, 1, 2]
+    observed = {}
+    for jobs in (1, 2, 3):
+        calls = Calls()
+        pm.register(calls, name=f"calls-{jobs}")
+        done = []
+        run_experiment(spec, pm, tmp_path / f"jobs-{jobs}", seeds=seeds, jobs=jobs,
+                       progress=lambda d, total, sim, wall: done.append(d))
+        pm.unregister(calls)
+        observed[jobs] = (calls.calls, done)
+    whole = result_files(tmp_path / "jobs-1")
+    assert len(whole) > 5
+    for jobs in (2, 3):
+        assert result_files(tmp_path / f"jobs-{jobs}") == whole, jobs
+        # the hooks and progress in the serial run's order: seed by seed, trial by trial
+        assert observed[jobs] == observed[1]
+    assert observed[1][1] == list(range(1, 16))
+
+    def stop_after_5(done, total, sim, wall):
+        if done == 5:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):  # stopped in seed 1 while seed 2 runs ahead in a worker
+        run_experiment(spec, pm, tmp_path / "cut", seeds=seeds, jobs=2, progress=stop_after_5)
+    assert len(list(rundir.read_jsonl(tmp_path / "cut" / rundir.METRICS))) == 5
+    result = run_experiment(spec, pm, tmp_path / "cut", seeds=seeds, jobs=3, resume=True)
+    assert result.completed == 15 and result_files(tmp_path / "cut") == whole
+
+
+def test_jobs_must_be_a_positive_integer(tmp_path, pm):
+    spec_file = toy.write_specs(tmp_path, trials=2)
+    with pytest.raises(UserError, match="--jobs: expected a positive integer, got 0"):
+        run_experiment(load(spec_file, pm), pm, tmp_path / "r", jobs=0)

@@ -197,6 +197,9 @@ def _run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--log", action="append", metavar="NAME", default=[],
                    help="also send every trial's metrics to this logger, e.g. tensorboard "
                         "(repeatable; 'ethogram plugins' lists the installed ones)")
+    p.add_argument("--jobs", type=int, default=1, metavar="N",
+                   help="run up to N seeds side by side in worker processes (default 1); the "
+                        "run directory is the same for any N")
 
 
 def _single_sets(args: argparse.Namespace, name: str) -> dict[str, Any]:
@@ -227,7 +230,7 @@ def _run(args: argparse.Namespace) -> int:
         raise UserError("--resume needs --out DIR: the directory of the run to continue")
     out = args.out or _default_out("", spec.name)
     runner = Runner(spec, pm, out, seeds=args.seeds, trials=_positive("--trials", args.trials),
-                    overrides=overrides, log=args.log)
+                    overrides=overrides, log=args.log, jobs=_positive("--jobs", args.jobs))
     _print_notes(spec.name, runner)
     with _Resumable("run", args, out), \
             Progress(spec.name, enabled=False if args.quiet else None) as progress:

@@ -23,7 +23,7 @@ from __future__ import annotations
 import json
 import shutil
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Generator, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -52,7 +52,7 @@ from ethogram.spec import ExperimentSpec, RobotSpec, check_seeds
 if TYPE_CHECKING:
     from ethogram.plugins import PluginManager
 
-__all__ = ["RunResult", "Runner", "run_experiment", "make_scene", "is_parallel"]
+__all__ = ["RunResult", "Runner", "Done", "run_experiment", "make_scene", "is_parallel"]
 
 
 @attrs.define
@@ -132,6 +132,39 @@ class _Robot:
     generator: Any
 
 
+@attrs.define
+class Done:
+    """One finished trial as plain data: everything :meth:`Runner._commit` writes of it (so a
+    worker process can run the trial and the parent commit it)."""
+
+    seed: int
+    seed_index: int
+    trial: int
+    metrics: dict[str, Any]
+    log: list[dict]
+    snapshots: list[str] | None
+    wall: float
+    #: the learners' records (rows of ``learners.jsonl``)
+    records: list[dict[str, Any]]
+    #: every robot's learned state, by agent
+    states: dict[str, Any]
+    #: what resuming needs besides the states, by agent: group, built_at, generator state
+    robots: dict[str, dict[str, Any]]
+
+
+@attrs.define
+class _Scene:
+    """The scene a sequence of trials runs in, rebuilt when the conditions change it."""
+
+    env: Any = None
+    kwargs: dict[str, Any] | None = None
+
+    def close(self) -> None:
+        if self.env is not None:
+            self.env.close()
+            self.env = None
+
+
 class Runner:
     """Runs an experiment spec into a run directory; resumable.
 
@@ -144,13 +177,18 @@ class Runner:
         overrides: the ``--set`` overrides applied to ``spec`` (recorded in the metadata).
         progress: called after every trial with ``(done, total, sim_seconds, wall_seconds)``.
         log: logger names to use besides those of the spec's ``[log] to`` (``--log``).
+        jobs: seeds run side by side in this many worker processes (``--jobs``; see
+            :mod:`ethogram.runner.workers`); the run directory is the same for any number.
     """
 
     def __init__(self, spec: ExperimentSpec, pm: PluginManager, run_dir: str | Path, *,
                  seeds: Sequence[int] | None = None, trials: int | None = None,
                  overrides: Mapping[str, Any] | None = None,
                  progress: Callable[[int, int, float, float], None] | None = None,
-                 log: Sequence[str] = ()) -> None:
+                 log: Sequence[str] = (), jobs: int = 1) -> None:
+        if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+            raise UserError(f"--jobs: expected a positive integer, got {jobs!r}")
+        self.jobs = jobs
         if trials is not None:
             if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
                 raise UserError(f"--trials: expected a positive integer, got {trials!r}")
@@ -409,43 +447,29 @@ class Runner:
         status = "interrupted"
         started = time.perf_counter()
         sim_total = 0.0
-        env = None  # kept while the conditions stay (each trial resets it with its seed)
-        env_kwargs: dict[str, Any] | None = None
+        if self.jobs > 1 and len(seeds) - point["seed_index"] > 1:
+            from ethogram.runner.workers import parallel_trials
+
+            items = parallel_trials(self, point, self.jobs)
+        else:
+            items = self.serial_trials(point)
         try:
-            for si in range(point["seed_index"], len(seeds)):
-                seed = seeds[si]
-                first = point["next_trial"] if si == point["seed_index"] else 0
-                robots = self._restore(seed, point["robots"]) if first > 0 else {}
-                for trial in range(first, trials):
-                    conditions = self.schedule.at(trial)
-                    kwargs = scene_kwargs(self.spec, self.factory, conditions)
-                    if kwargs != env_kwargs:
-                        if env is not None:
-                            env.close()
-                        env = make_scene(self.spec.scene.type, self.factory, kwargs,
-                                         self.spec.file, pm=self.pm)
-                        env_kwargs = kwargs
-                    active = self._robots_for(seed, trial, conditions, robots)
-                    t0 = time.perf_counter()
-                    self._observe("ethogram_trial_start", run=run_info, trial=trial,
-                                  seed=trial_seed(seed, trial))
-                    metrics, log, snapshots = self._trial(env, env_kwargs, seed, trial, active)
-                    for change in self.schedule.changes_at(trial):
-                        log.insert(0, {"seed": seed, "trial": trial, "schedule": change.describe()})
-                    wall = time.perf_counter() - t0
-                    self._commit(seed, si, trial, metrics, log, snapshots, wall, robots)
-                    self._committed += 1
-                    self._observe("ethogram_trial_end", run=run_info, trial=trial,
-                                  metrics=metrics)
-                    done += 1
-                    sim_total += metrics["sim_time"]
-                    if self.progress is not None:
-                        self.progress(done, self.total, sim_total,
-                                      time.perf_counter() - started)
+            for item in items:
+                if isinstance(item, tuple):  # (seed, trial): the next trial to commit starts
+                    self._observe("ethogram_trial_start", run=run_info, trial=item[1],
+                                  seed=trial_seed(*item))
+                    continue
+                self._commit(item)
+                self._committed += 1
+                self._observe("ethogram_trial_end", run=run_info, trial=item.trial,
+                              metrics=item.metrics)
+                done += 1
+                sim_total += item.metrics["sim_time"]
+                if self.progress is not None:
+                    self.progress(done, self.total, sim_total, time.perf_counter() - started)
             status = "completed"
         finally:
-            if env is not None:
-                env.close()
+            items.close()  # the scene closed, any worker stopped
             result = RunResult(d, seeds, trials, done, status,
                                time.perf_counter() - started, sim_total)
             summary = attrs.asdict(result, recurse=False) | {"run_dir": str(d)}
@@ -457,6 +481,48 @@ class Runner:
                 except (Exception, SystemExit):
                     pass
         return result
+
+    def serial_trials(self, point: Mapping[str, Any]) -> Generator[tuple[int, int] | Done]:
+        """Every remaining trial of the run, in this process: ``(seed, trial)`` as it starts,
+        then its :class:`Done`; the scene is kept while the conditions stay (each trial
+        resets it with its seed)."""
+        scene = _Scene()
+        try:
+            for si in range(point["seed_index"], len(self.spec.seeds)):
+                first = point["next_trial"] if si == point["seed_index"] else 0
+                yield from self.seed_trials(si, first, point["robots"] if first else {}, scene)
+        finally:
+            scene.close()
+
+    def seed_trials(self, si: int, first: int, saved: Mapping[str, Any], scene: _Scene
+                    ) -> Generator[tuple[int, int] | Done]:
+        """The trials ``first, first + 1, ...`` of the run's seed number ``si``, from the
+        robots ``saved`` in the resume point (none when ``first`` is 0), in ``scene``."""
+        seed = self.spec.seeds[si]
+        robots = self._restore(seed, saved) if first > 0 else {}
+        for trial in range(first, self.spec.trials):
+            conditions = self.schedule.at(trial)
+            kwargs = scene_kwargs(self.spec, self.factory, conditions)
+            if kwargs != scene.kwargs:
+                scene.close()
+                scene.env = make_scene(self.spec.scene.type, self.factory, kwargs,
+                                       self.spec.file, pm=self.pm)
+                scene.kwargs = kwargs
+            active = self._robots_for(seed, trial, conditions, robots)
+            yield seed, trial
+            t0 = time.perf_counter()
+            metrics, log, snapshots = self._trial(scene.env, scene.kwargs, seed, trial, active)
+            for change in self.schedule.changes_at(trial):
+                log.insert(0, {"seed": seed, "trial": trial, "schedule": change.describe()})
+            wall = time.perf_counter() - t0
+            records = [{"seed": seed, "trial": trial, "agent": a, "learner": name,
+                        "record": record}
+                       for a, r in robots.items() for name, learner in r.controller.learners().items()
+                       for record in learner.records()]
+            yield Done(seed, si, trial, metrics, log, snapshots, wall, records,
+                       {a: r.controller.state_dict() for a, r in robots.items()},
+                       {a: {"group": r.group, "built_at": r.built_at,
+                            "rng": generator_state(r.generator)} for a, r in robots.items()})
 
     def _trial(self, env: Any, env_kwargs: Mapping[str, Any], seed: int, trial: int,
                active: list[_Robot]) -> tuple[dict[str, Any], list[dict], list[str] | None]:
@@ -587,35 +653,30 @@ class Runner:
         return rundir.dumps({"cycle": cycle, "snapshot": env.snapshot(), "labels": labels,
                              "trace": tracer.take()})
 
-    def _commit(self, seed: int, seed_index: int, trial: int, metrics: Mapping[str, Any],
-                log: list[dict], snapshots: list[str] | None, wall: float,
-                robots: Mapping[str, _Robot]) -> None:
+    def _commit(self, done: Done) -> None:
         """Make the trial durable, then move the resume point past it."""
         d = self.run_dir
-        if snapshots is not None:
+        seed, trial = done.seed, done.trial
+        if done.snapshots is not None:
             rundir.write_atomic(d / "snapshots" / f"seed-{seed}" / f"trial-{trial}.jsonl",
-                                "\n".join(snapshots) + "\n")
-        rundir.append_lines(d / rundir.EVENTS, [rundir.dumps_plain(e) for e in log])
-        rundir.append_lines(d / rundir.LEARNERS, [
-            rundir.dumps({"seed": seed, "trial": trial, "agent": a, "learner": name,
-                          "record": record})
-            for a, r in robots.items() for name, learner in r.controller.learners().items()
-            for record in learner.records()])
+                                "\n".join(done.snapshots) + "\n")
+        rundir.append_lines(d / rundir.EVENTS, [rundir.dumps_plain(e) for e in done.log])
+        rundir.append_lines(d / rundir.LEARNERS, [rundir.dumps(r) for r in done.records])
         rundir.append_lines(d / rundir.TIMING, [rundir.dumps(
-            {"seed": seed, "trial": trial, "wall_time": round(wall, 6)})])
-        rundir.append_lines(d / rundir.METRICS, [rundir.dumps(metrics)])
+            {"seed": seed, "trial": trial, "wall_time": round(done.wall, 6)})])
+        rundir.append_lines(d / rundir.METRICS, [rundir.dumps(done.metrics)])
         last = trial == self.spec.trials - 1
-        states = {a: r.controller.state_dict() for a, r in robots.items()}
+        states = done.states
         if (trial + 1) % self.record.checkpoint_every == 0 or last:
             rundir.write_atomic(d / "checkpoints" / f"seed-{seed}-trial-{trial}.json",
                                 rundir.dumps({"seed": seed, "trial": trial, "learners": states})
                                 + "\n")
         if last:
-            point = {"seed_index": seed_index + 1, "next_trial": 0, "robots": {}}
+            point = {"seed_index": done.seed_index + 1, "next_trial": 0, "robots": {}}
         else:
-            point = {"seed_index": seed_index, "next_trial": trial + 1, "robots": {
-                a: {"group": r.group, "built_at": r.built_at, "state": states[a],
-                    "rng": generator_state(r.generator)} for a, r in robots.items()}}
+            point = {"seed_index": done.seed_index, "next_trial": trial + 1, "robots": {
+                a: {"group": r["group"], "built_at": r["built_at"], "state": states[a],
+                    "rng": r["rng"]} for a, r in done.robots.items()}}
         point["lengths"] = rundir.file_lengths(d)
         rundir.write_atomic(d / rundir.RESUME, rundir.dumps(point) + "\n")
 
@@ -644,10 +705,10 @@ def run_experiment(spec: ExperimentSpec, pm: PluginManager, run_dir: str | Path,
                    resume: bool = False, seeds: Sequence[int] | None = None,
                    trials: int | None = None, overrides: Mapping[str, Any] | None = None,
                    progress: Callable[[int, int, float, float], None] | None = None,
-                   log: Sequence[str] = ()) -> RunResult:
+                   log: Sequence[str] = (), jobs: int = 1) -> RunResult:
     """Run ``spec`` into ``run_dir`` (see :class:`Runner`)."""
     runner = Runner(spec, pm, run_dir, seeds=seeds, trials=trials, overrides=overrides,
-                    progress=progress, log=log)
+                    progress=progress, log=log, jobs=jobs)
     return runner.run(resume=resume)
 
 
