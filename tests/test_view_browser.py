@@ -436,7 +436,20 @@ def test_a_served_page_follows_the_run(driver, foraging):
         server.close()
 
 
-# --- measuring a page (not a test) ---------------------------------------------------------------
+def test_the_measuring_command_reports_size_open_time_and_errors(driver, foraging, tmp_path,
+                                                                 capsys):
+    """What docs/view.md runs on the demo's page (here on a short run's)."""
+    import re
+
+    page = str(foraging / "view.html")
+    measure(page, str(tmp_path / "shot.png"), repeat=2)
+    line = capsys.readouterr().out.strip()
+    assert re.fullmatch(rf"{re.escape(page)}: \d+\.\d\d MB, opened in \d+ ms \(best of 2: "
+                        r"\d+, \d+\), 0 console errors", line), line
+    assert (tmp_path / "shot.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# --- measuring a page ----------------------------------------------------------------------------
 
 
 def measure(page: str, screenshot: str | None = None, repeat: int = 3) -> None:
