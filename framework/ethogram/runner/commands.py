@@ -8,11 +8,12 @@ one line with exit status 2.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import re
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -160,8 +161,15 @@ def _resume_line(command: str, args: argparse.Namespace, out: Path) -> str:
     return shlex.join(parts)
 
 
-def _lock_sweep(out: Path, resume: bool):
-    """Refuse a sweep ``--resume`` of a non-sweep directory; lock the sweep directory."""
+@contextlib.contextmanager
+def _lock_sweep(out: Path, resume: bool) -> Iterator[None]:
+    """Refuse a sweep ``--resume`` of a non-sweep directory; lock the sweep directory while the
+    block runs. A sweep that fails before any of its runs started (the backend cannot be
+    reached, a worker cannot build its plugins) removes the directory it created, so that
+    nothing half-made is left."""
+    import shutil
+
+    from ethogram.runner import rundir
     from ethogram.runner.lock import DirectoryLock
     from ethogram.runner.plot import SWEEP_FILE
 
@@ -170,7 +178,14 @@ def _lock_sweep(out: Path, resume: bool):
     if resume and not (out / SWEEP_FILE).is_file():
         raise UserError(f"--resume: {out} is not a sweep directory (no {SWEEP_FILE}); give "
                         f"the --out of the interrupted command")
-    return DirectoryLock(out, "sweep directory")
+    created = not out.exists()
+    with DirectoryLock(out, "sweep directory"):
+        try:
+            yield
+        except Exception:
+            if created and not any(out.glob(f"*/*/{rundir.METADATA}")):
+                shutil.rmtree(out, ignore_errors=True)
+            raise
 
 
 def _print_notes(name: str, runner: Any) -> None:

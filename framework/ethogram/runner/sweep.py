@@ -12,16 +12,18 @@ Backends:
     ``--jobs 1`` runs in this process; more jobs use a process pool (:data:`START_METHOD`).
     Each worker builds its own plugin manager with the factory it is given.
 ``ray``
-    one Ray task per run (``pip install 'ethogram[ray]'``). Connects to ``RAY_ADDRESS`` if set,
-    else starts a local Ray instance. On a cluster ``--out`` must be on a filesystem every node
-    sees.
+    one Ray task per run (``pip install 'ethogram[ray]'``). Connects to ``RAY_ADDRESS`` if set
+    (an address where nothing answers within :data:`RAY_CONNECT_TIMEOUT` is an error, not
+    minutes of Ray's retries), else starts a local Ray instance. On a cluster ``--out`` must be
+    on a filesystem every node sees.
 
 **Interruptions.** A sweep is as interruptible as a run: every cell is a resumable run
 directory with its own lock (:mod:`ethogram.runner.lock`), and the sweep directory is locked
 too, so a second sweep on one ``--out`` is refused. Pool workers die with the sweep: each
 asks the kernel to kill it when its parent dies (``PR_SET_PDEATHSIG`` on Linux) and watches
 its parent's pid besides (elsewhere, and for the Ray path on the same host), and ignores
-Ctrl-C, which the parent answers by killing the pool. Killed at any moment, a sweep run again
+Ctrl-C, which the parent answers by killing the pool. On Ray, a sweep that stops for any
+reason disconnects, which ends its Ray job and with it every task of the job, on every node. Killed at any moment, a sweep run again
 (``--resume``) gives the same files as one never interrupted.
 
 At the end the runs' per-trial metrics are gathered into one tidy table, ``results.csv`` (one
@@ -302,6 +304,48 @@ def _kill_pool(pool: Any) -> None:
         process.join(timeout=5)
 
 
+#: seconds to wait for the Ray cluster at ``RAY_ADDRESS`` to answer before giving up (Ray
+#: itself retries an address where nothing listens for minutes, printing warnings)
+RAY_CONNECT_TIMEOUT = 10.0
+
+
+def _probe_ray(address: str) -> None:
+    """Refuse a ``RAY_ADDRESS`` of the form ``host:port`` where nothing answers."""
+    import socket
+
+    host, _sep, port = address.rpartition(":")
+    if not host or not port.isdigit():
+        raise UserError(f"--backend ray: RAY_ADDRESS={address!r} is not host:port (e.g. "
+                        f"10.0.0.5:6379), 'auto' or ray://host:port; fix it, or unset it to "
+                        f"start a local Ray node")
+    try:
+        socket.create_connection((host, int(port)), timeout=RAY_CONNECT_TIMEOUT).close()
+    except OSError as exc:
+        raise UserError(f"--backend ray: nothing answers at RAY_ADDRESS={address} "
+                        f"({exc.strerror or exc}); start the cluster's head there ('ray start "
+                        f"--head'), or unset RAY_ADDRESS to start a local Ray node") from None
+
+
+def _connect_ray(ray: Any) -> bool:
+    """Connect to ``RAY_ADDRESS``, or start a local Ray node; whether this call did (then the
+    sweep disconnects at the end, which ends its Ray job and every task of it)."""
+    if ray.is_initialized():
+        return False
+    address = os.environ.get("RAY_ADDRESS") or None
+    if address and address != "auto" and not address.startswith("ray://"):
+        _probe_ray(address)
+    try:
+        ray.init(address=address, include_dashboard=False, log_to_driver=False,
+                 configure_logging=False)
+    except Exception as exc:  # Ray raises ConnectionError, RuntimeError, ValueError...
+        where = f"the Ray cluster at RAY_ADDRESS={address}" if address else "a local Ray node"
+        why = (str(exc).strip().splitlines() or [""])[0]
+        raise UserError(f"--backend ray: could not start or reach {where} "
+                        f"({type(exc).__name__}: {why}); check the cluster with 'ray status', "
+                        f"or use --backend local") from None
+    return True
+
+
 def _run_ray(jobs: Sequence[Job], pm_factory: Callable[[], PluginManager],
              finished: Callable[[int, dict[str, Any]], None]) -> None:
     try:
@@ -309,10 +353,7 @@ def _run_ray(jobs: Sequence[Job], pm_factory: Callable[[], PluginManager],
     except ImportError:
         raise UserError("--backend ray needs Ray, which is not installed; "
                         "pip install 'ethogram[ray]' (or use --backend local)") from None
-    started_here = not ray.is_initialized()
-    if started_here:
-        ray.init(address=os.environ.get("RAY_ADDRESS"), include_dashboard=False,
-                 log_to_driver=False, configure_logging=False)
+    started_here = _connect_ray(ray)
     try:
         remote = ray.remote(num_cpus=1)(_worker)
         import socket
@@ -326,8 +367,14 @@ def _run_ray(jobs: Sequence[Job], pm_factory: Callable[[], PluginManager],
                 for ref in done:
                     finished(refs[ref], ray.get(ref))
         except BaseException:
-            for ref in pending:  # tasks of an interrupted sweep must not keep writing
-                ray.cancel(ref, force=True)
+            # Tasks of an interrupted sweep must not keep writing. Connected here, the
+            # disconnection below ends the sweep's Ray job, and Ray kills its tasks; ray.cancel
+            # is left to a caller's own connection, since cancelling a task that is finishing
+            # at that moment can abort the driver (a race inside Ray: "Tried to complete task
+            # that was not pending", Ray 2.61).
+            if not started_here:
+                for ref in pending:
+                    ray.cancel(ref, force=True)
             raise
     finally:
         if started_here:
