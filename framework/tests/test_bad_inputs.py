@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pytest
 
+from ethogram import hookimpl
 from ethogram.cli import main
 from ethogram.runner import commands, rundir
 from ethogram.runner.lock import DirectoryLock
@@ -212,7 +213,75 @@ def _set_json(path: Path, edit: Callable[[dict], object]) -> None:
     path.write_text(json.dumps(data))
 
 
+def _edit_lines(path: Path, edit: Callable[[list[dict]], object]) -> None:
+    """Edit a JSON-lines file in place (``edit`` mutates the list of objects)."""
+    lines = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    edit(lines)
+    path.write_text("".join(json.dumps(line) + "\n" for line in lines))
+
+
+SNAPSHOT = Path("snapshots") / "seed-0" / "trial-1.jsonl"
+
+
+def _snapshot(edit: Callable[[list[dict]], object]) -> Callable[[Path], None]:
+    """Damage the recorded trial's snapshot file: ``edit`` gets its lines (header first)."""
+    return lambda d: _edit_lines(d / SNAPSHOT, edit)
+
+
+def _metadata(edit: Callable[[dict], object]) -> Callable[[Path], None]:
+    return lambda d: _set_json(d / rundir.METADATA, edit)
+
+
+DAMAGED_SNAPSHOT = "trial-1.jsonl: damaged or not written by this version"
+DAMAGED_METADATA = "metadata.json: damaged or not written by this version of ethogram"
+
 RUN_DIR_CASES: dict[str, tuple[str, Callable[[Path], None], str]] = {
+    "view: metadata seeds not a list": (
+        "view", _metadata(lambda m: m.update(seeds=5)),
+        f"{DAMAGED_METADATA} ('seeds' must be a list of non-negative integer seeds, got 5)"),
+    "view: metadata control period a string": (
+        "view", _metadata(lambda m: m["resolved"]["robots"]["walker"].update(
+            control_period="x")), f"{DAMAGED_METADATA} ('resolved' must be a table"),
+    "view: metadata schedule not a list": (
+        "view", _metadata(lambda m: m.update(schedule=5)),
+        f"{DAMAGED_METADATA} ('schedule' must be a list of changes"),
+    "plot: metadata robots not a table": (
+        "plot", _metadata(lambda m: m.update(robots=[1])),
+        f"{DAMAGED_METADATA} ('robots' must be a table of robot groups"),
+    "plot: metadata spec scene not a table": (
+        "plot", _metadata(lambda m: m["spec"].update(scene="x")),
+        f"{DAMAGED_METADATA} ('spec' must be a table whose experiment, scene and record"),
+    "view: metrics.jsonl with a trial twice": (
+        "view", lambda d: (d / rundir.METRICS).write_text(
+            (d / rundir.METRICS).read_text() + (d / rundir.METRICS).read_text().splitlines()[0]
+            + "\n"), "metrics.jsonl:7: trial 0 of seed 0 is listed twice"),
+    "view: snapshot cycles out of order": (
+        "view", _snapshot(lambda ls: ls[3].update(cycle=1)),
+        "trial-1.jsonl:4: cycle 1 does not follow cycle 1 (snapshots are 1 cycle(s) apart)"),
+    "view: snapshot cycle far beyond the run": (
+        "view", _snapshot(lambda ls: ls[-1].update(cycle=10 ** 12)),
+        "cycle 1000000000000 does not follow"),
+    "view: snapshot cycle not a number": (
+        "view", _snapshot(lambda ls: ls[2].update(cycle="x")), "cycle 'x' does not follow"),
+    "view: snapshot header without its seed": (
+        "view", _snapshot(lambda ls: ls[0].pop("seed")), DAMAGED_SNAPSHOT),
+    "view: snapshot header decisions not a list": (
+        "view", _snapshot(lambda ls: ls[0].update(decisions=5)),
+        "trial-1.jsonl:1: the header's 'decisions' must be list, got 5"),
+    "view: snapshot scene parameters not a table": (
+        "view", _snapshot(lambda ls: ls[0].update(kwargs=[1])),
+        "trial-1.jsonl:1: the header's 'kwargs' must be dict"),
+    "view: snapshot pose of one number": (
+        "view", _snapshot(lambda ls: ls[2]["snapshot"].update(robots={"walker_0": [1]})),
+        DAMAGED_SNAPSHOT),
+    "view: snapshot trace not a table": (
+        "view", _snapshot(lambda ls: ls[2].update(trace=[1])), DAMAGED_SNAPSHOT),
+    "view: snapshot file not JSON": (
+        "view", lambda d: (d / SNAPSHOT).write_text("zz\n"), "trial-1.jsonl:1: not a JSON line"),
+    "view: event log entry without its agent": (
+        "view", lambda d: _edit_lines(d / rundir.EVENTS, lambda ls: ls.append(
+            {"seed": 0, "trial": 1, "cycle": 3, "event": "bump"})),
+        "events.jsonl:"),
     "metadata.json not JSON": (
         "plot", lambda d: (d / rundir.METADATA).write_text("{oops"),
         "metadata.json: cannot be read: not valid JSON"),
@@ -280,6 +349,9 @@ def test_bad_run_directory(tmp_path, cli, finished, case):
     damage(out)
     if command == "plot":
         result = cli("plot", out)
+    elif command == "view":
+        result = cli("view", out, "--out", tmp_path / "page.html")
+        assert not (tmp_path / "page.html").exists()
     elif command == "replay":
         result = cli("replay", out, "--trial", "1", "--out", tmp_path / "f.png")
     else:
@@ -314,3 +386,39 @@ def test_sweep_resume_with_a_damaged_cell_names_the_file(tmp_path, cli):
     one_error_line(*cli(*argv, "--resume"), f"{cell / rundir.RESUME}: cannot be read")
     (out / "sweep.json").write_text("[]")
     one_error_line(*cli("plot", out), "sweep.json: expected a JSON object")
+
+
+class Stumbling:
+    """A plugin whose figure and panel hooks trip over what they read (as over a damaged
+    checkpoint)."""
+
+    @staticmethod
+    @hookimpl
+    def ethogram_figures(run_dir, out_dir, metadata):
+        return {}["checkpoint"]
+
+    @staticmethod
+    @hookimpl
+    def ethogram_view_panels(run_dir, metadata):
+        return [1][3]
+
+
+@pytest.mark.parametrize(("command", "hook", "error"), [
+    ("plot", "ethogram_figures", "KeyError: 'checkpoint'"),
+    ("view", "ethogram_view_panels", "IndexError: list index out of range"),
+])
+def test_a_plugin_tripping_over_a_run_directory_is_one_line_naming_it(tmp_path, monkeypatch,
+                                                                     capsys, finished, command,
+                                                                     hook, error):
+    def factory():
+        pm = FACTORY()
+        pm.add_plugin(Stumbling, "stumbling", distribution="ethogram-stumbling")
+        return pm
+
+    monkeypatch.setattr(commands, "PM_FACTORY", factory)
+    _spec, out = finished
+    status = main([command, str(out)])
+    one_error_line(status, capsys.readouterr().err,
+                   f"plugin 'stumbling' failed in hook {hook} reading {out} ({error}); the run "
+                   f"directory may be damaged, or the plugin has a bug (leave it out with "
+                   f"ETHOGRAM_BLOCK_PLUGINS=stumbling)")

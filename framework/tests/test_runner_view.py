@@ -248,7 +248,8 @@ def test_the_server_follows_the_run_on_localhost_only(run, pm):
         assert before["run"]["done"] == 6 and get(server.url + "stamp")[1] == stamp(run)
         metrics = run / "metrics.jsonl"
         lines = metrics.read_text().splitlines()
-        metrics.write_text("\n".join([*lines, lines[-1]]) + "\n")  # one more trial appears
+        extra = {**json.loads(lines[-1]), "trial": 3}  # one more trial appears
+        metrics.write_text("\n".join([*lines, json.dumps(extra)]) + "\n")
         assert get(server.url + "stamp")[1] != before["stamp"]
         assert json.loads(get(server.url + "data.json")[1])["run"]["done"] == 7
         with metrics.open("a") as f:  # a line half written: try again later, keep serving

@@ -283,7 +283,10 @@ def plot_run(run_dir: str | Path, out_dir: str | Path | None = None,
         from ethogram.plugins import get_plugin_manager
 
         pm = get_plugin_manager()
-    for result in pm.hook.ethogram_figures(run_dir=run_dir, out_dir=out, metadata=metadata):
+    given = {"run_dir": run_dir, "out_dir": out, "metadata": metadata}
+    for impl in reversed(pm.hook.ethogram_figures.get_hookimpls()):  # the order pluggy calls
+        with rundir.reading_hook(impl.plugin_name, "ethogram_figures", run_dir):
+            result = impl.function(**{a: given[a] for a in impl.argnames})
         if result:
             written.extend(Path(p) for p in result)
     _tick(progress, total, total)

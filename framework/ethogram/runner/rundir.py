@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import tempfile
 from collections.abc import Iterator, Mapping
@@ -54,7 +55,9 @@ __all__ = [
     "read_jsonl",
     "read_metrics",
     "damaged",
+    "reading_hook",
     "read_metadata",
+    "METADATA_SHAPE",
     "read_json",
     "read_resume_point",
     "file_lengths",
@@ -197,6 +200,22 @@ def damaged(path: Path) -> Iterator[None]:
                         f"({type(exc).__name__}: {exc}); run the experiment again") from None
 
 
+@contextlib.contextmanager
+def reading_hook(plugin: str, hook: str, run_dir: Path) -> Iterator[None]:
+    """A plugin's hook that reads ``run_dir`` (``ethogram_figures``, ``ethogram_view_panels``)
+    and crashes on what it finds there ends the command with one line naming the plugin."""
+    try:
+        yield
+    except UserError:
+        raise
+    except Exception as exc:
+        why = (str(exc).strip().splitlines() or [""])[0][:200]
+        raise UserError(f"plugin {plugin!r} failed in hook {hook} reading {run_dir} "
+                        f"({type(exc).__name__}: {why}); the run directory may be damaged, or "
+                        f"the plugin has a bug (leave it out with "
+                        f"ETHOGRAM_BLOCK_PLUGINS={plugin})") from None
+
+
 def read_json(path: Path) -> dict[str, Any]:
     """A JSON object from ``path``; a damaged or crafted file is a UserError naming it."""
     try:
@@ -212,17 +231,75 @@ def read_json(path: Path) -> dict[str, Any]:
 
 
 def read_metadata(run_dir: str | Path) -> dict[str, Any]:
-    """The metadata of a run directory, or a UserError saying it is not one."""
+    """The metadata of a run directory, or a UserError saying it is not one.
+
+    The fields that ``plot``, ``replay`` and ``view`` read are checked for their shape (see
+    :data:`METADATA_SHAPE`), so that a crafted or damaged file is one error naming it rather
+    than a crash somewhere in a reader.
+    """
     run_dir = Path(run_dir)
     path = run_dir / METADATA
     if not path.is_file():
         raise UserError(f"{run_dir}: not a run directory (no {METADATA}); "
                         f"give a directory written by 'ethogram run'")
-    return read_json(path)
+    data = read_json(path)
+    for key, (fits, shape) in METADATA_SHAPE.items():
+        if key not in data:
+            if key in _REQUIRED:
+                raise UserError(f"{path}: damaged or not written by this version of ethogram "
+                                f"(no {key!r}); run the experiment again")
+        elif not fits(data[key]):
+            raise UserError(f"{path}: damaged or not written by this version of ethogram "
+                            f"({key!r} must be {shape}, got {data[key]!r:.60}); run the "
+                            f"experiment again")
+    return data
 
 
 def _count(value: Any) -> bool:
     return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
+def _positive_int(value: Any) -> bool:
+    return _count(value) and value > 0
+
+
+def _tables(value: Any) -> bool:
+    return isinstance(value, dict) and all(isinstance(v, dict) for v in value.values())
+
+
+def _resolved(value: Any) -> bool:
+    if not (isinstance(value, dict) and isinstance(value.get("scene", {}), dict)
+            and _tables(value.get("robots", {}))):
+        return False
+    periods = [g["control_period"] for g in value.get("robots", {}).values()
+               if "control_period" in g]
+    return all(isinstance(p, int | float) and not isinstance(p, bool) and 0 < p < math.inf
+               for p in periods)
+
+
+def _spec(value: Any) -> bool:
+    return isinstance(value, dict) and all(isinstance(value.get(k, {}), dict)
+                                           for k in ("experiment", "scene", "record"))
+
+
+#: metadata keys the readers use: ``key -> (check, what it must be)``
+METADATA_SHAPE: dict[str, tuple[Any, str]] = {
+    "seeds": (lambda v: isinstance(v, list) and all(_count(s) for s in v),
+              "a list of non-negative integer seeds"),
+    "trials": (_positive_int, "a positive integer"),
+    "name": (lambda v: isinstance(v, str), "a string"),
+    "max_cycles": (lambda v: v is None or _positive_int(v), "a positive integer or null"),
+    "spec": (_spec, "a table whose experiment, scene and record are tables"),
+    "robots": (_tables, "a table of robot groups"),
+    "resolved": (_resolved, "a table of the scene's and each robot group's parameters, "
+                            "control periods positive numbers"),
+    "schedule": (lambda v: isinstance(v, list) and all(
+        isinstance(c, dict) and _count(c.get("trial")) for c in v),
+                 "a list of changes, each with its trial"),
+    "record": (lambda v: isinstance(v, dict) and _positive_int(v.get("snapshot_every", 1)),
+               "a table with a positive snapshot_every"),
+}
+_REQUIRED = ("seeds", "trials")
 
 
 def read_resume_point(run_dir: Path, seeds: int, trials: int) -> dict[str, Any]:

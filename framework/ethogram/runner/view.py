@@ -125,7 +125,19 @@ def _read_lines(path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
     if not lines or "scene" not in lines[0]:
         raise UserError(f"{path}: not a snapshot file of 'ethogram run' (no header line); "
                         f"record the trial again")
-    return lines[0], lines[1:]
+    header = lines[0]
+    for key, kind in _HEADER.items():
+        if key in header and not (isinstance(header[key], kind)
+                                  and not isinstance(header[key], bool)):
+            raise UserError(f"{path}:1: the header's {key!r} must be {kind.__name__}, got "
+                            f"{header[key]!r:.40}; the snapshot file is damaged, record the "
+                            f"trial again")
+    return header, lines[1:]
+
+
+#: types of what the page reads of a snapshot file's header
+_HEADER = {"scene": str, "seed": int, "trial": int, "trial_seed": int, "agents": list,
+           "kwargs": dict, "decisions": list, "actives": list}
 
 
 def _trace_from_lines(header: Mapping[str, Any], lines: Sequence[Mapping[str, Any]],
@@ -176,20 +188,52 @@ class ViewCache:
         self.scenes = _Scenes(pm)
         self._trials: dict[tuple[Any, ...], dict[str, Any]] = {}
 
-    def trial(self, path: Path, period: float, log: Sequence[Mapping[str, Any]]
-              ) -> dict[str, Any]:
+    def trial(self, path: Path, period: float, log: Sequence[Mapping[str, Any]],
+              every: int | None = None) -> dict[str, Any]:
         info = path.stat()
-        key = (str(path), info.st_mtime_ns, info.st_size, period, len(log))
+        key = (str(path), info.st_mtime_ns, info.st_size, period, len(log), every)
         found = self._trials.get(key)
         if found is None:
-            found = self._trials[key] = trial_data(path, self.scenes, period, log)
+            found = self._trials[key] = trial_data(path, self.scenes, period, log, every)
         return found
 
 
 def trial_data(path: Path, scenes: _Scenes, period: float,
-               log: Iterable[Mapping[str, Any]] = ()) -> dict[str, Any]:
-    """What the page needs of one recorded trial (``log``: its lines of ``events.jsonl``)."""
-    header, lines = _read_lines(path)
+               log: Iterable[Mapping[str, Any]] = (), every: int | None = None
+               ) -> dict[str, Any]:
+    """What the page needs of one recorded trial (``log``: its lines of ``events.jsonl``,
+    ``every``: the run's ``record.snapshot_every``).
+
+    A snapshot file that a crash or a person damaged — a header without what it must hold,
+    cycles that are not the runner's (not increasing, or further apart than ``every``), values
+    of the wrong type — is one UserError naming it.
+    """
+    with rundir.damaged(path):
+        header, lines = _read_lines(path)
+        _check_cycles(path, lines, every)
+        return _trial_data(header, lines, scenes, period, log)
+
+
+#: the largest gap between recorded cycles when the run does not say (no ``record`` metadata)
+MAX_SNAPSHOT_GAP = 10_000
+
+
+def _check_cycles(path: Path, lines: Sequence[Mapping[str, Any]], every: int | None) -> None:
+    gap = MAX_SNAPSHOT_GAP if every is None else every
+    previous = 0
+    for number, line in enumerate(lines, 2):
+        cycle = line.get("cycle")
+        first = number == 2  # cycle 0, the reset; then increasing, at most ``gap`` apart
+        if isinstance(cycle, bool) or not isinstance(cycle, int) or not (
+                previous + (0 if first else 1) <= cycle <= previous + gap):
+            raise UserError(f"{path}:{number}: cycle {cycle!r} does not follow cycle {previous} "
+                            f"(snapshots are {gap} cycle(s) apart); the snapshot file is "
+                            f"damaged, record the trial again")
+        previous = cycle
+
+
+def _trial_data(header: Mapping[str, Any], lines: Sequence[Mapping[str, Any]], scenes: _Scenes,
+                period: float, log: Iterable[Mapping[str, Any]]) -> dict[str, Any]:
     agents = list(header.get("agents") or [])
     for line in lines:
         for agent in (line.get("snapshot") or {}).get("robots", {}):
@@ -266,7 +310,8 @@ def _panels(pm: PluginManager, run_dir: Path, metadata: Mapping[str, Any]) -> li
     panels = []
     given = {"run_dir": run_dir, "metadata": metadata}
     for impl in reversed(pm.hook.ethogram_view_panels.get_hookimpls()):  # registration order
-        result = impl.function(**{a: given[a] for a in impl.argnames})
+        with rundir.reading_hook(impl.plugin_name, "ethogram_view_panels", run_dir):
+            result = impl.function(**{a: given[a] for a in impl.argnames})
         for panel in result or ():
             panels.append({**check_panel(panel, impl.plugin_name), "plugin": impl.plugin_name})
     return panels
@@ -278,24 +323,47 @@ def _curve_names(rows: Sequence[Mapping[str, Any]]) -> list[str]:
     return curve_metrics(rows, skip=_NOT_CURVES)
 
 
+#: what an entry of the event log that the page shows must hold, by its kind
+_LOG_ENTRY = {"event": ("cycle", "agent", "event"),
+              "learner": ("cycle", "agent", "learner", "option")}
+
+
+def _trial_logs(path: Path, wanted: set[tuple[int, int]]
+                ) -> dict[tuple[int, int], list[dict[str, Any]]]:
+    """The event-log entries of each recorded trial in ``wanted``, checked for what the page
+    reads of them."""
+    logs: dict[tuple[int, int], list[dict[str, Any]]] = {k: [] for k in wanted}
+    for number, entry in enumerate(rundir.read_jsonl(path), 1):
+        key = (entry.get("seed"), entry.get("trial"))
+        if not all(isinstance(k, int) and not isinstance(k, bool) for k in key):
+            continue  # a schedule note, or no trial of a recorded one
+        if key not in logs or "cycle" not in entry:
+            continue
+        kind = next((k for k in _LOG_ENTRY if k in entry), None)
+        cycle = entry["cycle"]
+        if kind is None or isinstance(cycle, bool) or not isinstance(cycle, int) or cycle < 0 \
+                or not all(k in entry for k in _LOG_ENTRY[kind]):
+            raise UserError(f"{path}:{number}: a cycle's entry must be an event with "
+                            f"cycle, agent and event, or a choice with cycle, agent, learner "
+                            f"and option; the event log is damaged, run the experiment again")
+        logs[key].append(entry)
+    return logs
+
+
 def run_data(run_dir: str | Path, pm: PluginManager, *, live: bool = False,
              cache: ViewCache | None = None) -> dict[str, Any]:
     """Everything the page shows, as plain data (``cache``: kept between calls by a server)."""
     run_dir = Path(run_dir)
     metadata = rundir.read_metadata(run_dir)
     seeds = list(metadata.get("seeds", []))
-    rows = list(rundir.read_jsonl(run_dir / rundir.METRICS))
+    rows = rundir.read_metrics(run_dir / rundir.METRICS)
     names = _curve_names(rows) if rows else []
     recorded = recorded_trials(run_dir, seeds)
-    wanted = {(s, t) for s, t, _p in recorded}
-    logs: dict[tuple[int, int], list[dict[str, Any]]] = {k: [] for k in wanted}
-    for entry in rundir.read_jsonl(run_dir / rundir.EVENTS):
-        key = (entry.get("seed"), entry.get("trial"))
-        if key in logs and "cycle" in entry:
-            logs[key].append(entry)
+    logs = _trial_logs(run_dir / rundir.EVENTS, {(s, t) for s, t, _p in recorded})
     groups = (metadata.get("resolved") or {}).get("robots") or {}
     periods = [g.get("control_period") for g in groups.values() if g.get("control_period")]
     period = float(min(periods)) if periods else 0.1
+    every = (metadata.get("record") or {}).get("snapshot_every")
     cache = cache if cache is not None else ViewCache(pm)
     spec = metadata.get("spec") or {}
     experiment = spec.get("experiment", spec) if isinstance(spec, Mapping) else {}
@@ -312,7 +380,7 @@ def run_data(run_dir: str | Path, pm: PluginManager, *, live: bool = False,
         "metrics": {"names": names,
                     "rows": [[r.get("seed"), r.get("trial"), *(r.get(n) for n in names)]
                              for r in rows]},
-        "trials": [cache.trial(path, period, logs[(s, t)]) for s, t, path in recorded],
+        "trials": [cache.trial(path, period, logs[(s, t)], every) for s, t, path in recorded],
         "panels": _panels(pm, run_dir, metadata),
     }
 

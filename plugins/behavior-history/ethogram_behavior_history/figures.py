@@ -20,13 +20,14 @@ layout, and puts back each learner's choice trace and per-trial log from the run
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from ethogram.errors import UserError
 
 from ethogram_behavior_history._learner import READABLE_FORMATS, TASK_NAMES, BehaviorHistory
 
@@ -39,6 +40,7 @@ __all__ = [
     "run_figures",
     "latest_checkpoints",
     "learners_in",
+    "history_states",
 ]
 
 _CHECKPOINT = re.compile(r"seed-(-?\d+)-trial-(\d+)\.json$")
@@ -74,13 +76,31 @@ def _records(run_dir: Path, upto: dict[int, int]) -> dict[tuple[int, str, str], 
     of its seed's last checkpoint."""
     from ethogram.runner import rundir
 
+    path = run_dir / rundir.LEARNERS
     found: dict[tuple[int, str, str], list[dict]] = {}
-    for line in rundir.read_jsonl(run_dir / rundir.LEARNERS):
-        seed = line.get("seed")
-        if seed in upto and line.get("trial", 0) <= upto[seed]:
+    for number, line in enumerate(rundir.read_jsonl(path), 1):
+        seed, trial = line.get("seed"), line.get("trial", 0)
+        if not (isinstance(seed, int) and isinstance(trial, int)):
+            raise UserError(f"{path}:{number}: 'seed' and 'trial' must be integers; the run "
+                            f"directory is damaged, run the experiment again")
+        if seed in upto and trial <= upto[seed]:
             key = (seed, str(line.get("agent")), str(line.get("learner")))
-            found.setdefault(key, []).append(line["record"])
+            record = line.get("record")
+            if not _is_record(record):
+                raise UserError(f"{path}:{number}: not a behavior-history record (a choice of "
+                                f"8 values, or a task's trial log); the run directory is "
+                                f"damaged, run the experiment again")
+            found.setdefault(key, []).append(record)
     return found
+
+
+def _is_record(record: Any) -> bool:
+    """Whether ``record`` has the layout of one of :meth:`BehaviorHistory.records`."""
+    if not isinstance(record, Mapping):
+        return False
+    if "choice" in record:
+        return isinstance(record["choice"], list) and len(record["choice"]) == 8
+    return isinstance(record.get("task"), str) and isinstance(record.get("trial_log"), Mapping)
 
 
 def _figure(width: float = 6.4, height: float = 3.6):
@@ -226,18 +246,35 @@ def task_trial_at(records: Sequence[Mapping[str, Any]], run_trial: int) -> float
 def learners_in(run_dir: str | Path) -> dict[tuple[int, str, str], BehaviorHistory]:
     """``(seed, agent, learner name) -> learner`` restored from each seed's last checkpoint,
     with its choice trace and trial log put back from ``learners.jsonl``."""
+    from ethogram.runner import rundir
+
     states: dict[tuple[int, str, str], Mapping[str, Any]] = {}
+    files: dict[tuple[int, str, str], Path] = {}
     upto: dict[int, int] = {}
     for seed, path in latest_checkpoints(run_dir).items():
-        data = json.loads(path.read_text(encoding="utf-8"))
-        upto[seed] = int(data.get("trial", 0))
-        for agent, learners in sorted((data.get("learners") or {}).items()):
-            for name, state in (learners or {}).items():
-                if is_history_state(state):
-                    states[(seed, agent, name)] = state
+        data = rundir.read_json(path)
+        with rundir.damaged(path):
+            upto[seed] = int(data.get("trial", 0))
+            for key, state in history_states(data, seed):
+                states[key], files[key] = state, path
     records = _records(Path(run_dir), upto) if states else {}
-    return {key: learner_from_state(state, records=records.get(key, ()))
-            for key, state in states.items()}
+    found = {}
+    for key, state in states.items():
+        with rundir.damaged(files[key]):  # the records were checked: the state is at fault
+            found[key] = learner_from_state(state, records=records.get(key, ()))
+    return found
+
+
+def history_states(checkpoint: Mapping[str, Any], seed: int
+                   ) -> list[tuple[tuple[int, str, str], Mapping[str, Any]]]:
+    """``((seed, agent, learner name), state)`` of each behavior-history learner in a
+    checkpoint's data (``{"learners": {agent: {name: state}}}``)."""
+    learners = checkpoint.get("learners") or {}
+    if not isinstance(learners, Mapping) or not all(
+            isinstance(v, Mapping) for v in learners.values()):
+        raise ValueError("'learners' must be a table of learner states per agent")
+    return [((seed, agent, name), state) for agent, states in sorted(learners.items())
+            for name, state in states.items() if is_history_state(state)]
 
 
 def run_figures(run_dir: str | Path, out_dir: str | Path,

@@ -16,15 +16,16 @@ paths part, so one level per node would bury the junctions, which are what the p
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from ethogram.runner import rundir
+
 from ethogram_behavior_history._learner import TASK_NAMES, BehaviorHistory
 from ethogram_behavior_history._tree import HistoryTree, Node, expectations_at, format_number
-from ethogram_behavior_history.figures import is_history_state, learner_from_state, learners_in
+from ethogram_behavior_history.figures import history_states, learner_from_state, learners_in
 
 __all__ = ["tree_roots", "run_panels"]
 
@@ -95,11 +96,9 @@ def run_panels(run_dir: str | Path, metadata: Mapping[str, Any] | None = None
     versions: dict[tuple[int, str, str, str], list[dict[str, Any]]] = {}
     last: dict[str, BehaviorHistory] = {}
     for seed, trial, path in _checkpoints(Path(run_dir)):
-        data = json.loads(path.read_text(encoding="utf-8"))
-        for agent, learners in (data.get("learners") or {}).items():
-            for name, state in (learners or {}).items():
-                if not is_history_state(state):
-                    continue
+        data = rundir.read_json(path)
+        with rundir.damaged(path):
+            for (_seed, agent, name), state in history_states(data, seed):
                 learner = learner_from_state(state)
                 for task, tree in learner.trees.items():
                     versions.setdefault((seed, agent, name, task), []).append({

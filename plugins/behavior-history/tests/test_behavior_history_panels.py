@@ -87,3 +87,65 @@ def test_every_stored_path_is_in_the_folded_tree(stream):
     for tree in learner.trees.values():
         (root,) = tree_roots(tree)
         assert flatten(root) == tree.to_list_notation(digits=1)
+
+
+def _run_with_checkpoints(run):
+    """A run directory with two checkpoints of a learner and its records in learners.jsonl."""
+    from ethogram.runner.rundir import learner_line
+
+    learner = BehaviorHistory()
+    learner.bind((OBSERVE, "follow_side", "rest", "turn_randomly"))
+    learner.reset(np.random.default_rng(0))
+    (run / "checkpoints").mkdir(parents=True)
+    lines = []
+    for k in range(4):
+        learner.begin_trial(k)
+        feed(learner, STREAMS[k % len(STREAMS)])
+        learner.end_trial({})
+        lines += [learner_line(0, k, "pioneer_0", "history", r) for r in learner.records()]
+        if k % 2:
+            data = {"seed": 0, "trial": k, "learners": {"pioneer_0": {
+                "history": learner.state_dict()}}}
+            (run / "checkpoints" / f"seed-0-trial-{k}.json").write_text(json.dumps(data))
+    (run / "learners.jsonl").write_text("".join(line + "\n" for line in lines))
+    return run / "checkpoints" / "seed-0-trial-3.json"
+
+
+def _damage_state(path, edit):
+    data = json.loads(path.read_text())
+    edit(data["learners"]["pioneer_0"]["history"])
+    path.write_text(json.dumps(data))
+
+
+@pytest.mark.parametrize(("damage", "where", "message"), [
+    (lambda c: c.write_text("{zz"), "checkpoint", "cannot be read: not valid JSON"),
+    (lambda c: c.write_text('{"learners": [1]}'), "checkpoint", "damaged or not written"),
+    (lambda c: _damage_state(c, lambda s: s["trees"].update(
+        S={"segments": [[5, "SA", 1]], "ends": []})), "checkpoint",
+     "segment 0 has parent 5, not an earlier segment"),
+    (lambda c: _damage_state(c, lambda s: s.update(got=[1])), "checkpoint",
+     "damaged or not written"),
+    (lambda c: _damage_state(c, lambda s: s.update(rng={"x": 1})), "checkpoint",
+     "damaged or not written"),
+    (lambda c: (c.parent.parent / "learners.jsonl").write_text(
+        json.dumps({"seed": 0, "trial": 0, "record": {"choice": "x"}}) + "\n"),
+     "learners.jsonl:1", "not a behavior-history record"),
+    (lambda c: (c.parent.parent / "learners.jsonl").write_text(
+        json.dumps({"seed": "a", "trial": 0, "record": {}}) + "\n"),
+     "learners.jsonl:1", "'seed' and 'trial' must be integers"),
+])
+def test_a_damaged_checkpoint_or_record_is_an_error_naming_the_file(tmp_path, damage, where,
+                                                                     message):
+    """What ``ethogram view`` and ``ethogram plot`` read of this learner, crafted or damaged:
+    one UserError naming the file (the CLI prints it as one line, exit 2)."""
+    from ethogram.errors import UserError
+    from ethogram_behavior_history.figures import learners_in
+
+    checkpoint = _run_with_checkpoints(tmp_path / "run")
+    assert run_panels(tmp_path / "run") and learners_in(tmp_path / "run")  # intact: fine
+    damage(checkpoint)
+    name = checkpoint.name if where == "checkpoint" else where
+    for read in (run_panels, learners_in):
+        with pytest.raises(UserError, match=message) as info:
+            read(tmp_path / "run")
+        assert name in str(info.value) and "\n" not in str(info.value)

@@ -12,11 +12,12 @@ learner parameters are needed to show a run.
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
+
+from ethogram.runner import rundir
 
 from ethogram_perceptive_graph.graph import PerceptiveGraph
 from ethogram_perceptive_graph.learner import STATE_FORMAT
@@ -46,18 +47,19 @@ def run_panels(run_dir: str | Path, metadata: Mapping[str, Any] | None = None
     series: dict[str, dict[str, list[int]]] = {}
     last: dict[str, dict[str, int]] = {}
     for seed, trial, path in sorted(found):
-        data = json.loads(path.read_text(encoding="utf-8"))
-        for robot, learners in (data.get("learners") or {}).items():
-            for name, state in (learners or {}).items():
-                if not (isinstance(state, Mapping) and state.get("format") == STATE_FORMAT):
-                    continue
-                label = f"seed {seed} {robot} {name}"
-                s = _summary(state)
-                line = series.setdefault(label, {"trial": [], "nodes": [], "failures": []})
-                line["trial"].append(trial)
-                line["nodes"].append(s["nodes"])
-                line["failures"].append(s["failures"])
-                last[label] = s
+        data = rundir.read_json(path)
+        with rundir.damaged(path):  # a damaged checkpoint is one line naming it
+            for robot, learners in (data.get("learners") or {}).items():
+                for name, state in (learners or {}).items():
+                    if not (isinstance(state, Mapping) and state.get("format") == STATE_FORMAT):
+                        continue
+                    label = f"seed {seed} {robot} {name}"
+                    s = _summary(state)
+                    line = series.setdefault(label, {"trial": [], "nodes": [], "failures": []})
+                    line["trial"].append(trial)
+                    line["nodes"].append(s["nodes"])
+                    line["failures"].append(s["failures"])
+                    last[label] = s
     if not series:
         return None
 
