@@ -220,44 +220,80 @@ def _fresh(m, cells, start, items, stamp, token, found):
     return n
 
 
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _cast_reading(i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,
+                  poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc, box, grid,
+                  start, items, out_dist, out_hit, cand_p, near, cand_c, stamp, found, cells):
+    """Reading ``i`` of :func:`cast_beams`, with the caller's work arrays (``stamp`` tokens
+    are the reading's index, so readings may be cast in any order, or by several threads each
+    with its own arrays)."""
+    n_poly = poly_body.shape[0]
+    k0 = rd_first[i]
+    if rd_count[i] == 0:
+        return
+    r, c, s, ox, oy, dx, dy, reach, tan_h, sec_h, cos_h, sin_h, inside = _beam_setup(
+        i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone, box)
+    n_p = 0
+    n_c = 0
+    for k in range(k0, k0 + rd_count[i]):
+        lc = ray_local[k, 3]
+        ls = ray_local[k, 4]
+        length = ray_range[k]
+        m = walk(ox, oy, ox + length * (c * lc - s * ls), oy + length * (s * lc + c * ls),
+                 grid, cells)
+        for q in range(_fresh(m, cells, start, items, stamp, i, found)):
+            it = found[q]
+            if it < n_poly:
+                n_p = _beam_polygon(it, r, inside, ox, oy, dx, dy, reach, tan_h, sec_h,
+                                    cos_h, sin_h, poly_body, pbound, cand_p, near, n_p)
+            else:
+                qc = it - n_poly
+                if circ_body[qc] != r and _in_cone(
+                        wcirc[qc, 0] - ox, wcirc[qc, 1] - oy, circ_local[qc, 2], dx, dy,
+                        reach, tan_h, sec_h, cos_h, sin_h):
+                    n_c = _insert_index(cand_c, n_c, qc)
+    _beam_cast(i, r, c, s, ox, oy, ray_local, ray_range, rd_first, rd_count, cand_p, n_p,
+               cand_c, n_c, poly_body, poly_start, edges, pbound, circ_body, circ_local,
+               wcirc, box, out_dist, out_hit)
+
+
 @numba.njit(cache=True, error_model="numpy")
 def cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,
                poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc, box,
                grid, start, items, out_dist, out_hit):
     """:func:`._kernels.cast_beams` with its candidates drawn from the grid: the shapes in the
     cells that some ray of the beam crosses, filtered and ordered as there."""
-    n_poly = poly_body.shape[0]
-    n_circ = circ_body.shape[0]
-    cand_p, near, cand_c = _buffers(n_poly, n_circ)
-    stamp, found, cells = _scratch(grid, n_poly + n_circ)
+    cand_p, near, cand_c = _buffers(poly_body.shape[0], circ_body.shape[0])
+    stamp, found, cells = _scratch(grid, poly_body.shape[0] + circ_body.shape[0])
     for i in range(rd_first.shape[0]):
-        k0 = rd_first[i]
-        if rd_count[i] == 0:
-            continue
-        r, c, s, ox, oy, dx, dy, reach, tan_h, sec_h, cos_h, sin_h, inside = _beam_setup(
-            i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone, box)
-        n_p = 0
-        n_c = 0
-        for k in range(k0, k0 + rd_count[i]):
-            lc = ray_local[k, 3]
-            ls = ray_local[k, 4]
-            length = ray_range[k]
-            m = walk(ox, oy, ox + length * (c * lc - s * ls), oy + length * (s * lc + c * ls),
-                     grid, cells)
-            for q in range(_fresh(m, cells, start, items, stamp, i, found)):
-                it = found[q]
-                if it < n_poly:
-                    n_p = _beam_polygon(it, r, inside, ox, oy, dx, dy, reach, tan_h, sec_h,
-                                        cos_h, sin_h, poly_body, pbound, cand_p, near, n_p)
-                else:
-                    qc = it - n_poly
-                    if circ_body[qc] != r and _in_cone(
-                            wcirc[qc, 0] - ox, wcirc[qc, 1] - oy, circ_local[qc, 2], dx, dy,
-                            reach, tan_h, sec_h, cos_h, sin_h):
-                        n_c = _insert_index(cand_c, n_c, qc)
-        _beam_cast(i, r, c, s, ox, oy, ray_local, ray_range, rd_first, rd_count, cand_p, n_p,
-                   cand_c, n_c, poly_body, poly_start, edges, pbound, circ_body, circ_local,
-                   wcirc, box, out_dist, out_hit)
+        _cast_reading(i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count,
+                      rd_cone, poly_body, poly_start, edges, pbound, circ_body, circ_local,
+                      wcirc, box, grid, start, items, out_dist, out_hit, cand_p, near, cand_c,
+                      stamp, found, cells)
+
+
+#: readings from which :func:`cast_beams_threads` splits the casts between numba's threads
+#: (fewer: starting the threads costs more than it saves)
+THREADS_MIN = 2000
+
+
+@numba.njit(cache=True, error_model="numpy", parallel=True)
+def cast_beams_threads(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,
+                       poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc, box,
+                       grid, start, items, out_dist, out_hit, chunks):
+    """:func:`cast_beams` split into ``chunks`` runs of consecutive readings, one per thread
+    (``numba.prange``), each with its own work arrays: every reading is cast exactly as there,
+    so the readings are the same floats whatever the number of threads."""
+    n = rd_first.shape[0]
+    size = (n + chunks - 1) // chunks
+    for t in numba.prange(chunks):
+        cand_p, near, cand_c = _buffers(poly_body.shape[0], circ_body.shape[0])
+        stamp, found, cells = _scratch(grid, poly_body.shape[0] + circ_body.shape[0])
+        for i in range(t * size, min(n, (t + 1) * size)):
+            _cast_reading(i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count,
+                          rd_cone, poly_body, poly_start, edges, pbound, circ_body, circ_local,
+                          wcirc, box, grid, start, items, out_dist, out_hit, cand_p, near,
+                          cand_c, stamp, found, cells)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -17,7 +17,14 @@ import numpy as np
 from ethogram_world2d import _broadphase
 from ethogram_world2d._kernels import camera, cast_beams, floor, prepare, respond, touches
 
-__all__ = ["PACKED", "observe_packed"]
+__all__ = ["PACKED", "observe_packed", "threads_for"]
+
+
+def threads_for(readings: int) -> int:
+    """The ``threads`` argument of :func:`observe_packed` for a plan of ``readings`` range
+    readings: numba's thread count (``NUMBA_NUM_THREADS``, ``numba.set_num_threads``) when
+    the casts are split, else 1."""
+    return numba.get_num_threads() if readings >= _broadphase.THREADS_MIN else 1
 
 
 #: the arrays :func:`observe_packed` finds in its two buffers, in this order: the geometry's
@@ -36,7 +43,7 @@ PACKED = (
 
 
 @numba.njit(cache=True, error_model="numpy")
-def observe_packed(pose, contact_ints, touch_pt, fbuf, ibuf, layout, step):
+def observe_packed(pose, contact_ints, touch_pt, fbuf, ibuf, layout, step, threads):
     """Every batched reading of a step in one call: :func:`prepare`, :func:`cast_beams` and
     :func:`respond` (range readings into ``out[:len(rd_first)]``), :func:`camera` (``cams``),
     :func:`floor` (``out`` after the range readings) and :func:`touches` (``contact``).
@@ -50,6 +57,12 @@ def observe_packed(pose, contact_ints, touch_pt, fbuf, ibuf, layout, step):
     are called from here, and the arrays of the cameras and of the floor sensors unpacked
     only when there are some: passing all 58 arrays down through an intermediate function
     cost more than the ray casts of a Khepera's eight sensors (6.8 -> 4.7 us a call).
+
+    ``threads`` (numba's thread count, :func:`threads_for`): from
+    :data:`._broadphase.THREADS_MIN` readings up, the rays are cast by that many threads
+    (:func:`._broadphase.cast_beams_threads`; the same readings). It is an argument rather
+    than ``numba.get_num_threads()`` here: that call would keep numba from caching this
+    function.
     """
     # one line per PACKED entry, in its order: ``layout[k] = (start, stop, rows, columns)``
     poly_body = ibuf[layout[0, 0]:layout[0, 1]]
@@ -87,10 +100,16 @@ def observe_packed(pose, contact_ints, touch_pt, fbuf, ibuf, layout, step):
     if gridded:  # the broad phase: shapes binned once, each sensor looks at its cells
         start, items = _broadphase.build(grid, poly_start, wverts, poly_body.shape[0], wcirc,
                                          circ_local, circ_body.shape[0])
-        _broadphase.cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first,
-                               rd_count, rd_cone, poly_body, poly_start, edges, pbound,
-                               circ_body, circ_local, wcirc, box, grid, start, items,
-                               out_dist, out_hit)
+        if threads > 1 and rd_first.shape[0] >= _broadphase.THREADS_MIN:  # both cores
+            _broadphase.cast_beams_threads(pose, trig, ray_robot, ray_local, ray_range,
+                                           rd_first, rd_count, rd_cone, poly_body, poly_start,
+                                           edges, pbound, circ_body, circ_local, wcirc, box,
+                                           grid, start, items, out_dist, out_hit, threads)
+        else:
+            _broadphase.cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first,
+                                   rd_count, rd_cone, poly_body, poly_start, edges, pbound,
+                                   circ_body, circ_local, wcirc, box, grid, start, items,
+                                   out_dist, out_hit)
     else:
         start = items = np.zeros(0, dtype=np.int64)
         cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,

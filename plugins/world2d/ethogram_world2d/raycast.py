@@ -453,8 +453,9 @@ class SensorPlan:
         """Run the kernel and the goal bearings: the readings, cameras and contacts buffers."""
         fbuf, ibuf, layout = self._packed
         pose = world.pose_array
-        _observe_kernel().observe_packed(pose, world._contact_ints, world._touch_pt, fbuf, ibuf,
-                                         layout, world.steps)
+        kernel = _observe_kernel()
+        kernel.observe_packed(pose, world._contact_ints, world._touch_pt, fbuf, ibuf, layout,
+                              world.steps, kernel.threads_for(len(self.rd_first)))
         readings = self._readings  # views of fbuf / ibuf, rebound by pack()
         for a, i, gx, gy in self.goals:  # GoalBearingSensor.read's arithmetic, in its order
             x, y, th = pose[i].tolist()

@@ -17,7 +17,10 @@ lines compare against targets or baselines of the same run:
 * **physics profile** — a step at 1,000 R1s under the swarm profile against the reference
   profile (drive joints, bounding-box tree) on the same placement;
 * **broad phase** — the sensing call at 1,000 R1s with the grid against the all-shapes kernel
-  on the same world (:attr:`ethogram_world2d.raycast.GeometryBuilder.GRID_MIN` raised).
+  on the same world (:attr:`ethogram_world2d.raycast.GeometryBuilder.GRID_MIN` raised);
+* **two cores** — the largest R1 count again with numba's threads at 2 (the sensing call
+  splits its ray casts, :func:`ethogram_world2d._broadphase.cast_beams_threads`) against the
+  one-core row (everything above runs with one thread).
 
 The R1- and Pioneer-class bodies are built here with the shipped bodies' sensor layouts (as
 :func:`ethogram_world2d.bench.pioneer_class_body` does), so world2d's benchmark needs no
@@ -247,10 +250,27 @@ def report(rows: dict[str, list[dict[str, float]]], grid_s: float, all_s: float,
 def run(counts: Sequence[int] = COUNTS, pioneer_max: int = 1000, budget: float = 1.0,
         png: Path | None = None) -> bool:
     """The table, the ratio lines and (with ``png``) the curve; whether the targets are met."""
-    rows = scaling_table(counts, pioneer_max, budget)
-    grid_n = min(1000, max(counts))
-    grid_s, all_s = sensing_ratio(grid_n, budget)
-    ok = report(rows, grid_s, all_s, grid_n, profile_ratio(grid_n, budget))
+    import numba
+
+    cores = numba.config.NUMBA_NUM_THREADS
+    numba.set_num_threads(1)  # the table and its targets: one core
+    try:
+        rows = scaling_table(counts, pioneer_max, budget)
+        grid_n = min(1000, max(counts))
+        grid_s, all_s = sensing_ratio(grid_n, budget)
+        ok = report(rows, grid_s, all_s, grid_n, profile_ratio(grid_n, budget))
+        big = max(counts)
+        if cores >= 2 and big >= 1000:
+            numba.set_num_threads(2)
+            two = scale_row(r1_class_body, big, budget)
+            one = next(r for r in rows["R1"] if r["robots"] == big)
+            print(f"two cores ({big:,} R1s, the sensing casts split between 2 numba threads; "
+                  f"NUMBA_NUM_THREADS=2): {two['real_time']:.2f}x real time by the wall clock "
+                  f"(CPU time of both threads: {two['cpu_real_time']:.2f}x); baseline one core "
+                  f"(NUMBA_NUM_THREADS=1) {one['real_time']:.2f}x; ratio "
+                  f"{two['real_time'] / one['real_time']:.2f}x")
+    finally:
+        numba.set_num_threads(cores)
     if png is not None:
         try:
             print(f"scaling curve: {draw(rows, png)}")

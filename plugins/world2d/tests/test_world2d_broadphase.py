@@ -169,3 +169,30 @@ def test_grid_is_off_for_few_shapes_and_sized_for_many():
     x0, y0, cell, nx, ny, on = many.grid(100.0, 50.0)
     assert on == 1.0 and nx * cell >= 100.0 and ny * cell >= 50.0
     assert nx * ny <= GeometryBuilder.GRID_CELLS_PER_SHAPE * GeometryBuilder.GRID_MIN + nx + ny
+
+
+def test_two_threads_cast_the_same_readings_as_one():
+    import numba
+
+    from ethogram_world2d import _broadphase
+    from ethogram_world2d.scaling import r1_class_body, swarm_world
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("numba has one thread here (NUMBA_NUM_THREADS)")
+    world = swarm_world(r1_class_body, 700)  # 2,100 IR readings: the threaded cast
+    assert len(world._plan_data.rd_first) >= _broadphase.THREADS_MIN
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        world.step(rng.uniform(-0.1, 0.25, (700, 2)))
+    saved = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = world.observe_arrays()
+        numba.set_num_threads(2)
+        two = world.observe_arrays()
+    finally:
+        numba.set_num_threads(saved)
+    assert one.keys() == two.keys()
+    for key in one:
+        assert np.array_equal(one[key], two[key], equal_nan=True), key
+    assert np.isfinite(one["ir"]).all() and (one["ir"] > 0).any()
