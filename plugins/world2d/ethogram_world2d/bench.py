@@ -13,7 +13,9 @@ the baseline measured in the same run on the same machine, their ratio and the t
    PettingZoo MPE ``simple_spread`` with N = 10 (package ``mpe2``) stepped with random
    actions. Target: at least 20x the baseline's steps per second.
 3. **swarm scaling** — the table of :mod:`ethogram_world2d.scaling` (1 to 10,000 robots, R1
-   and Pioneer bodies), its two same-run ratio lines and the curve as a PNG.
+   and Pioneer bodies, swarm physics, one numba thread), its target lines (10,000 R1s at 2x
+   real time; flat per robot), its same-run ratio lines (physics profiles, broad phase, two
+   cores against one) and the curve as a PNG.
 
 Both sides are warmed up first (numba kernels loaded, caches hot) and timed the same way:
 the fastest of five runs sharing the budget. The world runs in its default configuration
