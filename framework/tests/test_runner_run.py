@@ -397,3 +397,28 @@ def test_jobs_must_be_a_positive_integer(tmp_path, pm):
     spec_file = toy.write_specs(tmp_path, trials=2)
     with pytest.raises(UserError, match="--jobs: expected a positive integer, got 0"):
         run_experiment(load(spec_file, pm), pm, tmp_path / "r", jobs=0)
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="workers are forked on Linux only")
+def test_a_worker_that_dies_is_one_error_and_the_committed_trials_stay(tmp_path, pm):
+    spec = load(toy.write_specs(tmp_path, trials=3), pm)
+
+    from ethogram.runner.experiment import Runner
+
+    runner = Runner(spec, pm, tmp_path / "r", seeds=[0, 1], jobs=2)
+    real = runner._trial
+
+    def trial(env, kwargs, seed, t, active):
+        if seed == 1 and t == 1:
+            os._exit(3)  # as an out-of-memory kill would end it
+        return real(env, kwargs, seed, t, active)
+
+    runner._trial = trial
+    with pytest.raises(UserError, match=r"the worker running ethogram-seed-1 ended \(exit code "
+                                        r"3\) before its last trial"):
+        runner.run()
+    rows = [(r["seed"], r["trial"]) for r in rundir.read_jsonl(tmp_path / "r" / rundir.METRICS)]
+    # seed 0 whole; seed 1's first trial if it left the dying worker's pipe before the end
+    assert rows in ([(0, 0), (0, 1), (0, 2)], [(0, 0), (0, 1), (0, 2), (1, 0)])
+    result = run_experiment(spec, pm, tmp_path / "r", seeds=[0, 1], resume=True)
+    assert result.completed == 6

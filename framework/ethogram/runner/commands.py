@@ -153,6 +153,8 @@ def _resume_line(command: str, args: argparse.Namespace, out: Path) -> str:
         parts += ["--trials", str(args.trials)]
     for text in args.set or ():
         parts += ["--set", text]
+    if command == "run" and getattr(args, "jobs", 1) not in (None, 1):
+        parts += ["--jobs", str(args.jobs)]  # any number resumes it; the same is expected
     for flag in ("point", "learners", "metric"):
         value = getattr(args, flag, None)
         if value is not None and not (flag == "metric" and value == "reward"):

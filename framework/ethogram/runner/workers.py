@@ -24,6 +24,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import sys
+from queue import Empty
 from collections.abc import Generator, Mapping
 from typing import TYPE_CHECKING, Any
 
@@ -36,6 +37,8 @@ __all__ = ["parallel_trials"]
 
 #: what a worker sends after its seed's last trial
 _END = "end"
+#: seconds between two looks at whether the worker being waited for is still alive
+WAIT = 1.0
 
 
 def _worker(runner: Runner, si: int, first: int, saved: Mapping[str, Any], queue: Any,
@@ -80,7 +83,14 @@ def parallel_trials(runner: Runner, point: Mapping[str, Any], jobs: int
             workers.append((process, queue))
         for process, queue in workers:  # seed by seed, in the run's order
             while True:
-                item = queue.get()
+                try:
+                    item = queue.get(timeout=WAIT)
+                except Empty:
+                    if process.is_alive():
+                        continue
+                    raise UserError(f"the worker running {process.name} ended (exit code "
+                                    f"{process.exitcode}) before its last trial; the trials "
+                                    f"committed are kept: resume with --resume") from None
                 if item == _END:
                     break
                 if isinstance(item, BaseException):
