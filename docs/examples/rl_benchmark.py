@@ -33,6 +33,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -47,30 +48,41 @@ NAVIGATION_TARGET = 0.5  # share of episodes reaching the goal
 #: foraging evaluation episodes: 300 simulated seconds (the scene's default episode)
 FORAGING_CYCLES = 3000
 #: evaluation episodes per policy
-FORAGING_EPISODES = 3
-NAVIGATION_EPISODES = 10
+FORAGING_EPISODES = 10
+NAVIGATION_EPISODES = 20
 #: foraging training episodes: 100 simulated seconds (more start states per step of training)
 TRAIN_CYCLES = 1000
 NAV_ID = "ethogram_navigation:ethogram/Navigation-v0"  # gymnasium imports the plugin
+#: both scenes' simulated seconds per step (their default control period)
+CONTROL_PERIOD = 0.1
+#: PPO's discount, and the scenes' ``shaping_gamma``: potential-based shaping leaves the optimal
+#: policies unchanged only for a learner with the shaping's discount. With 0.99 the shaping
+#: term ``gamma * phi(s') - phi(s) = (phi(s') - phi(s)) - (1 - gamma) phi(s)`` pays for
+#: standing still far away (``phi < 0``) more than moving closer earns (see docs/rl.md)
+GAMMA = 0.999
+#: foraging-behavior's action_repeat: a chosen behavior runs 0.5 s, a decision at 2 Hz
+REPEAT = 5
 
 
 # --- scenes ---------------------------------------------------------------------------------
 
-def foraging_env(action_type: str, rl: bool = True, max_cycles: int = FORAGING_CYCLES) -> Any:
+def foraging_env(action_type: str, rl: bool = True, max_cycles: int = FORAGING_CYCLES,
+                 gamma: float = GAMMA, repeat: int = 1) -> Any:
     from ethogram_foraging import foraging_v0
 
     kwargs: dict[str, Any] = {"arena": "pen-corners", "robots": {"pioneer": ("pioneer", 1)},
                               "max_cycles": max_cycles, "action_type": action_type}
     if rl:
-        kwargs |= {"observation": "vector", "reward": "shaped"}
+        kwargs |= {"observation": "vector", "reward": "shaped", "shaping_gamma": gamma,
+                   "action_repeat": repeat}
         if action_type == "wheels":
             kwargs["action_scale"] = "unit"
     return foraging_v0.parallel_env(**kwargs)
 
 
-def navigation_kwargs(action_type: str) -> dict[str, Any]:
+def navigation_kwargs(action_type: str, gamma: float = GAMMA) -> dict[str, Any]:
     kwargs: dict[str, Any] = {"observation": "vector", "reward": "shaped",
-                              "action_type": action_type}
+                              "shaping_gamma": gamma, "action_type": action_type}
     if action_type == "wheels":
         kwargs["action_scale"] = "unit"
     return kwargs
@@ -113,8 +125,34 @@ def _callback(minutes: float, curve: list[dict[str, Any]], task: str, period: fl
     return Clock()
 
 
-def train(run: str, minutes: float, steps: int, seed: int, curve: list[dict[str, Any]]) -> Any:
-    """A PPO model trained on ``run``'s scene for ``minutes`` (or ``steps``)."""
+def _time_limits(venv: Any) -> Any:
+    """SuperSuit 3.11's SB3 vector env reports a truncation as a plain ``done``, so SB3 would
+    value the last state of every episode as terminal (0). ``foraging_v0`` without
+    ``end_on_delivery`` never terminates: every end is the time limit, which SB3 bootstraps
+    when the info says ``TimeLimit.truncated``."""
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    class TimeLimits(VecEnvWrapper):
+        def reset(self):
+            return self.venv.reset()
+
+        def step_wait(self):
+            obs, rewards, dones, infos = self.venv.step_wait()
+            for done, info in zip(dones, infos):
+                if done:
+                    info["TimeLimit.truncated"] = True
+            return obs, rewards, dones, infos
+
+    return TimeLimits(venv)
+
+
+def repeat_of(run: str, args: argparse.Namespace) -> int:
+    """Control periods per action of ``run`` (``action_repeat`` of foraging's behavior runs)."""
+    return args.repeat if run == "foraging-behavior" else 1
+
+
+def train(run: str, args: argparse.Namespace, curve: list[dict[str, Any]]) -> Any:
+    """A PPO model trained on ``run``'s scene for ``args.minutes`` (or ``args.steps``)."""
     from stable_baselines3 import PPO
     import torch
     from stable_baselines3.common.utils import set_random_seed
@@ -123,25 +161,32 @@ def train(run: str, minutes: float, steps: int, seed: int, curve: list[dict[str,
     if task == "foraging":
         import supersuit as ss
 
-        venv = ss.pettingzoo_env_to_vec_env_v1(foraging_env(action_type, max_cycles=TRAIN_CYCLES))
-        venv = ss.concat_vec_envs_v1(venv, 4, num_cpus=0, base_class="stable_baselines3")
+        venv = ss.pettingzoo_env_to_vec_env_v1(
+            foraging_env(action_type, max_cycles=TRAIN_CYCLES, gamma=args.gamma,
+                         repeat=repeat_of(run, args)))
+        venv = ss.concat_vec_envs_v1(venv, args.envs, num_cpus=0,
+                                     base_class="stable_baselines3")
         # SuperSuit's SB3 wrapper cannot seed (3.11); its inner vector env can: every copy of
         # the scene then draws its own reproducible episode seeds
-        venv.venv.reset(seed=seed)
-        period = 0.1
+        venv.venv.reset(seed=args.seed)
+        venv = _time_limits(venv)
     else:
         from stable_baselines3.common.env_util import make_vec_env
 
-        venv = make_vec_env(NAV_ID, n_envs=4, seed=seed, env_kwargs=navigation_kwargs(action_type))
-        period = 0.1
-    n_steps = 512 if steps > 10_000 else 64
+        venv = make_vec_env(NAV_ID, n_envs=args.envs, seed=args.seed,
+                            env_kwargs=navigation_kwargs(action_type, args.gamma))
+    n_steps = args.n_steps if args.steps > 10_000 else 64
     # the seed goes to torch and numpy here, not through PPO(seed=): that seeds the vector env,
     # which SuperSuit's cannot do
-    set_random_seed(seed)
+    set_random_seed(args.seed)
     torch.set_num_threads(1)  # small networks: threads only fight the simulation for cores
-    model = PPO("MlpPolicy", venv, n_steps=n_steps, batch_size=min(256, n_steps * 4),
-                gamma=0.99, ent_coef=0.01 if action_type == "behavior" else 0.0, verbose=0)
-    model.learn(total_timesteps=steps, callback=_callback(minutes, curve, task, period))
+    ent_coef = args.ent_coef if action_type == "behavior" else 0.0
+    model = PPO("MlpPolicy", venv, n_steps=n_steps,
+                batch_size=min(args.batch, n_steps * args.envs), gamma=args.gamma,
+                gae_lambda=args.gae_lambda, ent_coef=ent_coef, verbose=0)
+    model.learn(total_timesteps=args.steps,
+                callback=_callback(args.minutes, curve, task,
+                                   CONTROL_PERIOD * repeat_of(run, args)))
     venv.close()
     return model
 
@@ -152,10 +197,11 @@ def _rate(deliveries: int, cycles: int, period: float = 0.1) -> float:
     return deliveries / (cycles * period) * 3600
 
 
-def eval_foraging_policy(action_type: str, act, seeds: list[int], cycles: int) -> float:
+def eval_foraging_policy(action_type: str, act, seeds: list[int], cycles: int,
+                         repeat: int = 1) -> float:
     """Deliveries per simulated hour of ``act(obs) -> action`` on the RL form of the scene."""
     deliveries = total = 0
-    env = foraging_env(action_type, max_cycles=cycles)
+    env = foraging_env(action_type, max_cycles=cycles, repeat=repeat)
     for seed in seeds:
         obs, _ = env.reset(seed=seed)
         while env.agents:
@@ -225,7 +271,7 @@ def eval_navigation_go_to_goal(seeds: list[int]) -> float:
     return reached / len(seeds)
 
 
-def evaluate(run: str, model: Any, quick: bool, seed: int) -> dict[str, Any]:
+def evaluate(run: str, model: Any, quick: bool, seed: int, repeat: int = 1) -> dict[str, Any]:
     task, action_type = run.split("-")
     greedy = (lambda obs: model.predict(obs, deterministic=True)[0])
     if task == "foraging":
@@ -234,9 +280,9 @@ def evaluate(run: str, model: Any, quick: bool, seed: int) -> dict[str, Any]:
         space = foraging_env(action_type).action_space("pioneer_0")
         space.seed(seed)
         out = {"unit": "deliveries per simulated hour",
-               "ppo": eval_foraging_policy(action_type, greedy, seeds, cycles),
+               "ppo": eval_foraging_policy(action_type, greedy, seeds, cycles, repeat),
                "random": eval_foraging_policy(action_type, lambda _o: space.sample(), seeds,
-                                              cycles),
+                                              cycles, repeat),
                "hand_written": eval_foraging_controller("pioneer-forager", seeds, cycles),
                "behavior_history": eval_foraging_controller("pioneer-history", seeds, cycles),
                "episodes": len(seeds), "episode_seconds": cycles * 0.1}
@@ -264,8 +310,12 @@ def evaluate(run: str, model: Any, quick: bool, seed: int) -> dict[str, Any]:
 def line(run: str, result: dict[str, Any]) -> str:
     """The benchmark line of one run."""
     ev = result["eval"]
-    head = (f"learning {run} (PPO, {result['action']}, shaped reward, "
+    repeat = result.get("action_repeat", 1)
+    held = f" held {repeat * CONTROL_PERIOD:g} s" if repeat > 1 else ""
+    head = (f"learning {run} (PPO, {result['action']}{held}, shaped reward with gamma "
+            f"{result['ppo']['gamma']:g}, "
             f"{result['minutes']:.1f} min wall, {result.get('cpu_minutes', 0):.1f} min CPU, "
+            f"load average {result['load_average'][0]:.1f} -> {result['load_average'][1]:.1f}, "
             f"{result['steps']:,} steps of training): ")
     if run.startswith("foraging"):
         return (head + f"{ev['ppo']:.1f} deliveries/simulated h; random {ev['random']:.1f}, "
@@ -301,11 +351,16 @@ def plot(out: Path) -> Path | None:
         steps = np.array([p["steps"] for p in curve])
         k = max(1, len(values) // 20)
         smooth = np.convolve(values, np.ones(k) / k, mode="valid")
-        ax.plot(steps[k - 1:], smooth, label=f"PPO, {action_type} actions, shaped reward "
-                                             f"(greedy eval {result['eval']['ppo']:.2g})")
+        gamma = result.get("ppo", {}).get("gamma", 0.99)
+        ax.plot(steps[k - 1:], smooth, label=f"PPO, {action_type} actions, shaped reward, "
+                                             f"gamma {gamma:g} (greedy eval "
+                                             f"{result['eval']['ppo']:.2g})")
         ev = result["eval"]
         ax.axhline(ev["hand_written"], ls="--", color="grey")
         ax.axhline(ev["random"], ls=":", color="black")
+        if "behavior_history" in ev:
+            ax.axhline(ev["behavior_history"], ls="-.", color="tab:brown")
+    axes[0].plot([], [], ls="-.", color="tab:brown", label="behavior-history learner")
     axes[0].set_title("foraging_v0, 1 Pioneer, pen-corners")
     axes[0].set_ylabel("deliveries per simulated hour (training episodes)")
     axes[1].set_title("Navigation-v0, khepera-goal")
@@ -325,13 +380,19 @@ def plot(out: Path) -> Path | None:
 def run_one(run: str, args: argparse.Namespace, out: Path) -> dict[str, Any]:
     curve: list[dict[str, Any]] = []
     t0, c0 = time.perf_counter(), time.process_time()
-    model = train(run, args.minutes, args.steps, args.seed, curve)
+    load = os.getloadavg()[0]
+    model = train(run, args, curve)
     minutes = (time.perf_counter() - t0) / 60
     cpu_minutes = (time.process_time() - c0) / 60
     steps = int(model.num_timesteps)
+    ppo = {"gamma": args.gamma, "envs": args.envs, "n_steps": args.n_steps,
+           "batch": args.batch, "gae_lambda": args.gae_lambda,
+           "ent_coef": args.ent_coef if run.endswith("behavior") else 0.0}
     result = {"run": run, "action": run.split("-")[1] + " actions", "reward": "shaped",
-              "minutes": minutes, "cpu_minutes": cpu_minutes, "steps": steps, "seed": args.seed, "curve": curve,
-              "eval": evaluate(run, model, args.quick, args.seed)}
+              "ppo": ppo, "action_repeat": repeat_of(run, args), "minutes": minutes,
+              "cpu_minutes": cpu_minutes, "load_average": [load, os.getloadavg()[0]], "steps": steps,
+              "seed": args.seed, "curve": curve,
+              "eval": evaluate(run, model, args.quick, args.seed, repeat_of(run, args))}
     (out / f"{run}.json").write_text(json.dumps(result, indent=1))
     return result
 
@@ -344,6 +405,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=10_000_000,
                         help="at most this many environment steps per run")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--gamma", type=float, default=GAMMA,
+                        help=f"PPO's discount and the scenes' shaping_gamma (default {GAMMA})")
+    parser.add_argument("--envs", type=int, default=4, help="vector envs (default 4)")
+    parser.add_argument("--n-steps", type=int, default=512,
+                        help="PPO steps per env per update (default 512)")
+    parser.add_argument("--batch", type=int, default=256, help="PPO minibatch (default 256)")
+    parser.add_argument("--gae-lambda", type=float, default=0.95)
+    parser.add_argument("--repeat", type=int, default=REPEAT,
+                        help=f"foraging-behavior: control periods per chosen behavior "
+                             f"(action_repeat, default {REPEAT})")
+    parser.add_argument("--ent-coef", type=float, default=0.01,
+                        help="entropy bonus of the behavior-action runs (default 0.01)")
     parser.add_argument("--out", default="runs/rl-benchmark", help="results directory")
     parser.add_argument("--plot", action="store_true", help="only draw learning.png")
     parser.add_argument("--quick", action="store_true", help="smoke run (numbers mean nothing)")
