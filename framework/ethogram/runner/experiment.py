@@ -144,8 +144,8 @@ class Done:
     log: list[dict]
     snapshots: list[str] | None
     wall: float
-    #: the learners' records (rows of ``learners.jsonl``)
-    records: list[dict[str, Any]]
+    #: the learners' records, ``(agent, learner, record)`` (rows of ``learners.jsonl``)
+    records: list[tuple[str, str, Any]]
     #: every robot's learned state, by agent
     states: dict[str, Any]
     #: what resuming needs besides the states, by agent: group, built_at, generator state
@@ -515,8 +515,8 @@ class Runner:
             for change in self.schedule.changes_at(trial):
                 log.insert(0, {"seed": seed, "trial": trial, "schedule": change.describe()})
             wall = time.perf_counter() - t0
-            records = [rundir.learner_row(seed, trial, a, name, record)
-                       for a, r in robots.items() for name, learner in r.controller.learners().items()
+            records = [(a, name, record) for a, r in robots.items()
+                       for name, learner in r.controller.learners().items()
                        for record in learner.records()]
             yield Done(seed, si, trial, metrics, log, snapshots, wall, records,
                        {a: r.controller.state_dict() for a, r in robots.items()},
@@ -660,7 +660,8 @@ class Runner:
             rundir.write_atomic(d / "snapshots" / f"seed-{seed}" / f"trial-{trial}.jsonl",
                                 "\n".join(done.snapshots) + "\n")
         rundir.append_lines(d / rundir.EVENTS, [rundir.dumps_plain(e) for e in done.log])
-        rundir.append_lines(d / rundir.LEARNERS, [rundir.dumps(r) for r in done.records])
+        rundir.append_lines(d / rundir.LEARNERS, [rundir.learner_line(seed, trial, *record)
+                                                  for record in done.records])
         rundir.append_lines(d / rundir.TIMING, [rundir.dumps(
             {"seed": seed, "trial": trial, "wall_time": round(done.wall, 6)})])
         rundir.append_lines(d / rundir.METRICS, [rundir.dumps(done.metrics)])

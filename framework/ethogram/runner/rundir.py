@@ -49,7 +49,6 @@ __all__ = [
     "from_plain",
     "dumps",
     "dumps_plain",
-    "learner_row",
     "learner_line",
     "write_atomic",
     "append_lines",
@@ -118,14 +117,10 @@ def dumps(value: Any, *, indent: int | None = None) -> str:
                       separators=(",", ":") if indent is None else None)
 
 
-def learner_row(seed: int, trial: int, agent: str, learner: str, record: Any) -> dict[str, Any]:
-    """One row of ``learners.jsonl``: a record a learner handed out after ``trial``."""
-    return {"seed": seed, "trial": trial, "agent": agent, "learner": learner, "record": record}
-
-
 def learner_line(seed: int, trial: int, agent: str, learner: str, record: Any) -> str:
-    """:func:`learner_row` as the line the runner appends."""
-    return dumps(learner_row(seed, trial, agent, learner, record))
+    """One line of ``learners.jsonl``: a record a learner handed out after ``trial``."""
+    return dumps({"seed": seed, "trial": trial, "agent": agent, "learner": learner,
+                  "record": record})
 
 
 def write_atomic(path: Path, text: str) -> None:
