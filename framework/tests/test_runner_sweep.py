@@ -275,12 +275,28 @@ class _Tuned:
             def settings_for(cls, scene, observation):
                 raise ValueError("this scene has no critic for mute to listen to")
 
+        @attrs.define
+        class Broken(RandomChoice):  # its shipped settings are damaged
+            name: ClassVar[str] = "broken"
+
+            @classmethod
+            def settings_for(cls, scene, observation):
+                return {}["toy_line"]
+
+        @attrs.define
+        class Listy(RandomChoice):
+            name: ClassVar[str] = "listy"
+
+            @classmethod
+            def settings_for(cls, scene, observation):
+                return ["depth", 3]
+
         class Plugin:
             @staticmethod
             @hookimpl
             def ethogram_register_learners(registry):
-                registry.add(Tuned)
-                registry.add(Mute)
+                for cls in (Tuned, Mute, Broken, Listy):
+                    registry.add(cls)
 
         return Plugin
 
@@ -296,6 +312,10 @@ def test_compare_runs_a_learner_with_the_settings_it_ships_for_the_scene(tmp_pat
     # without its settings "tuned" would not build; with them it serves
     assert "tuned" in serving and used["tuned"] == {"depth": 3}
     assert rejected["mute"] == "this scene has no critic for mute to listen to"
+    # a learner whose settings_for breaks is skipped with the reason, not a traceback
+    assert rejected["broken"] == "its settings_for failed (KeyError: 'toy_line')"
+    assert rejected["listy"] == ("its settings_for returned list ['depth', 3], not a table of "
+                                 "parameters")
     assert describe_settings(used) == ["tuned ran with depth = 3"]
     jobs = compare_jobs(tmp_path / "line.toml", spec, serving, group, point, [0],
                         tmp_path / "out", 1, {}, used)

@@ -100,13 +100,25 @@ def settings(spec: ExperimentSpec, pm: PluginManager, group: str, point: str, le
     (:meth:`ethogram.Learner.settings_for`), else none (its defaults).
 
     Raises:
-        ValueError: the learner says it cannot learn in this scene (the message says why).
+        ValueError: the learner says it cannot learn in this scene (the message says why), or
+            its ``settings_for`` failed or returned something else than a table: either way
+            ``compare`` lists it with the reason and skips it.
     """
     ref = spec.robots[group].spec.learners[point][0]
     if learner == ref.type:
         return {}
     ship = getattr(pm.learners.get(learner), "settings_for", None)
-    shipped = ship(spec.scene.type, observation) if ship is not None else None
+    if ship is None:
+        return {}
+    try:
+        shipped = ship(spec.scene.type, observation)
+    except ValueError:
+        raise
+    except Exception as exc:  # a plugin's bug (or its damaged data) skips its learner, loudly
+        raise ValueError(f"its settings_for failed ({type(exc).__name__}: {exc})") from None
+    if shipped is not None and not isinstance(shipped, Mapping):
+        raise ValueError(f"its settings_for returned {type(shipped).__name__} "
+                         f"{shipped!r:.40}, not a table of parameters")
     return dict(shipped or {})
 
 

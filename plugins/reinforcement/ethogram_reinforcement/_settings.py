@@ -18,9 +18,21 @@ from typing import Any, ClassVar
 __all__ = ["SceneSettings", "scene_settings"]
 
 
+SCENES_FILE = "scenes.toml"
+
+
 @functools.cache
 def _table() -> dict[str, Any]:
-    return tomllib.loads((files("ethogram_reinforcement") / "scenes.toml").read_text("utf-8"))
+    try:
+        return tomllib.loads((files("ethogram_reinforcement") / SCENES_FILE).read_text("utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"ethogram-reinforcement's {SCENES_FILE} is not valid TOML ({exc}); "
+                         f"reinstall the plugin") from None
+
+
+def _damaged(where: str, what: str) -> ValueError:
+    return ValueError(f"ethogram-reinforcement's {SCENES_FILE}: [{where}] {what}; reinstall "
+                      f"the plugin (or fix the file if you edited it)")
 
 
 def scene_settings(learner: str, scene: str, observation: Mapping[str, Any]
@@ -32,13 +44,20 @@ def scene_settings(learner: str, scene: str, observation: Mapping[str, Any]
         ValueError: the learner cannot learn in that scene (the message says why).
     """
     table = _table().get(scene)
-    if table is None or any(k not in observation for k in table.get("observes", ())):
+    if table is None:
+        return None
+    observes = table.get("observes", []) if isinstance(table, dict) else None
+    if not (isinstance(observes, list) and all(isinstance(k, str) for k in observes)):
+        raise _damaged(scene, "must be a table whose 'observes' is a list of observation keys")
+    if any(k not in observation for k in observes):
         return None
     params = table.get(learner)
     if params is None:
         return None
+    if not isinstance(params, dict):
+        raise _damaged(f"{scene}.{learner}", "must be a table of the learner's parameters")
     if "cannot" in params:
-        raise ValueError(params["cannot"])
+        raise ValueError(str(params["cannot"]))
     return dict(params)
 
 

@@ -53,3 +53,24 @@ def test_a_learner_that_cannot_learn_in_the_scene_says_why():
         ExternalCriticQ.settings_for("foraging", FORAGER)
     with pytest.raises(ValueError, match="no watched transitions"):
         WatchingQ.settings_for("foraging", FORAGER)
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("[foraging\n", "ethogram-reinforcement's scenes.toml is not valid TOML"),
+    ("foraging = 5\n", r"scenes.toml: \[foraging\] must be a table whose 'observes' is a list"),
+    ("[foraging]\nobserves = \"camera\"\n", r"\[foraging\] must be a table whose 'observes'"),
+    ("[foraging]\nq_learning = 5\n", r"\[foraging.q_learning\] must be a table of the learner"),
+])
+def test_a_damaged_scenes_file_is_a_reason_naming_it(monkeypatch, tmp_path, text, message):
+    """What ``compare`` lists as the reason the learner is skipped (a ValueError from
+    settings_for), not a traceback."""
+    from ethogram_reinforcement import _settings
+
+    (tmp_path / "scenes.toml").write_text(text)
+    monkeypatch.setattr(_settings, "files", lambda package: tmp_path)
+    _table.cache_clear()
+    try:
+        with pytest.raises(ValueError, match=message):
+            QLearner.settings_for("foraging", FORAGER)
+    finally:
+        _table.cache_clear()
