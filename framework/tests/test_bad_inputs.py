@@ -422,3 +422,16 @@ def test_a_plugin_tripping_over_a_run_directory_is_one_line_naming_it(tmp_path, 
                    f"plugin 'stumbling' failed in hook {hook} reading {out} ({error}); the run "
                    f"directory may be damaged, or the plugin has a bug (leave it out with "
                    f"ETHOGRAM_BLOCK_PLUGINS=stumbling)")
+
+
+@pytest.mark.parametrize(("command", "extra", "name"), [
+    ("plot", [], "figures"),
+    ("replay", ["--trial", "1"], "trial.gif"),
+    ("view", [], "page.html"),
+])
+def test_an_out_that_cannot_be_written_is_one_line(tmp_path, cli, finished, command, extra, name):
+    _spec, out = finished
+    (tmp_path / "a-file").write_text("not a directory")
+    target = tmp_path / "a-file" / name
+    one_error_line(*cli(command, out, *extra, "--out", target),
+                   f"--out {target}: cannot write there (a file is in the way)")

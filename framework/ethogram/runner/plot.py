@@ -258,6 +258,7 @@ def plot_run(run_dir: str | Path, out_dir: str | Path | None = None,
         raise UserError(f"{run_dir}: no trial has finished yet (empty {rundir.METRICS}); "
                         f"plot again when the run has made progress")
     window = _window(window, rows)
+    rundir.make_dir(out)  # before any drawing: a --out that cannot be written is one line
     changes = [c["trial"] for c in metadata.get("schedule", [])]
     name = metadata.get("name", "")
     xlabel = trial_label(metadata)
@@ -325,6 +326,7 @@ def plot_sweep(sweep_dir: str | Path, out_dir: str | Path | None = None, *,
         label = ", ".join(f"{b}={row.get(b)}" for b in by) if by else ""
         groups.setdefault(label, []).append(row)
     out = Path(out_dir) if out_dir is not None else sweep_dir / "figures"
+    rundir.make_dir(out)
     xlabel = "trial"
     if jobs and (Path(jobs[0].run_dir) / rundir.METADATA).is_file():
         xlabel = trial_label(rundir.read_metadata(Path(jobs[0].run_dir)))

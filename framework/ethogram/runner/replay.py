@@ -126,19 +126,20 @@ def replay(run_dir: str | Path, trial: int, out: str | Path, *, seed: int | None
     frames, seconds = render_frames(run_dir, trial, seed=seed, pm=pm, progress=progress)
     if fps is None:
         fps = min(MAX_FPS, 1.0 / seconds) if seconds > 0 else 10.0
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if suffix == ".png":
-        index = len(frames) // 2 if frame is None else frame
-        if not -len(frames) <= index < len(frames):
-            raise UserError(f"--frame {index}: the trial has {len(frames)} frames")
-        iio.imwrite(out, frames[index])
-    elif suffix == ".gif":
-        shapes = {f.shape for f in frames}
-        if len(shapes) > 1:
-            raise UserError(f"the scene drew frames of different sizes {sorted(shapes)}")
-        iio.imwrite(out, np.stack(frames), duration=1000.0 / fps, loop=0)
-    else:
-        _write_mp4(out, frames, fps)
+    with rundir.writing(out):
+        out.open("wb").close()  # fails here, cleanly, rather than inside imageio's writer
+        if suffix == ".png":
+            index = len(frames) // 2 if frame is None else frame
+            if not -len(frames) <= index < len(frames):
+                raise UserError(f"--frame {index}: the trial has {len(frames)} frames")
+            iio.imwrite(out, frames[index])
+        elif suffix == ".gif":
+            shapes = {f.shape for f in frames}
+            if len(shapes) > 1:
+                raise UserError(f"the scene drew frames of different sizes {sorted(shapes)}")
+            iio.imwrite(out, np.stack(frames), duration=1000.0 / fps, loop=0)
+        else:
+            _write_mp4(out, frames, fps)
     return out
 
 

@@ -56,6 +56,8 @@ __all__ = [
     "read_metrics",
     "damaged",
     "reading_hook",
+    "writing",
+    "make_dir",
     "read_metadata",
     "METADATA_SHAPE",
     "read_json",
@@ -198,6 +200,27 @@ def damaged(path: Path) -> Iterator[None]:
             raise
         raise UserError(f"{path}: damaged or not written by this version of ethogram "
                         f"({type(exc).__name__}: {exc}); run the experiment again") from None
+
+
+def make_dir(directory: Path, flag: str = "--out") -> None:
+    """Make ``directory`` (and its parents), or a UserError naming ``flag`` if it cannot be."""
+    with writing(directory, flag):
+        directory.mkdir(parents=True, exist_ok=True)
+
+
+@contextlib.contextmanager
+def writing(path: Path, flag: str = "--out") -> Iterator[Path]:
+    """Write ``path`` inside the block: its directory is made first, and an OS error on the
+    way (a file where a directory should be, no permission, no space) is one UserError naming
+    ``flag`` and the path."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        yield path
+    except OSError as exc:
+        why = ("a file is in the way" if isinstance(exc, FileExistsError | NotADirectoryError)
+               else exc.strerror or str(exc))
+        raise UserError(f"{flag} {path}: cannot write there ({why}); choose a writable "
+                        f"place") from None
 
 
 @contextlib.contextmanager

@@ -420,9 +420,9 @@ def write_view(run_dir: str | Path, out: str | Path | None = None,
 
         pm = get_plugin_manager()
     html = page_html(run_data(run_dir, pm))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    rundir.write_atomic(out, html)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(out, 0o666 & ~umask)  # a page to share: the usual mode, not the temp file's 0600
+    with rundir.writing(out):
+        rundir.write_atomic(out, html)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(out, 0o666 & ~umask)  # a page to share: the usual mode, not the temp's 0600
     return out
