@@ -55,12 +55,18 @@ demo: setup
 	@echo "learned trees and choice trace: $(DEMO)/figures/behavior-history-report.txt"
 	@echo "page:   $(DEMO)/view.html (open it in a browser: playback, ethogram, curves, trees)"
 
-# RL_MINUTES: wall-clock minutes of PPO training per run of the learning benchmark
+# RL_MINUTES: wall-clock minutes of PPO training per run of the learning benchmark; its four
+# runs go two at a time (one process each: two cores), into RL_OUT, the figure of docs/rl.md
 RL_MINUTES ?= 30
+RL_OUT     ?= docs/images/rl
+RL_RUNS    := foraging-behavior navigation-wheels foraging-wheels navigation-behavior
 
 bench: setup-rl
 	$(PY) -m ethogram.bench
-	$(PY) docs/examples/rl_benchmark.py --minutes $(RL_MINUTES)
+	@# the figure is drawn whatever the runs say; make's status is whether every target was met
+	printf '%s\n' $(RL_RUNS) | xargs -P 2 -I RUN $(PY) docs/examples/rl_benchmark.py \
+	  --run RUN --minutes $(RL_MINUTES) --out $(RL_OUT) --no-plot; status=$$?; \
+	  $(PY) docs/examples/rl_benchmark.py --plot --out $(RL_OUT); exit $$status
 
 docs: setup
 	$(VENV)/bin/mkdocs build --strict

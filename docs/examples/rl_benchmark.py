@@ -413,6 +413,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", default="runs/rl-benchmark", help="results directory")
     parser.add_argument("--plot", action="store_true", help="only draw learning.png")
     parser.add_argument("--quick", action="store_true", help="smoke run (numbers mean nothing)")
+    parser.add_argument("--no-plot", action="store_true",
+                        help="do not draw learning.png (runs in parallel: draw it once after)")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -424,7 +426,7 @@ def main(argv: list[str] | None = None) -> int:
             result = run_one(run, args, out)
             print(line(run, result), flush=True)
             status |= not result["eval"]["met"]
-    path = plot(out)
+    path = None if args.no_plot else plot(out)
     if path is not None:
         print(f"curves: {path}", file=sys.stderr)
     return 0 if args.quick else int(status)
