@@ -102,8 +102,8 @@ Stable-Baselines3, SuperSuit, RLlib and CleanRL take as they are (see ``docs/rl.
   ``shaping_gamma`` the learner's discount, near 1: the term is
   ``(phi(s') - phi(s)) - (1 - gamma) * phi(s)``, and with 0.99 at ten steps a second its second
   part, paid for every step spent far from the goal (0.013 a step at the start), outweighs the
-  first (at most 0.004 a step): PPO then learns to stay away. 0.999 for both learns (see
-  ``docs/rl.md``). Default ``reward="sparse"``: the rewards above.
+  first (at most 0.004 a step): PPO then learns to stay away. The examples use 0.999 for
+  both (see ``docs/rl.md``). Default ``reward="sparse"``: the rewards above.
 
 The horizon comes with the registration: ``gymnasium.make("ethogram/Navigation-v0")`` truncates
 after ``spec.max_episode_steps`` = 1300 steps (130 s; four times the shortest way from
