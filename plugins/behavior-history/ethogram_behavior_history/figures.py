@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from ethogram_behavior_history._learner import (
-    STATE_FORMAT,
+    READABLE_FORMATS,
     TASK_NAMES,
     BehaviorHistory,
     upgrade_state,
@@ -52,7 +52,7 @@ _CHECKPOINT = re.compile(r"seed-(-?\d+)-trial-(\d+)\.json$")
 def is_history_state(state: Any) -> bool:
     """Whether ``state`` is a :class:`BehaviorHistory` ``state_dict``."""
     state = upgrade_state(state)
-    return (isinstance(state, Mapping) and state.get("format") == STATE_FORMAT
+    return (isinstance(state, Mapping) and state.get("format") in READABLE_FORMATS
             and {"trees", "got", "unsent", "episode"} <= set(state))
 
 
