@@ -455,6 +455,7 @@ class World:
         self._k = _kernels  # imported here, at the first reset: importing numba takes a while
 
         arena = self.arena
+        self._release_space()
         space = pymunk.Space()
         space.gravity = (0.0, 0.0)
         space.collision_slop = 0.0005  # metres: pymunk's default (0.1) is meant for pixels
@@ -1061,8 +1062,23 @@ class World:
         self._window = render.show(frame, self._window)
         return None
 
+    def _release_space(self) -> None:
+        """Empty the last reset's space before it is dropped.
+
+        A pymunk space and its bodies refer to each other, so a dropped space is freed by the
+        garbage collector, in whichever order it picks; pymunk's finaliser of the space removes
+        its bodies, which may then be freed already, and the process aborts (seen in a test
+        run as ``spacefree`` crashing inside the next reset). Removed while alive, nothing is
+        left for the finaliser to touch.
+        """
+        old = getattr(self, "_space", None)
+        if old is not None:
+            old.remove(*old.constraints, *old.shapes, *old.bodies)
+            self._space = None
+
     def close(self) -> None:
-        """Close the human window, if any."""
+        """Close the human window, if any, and empty the physics space."""
+        self._release_space()
         if self._window is not None:
             from ethogram_world2d import render
 
