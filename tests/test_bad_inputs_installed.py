@@ -69,3 +69,71 @@ def test_bad_arena_or_scene_value(tmp_path, capsys, case):
         assert err.count("\n") == 1 and err.startswith("error: "), err
         assert expected in err, err
     assert not (tmp_path / "out").exists()
+
+
+LOG_CASES = {
+    "zero flush_secs": ('to = ["tensorboard"]\n[log.tensorboard]\nflush_secs = 0.0\n',
+                        "log.tensorboard: flush_secs: expected a positive number, got 0.0"),
+    "negative flush_secs": ('to = ["tensorboard"]\n[log.tensorboard]\nflush_secs = -1.0\n',
+                            "log.tensorboard: flush_secs: expected a positive number"),
+    "empty dir": ('to = ["tensorboard"]\n[log.tensorboard]\ndir = ""\n',
+                  "log.tensorboard: dir: expected a folder name, got ''"),
+    "unknown logger": ('to = ["tensorbord"]\n', "did you mean 'tensorboard'?"),
+    "unknown option": ('to = ["tensorboard"]\n[log.tensorboard]\nflush = 5.0\n',
+                       "log.tensorboard.flush"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(LOG_CASES))
+def test_bad_log_table(tmp_path, capsys, case):
+    """The logger's own checks of its options fail in ``validate`` as in ``run``."""
+    pytest.importorskip("ethogram_tensorboard")
+    table, expected = LOG_CASES[case]
+    spec = tmp_path / "exp.toml"
+    spec.write_text(EXPERIMENT.format(scene="", count=1).replace(
+        'arena = "arena.toml"', 'arena = "pen-multi"') + "\n[log]\n" + table)
+    for argv in (["validate", str(spec)], ["run", str(spec), "--out", str(tmp_path / "out"),
+                                           "--quiet"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith("error: "), err
+        assert expected in err, err
+    assert not (tmp_path / "out").exists()
+
+
+R1 = (ROOT / "plugins" / "r1" / "ethogram_r1" / "robots" / "r1-wanderer.toml").read_text()
+SONARS = '\n[sensors.rear]\ntype = "sonar"\nmounts = [{mounts}]\n'
+ROBOT_CASES = {
+    "repertoire naming no behavior": (('control_period = 0.1',
+                                       'control_period = 0.1\nrepertoire = ["homng"]'),
+                                      "robot.repertoire: unknown behavior 'homng'; did you mean "
+                                      "'homing'?"),
+    "repertoire naming one twice": (('control_period = 0.1', 'control_period = 0.1\n'
+                                     'repertoire = ["homing", "homing"]'),
+                                    "robot.repertoire: names 'homing' twice"),
+    "huge latency": (('type = "r1"', 'type = "r1"\nlatency = 1e9'),
+                     "latency: 1000000000.0 s is more than the 60 s a body may lag"),
+    "a sensor of 100,000 mounts": (('[behaviors.r1_escape]', SONARS.format(
+        mounts=", ".join(["[0.0, 0.0, 0.0]"] * 100_000)) + '\n[behaviors.r1_escape]'),
+                                   "mounts: 100000 mounts x 3 beam_rays is more than the 4096"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(ROBOT_CASES))
+def test_bad_robot_of_an_experiment(tmp_path, capsys, case):
+    """What ``validate ROBOT`` refuses, ``validate EXPERIMENT`` and ``run`` refuse too (the
+    robot's body, sensors and repertoire are built, not only its controller)."""
+    (old, new), expected = ROBOT_CASES[case]
+    assert old in R1
+    (tmp_path / "robot.toml").write_text(R1.replace(old, new, 1))
+    spec = tmp_path / "exp.toml"
+    spec.write_text(EXPERIMENT.format(scene="", count=1).replace(
+        'arena = "arena.toml"', 'arena = "pen-multi"').replace('spec = "r1-wanderer"',
+                                                               'spec = "robot.toml"'))
+    for argv in (["validate", str(tmp_path / "robot.toml")], ["validate", str(spec)],
+                 ["run", str(spec), "--out", str(tmp_path / "out"), "--quiet"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith("error: "), err
+        assert expected in err, err
+    assert not (tmp_path / "out").exists()

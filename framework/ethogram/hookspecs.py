@@ -99,8 +99,10 @@ def ethogram_register_loggers(registry: Registry) -> None:
     (``registry.add(TensorBoardLogger, name="tensorboard")``).
 
     Registering only declares the name and options, so that ``validate`` checks a spec's
-    ``[log]`` table; the plugin writes through the run-time hooks below, for runs whose
-    ``run["log"]`` names it (see :mod:`ethogram.runner.logs`).
+    ``[log]`` table — it also builds the class once with the options, so a logger checks them
+    in its constructor (raising ``ValueError``) and opens nothing there; the plugin writes
+    through the run-time hooks below, for runs whose ``run["log"]`` names it (see
+    :mod:`ethogram.runner.logs`).
     """
 
 

@@ -153,6 +153,10 @@ def _name_list(table: Mapping[str, Any], key: str, file: object) -> tuple[str, .
     if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
         raise SpecError(file, f"robot.{key}", f"expected a list of names, got {value!r}",
                         f'write {key} = ["<name>", ...]')
+    twice = sorted({v for v in value if value.count(v) > 1})
+    if twice:
+        raise SpecError(file, f"robot.{key}", f"names {', '.join(map(repr, twice))} twice",
+                        "give each name once")
     return tuple(value)
 
 
@@ -540,7 +544,7 @@ class ExperimentSpec:
         check_params("scene", self.scene.type, self.scene.resolve(pm, "scene"),
                      self.scene.params, file=self.file, key="scene")
         for group in self.robots.values():
-            group.spec.build(pm)
+            group.spec.validate(pm)  # the controller and the body (its sensors, repertoire)
 
 
 def resolve_robot(ref: str, pm: PluginManager, base: Path, file: object, key: str) -> RobotSpec:

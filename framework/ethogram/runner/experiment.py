@@ -175,7 +175,7 @@ class Runner:
         self.schedule: Schedule = parse_schedule(spec, pm)
         self.record: Record = parse_record(spec)
         for group in spec.robots.values():
-            group.spec.build(pm)
+            group.spec.validate(pm)  # the controller and the body
         self.factory = spec.scene.resolve(pm, "scene")
         self.progress = progress
         #: trials committed by this call of :meth:`run`

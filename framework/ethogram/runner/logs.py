@@ -15,8 +15,10 @@ loggers a run asks for — ``--log NAME`` on the command line, or an experiment 
     flush_secs = 5
 
 — checks every name against the registered loggers and every option against the logger's
-parameters (unknown keys are errors, with the nearest name), and puts the result, defaults
-filled in, in the run's metadata as ``log``: ``{"tensorboard": {"dir": ..., ...}}``.
+parameters (unknown keys are errors, with the nearest name), builds the logger class once with
+the options so that its own checks (``flush_secs`` positive...) fail in ``validate`` as they
+would in ``run``, and puts the result, defaults filled in, in the run's metadata as ``log``:
+``{"tensorboard": {"dir": ..., ...}}``.
 
 Why not have the kernel call the loggers: then a logger could not be written against the
 hooks every third-party observer already has, and the hooks would have no showcase. Why a
@@ -85,6 +87,11 @@ def parse_log(table: Mapping[str, Any], pm: PluginManager, *, extra: Sequence[st
         cls = registry.get(name)
         options = dict(table.get(name, {}))
         check_params("logger", name, cls, options, file=file, key=f"log.{name}")
+        try:  # the logger's own checks of its options, as the run will make them
+            cls(**options)
+        except (ValueError, TypeError) as exc:
+            raise SpecError(file, f"log.{name}", str(exc),
+                            f"fix the option in [log.{name}]") from None
         defaults = {p: v.default for p, v in parameters(cls).items()
                     if p != "**" and not v.required}
         out[name] = {**defaults, **options}

@@ -292,7 +292,7 @@ def apply_overrides(spec: ExperimentSpec, overrides: Mapping[str, Any],
         spec = attrs.evolve(spec, robots=robots)
         check_scene(spec, pm)
         for grp in spec.robots.values():
-            grp.spec.build(pm)
+            grp.spec.validate(pm)
     except SpecError as exc:
         paths = ", ".join(f"{p}={v!r}" for p, v in overrides.items())
         raise UserError(f"--set {paths}: {exc}") from None

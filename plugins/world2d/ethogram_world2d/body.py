@@ -70,6 +70,10 @@ def drive_params(body: Body) -> DriveParams:
     )
 
 
+#: the longest sense-act latency a body may have, seconds: the world queues the commands of
+#: every control period of it (a latency of 10**9 s asked for 298 GiB)
+MAX_LATENCY = 60.0
+
 @attrs.define(kw_only=True)
 class DriveBody(Body):
     """Base class of world2d bodies: a differential-drive robot with its physical parameters.
@@ -132,6 +136,10 @@ class DriveBody(Body):
             value = getattr(self, field)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"{field}: must be a non-negative number, got {value!r}")
+        if self.latency > MAX_LATENCY:
+            raise ValueError(f"latency: {self.latency} s is more than the {MAX_LATENCY:g} s a "
+                             f"body may lag (the command queue holds every control period of "
+                             f"it); the Pioneer body lags 0.2 s")
         color = tuple(self.color)
         if len(color) != 3 or not all(isinstance(c, int) and not isinstance(c, bool)
                                       and 0 <= c <= 255 for c in color):

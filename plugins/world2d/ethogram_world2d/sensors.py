@@ -59,6 +59,10 @@ def _space_cache(sensor: Any, build) -> gymnasium.spaces.Space:
     return space
 
 
+#: rays one range sensor may cast per cycle (a 360-ray lidar is 360; 100,000 mounts made the
+#: world's build run for minutes)
+MAX_RAYS = 4096
+
 @attrs.define(kw_only=True, slots=False)
 class WorldSensor(Sensor):
     """Base class of world2d sensors: a noise key, a cached space, a conformance robot."""
@@ -113,6 +117,10 @@ class RangeSensor(WorldSensor):
             raise ValueError("mounts: expected a list of (x, y, angle) triples")
         if self.beam_rays < 1:
             raise ValueError(f"beam_rays: must be at least 1, got {self.beam_rays}")
+        if len(self.mounts) * self.beam_rays > MAX_RAYS:
+            raise ValueError(f"mounts: {len(self.mounts)} mounts x {self.beam_rays} beam_rays "
+                             f"is more than the {MAX_RAYS} rays one sensor may cast; give "
+                             f"fewer mounts or beam_rays")
         if self.beam_width < 0:
             raise ValueError(f"beam_width: must not be negative, got {self.beam_width}")
 
