@@ -53,6 +53,18 @@ CASES = {
 }
 
 
+def _refused(capsys, tmp_path, expected: str, *files) -> None:
+    """``validate`` of each file and ``run`` of the last (the experiment) end with one line
+    containing ``expected``, exit 2, and no run directory."""
+    runs = [["run", str(files[-1]), "--out", str(tmp_path / "out"), "--quiet"]]
+    for argv in [["validate", str(f)] for f in files] + runs:
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith("error: "), err
+        assert expected in err, err
+    assert not (tmp_path / "out").exists()
+
+
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_bad_arena_or_scene_value(tmp_path, capsys, case):
     edit, scene, count, expected = CASES[case]
@@ -62,13 +74,7 @@ def test_bad_arena_or_scene_value(tmp_path, capsys, case):
         old, new = edit or ("", "")
         assert old in PEN
         (tmp_path / "arena.toml").write_text(PEN.replace(old, new, 1))
-    for argv in (["validate", str(spec)], ["run", str(spec), "--out", str(tmp_path / "out"),
-                                           "--quiet"]):
-        assert main(argv) == 2
-        err = capsys.readouterr().err
-        assert err.count("\n") == 1 and err.startswith("error: "), err
-        assert expected in err, err
-    assert not (tmp_path / "out").exists()
+    _refused(capsys, tmp_path, expected, spec)
 
 
 LOG_CASES = {
@@ -92,13 +98,7 @@ def test_bad_log_table(tmp_path, capsys, case):
     spec = tmp_path / "exp.toml"
     spec.write_text(EXPERIMENT.format(scene="", count=1).replace(
         'arena = "arena.toml"', 'arena = "pen-multi"') + "\n[log]\n" + table)
-    for argv in (["validate", str(spec)], ["run", str(spec), "--out", str(tmp_path / "out"),
-                                           "--quiet"]):
-        assert main(argv) == 2
-        err = capsys.readouterr().err
-        assert err.count("\n") == 1 and err.startswith("error: "), err
-        assert expected in err, err
-    assert not (tmp_path / "out").exists()
+    _refused(capsys, tmp_path, expected, spec)
 
 
 R1 = (ROOT / "plugins" / "r1" / "ethogram_r1" / "robots" / "r1-wanderer.toml").read_text()
@@ -130,10 +130,4 @@ def test_bad_robot_of_an_experiment(tmp_path, capsys, case):
     spec.write_text(EXPERIMENT.format(scene="", count=1).replace(
         'arena = "arena.toml"', 'arena = "pen-multi"').replace('spec = "r1-wanderer"',
                                                                'spec = "robot.toml"'))
-    for argv in (["validate", str(tmp_path / "robot.toml")], ["validate", str(spec)],
-                 ["run", str(spec), "--out", str(tmp_path / "out"), "--quiet"]):
-        assert main(argv) == 2
-        err = capsys.readouterr().err
-        assert err.count("\n") == 1 and err.startswith("error: "), err
-        assert expected in err, err
-    assert not (tmp_path / "out").exists()
+    _refused(capsys, tmp_path, expected, tmp_path / "robot.toml", spec)
