@@ -111,6 +111,8 @@ ROBOT_CASES = {
     "repertoire naming one twice": (('control_period = 0.1', 'control_period = 0.1\n'
                                      'repertoire = ["homing", "homing"]'),
                                     "robot.repertoire: names 'homing' twice"),
+    "an empty repertoire": (('control_period = 0.1', 'control_period = 0.1\nrepertoire = []'),
+                            "robot.repertoire: is empty"),
     "huge latency": (('type = "r1"', 'type = "r1"\nlatency = 1e9'),
                      "latency: 1000000000.0 s is more than the 60 s a body may lag"),
     "a sensor of 100,000 mounts": (('[behaviors.r1_escape]', SONARS.format(

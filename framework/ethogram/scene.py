@@ -111,6 +111,9 @@ def _names(value: Any, key: str) -> tuple[str, ...] | None:
         return None
     if isinstance(value, str) or not all(isinstance(v, str) for v in value):
         raise ValueError(f"{key}: expected a list of names, got {value!r}")
+    if key.endswith("repertoire") and not value:
+        raise ValueError(f"{key}: is empty (a policy choosing among behaviors would have "
+                         f"nothing to choose); name at least one behavior, or leave it out")
     return tuple(value)
 
 

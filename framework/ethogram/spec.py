@@ -157,6 +157,10 @@ def _name_list(table: Mapping[str, Any], key: str, file: object) -> tuple[str, .
     if twice:
         raise SpecError(file, f"robot.{key}", f"names {', '.join(map(repr, twice))} twice",
                         "give each name once")
+    if key == "repertoire" and not value:
+        raise SpecError(file, "robot.repertoire", "is empty: a policy choosing among behaviors "
+                        "would have nothing to choose", "name at least one behavior, or leave "
+                        "the key out for the body's own repertoire")
     return tuple(value)
 
 
