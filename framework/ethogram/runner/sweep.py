@@ -302,6 +302,12 @@ def _kill_pool(pool: Any) -> None:
             process.kill()
     for process in processes:
         process.join(timeout=5)
+    # the pool's manager thread notices the dead workers and ends; let it end before the
+    # interpreter does, or it may print a stray OSError (a closed wake-up pipe) after the
+    # command's own last line
+    manager = getattr(pool, "_executor_manager_thread", None)  # no public API for this either
+    if manager is not None:
+        manager.join(timeout=5)
 
 
 #: seconds to wait for the Ray cluster at ``RAY_ADDRESS`` to answer before giving up (Ray
