@@ -3,16 +3,20 @@
 Why: the first ``reset`` after an install compiles world2d's numba kernels, which took about
 37 s on a 2-core machine, and a user saw nothing but a hang. The kernels are cached
 (``numba.njit(cache=True)``: later processes load them in a fraction of a second), so the
-notice is needed once; it is printed only if the first reset-and-step of the process has not
-finished after :data:`NOTICE_AFTER` seconds, so that a warm start stays silent.
+notice is needed once; it is printed only if the first reset-and-step of the process has spent
+more than :data:`NOTICE_AFTER` seconds inside the world, so that a warm start stays silent. Time
+between the two, spent by the caller (building controllers, rendering a replay that never
+steps), does not count: the clock is paused when :meth:`World.reset` returns.
 """
 
 from __future__ import annotations
 
 import sys
 import threading
+import time
 
-__all__ = ["first_use_started", "first_use_finished", "NOTICE_AFTER", "MESSAGE"]
+__all__ = ["first_use_started", "first_use_paused", "first_use_finished", "NOTICE_AFTER",
+           "MESSAGE"]
 
 #: seconds of a first reset-and-step after which the notice is printed
 NOTICE_AFTER = 5.0
@@ -20,7 +24,7 @@ MESSAGE = ("ethogram-world2d: preparing the compiled physics and sensor kernels 
            "first run after an install compiles them (up to a minute), later runs load them "
            "from the cache")
 
-_state: dict[str, threading.Timer | bool | None] = {"timer": None, "done": False}
+_state: dict[str, object] = {"timer": None, "done": False}
 
 
 def _say() -> None:
@@ -28,13 +32,26 @@ def _say() -> None:
 
 
 def first_use_started() -> None:
-    """A world starts its first episode of this process: arm the notice."""
+    """A world starts (or goes on with) its first episode of this process: arm the notice
+    for what is left of :data:`NOTICE_AFTER`."""
     if _state["done"] or _state["timer"] is not None:
         return
-    timer = threading.Timer(NOTICE_AFTER, _say)
+    left = NOTICE_AFTER - float(_state.get("spent", 0.0))
+    timer = threading.Timer(max(left, 0.0), _say)
     timer.daemon = True
-    _state["timer"] = timer
+    _state["timer"], _state["since"] = timer, time.monotonic()
     timer.start()
+
+
+def first_use_paused() -> None:
+    """The world hands control back before its first step (``reset`` returned): stop the
+    clock until :func:`first_use_started` is called again."""
+    timer = _state["timer"]
+    if _state["done"] or not isinstance(timer, threading.Timer):
+        return
+    timer.cancel()
+    _state["spent"] = float(_state.get("spent", 0.0)) + time.monotonic() - float(_state["since"])
+    _state["timer"] = None
 
 
 def first_use_finished() -> None:

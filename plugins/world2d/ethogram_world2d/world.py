@@ -474,7 +474,9 @@ class World:
                           if getattr(s, "dead_reckoning", False)}
         self._odometers = [(i, r) for i, r in enumerate(self._robots) if r.odometry]
         self._plan()
-        return self.observe()
+        observations = self.observe()
+        _notice.first_use_paused()  # what the caller does before the first step is not ours
+        return observations
 
     def _build(self) -> None:
         from ethogram_world2d import _kernels, raycast
@@ -695,8 +697,8 @@ class World:
         """
         if self._space is None:
             raise RuntimeError("call reset() before step()")
-        if self.steps == 1:  # a whole reset and step done: every kernel is built
-            _notice.first_use_finished()
+        if self.steps == 0:
+            _notice.first_use_started()  # the clock goes on through the first step
 
         robots = self._robots
         n = len(robots)
@@ -773,6 +775,8 @@ class World:
         self.time = self.steps * self.control_period
         for i, r in self._odometers:
             self._integrate_odometry(i, r)
+        if self.steps == 1:  # a whole reset and step done: every kernel is built
+            _notice.first_use_finished()
 
     #: fold a control period's contacts in one kernel call at its end (and none when there are
     #: no arbiters and nothing to clear) instead of one call after each sub-step; the two give
