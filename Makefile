@@ -49,7 +49,8 @@ demo: setup
 	$(VENV)/bin/ethogram run docs/examples/demo.toml --out $(DEMO) --jobs 3
 	@# plot, replay and view only read the run: they run side by side (one per core), and
 	@# the demo fails if any of them does
-	$(VENV)/bin/ethogram plot $(DEMO) > /dev/null & plot=$$!; \
+	@echo "plot, replay of trial 19 and view of $(DEMO), side by side"
+	@$(VENV)/bin/ethogram plot $(DEMO) > /dev/null & plot=$$!; \
 	$(VENV)/bin/ethogram replay $(DEMO) --trial 19 --out $(DEMO)/trial-19.gif > /dev/null & \
 	replay=$$!; $(VENV)/bin/ethogram view $(DEMO) > /dev/null; view=$$?; \
 	wait $$plot && wait $$replay && test $$view -eq 0
