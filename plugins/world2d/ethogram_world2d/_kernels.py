@@ -358,27 +358,11 @@ def cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, 
     near = np.empty(n_poly)
     cand_c = np.empty(n_circ, dtype=np.int64)
     for i in range(rd_first.shape[0]):
-        k0 = rd_first[i]
         if rd_count[i] == 0:
             continue
-        r = ray_robot[k0]
-        c = trig[r, 0]
-        s = trig[r, 1]
-        ox = pose[r, 0] + c * ray_local[k0, 0] - s * ray_local[k0, 1]
-        oy = pose[r, 1] + s * ray_local[k0, 0] + c * ray_local[k0, 1]
-        dx = c * rd_cone[i, 0] - s * rd_cone[i, 1]
-        dy = s * rd_cone[i, 0] + c * rd_cone[i, 1]
-        tan_h = rd_cone[i, 2]
-        sec_h = rd_cone[i, 3]
-        cos_h = 1.0 / sec_h
-        sin_h = tan_h * cos_h
-        reach = 0.0
-        for k in range(k0, k0 + rd_count[i]):
-            if ray_range[k] > reach:
-                reach = ray_range[k]
-        # from inside the walled arena, first_hit meets the enclosing walls through its box
-        # test and skips their polygons: leave them out here
-        inside = box[2] > 0.0 and 0.0 < ox < box[0] and 0.0 < oy < box[1]
+        k0 = rd_first[i]
+        r, c, s, ox, oy, dx, dy, reach, tan_h, sec_h, cos_h, sin_h, inside = _beam_setup(
+            i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone, box)
         n_p = 0
         for p in range(n_poly):
             owner = poly_body[p]
