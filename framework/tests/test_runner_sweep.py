@@ -199,6 +199,8 @@ def test_compare_ranks_every_learner_and_the_baseline(tmp_path, cli, capsys):
     assert not any("learner" in e for e in baseline_events)  # nobody chose anything
     # --report-only ranks the finished runs again, here over every trial, running nothing
     before = {p: p.stat().st_mtime_ns for p in (tmp_path / "cmp").rglob("metrics.jsonl")}
+    timing = {p.with_name("timing.jsonl"): p.with_name("timing.jsonl").read_text()
+              for p in before}
     assert cli("compare", spec_file, "--seeds", "0:2", "--metric", "events.bump", "--minimize",
                "--last", "1", "--report-only", "--quiet", "--out", tmp_path / "cmp") == 0
     assert "mean over every trial" in capsys.readouterr().out
@@ -206,6 +208,22 @@ def test_compare_ranks_every_learner_and_the_baseline(tmp_path, cli, capsys):
     assert cli("compare", spec_file, "--seeds", "0:3", "--metric", "events.bump",
                "--report-only", "--quiet", "--out", tmp_path / "cmp") == 2
     assert "seed-2 is not a finished run of this command" in capsys.readouterr().err
+    # a stored comparison grows: another --learners set (other positions) and one more seed
+    # resume the runs it holds and run only the new seed
+    folders = sorted(p.name for p in (tmp_path / "cmp").iterdir() if p.is_dir()
+                     and p.name != "figures")
+    tally = next(f for f in folders if f.endswith("-toy_tally"))
+    assert tally != "001-toy_tally"  # its position without random_choice
+    assert cli("compare", spec_file, "--seeds", "0:3", "--metric", "events.bump", "--learners",
+               "toy_tally,none", "--quiet", "--resume", "--out", tmp_path / "cmp") == 0
+    assert "2 learners x 3 seeds" in capsys.readouterr().out
+    assert sorted(p.name for p in (tmp_path / "cmp").iterdir() if p.is_dir()
+                  and p.name != "figures") == folders
+    after = {p: p.read_text() for p in (tmp_path / "cmp").rglob("timing.jsonl")}
+    assert all(after[p] == text for p, text in timing.items())  # seeds 0-1 were not run again
+    assert sorted(p.parent.parent.name for p in set(after) - {*timing}) == [
+        next(f for f in folders if f.endswith("-none")), tally]  # seed 2 of each, in place
+    assert {p.parent.name for p in set(after) - {*timing}} == {"seed-2"}
 
 
 def test_compare_tests_every_pair_and_each_rank_against_the_next():
@@ -220,9 +238,13 @@ def test_compare_tests_every_pair_and_each_rank_against_the_next():
     p = {(a, b): v for a, b, v in pairs}
     assert p[("a", "b")] == pytest.approx(2 / 70)  # the two extreme relabellings of 8 seeds
     assert p[("b", "c")] == pytest.approx(1.0)
-    steps, apart = describe_pairs(pairs)
+    steps, apart, family = describe_pairs(pairs)
     assert steps.endswith("a / b 0.029, b / c 1")
     assert apart == "pairs apart at p < 0.05: a above b (0.029), a above c (0.029)"
+    # three pairs tested: 3 x 0.029 = 0.086, so no pair is apart once that is accounted for
+    assert family == "pairs apart at p < 0.05 after Holm's correction for the 3 pairs (Holm p): none"
+    strong = describe_pairs([("a", "b", 0.001), ("a", "c", 0.02), ("b", "c", 0.5)])[2]
+    assert strong.endswith("(Holm p): a above b (0.003), a above c (0.04)")
 
 
 def test_compare_bad_input_is_one_line(tmp_path, cli, capsys):
@@ -366,3 +388,16 @@ def test_confidence_intervals_and_permutation_test():
     assert permutation_p([1, 2, 3], [1, 2, 3]) == 1.0
     big = permutation_p(list(range(15)), [v + 20 for v in range(15)])   # sampled
     assert 0 < big < 0.001
+
+
+def test_holm_multiplies_the_kth_smallest_p_by_the_remaining_count_monotonically():
+    import math
+
+    from ethogram.runner.stats import holm
+
+    assert holm([0.01, 0.04, 0.03]) == pytest.approx([0.03, 0.06, 0.06])  # 3x, 2x, then max
+    assert holm([0.2, 0.9]) == pytest.approx([0.4, 0.9])
+    assert holm([0.6, 0.7]) == pytest.approx([1.0, 1.0])  # capped at 1
+    out = holm([0.01, math.nan, 0.02])  # nan is not a test: m = 2
+    assert out[0] == pytest.approx(0.02) and math.isnan(out[1]) and out[2] == pytest.approx(0.02)
+    assert holm([]) == []

@@ -39,8 +39,8 @@ if TYPE_CHECKING:
     from ethogram.plugins import PluginManager
 
 __all__ = ["BASELINE", "decision_points", "find_point", "swap_learner", "settings",
-           "candidates", "compare_jobs", "seed_scores", "significance", "pairwise",
-           "describe_pairs", "describe_settings"]
+           "candidates", "compare_jobs", "learner_folder", "seed_scores", "significance",
+           "pairwise", "describe_pairs", "describe_settings"]
 
 #: the label of the no-learning baseline
 BASELINE = "none"
@@ -216,11 +216,20 @@ def compare_jobs(spec_file: str | Path, spec: ExperimentSpec, learners: Sequence
     for index, learner in enumerate(learners):
         label = BASELINE if learner is None else learner
         given = dict(params.get(label, {}))
+        folder = learner_folder(out, index, label)
         for seed in seeds:
             jobs.append(Job(str(spec_file), dict(overrides), int(seed),
-                            str(out / f"{index:03d}-{label}" / f"seed-{seed}"), trials,
+                            str(folder / f"seed-{seed}"), trials,
                             (group, point, learner, given), {"learner": label}))
     return jobs
+
+
+def learner_folder(out: Path, index: int, label: str) -> Path:
+    """``OUT/<index>-<label>``: the folder of a learner's runs — the one ``out`` already holds
+    for ``label`` when there is one, so that a comparison extended with more ``--seeds`` or
+    another ``--learners`` set (whose positions differ) resumes the runs it has."""
+    held = sorted(p for p in out.glob(f"[0-9][0-9][0-9]-{label}") if p.is_dir())
+    return held[0] if held else out / f"{index:03d}-{label}"
 
 
 def seed_scores(rows: Sequence[Mapping[str, Any]], metric: str, last_fraction: float
@@ -272,15 +281,23 @@ def pairwise(summary: Sequence[Mapping[str, Any]], rows: Sequence[Mapping[str, A
 
 
 def describe_pairs(pairs: Sequence[tuple[str, str, float]], alpha: float = 0.05) -> list[str]:
-    """The lines ``compare`` prints from :func:`pairwise`: each rank against the next, and
-    every pair that differs at ``alpha``."""
+    """The lines ``compare`` prints from :func:`pairwise`: each rank against the next, every
+    pair that differs at ``alpha`` taken alone, and those that still do after Holm's
+    correction for testing every pair (:func:`~ethogram.runner.stats.holm`: the chance that
+    any of the claimed pairs differs by chance alone stays below ``alpha``)."""
+    from ethogram.runner.stats import holm
+
     order = list(dict.fromkeys([a for a, _b, _p in pairs] + [b for _a, b, _p in pairs]))
     p = {(a, b): v for a, b, v in pairs}
     steps = [f"{a} / {b} {p[(a, b)]:.2g}" for a, b in zip(order, order[1:])]
     apart = [f"{a} above {b} ({v:.2g})" for a, b, v in pairs if v < alpha]
+    adjusted = holm([v for _a, _b, v in pairs])
+    family = [f"{a} above {b} ({h:.2g})" for (a, b, _v), h in zip(pairs, adjusted) if h < alpha]
     return ["rank against the next (p, two-sided permutation test over seeds): "
             + (", ".join(steps) or "-"),
-            f"pairs apart at p < {alpha:g}: " + (", ".join(apart) or "none")]
+            f"pairs apart at p < {alpha:g}: " + (", ".join(apart) or "none"),
+            f"pairs apart at p < {alpha:g} after Holm's correction for the {len(pairs)} pairs "
+            f"(Holm p): " + (", ".join(family) or "none")]
 
 
 def describe_settings(used: Mapping[str, Mapping[str, Any]]) -> list[str]:

@@ -6,6 +6,9 @@ it: Student's t interval of the mean (the scores of independent seeds, roughly n
 exact two-sided permutation test of the difference of means — every relabelling of the pooled
 scores when there are few (C(12, 6) = 924 for 6 seeds against 6), a fixed-seed sample of them
 otherwise — which assumes nothing about the distribution, only that seeds are exchangeable.
+Testing every pair of many learners, some pair differs at 5 % by chance alone; Holm's
+step-down correction of the pairs' p-values keeps that chance, for all claimed pairs together,
+at 5 %.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["t_quantile", "t_interval", "permutation_p"]
+__all__ = ["t_quantile", "t_interval", "permutation_p", "holm"]
 
 #: two-sided 95 % quantiles of Student's t, df = 1..30
 _T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
@@ -73,3 +76,22 @@ def permutation_p(a: Sequence[float], b: Sequence[float]) -> float:
     rng = np.random.default_rng(0)
     sums = np.array([pooled[rng.permutation(len(pooled))[:n]].sum() for _ in range(SAMPLES)])
     return float((np.sum(diff(sums) >= observed - tol) + 1) / (SAMPLES + 1))
+
+
+def holm(pvalues: Sequence[float]) -> list[float]:
+    """Holm's step-down adjustment of ``pvalues`` (Holm 1979), in their order.
+
+    The ``k``-th smallest of ``m`` p-values is multiplied by ``m - k + 1`` (capped at 1), and
+    each adjusted value is at least the one before it in that order, so that rejecting every
+    hypothesis whose adjusted p is below ``alpha`` keeps the family-wise error rate at
+    ``alpha``. ``nan`` values stay ``nan`` and do not count towards ``m``.
+    """
+    values = [float(p) for p in pvalues]
+    order = sorted((i for i, p in enumerate(values) if not math.isnan(p)),
+                   key=lambda i: values[i])
+    out = [math.nan] * len(values)
+    running = 0.0
+    for k, i in enumerate(order):
+        running = max(running, min(1.0, (len(order) - k) * values[i]))
+        out[i] = running
+    return out
