@@ -242,7 +242,8 @@ def test_compare_tests_every_pair_and_each_rank_against_the_next():
     assert steps.endswith("a / b 0.029, b / c 1")
     assert apart == "pairs apart at p < 0.05: a above b (0.029), a above c (0.029)"
     # three pairs tested: 3 x 0.029 = 0.086, so no pair is apart once that is accounted for
-    assert family == "pairs apart at p < 0.05 after Holm's correction for the 3 pairs (Holm p): none"
+    assert family == ("pairs apart at p < 0.05 after Holm's correction for the 3 pairs "
+                      "(Holm p): none")
     strong = describe_pairs([("a", "b", 0.001), ("a", "c", 0.02), ("b", "c", 0.5)])[2]
     assert strong.endswith("(Holm p): a above b (0.003), a above c (0.04)")
 
