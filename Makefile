@@ -38,8 +38,9 @@ $(RL): $(STAMP)
 
 setup-rl: $(RL)
 
+# the suite on every core (pytest-xdist); `$(PY) -m pytest -q path::test` runs part of it serially
 test: setup-rl
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto
 
 DEMO := runs/demo
 
