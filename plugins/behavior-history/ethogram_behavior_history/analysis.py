@@ -243,19 +243,22 @@ def seed_delivery_rates(rows: Sequence[Mapping[str, Any]], *, first_trial: int =
 def compare_variants(rows: Mapping[str, Sequence[Mapping[str, Any]]], *,
                      first_trial: int = 0) -> dict[str, Any]:
     """Deliveries per hour per variant (mean over seeds, 95 % t interval) and the permutation
-    p-value of every pair of variants, from trial ``first_trial`` on.
+    p-value of every pair of variants, from trial ``first_trial`` on, with each p after Holm's
+    correction for testing every pair (``"holm"``: a difference is claimed from it).
 
     The statistics are on the rate, not on seconds per delivery: a seed that delivers nothing
     has rate 0 but no finite seconds per delivery, and leaving it out would favour the variant
     that fails most (random choice after (d)'s switch, two seeds of six)."""
-    from ethogram.runner.stats import permutation_p, t_interval
+    from ethogram.runner.stats import holm, permutation_p, t_interval
 
     per_seed = {v: seed_delivery_rates(r, first_trial=first_trial) for v, r in rows.items()}
     seconds = {v: seed_delivery_times(r, first_trial=first_trial) for v, r in rows.items()}
     summary = {v: t_interval(list(s.values())) for v, s in per_seed.items()}
     tests = {(a, b): permutation_p(list(per_seed[a].values()), list(per_seed[b].values()))
              for a, b in itertools.combinations(per_seed, 2)}
-    return {"per seed": per_seed, "seconds": seconds, "summary": summary, "p": tests}
+    adjusted = dict(zip(tests, holm(list(tests.values()))))
+    return {"per seed": per_seed, "seconds": seconds, "summary": summary, "p": tests,
+            "holm": adjusted}
 
 
 # --- Markdown ------------------------------------------------------------------------------
@@ -367,7 +370,8 @@ def specialisation_section(learners: Learners) -> list[str]:
 def variants_section(rows: Mapping[str, Sequence[Mapping[str, Any]]], *,
                      first_trial: int = 0, title: str = "") -> list[str]:
     """Deliveries per hour per variant with 95 % t intervals over seeds and the permutation
-    p-value of each pair of variants (and, per seed, seconds per delivery)."""
+    p-value of each pair of variants, alone and after Holm's correction (and, per seed, seconds
+    per delivery)."""
     result = compare_variants(rows, first_trial=first_trial)
     table = [(v, len(result["per seed"][v]), m, f"{lo:.2f} .. {hi:.2f}",
               ", ".join(f"{x:.2f}" for x in result["per seed"][v].values()),
@@ -375,8 +379,10 @@ def variants_section(rows: Mapping[str, Sequence[Mapping[str, Any]]], *,
                         for x in result["seconds"][v].values()))
              for v, (m, lo, hi) in result["summary"].items()]
     table = [(v, n, f"{m:.2f}", *rest) for v, n, m, *rest in table]
-    tests = [(f"{a} vs {b}", f"{p:.3f}") for (a, b), p in result["p"].items()]
+    tests = [(f"{a} vs {b}", f"{p:.3f}", f"{result['holm'][(a, b)]:.3f}")
+             for (a, b), p in result["p"].items()]
     return [title, "", markdown_table(table, ["variant", "seeds", "deliveries per hour (mean "
                                               "of seeds)", "95 % t interval", "per seed",
                                               "s per delivery, per seed"]), "",
-            markdown_table(tests, ["pair", "p (two-sided permutation test over seeds)"]), ""]
+            markdown_table(tests, ["pair", "p (two-sided permutation test over seeds)",
+                                   f"Holm p (corrected for the {len(tests)} pairs)"]), ""]

@@ -444,9 +444,11 @@ def write_report(name: str | Configuration, run_dir: str | Path, docs_dir: str |
         lines += variants_section(rows, title="Deliveries per hour simulated over the whole "
                                   "run, per seed, with the 95 % t interval of the mean over "
                                   "seeds and a two-sided permutation test of each pair of "
-                                  "variants (exact: every relabelling of the seeds); the tests "
-                                  "are on the rate, so that a seed without a delivery counts "
-                                  "(0 per hour) instead of dropping out:")
+                                  "variants (exact: every relabelling of the seeds), alone and "
+                                  "after Holm's correction for testing every pair (a "
+                                  "difference is claimed from the latter); the tests are on "
+                                  "the rate, so that a seed without a delivery counts (0 per "
+                                  "hour) instead of dropping out:")
         if config.switch:
             lines += variants_section(rows, first_trial=config.switch[0],
                                       title=f"The same from the switch (run trial "

@@ -325,8 +325,10 @@ def _outcome(dirs: Mapping[str, Mapping[str, Path]]) -> list[list[str]]:
                 + " deliveries per hour; p: " + ", ".join(
                 f"{a}/{b} {p:.2g}" for (a, b), p in result["p"].items()))
             ranked = sorted(summary, key=lambda v: -summary[v][0])
-            apart = [f"{a} vs {b}" for (a, b), p in result["p"].items() if p < 0.05]
-            verdicts.append(f"{label}: {' > '.join(ranked)}; significant at 5 %: "
+            apart = [f"{a} vs {b} ({p:.2g})" for (a, b), p in result["holm"].items()
+                     if p < 0.05]
+            verdicts.append(f"{label}: {' > '.join(ranked)}; significant at 5 % after Holm's "
+                            f"correction for the {len(result['holm'])} pairs (Holm p): "
                             + (", ".join(apart) or "no pair"))
         out.append([f"(not in P2) the learner against no alternative behaviors and random "
                     f"choice, ({name})", "-", "; ".join(parts),

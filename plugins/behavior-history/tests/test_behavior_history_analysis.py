@@ -88,6 +88,13 @@ def test_variants_get_intervals_and_permutation_tests():
     assert low < mean < high
     assert result["seconds"]["history"] == {0: 300, 1: 310, 2: 320, 3: 330}
     assert result["p"][("history", "none")] == pytest.approx(2 / 70)
+    assert result["holm"][("history", "none")] == pytest.approx(2 / 70)  # one pair: unchanged
+    three = analysis.compare_variants({"history": rows([300, 310, 320, 330]),
+                                       "none": rows([200, 205, 210, 215]),
+                                       "random": rows([301, 311, 321, 331])})
+    assert three["holm"][("history", "none")] == pytest.approx(3 * 2 / 70)  # 3 pairs tested
+    assert three["holm"][("none", "random")] == pytest.approx(3 * 2 / 70)  # never below it
+    assert three["holm"][("history", "random")] == pytest.approx(three["p"][("history", "random")])
     assert math.isnan(analysis.seed_delivery_times(
         [{"seed": 0, "trial": 0, "sim_time": 9.0}])[0])
     # a seed without a delivery counts as 0 per hour: it is not dropped from the test
