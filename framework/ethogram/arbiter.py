@@ -9,7 +9,7 @@ The arbiter answers with a :class:`~ethogram.types.Decision`. Arbiters should re
 from __future__ import annotations
 
 import abc
-from collections.abc import Mapping, Sequence
+from collections.abc import Hashable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
@@ -51,6 +51,15 @@ class Arbiter(KeepsState, abc.ABC):
         """
         self.behaviors = dict(behaviors)
         self.order = tuple(self.behaviors)
+
+    def batch_key(self) -> Hashable | None:
+        """What makes two arbiters decide alike, for :class:`ethogram.batch.ControllerBatch`:
+        robots whose arbiters return equal keys share their decisions, made once per pattern
+        of active behaviors and proposals through ``select_masked(observation, active_mask,
+        proposal_mask, lists)``. Return a key only if the decision depends on that pattern
+        alone (not on the observation, nor on state the arbiter keeps); ``None`` (the
+        default): each robot's arbiter decides for its robot."""
+        return None
 
     def observes(self) -> tuple[str, ...]:
         """Observation keys :meth:`select` reads (its own, not its learners'), so that

@@ -24,13 +24,16 @@ nothing: the controller skips the calls.
 from __future__ import annotations
 
 import abc
-from collections.abc import Mapping
-from typing import Any, ClassVar
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from ethogram.copyable import KeepsState
 from ethogram.types import BehaviorKind, Command
+
+if TYPE_CHECKING:
+    from ethogram.batch import BehaviorBatch
 
 __all__ = ["Behavior", "always_applicable", "overrides", "task_of", "PERIOD", "with_period"]
 
@@ -109,6 +112,19 @@ class Behavior(KeepsState, abc.ABC):
     def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
         """Observations the conformance checks feed the behavior (override for real inputs)."""
         return [{}]
+
+    @classmethod
+    def batched(cls, behaviors: Sequence[Behavior]) -> BehaviorBatch | None:
+        """A batched implementation over ``behaviors`` (instances of this class, one per
+        robot of a swarm), or ``None`` (the default): then each instance is asked on its own
+        robot's observation, as its controller would ask it.
+
+        A behavior offers one for speed at swarm scale only: the batch must give every robot
+        the command (and draw the random numbers) the instance would (see
+        :mod:`ethogram.batch`). It may return ``None`` for instances it cannot batch (say,
+        parameters that differ between robots).
+        """
+        return None
 
 
 def overrides(behavior: Behavior, method: str) -> bool:

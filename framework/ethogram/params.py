@@ -89,7 +89,26 @@ def _hints(obj: Any) -> dict[str, Any]:
 
 
 def parameters(component: Any) -> dict[str, Parameter]:
-    """The parameters of a component class or factory function, by name."""
+    """The parameters of a component class or factory function, by name.
+
+    Worked out once per component and remembered: resolving the type hints costs about 5 ms
+    a class, which made building 10,000 controllers from one robot spec take minutes.
+    """
+    try:
+        found = _PARAMETERS.get(component)
+    except TypeError:  # an unhashable callable: worked out every time
+        return _parameters(component)
+    if found is None:
+        found = _PARAMETERS[component] = _parameters(component)
+    return dict(found)
+
+
+#: :func:`parameters` of the components seen so far (the classes and functions are kept
+#: alive, as the registries keep them anyway)
+_PARAMETERS: dict[Any, dict[str, Parameter]] = {}
+
+
+def _parameters(component: Any) -> dict[str, Parameter]:
     if isinstance(component, type) and attrs.has(component):
         hints = _hints(component)
         found = {}

@@ -101,6 +101,14 @@ class Subsumption(Arbiter):
         self._cache = {}
         self._masked_cache = {}
 
+    def batch_key(self) -> tuple[Any, ...]:
+        """A decision depends on the layers, the edges and the masks only (see
+        :meth:`Arbiter.batch_key <ethogram.Arbiter.batch_key>`)."""
+        def edges(table: Mapping[str, Sequence[str]] | None) -> Any:
+            return None if table is None else tuple(sorted((k, tuple(v)) for k, v in table.items()))
+
+        return (tuple(self.layers), edges(self.suppress), edges(self.inhibit))
+
     def select(
         self,
         observation: Mapping[str, Any],

@@ -32,6 +32,7 @@ from ethogram.scene import RobotRequest, make_behavior, normalise_robots
 
 from ethogram_foraging._rl import SHAPING_GAMMA, SHAPING_SCALE, ForagingRL
 from ethogram_foraging._starts import allocate_starts
+from ethogram_foraging._swarm import SwarmPath
 
 __all__ = ["ForagingEnv", "DEFAULT_ROBOTS", "CREDIT_TIME"]
 
@@ -69,7 +70,7 @@ def _forager_camera(body: Any, agent: str) -> None:
             f"or drop the role")
 
 
-class ForagingEnv(ParallelEnv):
+class ForagingEnv(ParallelEnv, SwarmPath):
     """P2's foraging pen as a PettingZoo ParallelEnv (see :mod:`ethogram_foraging.foraging_v0`)."""
 
     metadata = {"name": "foraging_v0", "render_modes": ["human", "rgb_array"],
@@ -324,6 +325,7 @@ class ForagingEnv(ParallelEnv):
             o["block_in_front"] = 0
             o["since_drop"] = np.array([m.since_drop], np.float32)
         self._obs = obs
+        self._arrays = None
         infos = {a: {"events": ()} for a in self.agents}
         if self._rl.active:
             return self._rl.start(self, obs), infos
@@ -374,30 +376,11 @@ class ForagingEnv(ParallelEnv):
             array = np.array(commands, dtype=np.float64)
         else:
             world.step(array)
-        self._forward = forward = [(left + right) * 0.5 for left, right in array.tolist()]
         obs = world.observe()
-        self._cycles += 1
-        cycle = self._cycles
-        events = world.events_list()
-        for i, agent, memory in self._forager_items:
-            o = obs[agent]
-            what = memory.update(o["camera"], forward[i])
-            if what:
-                happened = events[i]
-                if what == "dropped":
-                    happened.append("dropped")
-                happened.append("task_home" if what == "acquired" else "task_search")
-            o["block_in_front"] = int(memory.block_in_front)
-            o["since_drop"] = np.array([memory.since_drop], np.float32)
-        self._pose = world.pose_array.tolist()
-        self._track_pushing(events, cycle)
-        rewards = dict.fromkeys(self.agents, 0.0)
-        end = self._deliver(events, rewards, cycle)
-        if self._any_due:
-            self._respawn_due(cycle)
-        if self._rescue_cycles:
-            self._rescue(cycle)
+        cycle, events, rewarded, end = self._period(array, obs, None)
+        rewards = dict(zip(self.agents, rewarded, strict=True))
         self._obs = obs
+        self._arrays = None  # observe_arrays() reads the world afresh
         truncated = cycle >= self.max_cycles
         terminations = dict.fromkeys(self.agents, end)
         truncations = dict.fromkeys(self.agents, truncated and not end)
@@ -432,6 +415,38 @@ class ForagingEnv(ParallelEnv):
         if self.render_mode == "human":
             self.render()
         return obs, rewards, terminations, truncations, infos
+
+    def _period(self, array: np.ndarray, obs: dict[str, dict[str, Any]] | None,
+                arrays: dict[str, np.ndarray] | None
+                ) -> tuple[int, list[list[str]], list[float], bool]:
+        """The scene's share of a control period the world has just stepped with ``array``:
+        the foragers' block memories (into ``obs``, the dict per robot, or ``arrays``, the
+        observation arrays), pushing, deliveries, respawns and rescues. Returns the cycle,
+        each robot's events, each robot's reward and whether the episode ends."""
+        world = self.world
+        self._forward = forward = ((array[:, 0] + array[:, 1]) * 0.5).tolist()
+        self._cycles += 1
+        cycle = self._cycles
+        events = world.events_list()
+        if obs is not None:
+            for i, agent, memory in self._forager_items:
+                o = obs[agent]
+                what = memory.update(o["camera"], forward[i])
+                if what:
+                    _memory_events(events[i], what)
+                o["block_in_front"] = int(memory.block_in_front)
+                o["since_drop"] = np.array([memory.since_drop], np.float32)
+        else:
+            self._update_memories(arrays, forward, events)
+        self._pose = world.pose_array.tolist()
+        self._track_pushing(events, cycle)
+        rewards = [0.0] * self._n
+        end = self._deliver(events, rewards, cycle)
+        if self._any_due:
+            self._respawn_due(cycle)
+        if self._rescue_cycles:
+            self._rescue(cycle)
+        return cycle, events, rewards, end
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -555,8 +570,7 @@ class ForagingEnv(ParallelEnv):
             found.update(j for j in near.tolist() if home.contains(xs[j], ys[j]))
         return sorted(found)
 
-    def _deliver(self, events: list[list[str]], rewards: dict[str, float],
-                 cycle: int) -> bool:
+    def _deliver(self, events: list[list[str]], rewards: list[float], cycle: int) -> bool:
         """Blocks whose centre is in a home region (any of them) are delivered; returns
         whether the episode ends."""
         end = False
@@ -568,11 +582,9 @@ class ForagingEnv(ParallelEnv):
             pusher, when = self._last_push[j]
             if pusher < 0 or cycle - when > self._credit_cycles:
                 continue
-            agent = self.possible_agents[pusher]
             self.deliveries[pusher] += 1
             events[pusher].append("delivered")
-            if agent in rewards:
-                rewards[agent] += self.reward_delivery
+            rewards[pusher] += self.reward_delivery
             if self._pushing[pusher] == j:
                 self._pushing[pusher] = -1
             if self.end_on_delivery == "any" or pusher == self._end_index:
@@ -679,6 +691,13 @@ class ForagingEnv(ParallelEnv):
             return self._block_starts[block]
         raise ValueError(f"arena {arena.name!r}: no free place found for another robot; "
                          f"add start poses or use fewer robots")
+
+
+def _memory_events(happened: list[str], what: str) -> None:
+    """A forager's events when its block memory changed (``what``: acquired, lost, dropped)."""
+    if what == "dropped":
+        happened.append("dropped")
+    happened.append("task_home" if what == "acquired" else "task_search")
 
 
 def _extent(body: Any) -> float:

@@ -10,17 +10,23 @@ forward again; otherwise, they moved forward freely."
   ``back_time`` seconds, then turn away for ``turn_time`` seconds — away from the side whose IR
   reads higher; for a centred obstacle, a contact or dark floor, a random side. It subsumes
   :class:`R1Forward` while the manoeuvre runs. The robot spec ``r1-wanderer`` wires them.
+
+Both offer a batched implementation (:meth:`ethogram.Behavior.batched`), so that a swarm of
+R1 wanderers steps its controllers as arrays (:class:`ethogram.batch.ControllerBatch`): the
+same rules on every robot's row at once, the same commands, the random side drawn from each
+robot's own generator.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
 import attrs
 import numpy as np
 
 from ethogram import Behavior, BehaviorKind, Command
+from ethogram.batch import BehaviorBatch, same_parameters
 from ethogram.params import quantity
 
 __all__ = ["R1Forward", "R1Escape", "example_r1_observations"]
@@ -59,6 +65,10 @@ class R1Forward(Behavior):
     @classmethod
     def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
         return example_r1_observations(rng)
+
+    @classmethod
+    def batched(cls, behaviors: Sequence[R1Forward]) -> BehaviorBatch:
+        return _ForwardBatch(behaviors)
 
 
 @attrs.define
@@ -136,3 +146,74 @@ class R1Escape(Behavior):
     @classmethod
     def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
         return example_r1_observations(rng)
+
+    @classmethod
+    def batched(cls, behaviors: Sequence[R1Escape]) -> BehaviorBatch | None:
+        return _EscapeBatch(behaviors) if same_parameters(behaviors) else None
+
+
+class _ForwardBatch(BehaviorBatch):
+    """:class:`R1Forward` on many robots: each its own speed."""
+
+    def load(self) -> None:
+        self._speeds = np.array([b.speed for b in self.behaviors], dtype=np.float64)
+
+    def command(self, observations: Mapping[str, np.ndarray], rows: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray]:
+        speed = self._speeds[rows]
+        return np.stack((speed, speed), axis=1), np.ones(len(rows), dtype=bool)
+
+
+class _EscapeBatch(BehaviorBatch):
+    """:class:`R1Escape` on many robots of equal parameters: the manoeuvre's cycles left and
+    its direction as arrays, the rules of :meth:`R1Escape.applicable` row-wise (in float64,
+    as the instance compares)."""
+
+    def load(self) -> None:
+        first = self.behaviors[0]
+        self._p = first
+        self._left = np.array([b._left for b in self.behaviors], dtype=np.int64)
+        self._direction = np.array([b._direction for b in self.behaviors], dtype=np.float64)
+        self._turn = np.array([[first._turns[1.0], first._turns[-1.0]]], dtype=np.float64)[0]
+        self._back = np.array(first._back, dtype=np.float64)
+
+    def store(self) -> None:
+        for b, left, direction in zip(self.behaviors, self._left.tolist(),
+                                      self._direction.tolist(), strict=True):
+            b._left, b._direction = left, direction
+
+    def applicable(self, observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
+        p = self._p
+        left = self._left
+        running = left[rows] > 0
+        on = running.copy()
+        left[rows[running]] -= 1
+        rest = rows[~running]
+        ir = observations["ir"][rest].astype(np.float64)
+        lt, ct, rt = ir[:, 0], ir[:, 1], ir[:, 2]
+        threshold = p.ir_threshold
+        obstacle = (lt > threshold) | (ct > threshold) | (rt > threshold)
+        trigger = obstacle | (observations["floor"][rest, 0].astype(np.float64)
+                              > p.dark_threshold)
+        contact = observations.get("contact")
+        if contact is not None:
+            touched = np.asarray(contact[rest], dtype=np.float64).reshape(len(rest))
+            trigger |= (touched != 0) & ~np.isnan(touched)
+        hits = rest[trigger]
+        lt, rt, obstacle = lt[trigger], rt[trigger], obstacle[trigger]
+        to_right = obstacle & (lt > rt) & (lt > threshold)
+        to_left = obstacle & ~to_right & (rt > lt) & (rt > threshold)
+        direction = np.where(to_right, -1.0, 1.0)
+        for k in np.flatnonzero(~(to_right | to_left)).tolist():
+            rng = self.behaviors[int(hits[k])]._rng
+            direction[k] = 1.0 if rng.random() < 0.5 else -1.0
+        self._direction[hits] = direction
+        left[hits] = max(p._total - 1, 0)
+        on[~running] = trigger
+        return on
+
+    def command(self, observations: Mapping[str, np.ndarray], rows: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray]:
+        turning = self._left[rows] < self._p._turn_cycles
+        turn = np.where((self._direction[rows] > 0)[:, None], self._turn[0], self._turn[1])
+        return np.where(turning[:, None], turn, self._back), np.ones(len(rows), dtype=bool)

@@ -1,0 +1,134 @@
+"""The swarm path of ``foraging_v0``: observations as arrays for all robots, commands as one.
+
+PettingZoo's API moves a dict per robot each way, every period: at 10,000 robots building
+those dicts (and the per-robot infos, rewards, terminations) costs more than a controller's
+cycle. :meth:`SwarmPath.step_arrays` runs the same control period — the same world step, the
+same block memories, pushing, deliveries, respawns and rescues, in the same order — and
+returns what a swarm controller (:class:`ethogram.batch.ControllerBatch`) reads: per
+observation key one array with a row per robot (:meth:`SwarmPath.observe_arrays`).
+
+Row ``i`` of ``arrays[key]`` holds what ``obs[agent_i][key]`` holds, with the same dtype and
+shape as far as all robots with that key agree (a camera row is ``(2, 4)``, a 0/1 reading a
+scalar); a robot without the key reads NaN there. The two paths are one: mixing
+:meth:`~pettingzoo.ParallelEnv.step` and :meth:`SwarmPath.step_arrays` in one episode is
+allowed, and both give the same trajectory for the same commands (tested).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium
+import numpy as np
+
+__all__ = ["SwarmPath"]
+
+
+class SwarmPath:
+    """:class:`~ethogram_foraging._env.ForagingEnv`'s array methods (a mixin)."""
+
+    _arrays: dict[str, np.ndarray] | None = None
+
+    def observe_arrays(self) -> dict[str, np.ndarray]:
+        """The current observations, per key an array with a row per robot in
+        ``possible_agents`` order (see :mod:`ethogram_foraging._swarm`).
+
+        Read-only: the arrays are the scene's (they are replaced, not changed, by the next
+        step); copy a row to keep it.
+        """
+        if not self.agents and self._arrays is None:
+            raise RuntimeError("observe_arrays() called before reset()")
+        if self._arrays is None:
+            self._arrays = self._world_arrays()
+            self._memory_columns(self._arrays)
+        return self._arrays
+
+    def step_arrays(self, commands: Any) -> tuple[dict[str, np.ndarray], np.ndarray, bool, bool,
+                                                  list[list[str]]]:
+        """One step with wheel commands as one array: ``(robots, 2)`` ``(left, right)`` rows in
+        ``possible_agents`` order (``action_type = "wheels"``, native observations).
+
+        Returns:
+            ``(observations, rewards, terminated, truncated, events)``: the arrays of
+            :meth:`observe_arrays`, each robot's reward (``float64`` ``(robots,)``), whether
+            the episode ended (every robot at once in this scene) or hit ``max_cycles``, and
+            each robot's events of the step (the infos' ``"events"``, as lists).
+        """
+        if not self.agents:
+            raise RuntimeError("step_arrays() called on a finished episode; call reset() first")
+        if self.action_type != "wheels" or self._rl.active:
+            raise ValueError("step_arrays: needs action_type = 'wheels' and the native "
+                             "observation, action scale and reward; use step() otherwise")
+        array = np.asarray(commands, dtype=np.float64)
+        if array.shape != (self._n, 2):
+            raise ValueError(f"step_arrays: expected commands of shape ({self._n}, 2), one "
+                             f"(left, right) row per robot, got shape {array.shape}")
+        total = np.zeros(self._n)
+        events: list[list[str]] = [[] for _ in range(self._n)]
+        for _ in range(self.action_repeat):
+            self.world.step(array)
+            arrays = self._world_arrays()
+            cycle, happened, rewards, end = self._period(array, None, arrays)
+            total += rewards
+            for mine, new in zip(events, happened, strict=True):
+                mine += new
+            self._arrays = arrays
+            truncated = cycle >= self.max_cycles
+            if end or truncated:
+                self.agents = []
+                break
+        if self.render_mode == "human":
+            self.render()
+        return arrays, total, end, truncated and not end, events
+
+    # --- the arrays ---------------------------------------------------------------------------
+
+    def _world_arrays(self) -> dict[str, np.ndarray]:
+        """The world's observation arrays, each reshaped to its robots' common shape."""
+        arrays = self.world.observe_arrays()
+        shapes = self._array_shapes()
+        for key, shape in shapes.items():
+            if shape is not None and key in arrays:
+                arrays[key] = arrays[key].reshape((self._n, *shape))
+        return arrays
+
+    def _array_shapes(self) -> dict[str, tuple[int, ...] | None]:
+        """Per world key, the shape every robot's reading has (``None``: they differ)."""
+        shapes = getattr(self, "_shapes", None)
+        if shapes is None:
+            shapes = {}
+            for body in self._bodies:
+                for key, space in body.observation_space.spaces.items():
+                    shape = () if isinstance(space, gymnasium.spaces.Discrete) else space.shape
+                    if key in shapes and shapes[key] != shape:
+                        shapes[key] = None
+                    else:
+                        shapes.setdefault(key, shape)
+            self._shapes = shapes
+        return shapes
+
+    def _memory_columns(self, arrays: dict[str, np.ndarray]) -> None:
+        """The foragers' ``block_in_front`` and ``since_drop`` columns (NaN for the others)."""
+        if not self._forager_items:
+            return
+        block = np.full(self._n, np.nan, dtype=np.float32)
+        since = np.full((self._n, 1), np.nan, dtype=np.float32)
+        for i, _agent, memory in self._forager_items:
+            block[i] = memory.block_in_front
+            since[i, 0] = memory.since_drop
+        arrays["block_in_front"] = block
+        arrays["since_drop"] = since
+
+    def _update_memories(self, arrays: dict[str, np.ndarray], forward: list[float],
+                         events: list[list[str]]) -> None:
+        """:meth:`ForagingEnv._period`'s forager step on the arrays: each memory updated from
+        its robot's camera row (the same ``float32`` values as its observation dict's)."""
+        from ethogram_foraging._env import _memory_events
+
+        if self._forager_items:
+            camera = arrays["camera"]
+            for i, _agent, memory in self._forager_items:
+                what = memory.update(camera[i], forward[i])
+                if what:
+                    _memory_events(events[i], what)
+        self._memory_columns(arrays)
