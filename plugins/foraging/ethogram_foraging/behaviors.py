@@ -38,13 +38,14 @@ more than Avoidance alone (sec. 4.1). Every such choice is listed in the plugin 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
 import attrs
 import numpy as np
 
 from ethogram import Behavior, BehaviorKind, Command
+from ethogram.batch import BehaviorBatch, same_parameters
 from ethogram.params import quantity
 
 __all__ = [
@@ -90,6 +91,14 @@ def _drive(v: float, w: float, base: float = WHEEL_BASE) -> Command:
 
 def _clip(x: float, limit: float) -> float:
     return limit if x > limit else -limit if x < -limit else x
+
+
+def _batched(name: str, behaviors: Sequence[Behavior]) -> BehaviorBatch | None:
+    """The batched implementation ``name`` of :mod:`ethogram_foraging._batched` over
+    ``behaviors``, when their parameters are equal (else ``None``: one by one)."""
+    from ethogram_foraging import _batched
+
+    return getattr(_batched, name)(behaviors) if same_parameters(behaviors) else None
 
 
 def _block_ahead(camera: Any, distance: float, bearing: float) -> bool:
@@ -193,6 +202,10 @@ class SearchingBlock(Behavior):
     @classmethod
     def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
         return example_pioneer_observations(rng)
+
+    @classmethod
+    def batched(cls, behaviors: Sequence[SearchingBlock]) -> BehaviorBatch | None:
+        return _batched("SearchingBatch", behaviors)
 
 
 @attrs.define
@@ -307,6 +320,10 @@ class Homing(Behavior):
     def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
         return example_pioneer_observations(rng)
 
+    @classmethod
+    def batched(cls, behaviors: Sequence[Homing]) -> BehaviorBatch | None:
+        return _batched("HomingBatch", behaviors)
+
 
 @attrs.define
 class DropBlock(Behavior):
@@ -389,6 +406,10 @@ class DropBlock(Behavior):
     def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
         return example_pioneer_observations(rng)
 
+    @classmethod
+    def batched(cls, behaviors: Sequence[DropBlock]) -> BehaviorBatch | None:
+        return _batched("DropBatch", behaviors)
+
 
 @attrs.define
 class VelocityControl(Behavior):
@@ -425,6 +446,10 @@ class VelocityControl(Behavior):
     @classmethod
     def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
         return example_pioneer_observations(rng)
+
+    @classmethod
+    def batched(cls, behaviors: Sequence[VelocityControl]) -> BehaviorBatch | None:
+        return _batched("VelocityBatch", behaviors)
 
 
 # --- maintenance ------------------------------------------------------------------------------
@@ -548,6 +573,10 @@ class Avoidance(Behavior):
     @classmethod
     def example_observations(cls, rng: np.random.Generator) -> list[Mapping[str, Any]]:
         return example_pioneer_observations(rng)
+
+    @classmethod
+    def batched(cls, behaviors: Sequence[Avoidance]) -> BehaviorBatch | None:
+        return _batched("AvoidanceBatch", behaviors)
 
 
 # --- alternative-behaviors --------------------------------------------------------------------
