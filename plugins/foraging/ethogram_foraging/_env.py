@@ -151,6 +151,8 @@ class ForagingEnv(ParallelEnv, SwarmPath):
         self.reward_delivery = float(reward_delivery)
         self.respawn = respawn
         self._respawn_cycles = round(respawn_delay / self.control_period)
+        #: whether the bookkeeping works on arrays of blocks (a swarm arena)
+        self._many_blocks = len(self.arena.blocks) >= self.MANY_BLOCKS
         self._credit_cycles = round(CREDIT_TIME / self.control_period)
         self._rescue_cycles = round(rescue_after / self.control_period)
         self.metadata = {**type(self).metadata,
@@ -172,6 +174,7 @@ class ForagingEnv(ParallelEnv, SwarmPath):
         self._reach = [(_extent(b) + block_r + 0.05) ** 2 for b in self._bodies]
         # no robot part may overlap a block put back in play
         self._free = [max(_BLOCK_FREE, _extent(b) + block_r + 0.02) for b in self._bodies]
+        self._free_array = np.array(self._free)
         self._pose: list[list[float]] = []
         self._memories = [BlockMemory(period=self.control_period) if f else None
                           for f in self._forager]
@@ -315,6 +318,8 @@ class ForagingEnv(ParallelEnv, SwarmPath):
                 world.move_block(j, place)
             obs = world.observe()
         self._anchor = [(p.x, p.y, 0) for p in self._block_starts]
+        if self._many_blocks:  # the same rows as one array (see _still_blocks)
+            self._anchor = np.array(self._anchor, dtype=np.float64).reshape(nb, 3)
         self.rescues = 0
         self._pushing = [-1] * self._n   # block index each robot pushes (ground truth)
         self._push_gap = [0] * self._n
@@ -438,7 +443,9 @@ class ForagingEnv(ParallelEnv, SwarmPath):
                 o["since_drop"] = np.array([memory.since_drop], np.float32)
         else:
             self._update_memories(arrays, forward, events)
-        self._pose = world.pose_array.tolist()
+        # a snapshot (respawns and rescues move blocks): rows as lists for a few blocks, as
+        # one array for many (a list per row would cost more than the bookkeeping)
+        self._pose = world.pose_array.copy() if self._many_blocks else world.pose_array.tolist()
         self._track_pushing(events, cycle)
         rewards = [0.0] * self._n
         end = self._deliver(events, rewards, cycle)
@@ -508,33 +515,49 @@ class ForagingEnv(ParallelEnv, SwarmPath):
     _chosen: list[str] = []
 
     def _track_pushing(self, events: list[list[str]], cycle: int) -> None:
-        """Ground truth: which robot pushes which block (for events and delivery credit)."""
+        """Ground truth: which robot pushes which block (for events and delivery credit).
+
+        With many blocks (:attr:`MANY_BLOCKS`) only the robots that touch something or push a
+        block are visited, and a robot counts as near a block when a block it touches is
+        within reach (with few, when any block is: a loop over the blocks that saves the
+        contact query; both say the same for any contact a robot can have)."""
         world = self.world
         pose = self._pose
         n = self._n
         reach = self._reach
         pushing = self._pushing
-        for i, count in enumerate(world.contact_counts()):
+        counts = world.contact_counts()
+        many = self._many_blocks
+        robots: Any = range(n)
+        if many:
+            robots = sorted(set(np.flatnonzero(counts).tolist())
+                            | {i for i, b in enumerate(pushing) if b >= 0})
+        for i in robots:
+            count = counts[i]
             if not count and pushing[i] < 0:
                 continue  # touches nothing, pushes nothing
             block = -1
             x, y, th = pose[i]
             # only a robot with a block within reach can touch one: skip the contact query
-            near = False
-            if count:
+            touched: list[int] = []
+            if count and many:
+                touched = world.touched_blocks(i)
+                if not any((pose[n + j][0] - x) ** 2 + (pose[n + j][1] - y) ** 2 < reach[i]
+                           for j in touched):
+                    touched = []
+            elif count:
                 for bx, by, _ in pose[n:]:
                     if (bx - x) ** 2 + (by - y) ** 2 < reach[i]:
-                        near = True
+                        touched = world.touched_blocks(i)
                         break
-            if near:
-                for j in world.touched_blocks(i):
-                    if self._block_state[j]:
-                        continue
-                    bx, by, _ = pose[n + j]
-                    rel = (math.atan2(by - y, bx - x) - th + math.pi) % (2 * math.pi) - math.pi
-                    if -PUSH_ARC <= rel <= PUSH_ARC:
-                        block = j
-                        break
+            for j in touched:
+                if self._block_state[j]:
+                    continue
+                bx, by, _ = pose[n + j]
+                rel = (math.atan2(by - y, bx - x) - th + math.pi) % (2 * math.pi) - math.pi
+                if -PUSH_ARC <= rel <= PUSH_ARC:
+                    block = j
+                    break
             if block >= 0:
                 self._last_push[block] = (i, cycle)
                 if self._pushing[i] < 0:
@@ -613,17 +636,20 @@ class ForagingEnv(ParallelEnv, SwarmPath):
         said)."""
         pose = self._pose
         n = self._n
-        limit = self._rescue_cycles
-        for j, state in enumerate(self._block_state):
-            if state:
-                continue
+        due = self._still_blocks(cycle) if self._many_blocks else []
+        if not self._many_blocks:
+            limit = self._rescue_cycles
+            for j, state in enumerate(self._block_state):
+                if state:
+                    continue
+                x, y, _ = pose[n + j]
+                ax, ay, since = self._anchor[j]
+                if abs(x - ax) > RESCUE_MOVE or abs(y - ay) > RESCUE_MOVE:
+                    self._anchor[j] = (x, y, cycle)
+                elif cycle - since >= limit:
+                    due.append(j)
+        for j in due:
             x, y, _ = pose[n + j]
-            ax, ay, since = self._anchor[j]
-            if abs(x - ax) > RESCUE_MOVE or abs(y - ay) > RESCUE_MOVE:
-                self._anchor[j] = (x, y, cycle)
-                continue
-            if cycle - since < limit:
-                continue
             start = self._block_starts[j]
             if math.hypot(x - start.x, y - start.y) < 0.2 or not self._wedged(x, y):
                 self._anchor[j] = (x, y, cycle)
@@ -654,7 +680,15 @@ class ForagingEnv(ParallelEnv, SwarmPath):
                     skip_block: int = -1, live: bool = True) -> bool:
         world = self.world
         n = self._n
-        if live:  # robots and other blocks of the running episode
+        if live and self._many_blocks:  # the same tests, as arrays
+            pose = world.pose_array
+            near = np.hypot(pose[:, 0] - x, pose[:, 1] - y)
+            blocks = near[n:] < 0.3
+            if skip_block >= 0:
+                blocks[skip_block] = False
+            if (near[:n] < self._free_array).any() or blocks.any():
+                return False
+        elif live:  # robots and other blocks of the running episode
             pose = world.pose_array
             free = self._free
             for i in range(n):

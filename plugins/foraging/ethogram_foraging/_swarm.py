@@ -119,6 +119,22 @@ class SwarmPath:
         arrays["block_in_front"] = block
         arrays["since_drop"] = since
 
+    def _still_blocks(self, cycle: int) -> list[int]:
+        """:meth:`ForagingEnv._rescue`'s first pass over many blocks, as arrays: a block in
+        play that moved more than ``RESCUE_MOVE`` since its anchor is anchored where it is now;
+        the others still for ``rescue_after`` are returned (ascending), to be looked at."""
+        from ethogram_foraging._env import RESCUE_MOVE
+
+        xy = self._pose[self._n:, :2]
+        anchor = self._anchor
+        live = np.asarray(self._block_state) == 0
+        moved = live & ((np.abs(xy[:, 0] - anchor[:, 0]) > RESCUE_MOVE)
+                        | (np.abs(xy[:, 1] - anchor[:, 1]) > RESCUE_MOVE))
+        anchor[moved, :2] = xy[moved]
+        anchor[moved, 2] = cycle
+        due = live & ~moved & (cycle - anchor[:, 2] >= self._rescue_cycles)
+        return np.flatnonzero(due).tolist()
+
     def _update_memories(self, arrays: dict[str, np.ndarray], forward: list[float],
                          events: list[list[str]]) -> None:
         """:meth:`ForagingEnv._period`'s forager step on the arrays: each memory updated from
