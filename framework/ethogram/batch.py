@@ -45,7 +45,7 @@ from ethogram.behavior import Behavior, always_applicable, overrides
 from ethogram.controller import Controller
 from ethogram.types import BehaviorKind, Command, TraceEntry
 
-__all__ = ["BehaviorBatch", "ControllerBatch", "same_parameters", "row_view"]
+__all__ = ["BehaviorBatch", "ControllerBatch", "MIN_GROUP", "same_parameters", "row_view"]
 
 #: lifecycle methods whose calls a group cannot place: a controller whose behaviors override
 #: one is stepped alone
@@ -294,6 +294,8 @@ class _Group:
 
 #: a stand-in proposal: a subsumption decision asks only whether a behavior proposed
 _PROPOSED = Command(0.0, 0.0)
+#: :class:`ControllerBatch`'s default ``min_group``
+MIN_GROUP = 32
 
 
 class ControllerBatch:
@@ -303,9 +305,12 @@ class ControllerBatch:
         controllers: one controller per robot, in the order of the observation arrays' rows
             (a scene's robot order). They keep working alone: after :meth:`sync` each is as if
             it had run every cycle itself.
+        min_group: the fewest robots stepped as a group; a smaller group's controllers are
+            stepped alone (a numpy call costs a few microseconds, so arrays pay only from some
+            tens of robots: at five robots the batched path took five times as long).
     """
 
-    def __init__(self, controllers: Sequence[Controller]) -> None:
+    def __init__(self, controllers: Sequence[Controller], min_group: int = MIN_GROUP) -> None:
         self.controllers = list(controllers)
         by_structure: dict[tuple[Any, ...], list[int]] = {}
         alone = []
@@ -315,6 +320,10 @@ class ControllerBatch:
                 alone.append(r)
             else:
                 by_structure.setdefault(key, []).append(r)
+        for key, rows in list(by_structure.items()):
+            if len(rows) < min_group:
+                alone += by_structure.pop(key)
+        alone.sort()
         self.groups = [_Group([self.controllers[r] for r in rows], _rows(rows))
                        for rows in by_structure.values()]
         #: controllers stepped one by one (decision points, lifecycle methods, an arbiter

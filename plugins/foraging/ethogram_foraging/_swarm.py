@@ -64,14 +64,17 @@ class SwarmPath:
             raise ValueError(f"step_arrays: expected commands of shape ({self._n}, 2), one "
                              f"(left, right) row per robot, got shape {array.shape}")
         total = np.zeros(self._n)
-        events: list[list[str]] = [[] for _ in range(self._n)]
-        for _ in range(self.action_repeat):
+        events: list[list[str]] = []
+        for repeat in range(self.action_repeat):
             self.world.step(array)
             arrays = self._world_arrays()
             cycle, happened, rewards, end = self._period(array, None, arrays)
             total += rewards
-            for mine, new in zip(events, happened, strict=True):
-                mine += new
+            if repeat:
+                for mine, new in zip(events, happened, strict=True):
+                    mine += new
+            else:
+                events = happened
             self._arrays = arrays
             truncated = cycle >= self.max_cycles
             if end or truncated:

@@ -104,3 +104,46 @@ def test_wanderers_keep_out_of_the_dark_and_off_the_walls(ethogram_installed_pm)
 def test_observations_fit_the_observation_space(ethogram_installed_pm):
     check_observations_fit(R1Body(), Arena.named("pen-multi", ethogram_installed_pm), "r1_0",
                            Command(0.2, 0.25))
+
+
+def test_a_swarm_of_wanderers_steps_as_arrays_exactly_as_one_by_one(ethogram_installed_pm):
+    """ControllerBatch with the batched R1 behaviors on the world's observation arrays: the
+    same commands, hence the same trajectories, as each controller on its own dict."""
+    from ethogram.batch import ControllerBatch
+
+    pm = ethogram_installed_pm
+    spec = RobotSpec.from_toml(pm.robots.get("r1-wanderer"))
+    arena = Arena.named("pen-multi", pm)
+    names = [f"r1_{i}" for i in range(12)]
+    poses = arena.free_poses([R1Body().radius] * len(names), seed=3, clearance=0.05)
+    worlds, controllers = [], []
+    for _ in range(2):
+        world = World(arena)
+        for name, pose in zip(names, poses, strict=True):
+            world.add_robot(name, spec.build_body(pm), pose)
+        world.reset(0)
+        worlds.append(world)
+        mine = [spec.build(pm, name) for name in names]
+        for i, c in enumerate(mine):
+            c.reset(i)
+        controllers.append(mine)
+    batch = ControllerBatch(controllers[1], min_group=2)
+    assert [type(b).__name__ for b in batch.groups[0].batches] == ["_EscapeBatch",
+                                                                  "_ForwardBatch"]
+    escapes = 0
+    for _ in range(300):
+        observations = worlds[0].observe()
+        alone = np.array([c.act(observations[n]) for n, c in zip(names, controllers[0],
+                                                                 strict=True)])
+        together = batch.act(worlds[1].observe_arrays())
+        assert np.array_equal(together, alone)
+        escapes += sum(c.trace.behavior == "r1_escape" for c in controllers[0])
+        worlds[0].step(alone)
+        worlds[1].step(together)
+    assert np.array_equal(worlds[0].pose_array, worlds[1].pose_array)
+    assert escapes > 100  # walls, one another and the dark floor made them escape
+    batch.sync()
+    for a, b in zip(controllers[0], controllers[1], strict=True):
+        ea, eb = a.behaviors["r1_escape"], b.behaviors["r1_escape"]
+        assert (ea._left, ea._direction, a.trace.behavior) == (eb._left, eb._direction,
+                                                               b.trace.behavior)
