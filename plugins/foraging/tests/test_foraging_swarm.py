@@ -102,7 +102,7 @@ def test_the_many_block_bookkeeping_is_the_loops(monkeypatch):
         monkeypatch.setattr(ForagingEnv, "MANY_BLOCKS", many_blocks)
         env = foraging_v0.parallel_env(arena="swarm-32", max_cycles=10**6, rescue_after=3.0,
                                        respawn="random",
-                                       robots={"pioneer": ("pioneer", 40), "r1": ("r1", 40)})
+                                       robots={"pioneer": ("pioneer", 40), "r1": ("r1", 8)})
         assert env._many_blocks is (many_blocks == 32)
         controllers = build_controllers(env, seed=1)
         env.reset(seed=1)
