@@ -206,6 +206,44 @@ A Pioneer's (a forager's) vector, then an R1's:
 | 16 | `sonar[5]` | `pad[11]` |
 | 17 | `sonar[6]` | `pad[12]` |
 
+## The swarm path
+
+At thousands of robots a dict per robot each way costs more than the robots' controllers.
+`observe_arrays()` returns the current observations as one array per key, a row per robot in
+`possible_agents` order: row `i` holds what `obs[agent_i][key]` holds, with its dtype and, where
+all robots with the key agree, its shape (a camera row `(2, 4)`, a 0/1 reading a scalar); a
+robot without the key reads NaN there. `step_arrays(commands)` takes the wheel commands as one
+`(robots, 2)` array and returns `(observations, rewards, terminated, truncated, events)`: those
+arrays, each robot's reward as a `(robots,)` array, whether the episode ended (every robot at
+once) or was truncated, and each robot's events (the infos' `"events"`, as lists). It is the
+same control period as `step` (the same world step, block memories, pushing, deliveries,
+respawns and rescues): the two may be mixed in one episode and give the same trajectory. It
+needs `action_type="wheels"` and the native observation, action scale and reward. With
+`ethogram.batch.ControllerBatch` (see the component contracts) the controllers run as arrays
+too, with the commands each would give alone:
+
+```python
+from ethogram.batch import ControllerBatch
+from ethogram_foraging import foraging_v0
+from ethogram_foraging.drive import build_controllers
+
+env = foraging_v0.parallel_env(arena="swarm-10",
+                               robots={"pioneer": ("pioneer", 10), "r1": ("r1", 90)})
+controllers = build_controllers(env, seed=0)  # one per robot, from its robot spec
+env.reset(seed=0)
+batch = ControllerBatch([controllers[a] for a in env.possible_agents])
+arrays = env.observe_arrays()
+for _ in range(20):
+    arrays, rewards, terminated, truncated, events = env.step_arrays(batch.act(arrays))
+batch.sync()  # every controller is now as if it had run these 20 cycles itself
+assert controllers["r1_0"].cycle == 20 and arrays["ir"].shape == (100, 3)
+```
+
+The 90 R1 wanderers are stepped as one group; the 10 Pioneers, fewer than
+`ethogram.batch.MIN_GROUP` (32), one by one on their rows. Swarm-scale timings:
+`python -m ethogram_foraging.bench` (see [swarm scale](../world2d.md#swarm-scale) on the
+world's page).
+
 ## Version history
 
 * v0: initial release (ethogram 0.1).

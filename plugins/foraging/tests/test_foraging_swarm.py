@@ -117,3 +117,15 @@ def test_the_many_block_bookkeeping_is_the_loops(monkeypatch):
     assert np.array_equal(arrays[0], loops[0])
     assert arrays[1:] == loops[1:]
     assert sum(arrays[2]) >= 1 and arrays[3] >= 1
+
+
+def test_the_documented_swarm_loop_runs():
+    import re
+    from pathlib import Path
+
+    page = Path(__file__).resolve().parents[3] / "docs" / "scenes" / "foraging.md"
+    if not page.is_file():
+        pytest.skip("not in the repository checkout")
+    section = page.read_text(encoding="utf-8").split("## The swarm path", 1)[1]
+    block = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    exec(compile(block, "docs/scenes/foraging.md", "exec"), {})
