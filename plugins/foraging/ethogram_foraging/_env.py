@@ -279,8 +279,8 @@ class ForagingEnv(ParallelEnv, SwarmPath):
         self._rng = np.random.default_rng(scene_ss)
         poses: dict[str, Pose] = {}
         if self._random_start:
-            fixed = {a: p for a, p in self._starts.items()
-                     if self.possible_agents.index(a) not in self._random_start}
+            drawn = {self.possible_agents[i] for i in self._random_start}
+            fixed = {a: p for a, p in self._starts.items() if a not in drawn}
             # all at once, never overlapping, as many as fit (ethogram_world2d.placement)
             moved = self._block_starts if self._moved_starts else []  # else arena.blocks
             avoid = [(p.x, p.y, _BLOCK_FREE) for p in [*fixed.values(), *moved]]

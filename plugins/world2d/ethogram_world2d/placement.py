@@ -114,6 +114,14 @@ def free_poses(arena: Arena, radii: Sequence[float], *, rng: np.random.Generator
     return out  # type: ignore[return-value]
 
 
+def _near(x: np.ndarray, y: np.ndarray, bounds: tuple[float, float, float, float],
+          margin: float) -> np.ndarray:
+    """Indices of the sites within ``margin`` of the box ``bounds`` (its edges included)."""
+    x0, y0, x1, y1 = bounds
+    return np.flatnonzero((x >= x0 - margin) & (x <= x1 + margin)
+                          & (y >= y0 - margin) & (y <= y1 + margin))
+
+
 def _same_size(arena: Arena, big: float, n: int, rng: np.random.Generator, clearance: float,
                avoid: list[tuple[float, float, float]], avoid_regions: Iterable[str]
                ) -> list[Pose]:
@@ -137,12 +145,20 @@ def _same_size(arena: Arena, big: float, n: int, rng: np.random.Generator, clear
             x = np.clip(x + reach * np.cos(angle), box[0], box[2])
             y = np.clip(y + reach * np.sin(angle), box[1], box[3])
         free = np.ones(len(x), dtype=bool)
+        # each shape and disc is tested against the sites near it only (its bounding box
+        # grown by the gap it needs; a site outside is farther than that): at 10,000 robots
+        # testing every site against 2,300 shapes and 1,000 discs took minutes
         for shape in [o.shape for o in arena.obstacles] + [b.shape for b in arena.blocks]:
-            free &= shape_distance(shape, x, y) >= edge
+            near = _near(x, y, shape.bounds(), edge)
+            free[near] &= shape_distance(shape, x[near], y[near]) >= edge
         for shape in keep_out:
-            free &= np.array([not shape.contains(px, py) for px, py in zip(x, y)], dtype=bool)
+            near = _near(x, y, shape.bounds(), 1e-9)
+            free[near] &= np.array([not shape.contains(px, py)
+                                    for px, py in zip(x[near], y[near])], dtype=bool)
         for ax, ay, ar in avoid:
-            free &= np.hypot(x - ax, y - ay) >= ar + edge
+            gap = ar + edge
+            near = _near(x, y, (ax, ay, ax, ay), gap)
+            free[near] &= np.hypot(x[near] - ax, y[near] - ay) >= gap
         found = int(free.sum())
         if found >= n:
             pick = rng.choice(np.flatnonzero(free), size=n, replace=False)
