@@ -94,8 +94,7 @@ def _clip(x: float, limit: float) -> float:
 
 
 def _batched(name: str, behaviors: Sequence[Behavior]) -> BehaviorBatch | None:
-    """The batched implementation ``name`` of :mod:`ethogram_foraging._batched` over
-    ``behaviors``, when their parameters are equal (else ``None``: one by one)."""
+    """:mod:`ethogram_foraging._batched`'s ``name`` over ``behaviors`` of equal parameters."""
     from ethogram_foraging import _batched
 
     return getattr(_batched, name)(behaviors) if same_parameters(behaviors) else None
