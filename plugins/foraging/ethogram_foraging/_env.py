@@ -530,8 +530,7 @@ class ForagingEnv(ParallelEnv, SwarmPath):
         many = self._many_blocks
         robots: Any = range(n)
         if many:
-            robots = sorted(set(np.flatnonzero(counts).tolist())
-                            | {i for i, b in enumerate(pushing) if b >= 0})
+            robots = np.flatnonzero(np.asarray(counts) | (np.asarray(pushing) >= 0)).tolist()
         for i in robots:
             count = counts[i]
             if not count and pushing[i] < 0:

@@ -26,6 +26,7 @@ Rules (the thresholds are ours; P2 gives none):
 from __future__ import annotations
 
 import attrs
+import numpy as np
 
 __all__ = ["BlockMemory", "SINCE_DROP_MAX"]
 
@@ -54,7 +55,15 @@ class BlockMemory:
     _lose_cycles: int = attrs.field(init=False, default=1)
     _drop_cycles: int = attrs.field(init=False, default=1)
 
+    #: the distances and bearings rounded to float32: a camera reading (``float32``) is
+    #: compared with a Python float in float32 (NumPy 2), so with these the answers are the
+    #: same for a reading given as ``float32`` or as its Python float (the swarm path's lists)
+    _limits: tuple[float, ...] = attrs.field(init=False, default=(), repr=False)
+
     def __attrs_post_init__(self) -> None:
+        self._limits = tuple(float(np.float32(v)) for v in (
+            self.drop_distance, self.acquire_distance, self.acquire_bearing, self.lose_distance,
+            self.lose_bearing))
         self._lose_cycles = max(1, round(self.lose_time / self.period))
         self._drop_cycles = max(1, round(self.drop_memory / self.period))
 
@@ -69,23 +78,24 @@ class BlockMemory:
         the robot's last command; returns ``"acquired"``, ``"lost"``, ``"dropped"`` or ``""``."""
         if self.since_drop < SINCE_DROP_MAX:
             self.since_drop = min(SINCE_DROP_MAX, self.since_drop + self.period)
+        drop, acquire, acquire_bearing, lose, lose_bearing = self._limits
         home = camera[1]
-        if home[0] > 0.5 and home[2] < self.drop_distance:
+        if home[0] > 0.5 and home[2] < drop:
             self._home_ago = 0
         else:
             self._home_ago += 1
         block = camera[0]
         seen = block[0] > 0.5
         if not self.block_in_front:
-            if (seen and forward > 0.02 and block[2] < self.acquire_distance
-                    and -self.acquire_bearing < block[1] < self.acquire_bearing):
+            if (seen and forward > 0.02 and block[2] < acquire
+                    and -acquire_bearing < block[1] < acquire_bearing):
                 self.block_in_front = True
                 self._unseen = 0
                 return "acquired"
             return ""
         if seen:
             self._unseen = 0
-            if block[2] <= self.lose_distance and -self.lose_bearing < block[1] < self.lose_bearing:
+            if block[2] <= lose and -lose_bearing < block[1] < lose_bearing:
                 return ""
         else:
             self._unseen += 1

@@ -116,9 +116,9 @@ class SwarmPath:
             return
         block = np.full(self._n, np.nan, dtype=np.float32)
         since = np.full((self._n, 1), np.nan, dtype=np.float32)
-        for i, _agent, memory in self._forager_items:
-            block[i] = memory.block_in_front
-            since[i, 0] = memory.since_drop
+        rows, memories = self._forager_rows()
+        block[rows] = [m.block_in_front for m in memories]
+        since[rows, 0] = [m.since_drop for m in memories]
         arrays["block_in_front"] = block
         arrays["since_drop"] = since
 
@@ -145,9 +145,21 @@ class SwarmPath:
         from ethogram_foraging._env import _memory_events
 
         if self._forager_items:
-            camera = arrays["camera"]
-            for i, _agent, memory in self._forager_items:
-                what = memory.update(camera[i], forward[i])
+            rows, memories = self._forager_rows()
+            # Python floats of the float32 readings: BlockMemory compares them as it compares
+            # float32, and reads lists three times faster than numpy rows
+            cameras = arrays["camera"][rows].tolist()
+            for i, memory, camera in zip(rows.tolist(), memories, cameras, strict=True):
+                what = memory.update(camera, forward[i])
                 if what:
                     _memory_events(events[i], what)
         self._memory_columns(arrays)
+
+    def _forager_rows(self) -> tuple[np.ndarray, list[Any]]:
+        """The foragers' rows and their block memories."""
+        found = getattr(self, "_foragers_found", None)
+        if found is None:
+            found = self._foragers_found = (
+                np.array([i for i, _a, _m in self._forager_items], dtype=np.intp),
+                [m for _i, _a, m in self._forager_items])
+        return found

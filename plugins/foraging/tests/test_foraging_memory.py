@@ -51,3 +51,24 @@ def test_a_loss_near_home_is_a_drop_and_starts_the_clock():
     assert abs(m.since_drop - 2.0) < 1e-9
     m.reset()
     assert not m.block_in_front and m.since_drop == SINCE_DROP_MAX
+
+
+def test_a_reading_as_float32_or_as_its_python_float_gives_the_same_answers():
+    """The swarm path hands the memory lists of Python floats (the float32 readings'
+    values): every threshold must answer as for the float32 reading, also on its edge."""
+    import numpy as np
+
+    from ethogram_foraging._memory import BlockMemory
+
+    rng = np.random.default_rng(0)
+    edges = np.float32([0.22, 0.3, -0.3, 0.42, 0.5, -0.5, 1.0])
+    as_float32, as_list = BlockMemory(), BlockMemory()
+    for _ in range(3000):
+        camera = np.zeros((2, 4), np.float32)
+        camera[:, 0] = rng.random(2) < 0.8
+        camera[:, 1] = rng.choice(edges) if rng.random() < 0.5 else rng.uniform(-0.6, 0.6)
+        camera[:, 2] = rng.choice(edges) if rng.random() < 0.5 else rng.uniform(0.1, 1.2)
+        forward = float(rng.uniform(-0.1, 0.3))
+        assert as_float32.update(camera, forward) == as_list.update(camera.tolist(), forward)
+        assert (as_float32.block_in_front, as_float32.since_drop) == (as_list.block_in_front,
+                                                                      as_list.since_drop)
