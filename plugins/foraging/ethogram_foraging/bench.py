@@ -138,7 +138,8 @@ class _Clock:
         setattr(owner, method, timed)  # on the instance: the class is untouched
 
 
-def swarm_loop(n: int, steps: int = 5, control_period: float = 0.1) -> dict[str, float]:
+def swarm_loop(n: int, steps: int = 5, control_period: float = 0.1, arena: str | None = None
+               ) -> dict[str, float]:
     """The closed loop at ``n`` robots (a tenth Pioneer foragers) in its swarm arena, on the
     swarm path: every controller in one :class:`ethogram.batch.ControllerBatch`, observations
     and commands as arrays (``observe_arrays`` / ``step_arrays``).
@@ -148,7 +149,8 @@ def swarm_loop(n: int, steps: int = 5, control_period: float = 0.1) -> dict[str,
     the CPU milliseconds of the controllers, the world's step, its sensing and the scene's
     bookkeeping, ``build`` (seconds to build the controllers) and ``one_by_one`` (CPU
     milliseconds of the controllers stepped one at a time on their dicts, three cycles of the
-    same swarm: the baseline of the batched path).
+    same swarm: the baseline of the batched path). ``arena``: default the count's
+    :data:`SWARM_ARENAS` member.
     """
     import gc
 
@@ -157,7 +159,7 @@ def swarm_loop(n: int, steps: int = 5, control_period: float = 0.1) -> dict[str,
     from ethogram_foraging.drive import build_controllers
 
     foragers = n // 10
-    env = foraging_v0.parallel_env(arena=SWARM_ARENAS[n], max_cycles=10**9,
+    env = foraging_v0.parallel_env(arena=arena or SWARM_ARENAS[n], max_cycles=10**9,
                                    robots={"pioneer": ("pioneer", foragers),
                                            "r1": ("r1", n - foragers)})
     c0 = time.process_time()
@@ -211,16 +213,18 @@ def _rows(arrays: dict, n: int) -> list[dict]:
     return [row_view(arrays, r) for r in range(n)]
 
 
-def swarm_lines(n: int, target: float, load: float) -> tuple[list[str], bool]:
+def swarm_lines(n: int, target: float, load: float, arena: str | None = None,
+                steps: int = 5) -> tuple[list[str], bool]:
     """The benchmark's lines for the closed loop at ``n`` robots; whether the target is met
     (by CPU time: what one idle core gives; the wall clock on a shared machine says less)."""
-    got = swarm_loop(n)
+    arena = arena or SWARM_ARENAS[n]
+    got = swarm_loop(n, steps=steps, arena=arena)
     met = got["cpu_real_time"] >= target
     parts = {k: got[k] for k in ("controllers", "world", "sensing", "scene")}
     cycle = sum(parts.values())
     shares = ", ".join(f"{k} {v:.1f} ms ({v / cycle:.0%})" for k, v in parts.items())
     lines = [
-        f"swarm closed loop ({n:,} robots in {SWARM_ARENAS[n]}: {n // 10:,} pioneer-foragers, "
+        f"swarm closed loop ({n:,} robots in {arena}: {n // 10:,} pioneer-foragers, "
         f"{n - n // 10:,} r1-wanderers, batched controllers included; load average "
         f"{load:.1f}): {got['cpu_real_time']:.2f}x real time by CPU time, "
         f"{got['real_time']:.2f}x by the wall clock; target >= {target:g}x, one core; "

@@ -129,3 +129,14 @@ def test_the_documented_swarm_loop_runs():
     section = page.read_text(encoding="utf-8").split("## The swarm path", 1)[1]
     block = re.search(r"```python\n(.*?)```", section, re.S).group(1)
     exec(compile(block, "docs/scenes/foraging.md", "exec"), {})
+
+
+def test_the_swarm_bench_lines_run():
+    """A smoke run of the swarm closed-loop benchmark's code path (no timing asserted)."""
+    from ethogram_foraging.bench import swarm_lines
+
+    lines, met = swarm_lines(100, 1.0, 0.0, arena="swarm-10", steps=2)
+    assert lines[0].startswith("swarm closed loop (100 robots in swarm-10: 10 pioneer-foragers")
+    assert "x real time by CPU time" in lines[0] and ("met" in lines[0])
+    assert "controllers" in lines[1] and "sensing" in lines[1] and "scene" in lines[1]
+    assert "baseline one controller at a time" in lines[2] and "ratio" in lines[2]
