@@ -32,6 +32,7 @@ from ethogram.scene import RobotRequest, make_behavior, normalise_robots
 
 from ethogram_foraging._rl import SHAPING_GAMMA, SHAPING_SCALE, ForagingRL
 from ethogram_foraging._starts import allocate_starts
+from ethogram_foraging._swarm import SwarmPath
 
 __all__ = ["ForagingEnv", "DEFAULT_ROBOTS", "CREDIT_TIME"]
 
@@ -69,7 +70,7 @@ def _forager_camera(body: Any, agent: str) -> None:
             f"or drop the role")
 
 
-class ForagingEnv(ParallelEnv):
+class ForagingEnv(ParallelEnv, SwarmPath):
     """P2's foraging pen as a PettingZoo ParallelEnv (see :mod:`ethogram_foraging.foraging_v0`)."""
 
     metadata = {"name": "foraging_v0", "render_modes": ["human", "rgb_array"],
@@ -150,6 +151,8 @@ class ForagingEnv(ParallelEnv):
         self.reward_delivery = float(reward_delivery)
         self.respawn = respawn
         self._respawn_cycles = round(respawn_delay / self.control_period)
+        #: whether the bookkeeping works on arrays of blocks (a swarm arena)
+        self._many_blocks = len(self.arena.blocks) >= self.MANY_BLOCKS
         self._credit_cycles = round(CREDIT_TIME / self.control_period)
         self._rescue_cycles = round(rescue_after / self.control_period)
         self.metadata = {**type(self).metadata,
@@ -171,6 +174,7 @@ class ForagingEnv(ParallelEnv):
         self._reach = [(_extent(b) + block_r + 0.05) ** 2 for b in self._bodies]
         # no robot part may overlap a block put back in play
         self._free = [max(_BLOCK_FREE, _extent(b) + block_r + 0.02) for b in self._bodies]
+        self._free_array = np.array(self._free)
         self._pose: list[list[float]] = []
         self._memories = [BlockMemory(period=self.control_period) if f else None
                           for f in self._forager]
@@ -275,8 +279,8 @@ class ForagingEnv(ParallelEnv):
         self._rng = np.random.default_rng(scene_ss)
         poses: dict[str, Pose] = {}
         if self._random_start:
-            fixed = {a: p for a, p in self._starts.items()
-                     if self.possible_agents.index(a) not in self._random_start}
+            drawn = {self.possible_agents[i] for i in self._random_start}
+            fixed = {a: p for a, p in self._starts.items() if a not in drawn}
             # all at once, never overlapping, as many as fit (ethogram_world2d.placement)
             moved = self._block_starts if self._moved_starts else []  # else arena.blocks
             avoid = [(p.x, p.y, _BLOCK_FREE) for p in [*fixed.values(), *moved]]
@@ -314,6 +318,8 @@ class ForagingEnv(ParallelEnv):
                 world.move_block(j, place)
             obs = world.observe()
         self._anchor = [(p.x, p.y, 0) for p in self._block_starts]
+        if self._many_blocks:  # the same rows as one array (see _still_blocks)
+            self._anchor = np.array(self._anchor, dtype=np.float64).reshape(nb, 3)
         self.rescues = 0
         self._pushing = [-1] * self._n   # block index each robot pushes (ground truth)
         self._push_gap = [0] * self._n
@@ -324,6 +330,7 @@ class ForagingEnv(ParallelEnv):
             o["block_in_front"] = 0
             o["since_drop"] = np.array([m.since_drop], np.float32)
         self._obs = obs
+        self._arrays = None
         infos = {a: {"events": ()} for a in self.agents}
         if self._rl.active:
             return self._rl.start(self, obs), infos
@@ -374,30 +381,11 @@ class ForagingEnv(ParallelEnv):
             array = np.array(commands, dtype=np.float64)
         else:
             world.step(array)
-        self._forward = forward = [(left + right) * 0.5 for left, right in array.tolist()]
         obs = world.observe()
-        self._cycles += 1
-        cycle = self._cycles
-        events = world.events_list()
-        for i, agent, memory in self._forager_items:
-            o = obs[agent]
-            what = memory.update(o["camera"], forward[i])
-            if what:
-                happened = events[i]
-                if what == "dropped":
-                    happened.append("dropped")
-                happened.append("task_home" if what == "acquired" else "task_search")
-            o["block_in_front"] = int(memory.block_in_front)
-            o["since_drop"] = np.array([memory.since_drop], np.float32)
-        self._pose = world.pose_array.tolist()
-        self._track_pushing(events, cycle)
-        rewards = dict.fromkeys(self.agents, 0.0)
-        end = self._deliver(events, rewards, cycle)
-        if self._any_due:
-            self._respawn_due(cycle)
-        if self._rescue_cycles:
-            self._rescue(cycle)
+        cycle, events, rewarded, end = self._period(array, obs, None)
+        rewards = dict(zip(self.agents, rewarded, strict=True))
         self._obs = obs
+        self._arrays = None  # observe_arrays() reads the world afresh
         truncated = cycle >= self.max_cycles
         terminations = dict.fromkeys(self.agents, end)
         truncations = dict.fromkeys(self.agents, truncated and not end)
@@ -432,6 +420,40 @@ class ForagingEnv(ParallelEnv):
         if self.render_mode == "human":
             self.render()
         return obs, rewards, terminations, truncations, infos
+
+    def _period(self, array: np.ndarray, obs: dict[str, dict[str, Any]] | None,
+                arrays: dict[str, np.ndarray] | None
+                ) -> tuple[int, list[list[str]], list[float], bool]:
+        """The scene's share of a control period the world has just stepped with ``array``:
+        the foragers' block memories (into ``obs``, the dict per robot, or ``arrays``, the
+        observation arrays), pushing, deliveries, respawns and rescues. Returns the cycle,
+        each robot's events, each robot's reward and whether the episode ends."""
+        world = self.world
+        self._forward = forward = ((array[:, 0] + array[:, 1]) * 0.5).tolist()
+        self._cycles += 1
+        cycle = self._cycles
+        events = world.events_list()
+        if obs is not None:
+            for i, agent, memory in self._forager_items:
+                o = obs[agent]
+                what = memory.update(o["camera"], forward[i])
+                if what:
+                    _memory_events(events[i], what)
+                o["block_in_front"] = int(memory.block_in_front)
+                o["since_drop"] = np.array([memory.since_drop], np.float32)
+        else:
+            self._update_memories(arrays, forward, events)
+        # a snapshot (respawns and rescues move blocks): rows as lists for a few blocks, as
+        # one array for many (a list per row would cost more than the bookkeeping)
+        self._pose = world.pose_array.copy() if self._many_blocks else world.pose_array.tolist()
+        self._track_pushing(events, cycle)
+        rewards = [0.0] * self._n
+        end = self._deliver(events, rewards, cycle)
+        if self._any_due:
+            self._respawn_due(cycle)
+        if self._rescue_cycles:
+            self._rescue(cycle)
+        return cycle, events, rewards, end
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -493,33 +515,48 @@ class ForagingEnv(ParallelEnv):
     _chosen: list[str] = []
 
     def _track_pushing(self, events: list[list[str]], cycle: int) -> None:
-        """Ground truth: which robot pushes which block (for events and delivery credit)."""
+        """Ground truth: which robot pushes which block (for events and delivery credit).
+
+        With many blocks (:attr:`MANY_BLOCKS`) only the robots that touch something or push a
+        block are visited, and a robot counts as near a block when a block it touches is
+        within reach (with few, when any block is: a loop over the blocks that saves the
+        contact query; both say the same for any contact a robot can have)."""
         world = self.world
         pose = self._pose
         n = self._n
         reach = self._reach
         pushing = self._pushing
-        for i, count in enumerate(world.contact_counts()):
+        counts = world.contact_counts()
+        many = self._many_blocks
+        robots: Any = range(n)
+        if many:
+            robots = np.flatnonzero(np.asarray(counts) | (np.asarray(pushing) >= 0)).tolist()
+        for i in robots:
+            count = counts[i]
             if not count and pushing[i] < 0:
                 continue  # touches nothing, pushes nothing
             block = -1
             x, y, th = pose[i]
             # only a robot with a block within reach can touch one: skip the contact query
-            near = False
-            if count:
+            touched: list[int] = []
+            if count and many:
+                touched = world.touched_blocks(i)
+                if not any((pose[n + j][0] - x) ** 2 + (pose[n + j][1] - y) ** 2 < reach[i]
+                           for j in touched):
+                    touched = []
+            elif count:
                 for bx, by, _ in pose[n:]:
                     if (bx - x) ** 2 + (by - y) ** 2 < reach[i]:
-                        near = True
+                        touched = world.touched_blocks(i)
                         break
-            if near:
-                for j in world.touched_blocks(i):
-                    if self._block_state[j]:
-                        continue
-                    bx, by, _ = pose[n + j]
-                    rel = (math.atan2(by - y, bx - x) - th + math.pi) % (2 * math.pi) - math.pi
-                    if -PUSH_ARC <= rel <= PUSH_ARC:
-                        block = j
-                        break
+            for j in touched:
+                if self._block_state[j]:
+                    continue
+                bx, by, _ = pose[n + j]
+                rel = (math.atan2(by - y, bx - x) - th + math.pi) % (2 * math.pi) - math.pi
+                if -PUSH_ARC <= rel <= PUSH_ARC:
+                    block = j
+                    break
             if block >= 0:
                 self._last_push[block] = (i, cycle)
                 if self._pushing[i] < 0:
@@ -555,8 +592,7 @@ class ForagingEnv(ParallelEnv):
             found.update(j for j in near.tolist() if home.contains(xs[j], ys[j]))
         return sorted(found)
 
-    def _deliver(self, events: list[list[str]], rewards: dict[str, float],
-                 cycle: int) -> bool:
+    def _deliver(self, events: list[list[str]], rewards: list[float], cycle: int) -> bool:
         """Blocks whose centre is in a home region (any of them) are delivered; returns
         whether the episode ends."""
         end = False
@@ -568,11 +604,9 @@ class ForagingEnv(ParallelEnv):
             pusher, when = self._last_push[j]
             if pusher < 0 or cycle - when > self._credit_cycles:
                 continue
-            agent = self.possible_agents[pusher]
             self.deliveries[pusher] += 1
             events[pusher].append("delivered")
-            if agent in rewards:
-                rewards[agent] += self.reward_delivery
+            rewards[pusher] += self.reward_delivery
             if self._pushing[pusher] == j:
                 self._pushing[pusher] = -1
             if self.end_on_delivery == "any" or pusher == self._end_index:
@@ -601,17 +635,20 @@ class ForagingEnv(ParallelEnv):
         said)."""
         pose = self._pose
         n = self._n
-        limit = self._rescue_cycles
-        for j, state in enumerate(self._block_state):
-            if state:
-                continue
+        due = self._still_blocks(cycle) if self._many_blocks else []
+        if not self._many_blocks:
+            limit = self._rescue_cycles
+            for j, state in enumerate(self._block_state):
+                if state:
+                    continue
+                x, y, _ = pose[n + j]
+                ax, ay, since = self._anchor[j]
+                if abs(x - ax) > RESCUE_MOVE or abs(y - ay) > RESCUE_MOVE:
+                    self._anchor[j] = (x, y, cycle)
+                elif cycle - since >= limit:
+                    due.append(j)
+        for j in due:
             x, y, _ = pose[n + j]
-            ax, ay, since = self._anchor[j]
-            if abs(x - ax) > RESCUE_MOVE or abs(y - ay) > RESCUE_MOVE:
-                self._anchor[j] = (x, y, cycle)
-                continue
-            if cycle - since < limit:
-                continue
             start = self._block_starts[j]
             if math.hypot(x - start.x, y - start.y) < 0.2 or not self._wedged(x, y):
                 self._anchor[j] = (x, y, cycle)
@@ -642,7 +679,15 @@ class ForagingEnv(ParallelEnv):
                     skip_block: int = -1, live: bool = True) -> bool:
         world = self.world
         n = self._n
-        if live:  # robots and other blocks of the running episode
+        if live and self._many_blocks:  # the same tests, as arrays
+            pose = world.pose_array
+            near = np.hypot(pose[:, 0] - x, pose[:, 1] - y)
+            blocks = near[n:] < 0.3
+            if skip_block >= 0:
+                blocks[skip_block] = False
+            if (near[:n] < self._free_array).any() or blocks.any():
+                return False
+        elif live:  # robots and other blocks of the running episode
             pose = world.pose_array
             free = self._free
             for i in range(n):
@@ -679,6 +724,13 @@ class ForagingEnv(ParallelEnv):
             return self._block_starts[block]
         raise ValueError(f"arena {arena.name!r}: no free place found for another robot; "
                          f"add start poses or use fewer robots")
+
+
+def _memory_events(happened: list[str], what: str) -> None:
+    """A forager's events when its block memory changed (``what``: acquired, lost, dropped)."""
+    if what == "dropped":
+        happened.append("dropped")
+    happened.append("task_home" if what == "acquired" else "task_search")
 
 
 def _extent(body: Any) -> float:
