@@ -16,7 +16,7 @@ This module is imported lazily by the world (``import numba`` alone takes a few 
 milliseconds) and every kernel is compiled with ``cache=True``: the first call in a fresh
 environment compiles, later processes load the cached machine code.
 
-Geometry arrays (built by :class:`ethogram_world2d.raycast.Geometry`):
+Geometry arrays (built by :class:`ethogram_world2d.geometry.Geometry`):
 
 * ``pose[b] = (x, y, theta)`` of dynamic body slot ``b`` (robots first, then blocks);
 * polygons: ``poly_body[p]`` (body slot, -1 for static, -3 for the enclosing walls), range
@@ -738,7 +738,7 @@ CONTROL_PACKED = ("_queue", "_lat", "_head", "_freeze_left", "_freeze_len", "_fr
 @numba.njit(cache=True, error_model="numpy")
 def control_packed(cmd, fbuf, ibuf, layout, pose, touch_n, period, out):
     """:func:`control` with its per-reset arrays packed into ``fbuf`` (float64) and ``ibuf``
-    (int64) by :func:`ethogram_world2d.raycast.pack`, laid out by ``layout`` in
+    (int64) by :func:`ethogram_world2d.geometry.pack`, laid out by ``layout`` in
     :data:`CONTROL_PACKED` order; the latency queue is packed as ``(robot, 2 x periods)``.
 
     Why: 19 arguments cost about 2 us of numba's argument checks per control period, more

@@ -3,7 +3,7 @@
 Why a module of its own: this is the one entry point :class:`ethogram_world2d.raycast.SensorPlan`
 calls, and it sits above both the narrow phase (:mod:`._kernels`) and the broad phase
 (:mod:`._broadphase`), choosing the all-shapes path for a few shapes and the grid for many
-(the grid's ``on`` flag, set per reset by :class:`ethogram_world2d.raycast.GeometryBuilder`).
+(the grid's ``on`` flag, set per reset by :class:`ethogram_world2d.geometry.GeometryBuilder`).
 
 numba's cache (``cache=True``) checks only this file: after editing :mod:`._kernels` or
 :mod:`._broadphase`, delete ``__pycache__/_observe*.nb*`` or the old code keeps running here.
@@ -28,7 +28,7 @@ def threads_for(readings: int) -> int:
 
 
 #: the arrays :func:`observe_packed` finds in its two buffers, in this order: the geometry's
-#: (:class:`ethogram_world2d.raycast.Geometry`), then the sensor plan's
+#: (:class:`ethogram_world2d.geometry.Geometry`), then the sensor plan's
 #: (:class:`ethogram_world2d.raycast.SensorPlan`)
 PACKED = (
     "poly_body", "poly_start", "poly_local", "wverts", "edges", "pbound", "circ_body",

@@ -35,6 +35,8 @@ from typing import Any
 
 import numpy as np
 
+from ethogram_world2d.scaling import pioneer_class_body
+
 __all__ = ["main", "sweep_benchmark", "step_benchmark", "mpe_baseline", "mpe_simple_spread",
            "bench_world"]
 
@@ -69,31 +71,6 @@ def _ring_body():
             return {"ring": SonarSensor(mounts=mounts, beam_rays=1, r_max=3.0, miss_prob=0.0)}
 
     return RingBody(radius=0.2, footprint=())
-
-
-def pioneer_class_body():
-    """A Pioneer-class body: 45 x 36 cm footprint, 7 sonars of 3 rays, colour camera, bumper.
-
-    The same layout as ``ethogram_pioneer.PioneerBody``, built here so that world2d's
-    benchmark does not depend on a body plugin.
-    """
-    from ethogram_world2d import BlobCamera, ContactSensor, DriveBody, SonarSensor
-
-    class PioneerClass(DriveBody):
-        name = "bench_pioneer"
-
-        def make_sensors(self):
-            angles = (90.0, 30.0, 15.0, 0.0, -15.0, -30.0, -90.0)
-            where = ((0.0, 0.18), (0.2, 0.09), (0.225, 0.045), (0.225, 0.0), (0.225, -0.045),
-                     (0.2, -0.09), (0.0, -0.18))
-            mounts = [(x, y, math.radians(a)) for (x, y), a in zip(where, angles, strict=True)]
-            return {"sonar": SonarSensor(mounts=mounts),
-                    "camera": BlobCamera(mount=(0.15, 0.0, 0.0)),
-                    "bump": ContactSensor()}
-
-    return PioneerClass(radius=0.27, wheel_base=0.33, max_wheel_speed=0.6, mass=8.0,
-                        latency=0.2, footprint=((-0.2, -0.18), (0.17, -0.18), (0.225, -0.1),
-                                                (0.225, 0.1), (0.17, 0.18), (-0.2, 0.18)))
 
 
 def _timed(fn, budget: float, chunks: int = 5) -> tuple[float, int]:

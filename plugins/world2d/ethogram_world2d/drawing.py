@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # annotations only: the world imports this module, not the reverse
     from ethogram_world2d.arena import Shape
     from ethogram_world2d.world import World
 

@@ -4,7 +4,12 @@
 one; every world2d sensor returns :func:`probe_robot`: a robot mounting a default instance of
 the sensor, in a small arena with something for each sensor to sense (a wall, a block, a home
 landmark, a dark tile under the robot and a goal). It is a module of its own, not part of
-:mod:`ethogram_world2d.testing`, because the sensors (production code) call it.
+:mod:`ethogram_world2d.testing`, because the sensors (production code) call it: it is the
+implementation of their ``conformance_robot()`` contract (``docs/contracts.md``). The robot
+lives in a bare :class:`~ethogram_world2d.simulation.Simulation`, not a
+:class:`~ethogram_world2d.World`: the check reads the sensor through its plain ``read``, which
+needs the bodies and no sensor plan, and so the probe sits below the sensors, not above the
+world that plans them (no import runs back up).
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ import attrs
 from ethogram import Sensor
 from ethogram_world2d.arena import Arena
 from ethogram_world2d.body import DriveBody
-from ethogram_world2d.world import RobotHandle, World
+from ethogram_world2d.simulation import RobotHandle, Simulation
 
 __all__ = ["probe_robot", "ProbeBody", "PROBE_ARENA"]
 
@@ -47,11 +52,12 @@ class ProbeBody(DriveBody):
 
 
 def probe_robot(sensor_cls: type[Sensor], seed: int = 0) -> RobotHandle:
-    """A reset world with one robot mounting ``build_default(sensor_cls)`` as ``"probe"``."""
+    """A reset simulation with one robot mounting ``build_default(sensor_cls)`` as
+    ``"probe"``."""
     params = (sensor_cls.conformance_params() if hasattr(sensor_cls, "conformance_params")
               else {})  # as ethogram.testing.build_default builds it
-    world = World(Arena.from_dict(PROBE_ARENA))
-    handle = world.add_robot("probe", ProbeBody(mounted={"probe": sensor_cls(**params)}),
+    sim = Simulation(Arena.from_dict(PROBE_ARENA))
+    handle = sim.add_robot("probe", ProbeBody(mounted={"probe": sensor_cls(**params)}),
                              "probe")
-    world.reset(seed)
+    sim.reset(seed)
     return handle

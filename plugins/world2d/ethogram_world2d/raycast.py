@@ -1,7 +1,8 @@
-"""Packing the world into flat arrays for the compiled kernels, and the two ray-cast paths.
+"""The sensor plan: every robot's sensors laid out for one compiled call, and the two ray paths.
 
-:class:`GeometryBuilder` turns the pymunk shapes into the arrays :mod:`._kernels` reads;
-:class:`SensorPlan` lays out, once per reset, every ray of every robot's range sensors and
+Sensing sits above the simulation (:mod:`ethogram_world2d.simulation`) and reads it: the
+shapes as kernel arrays (:mod:`.geometry`), the poses, the contact state and the arena's
+regions. :class:`SensorPlan` lays out, once per reset, every ray of every robot's range sensors and
 every camera, floor sensor and contact sensor, so that
 :meth:`World.observe <ethogram_world2d.World.observe>` is one compiled call and a loop that
 slices the results into per-robot dicts.
@@ -13,13 +14,13 @@ through one pymunk ``segment_query_first`` per ray; the benchmark and the tests 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import attrs
 import numpy as np
 
 from ethogram_world2d import models
+from ethogram_world2d.geometry import pack
 from ethogram_world2d.sensors import (
     RAW_MODEL,
     BlobCamera,
@@ -29,146 +30,11 @@ from ethogram_world2d.sensors import (
     RangeSensor,
 )
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # for annotations only: the world imports this module, not the reverse
+    from ethogram_world2d.simulation import Simulation
     from ethogram_world2d.world import World
 
-__all__ = ["GeometryBuilder", "Geometry", "SensorPlan", "counter_clockwise", "batched_sweep",
-           "reference_sweep", "pack"]
-
-
-def counter_clockwise(points: Sequence[Sequence[float]]) -> tuple[tuple[float, float], ...]:
-    """The polygon's vertices, counter-clockwise (the kernel's outward normals need it)."""
-    pts = [(float(x), float(y)) for x, y in points]
-    signed = sum(pts[i - 1][0] * pts[i][1] - pts[i][0] * pts[i - 1][1] for i in range(len(pts)))
-    return tuple(reversed(pts)) if signed < 0 else tuple(pts)
-
-
-@attrs.define
-class Geometry:
-    """The world's shapes as kernel arrays (see :mod:`._kernels` for the layout)."""
-
-    poly_body: np.ndarray
-    poly_start: np.ndarray
-    poly_local: np.ndarray
-    wverts: np.ndarray
-    edges: np.ndarray
-    pbound: np.ndarray
-    circ_body: np.ndarray
-    circ_local: np.ndarray
-    wcirc: np.ndarray
-    trig: np.ndarray
-    box: np.ndarray
-    #: the broad phase's grid ``(x0, y0, cell, nx, ny, on)`` (:mod:`._broadphase`)
-    grid: np.ndarray
-
-
-@attrs.define
-class GeometryBuilder:
-    """Collects polygons and circles, then :meth:`build` makes the arrays."""
-
-    polys: list[tuple[int, tuple[tuple[float, float], ...]]] = attrs.field(factory=list)
-    circles: list[tuple[int, tuple[float, float, float]]] = attrs.field(factory=list)
-
-    def polygon(self, owner: int, vertices: Sequence[Sequence[float]]) -> None:
-        """A convex polygon of body slot ``owner`` (body frame) or static (-1, arena frame)."""
-        self.polys.append((owner, counter_clockwise(vertices)))
-
-    def circle(self, owner: int, xyr: tuple[float, float, float]) -> None:
-        """A circle ``(x, y, r)`` of body slot ``owner`` (offset in the body frame) or static."""
-        self.circles.append((owner, xyr))
-
-    def build(self, n_bodies: int, box: tuple[float, float, bool] = (0.0, 0.0, False)
-              ) -> Geometry:
-        """The arrays; ``box = (width, height, walls)`` describes the enclosure (owner -3)."""
-        starts = [0]
-        local: list[tuple[float, float]] = []
-        for _owner, verts in self.polys:
-            local.extend(verts)
-            starts.append(len(local))
-        return Geometry(
-            poly_body=np.array([o for o, _ in self.polys], dtype=np.int64),
-            poly_start=np.array(starts, dtype=np.int64),
-            poly_local=np.array(local, dtype=np.float64).reshape(-1, 2),
-            wverts=np.zeros((len(local), 2)),
-            edges=np.zeros((len(local), 5)),
-            pbound=np.zeros((len(self.polys), 3)),
-            circ_body=np.array([o for o, _ in self.circles], dtype=np.int64),
-            circ_local=np.array([c for _, c in self.circles], dtype=np.float64).reshape(-1, 3),
-            wcirc=np.zeros((len(self.circles), 2)),
-            trig=np.zeros((n_bodies, 2)),
-            box=np.array([box[0], box[1], 1.0 if box[2] else 0.0]),
-            grid=np.array(self.grid(box[0], box[1])),
-        )
-
-    def grid(self, width: float, height: float) -> tuple[float, ...]:
-        """The broad phase's grid over ``0..width x 0..height`` (:mod:`._broadphase`), off
-        below :attr:`GRID_MIN` shapes.
-
-        The cell is :attr:`GRID_CELL` times the median bounding radius of the moving shapes
-        (robots and blocks), so that a cell holds a shape or two at contact density, and is
-        widened when the grid would have more than :attr:`GRID_CELLS_PER_SHAPE` cells per
-        shape (a large, sparse arena).
-        """
-        n = len(self.polys) + len(self.circles)
-        if n < self.GRID_MIN or not (width > 0 and height > 0):
-            return (0.0, 0.0, 1.0, 1.0, 1.0, 0.0)
-        radii = [max(math.hypot(x, y) for x, y in verts) for owner, verts in self.polys
-                 if owner >= 0 and verts]
-        radii += [math.hypot(x, y) + r for owner, (x, y, r) in self.circles if owner >= 0]
-        radius = float(np.median(radii)) if radii else 0.1
-        cell = max(self.GRID_CELL * radius, 1e-3)
-        most = self.GRID_CELLS_PER_SHAPE * n
-        if width * height / (cell * cell) > most:
-            cell = math.sqrt(width * height / most)
-        nx = max(1, math.ceil(width / cell))
-        ny = max(1, math.ceil(height / cell))
-        return (0.0, 0.0, cell, float(nx), float(ny), 1.0)
-
-    #: shapes from which the sensors use the broad phase (below it, testing every shape is
-    #: cheaper than binning them: measured with ``python -m ethogram_world2d.bench --scale``)
-    GRID_MIN = 48
-    #: grid cell, in median bounding radii of the moving shapes
-    GRID_CELL = 3.0
-    #: the most cells per shape
-    GRID_CELLS_PER_SHAPE = 4
-
-
-def pack(holders: Sequence[Any], names: Sequence[str]) -> tuple[np.ndarray, np.ndarray,
-                                                                  np.ndarray]:
-    """Lay the arrays ``names`` (attributes of the first of ``holders`` that has each) end to
-    end in one float64 and one int64 buffer, and rebind each attribute to its view there, so
-    that every path keeps reading and writing the same memory.
-
-    Returns ``(floats, ints, layout)`` with ``layout[k] = (start, stop, rows, columns)`` of
-    array ``names[k]`` in its buffer (:func:`._observe.observe_packed` unpacks them).
-    """
-    f64, i64 = np.dtype(np.float64), np.dtype(np.int64)
-    found = []
-    size = {f64: 0, i64: 0}
-    rows = []
-    for name in names:
-        for holder in holders:
-            arr = getattr(holder, name, None)
-            if arr is not None:
-                break
-        else:
-            raise AttributeError(f"{name}: none of the holders has it")
-        dtype = arr.dtype
-        if (dtype != f64 and dtype != i64) or arr.ndim not in (1, 2):
-            raise TypeError(f"{name}: cannot pack a {dtype} array of {arr.ndim} dimensions")
-        start = size[dtype]
-        size[dtype] = start + arr.size
-        shape = arr.shape
-        rows.append((start, start + arr.size, shape[0], shape[1] if arr.ndim == 2 else 0))
-        found.append((holder, name, arr))
-    layout = np.array(rows, dtype=np.int64).reshape(len(rows), 4)
-    floats = np.zeros(size[f64])
-    ints = np.zeros(size[i64], dtype=np.int64)
-    for (holder, name, arr), (a, b, _rows, _cols) in zip(found, rows):
-        view = (floats if arr.dtype == f64 else ints)[a:b].reshape(arr.shape)
-        view[...] = arr
-        setattr(holder, name, view)
-    return floats, ints, layout
+__all__ = ["SensorPlan", "batched_sweep", "reference_sweep"]
 
 
 def _observe_kernel() -> Any:
@@ -184,7 +50,7 @@ _RAYS, _CAMERA, _RAW, _READ, _TOUCH, _FLOOR, _GOAL = 0, 1, 2, 3, 4, 5, 6
 _REGION_KINDS = {"circle": 0, "box": 1, "polygon": 2}
 
 
-def _regions(world: World) -> dict[str, np.ndarray]:
+def _regions(world: Simulation) -> dict[str, np.ndarray]:
     """The arena's floor regions as :func:`._kernels.darkness` reads them."""
     kind, geom, dark, start, pts = [], [], [], [0], []
     for region in world.arena.regions:
@@ -292,20 +158,10 @@ class SensorPlan:
         self._contact = np.zeros(len(self.ct_robot), dtype=np.int64)
 
     @classmethod
-    def build(cls, world: World) -> SensorPlan:
+    def build(cls, world: Simulation) -> SensorPlan:
         robots = world._robot_list()
         n_robots = len(robots)
-        # camera targets: blocks, landmarks, robots
-        targets: list[tuple[int, float, float, float, str]] = []
-        for j, blk in enumerate(world.arena.blocks):
-            sd = blk.shape
-            r = sd.radius if sd.kind == "circle" else (
-                (sd.w + sd.h) / 4 if sd.kind == "box" else math.sqrt(sd.area / math.pi))
-            targets.append((n_robots + j, sd.x, sd.y, r, blk.cls))
-        for lm in world.arena.landmarks:
-            targets.append((-1, lm.x, lm.y, lm.radius, lm.cls))
-        for i, rob in enumerate(robots):
-            targets.append((i, 0.0, 0.0, rob.params.radius, rob.params.camera_class))
+        targets = world.camera_targets()  # blocks, landmarks, robots
         classes = sorted({t[4] for t in targets} | {
             c for rob in robots for s in rob.body.sensors().values()
             if isinstance(s, BlobCamera) for c in s.classes})
@@ -436,20 +292,7 @@ class SensorPlan:
         plan._packed = pack((world._geometry, plan), _observe_kernel().PACKED)
         return plan
 
-    def targets(self, world: World) -> list[tuple[int, float, float, float, str]]:
-        """Camera targets with current positions (for the reference camera path)."""
-        out = []
-        pose = world.pose_array
-        for j in range(len(self.tgt_body)):
-            b = int(self.tgt_body[j])
-            if b >= 0:
-                x, y = float(pose[b, 0]), float(pose[b, 1])
-            else:
-                x, y = float(self.tgt_xy[j, 0]), float(self.tgt_xy[j, 1])
-            out.append((b, x, y, float(self.tgt_r[j]), self.classes[self.tgt_cls[j]]))
-        return out
-
-    def _compute(self, world: World) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _compute(self, world: Simulation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Run the kernel and the goal bearings: the readings, cameras and contacts buffers."""
         fbuf, ibuf, layout = self._packed
         pose = world.pose_array
@@ -463,7 +306,7 @@ class SensorPlan:
             readings[a + 1] = math.hypot(gx - x, gy - y)
         return readings, self._cams, self._contact
 
-    def observe(self, world: World) -> dict[str, dict[str, Any]]:
+    def observe(self, world: Simulation) -> dict[str, dict[str, Any]]:
         step = world.steps
         readings, cams, contact = self._compute(world)
         r32 = readings.astype(np.float32)
@@ -489,7 +332,7 @@ class SensorPlan:
             out[name] = d
         return out
 
-    def arrays(self, world: World) -> dict[str, np.ndarray]:
+    def arrays(self, world: Simulation) -> dict[str, np.ndarray]:
         """Every reading as one ``float32`` array per sensor key, a row per robot
         (:meth:`World.observe_arrays <ethogram_world2d.World.observe_arrays>`)."""
         readings, cams, contact = self._compute(world)
@@ -542,7 +385,7 @@ class SensorPlan:
             plan.append((key, index, others))
         return plan
 
-    def sweep(self, world: World) -> np.ndarray:
+    def sweep(self, world: Simulation) -> np.ndarray:
         """Distances along every ray (kernel path), in plan order."""
         _kernels = world._k
         g = world._geometry

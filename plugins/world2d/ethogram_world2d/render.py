@@ -31,7 +31,7 @@ import numpy as np
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
 import pygame  # noqa: E402
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # annotations only: the world imports this module, not the reverse
     from ethogram_world2d.world import World
 
 __all__ = ["Renderer", "show", "close", "save_png", "group_colours", "PALETTE"]

@@ -17,14 +17,15 @@ lines compare against targets or baselines of the same run:
 * **physics profile** — a step at 1,000 R1s under the swarm profile against the reference
   profile (drive joints, bounding-box tree) on the same placement;
 * **broad phase** — the sensing call at 1,000 R1s with the grid against the all-shapes kernel
-  on the same world (:attr:`ethogram_world2d.raycast.GeometryBuilder.GRID_MIN` raised);
+  on the same world (:attr:`ethogram_world2d.geometry.GeometryBuilder.GRID_MIN` raised);
 * **two cores** — the largest R1 count again with numba's threads at 2 (the sensing call
   splits its ray casts, :func:`ethogram_world2d._broadphase.cast_beams_threads`) against the
   one-core row (everything above runs with one thread).
 
-The R1- and Pioneer-class bodies are built here with the shipped bodies' sensor layouts (as
-:func:`ethogram_world2d.bench.pioneer_class_body` does), so world2d's benchmark needs no
-body plugin. ``--png PATH`` draws the curve (needs matplotlib, the ``[bench]`` extra).
+The R1- and Pioneer-class bodies (:func:`r1_class_body`, :func:`pioneer_class_body`, which
+:mod:`.bench` uses too) are built here with the shipped bodies' sensor layouts, so world2d's
+benchmark needs no body plugin. ``--png PATH`` draws the curve (needs matplotlib, the
+``[bench]`` extra).
 """
 
 from __future__ import annotations
@@ -38,7 +39,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["r1_class_body", "swarm_world", "scale_row", "scaling_table", "main", "COUNTS"]
+__all__ = ["r1_class_body", "pioneer_class_body", "swarm_world", "scale_row", "scaling_table",
+           "main", "COUNTS"]
 
 #: robot counts of the curve
 COUNTS = (1, 10, 100, 1000, 10000)
@@ -115,7 +117,7 @@ def scale_row(body_factory, n: int, budget: float = 1.0, top: float = 0.25,
 
 def sensing_ratio(n: int = 1000, budget: float = 1.0) -> tuple[float, float]:
     """Seconds per sensing call at ``n`` R1s with the grid and with the all-shapes kernel."""
-    from ethogram_world2d.raycast import GeometryBuilder
+    from ethogram_world2d.geometry import GeometryBuilder
 
     times = []
     saved = GeometryBuilder.GRID_MIN
@@ -159,11 +161,34 @@ def profile_ratio(n: int = 1000, budget: float = 1.0) -> tuple[float, float]:
     return times[0], times[1]
 
 
+def pioneer_class_body():
+    """A Pioneer-class body: 45 x 36 cm footprint, 7 sonars of 3 rays, colour camera, bumper.
+
+    The same layout as ``ethogram_pioneer.PioneerBody``, built here so that world2d's
+    benchmark does not depend on a body plugin.
+    """
+    from ethogram_world2d import BlobCamera, ContactSensor, DriveBody, SonarSensor
+
+    class PioneerClass(DriveBody):
+        name = "bench_pioneer"
+
+        def make_sensors(self):
+            angles = (90.0, 30.0, 15.0, 0.0, -15.0, -30.0, -90.0)
+            where = ((0.0, 0.18), (0.2, 0.09), (0.225, 0.045), (0.225, 0.0), (0.225, -0.045),
+                     (0.2, -0.09), (0.0, -0.18))
+            mounts = [(x, y, math.radians(a)) for (x, y), a in zip(where, angles, strict=True)]
+            return {"sonar": SonarSensor(mounts=mounts),
+                    "camera": BlobCamera(mount=(0.15, 0.0, 0.0)),
+                    "bump": ContactSensor()}
+
+    return PioneerClass(radius=0.27, wheel_base=0.33, max_wheel_speed=0.6, mass=8.0,
+                        latency=0.2, footprint=((-0.2, -0.18), (0.17, -0.18), (0.225, -0.1),
+                                                (0.225, 0.1), (0.17, 0.18), (-0.2, 0.18)))
+
+
 def scaling_table(counts: Sequence[int] = COUNTS, pioneer_max: int = 1000, budget: float = 1.0
                   ) -> dict[str, list[dict[str, float]]]:
     """The curve's rows for R1- and Pioneer-class bodies."""
-    from ethogram_world2d.bench import pioneer_class_body
-
     rows = {"R1": [scale_row(r1_class_body, n, budget) for n in counts]}
     rows["Pioneer"] = [scale_row(pioneer_class_body, n, budget, top=0.6) for n in counts
                        if n <= pioneer_max]

@@ -27,7 +27,7 @@ from ethogram.params import quantity
 from ethogram_world2d import models, noise
 
 if TYPE_CHECKING:
-    from ethogram_world2d.world import RobotHandle
+    from ethogram_world2d.simulation import RobotHandle
 
 __all__ = [
     "WorldSensor",

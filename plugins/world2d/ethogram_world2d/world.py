@@ -1,7 +1,10 @@
-"""The 2-D physics world: an arena, differential-drive robots, pushable blocks, sensors.
+"""The world scenes use: a simulation whose robots' sensors are planned, and a renderer.
 
-One :class:`World` simulates one arena with pymunk. Scenes (Gymnasium / PettingZoo) wrap it;
-it knows nothing of controllers. The loop is::
+One :class:`World` simulates one arena (:class:`~ethogram_world2d.simulation.Simulation`:
+bodies, shapes, time, contacts) and adds the two things that read it: the sensor plan, laid
+out once per reset (:class:`~ethogram_world2d.raycast.SensorPlan`), so that :meth:`observe`
+is one compiled call, and the pygame renderer (:mod:`ethogram_world2d.render`). It knows
+nothing of controllers. The loop is::
 
     world = World(Arena.named("pen-multi"), control_period=0.1, substeps=2)
     world.add_robot("pioneer_0", PioneerBody(), "pioneer_0")     # a start pose name or a Pose
@@ -10,312 +13,44 @@ it knows nothing of controllers. The loop is::
     observations = world.observe()
     world.events("pioneer_0")                                     # ("bump", ...)
 
-**Control period and sub-steps.** ``step`` advances ``control_period`` seconds in ``substeps``
-equal physics steps; commands are held over the period (zero-order hold). Each robot's drive
-is aimed once per period along the chord of the arc its command describes
-(:func:`ethogram_world2d._kernels.control`), so a free robot ends the period where the arc
-ends. Contacts are read from pymunk's arbiters after each sub-step (one batched read each)
-and folded into the contact state by one compiled call per period, none when there were no
-arbiters and nothing is left to clear (:meth:`World._step_period`).
-
-**Differential drive, physically.** Each robot body is dragged by a kinematic *control body*
-through a pivot joint and a gear joint whose forces are capped at the motors' force and torque
-(pymunk's top-down "tank" technique). The joints only match velocities (``max_bias = 0``), so
-a robot driving into a wall is stopped by the contact — its wheels cannot out-push a static
-body — while a robot driving into a block pushes it with at most its motor force. Blocks rest
-on the floor through the same kind of joints to the static body, capped at Coulomb friction
-``mu m g``, so a pushed block slides and stops when no longer pushed. That is the reference
-physics profile; the swarm profile applies the same caps as forces, without control bodies or
-joints (:mod:`ethogram_world2d.physics`, :meth:`World._step_forces`).
-
 **Sensing.** ``observe`` casts every ray of every robot, and computes every camera, floor sensor
 and contact sensor, in one compiled call (:mod:`ethogram_world2d._kernels`); the plain
 ``Sensor.read`` path, one pymunk query per ray, is the reference the tests hold it to
-(``observe(reference=True)``). Bodies and contacts cross from pymunk in one batched read each
-(:class:`_Batch`).
+(``observe(reference=True)``).
 
-**Determinism.** ``reset(seed)`` rebuilds the pymunk space from scratch, so no solver cache
-survives from one episode to the next; wheel noise, latency freezes and sensor noise come
-only from the seed. The same seed and commands give bit-identical trajectories.
+**Why a layer of its own.** The world used to be one class that built the sensor plan and the
+renderer, whose modules imported the world back: an import circle, and a 1,200-line module.
+Now the floor plan runs one way -- geometry and pymunk adapters, the simulation, the sensors
+and their plan, the renderer, this module on top -- and ``tests/test_world2d_layers.py``
+fails if an import runs back down-to-up.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Mapping, Sequence
-from itertools import chain
+from collections.abc import Mapping
 from typing import Any
 
-import attrs
 import numpy as np
-import pymunk
-import pymunk.batch
 
-from ethogram import Body, Command, Pose
-from ethogram_world2d import _notice, noise
-from ethogram_world2d.arena import Arena, Shape
-from ethogram_world2d.body import DriveParams, drive_params
-from ethogram_world2d.physics import HASH_CELL_ROBOTS, HASH_CELLS_PER_SHAPE, Physics
-from ethogram_world2d.physics import resolve as resolve_physics
+from ethogram import Pose
+from ethogram_world2d import _notice
+from ethogram_world2d.arena import Arena
+from ethogram_world2d.physics import Physics
+from ethogram_world2d.raycast import SensorPlan
+from ethogram_world2d.simulation import (
+    BLOCK,
+    GRAVITY,
+    ROBOT,
+    STATIC,
+    RobotHandle,
+    Simulation,
+)
 
 __all__ = ["World", "RobotHandle", "GRAVITY", "ROBOT", "BLOCK", "STATIC"]
 
-#: m/s^2, for Coulomb floor friction of blocks
-GRAVITY = 9.81
-#: pymunk collision types
-STATIC, ROBOT, BLOCK = 1, 2, 3
-#: pymunk shape category of a body's low parts (:attr:`DriveBody.low_parts`): they collide
-#: with everything, but sensor rays (the reference queries) leave them out
-LOW_PART_CATEGORY = 0b10
-_SENSED = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ LOW_PART_CATEGORY)
 
-_BODY_FIELDS = (pymunk.batch.BodyFields.ANGLE | pymunk.batch.BodyFields.POSITION
-                | pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY)
-_VEL_FIELDS = pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY
-_DRIVE_FIELDS = _VEL_FIELDS | pymunk.batch.BodyFields.FORCE | pymunk.batch.BodyFields.TORQUE
-_ARB_FIELDS = (pymunk.batch.ArbiterFields.BODY_A_ID | pymunk.batch.ArbiterFields.BODY_B_ID
-               | pymunk.batch.ArbiterFields.IS_FIRST_CONTACT
-               | pymunk.batch.ArbiterFields.CONTACT_COUNT
-               | pymunk.batch.ArbiterFields.POINT_A_1 | pymunk.batch.ArbiterFields.POINT_B_1)
-#: contact points kept per robot (what touches it now)
-MAX_CONTACTS = 8
-#: most physics steps per control period: the contact buffers are sized per sub-step, and
-#: 1,000 steps of a 0.1 s period is 0.1 ms each, far finer than pymunk needs
-MAX_SUBSTEPS = 1000
-_STOP = Command(0.0, 0.0)
-
-
-class _Stepper:
-    """``space.step`` without pymunk's Python bookkeeping, after the first call.
-
-    ``Space.step`` validates newly added bodies, flushes shapes added or removed during
-    callbacks and runs post-step callbacks; a world adds nothing after building its space and
-    registers no callbacks, so once the first step has validated the bodies, calling
-    Chipmunk's ``cpSpaceStep`` directly is equivalent and saves a few microseconds per
-    sub-step. Falls back to ``space.step`` where pymunk's internals differ.
-    """
-
-    def __init__(self, space: pymunk.Space) -> None:
-        self.space = space
-        self.fast = None
-
-    def __call__(self, dt: float) -> None:
-        if self.fast is not None:
-            self.fast(self.space._space, dt)
-            return
-        self.space.step(dt)
-        try:
-            from pymunk._chipmunk import lib
-
-            if not getattr(self.space, "threaded", False) and self.space._space is not None:
-                self.fast = lib.cpSpaceStep
-        except (ImportError, AttributeError):
-            pass
-
-
-class _Batch:
-    """pymunk's batch API (``pymunk.batch``) without its per-call Python overhead.
-
-    ``pymunk.batch``'s functions allocate a ``pmBatchedData`` per call, and reading its
-    buffers back costs two ``np.frombuffer`` views more; over the two body transfers and two
-    arbiter reads of a step that measured about 20 us, as much as the physics itself. Here the batched-data structs are made once per reset and their arrays
-    point at numpy arrays of this class, sized for the most records a call can produce (one
-    per body; one per pair of shapes that may touch, for the arbiters) so that pymunk never
-    grows them, and each call is one C call into the same iterator functions pymunk uses.
-    Falls back to ``pymunk.batch`` where pymunk's internals differ (``fast`` is then False).
-
-    The arbiters have one buffer per sub-step of a control period (rows of :attr:`arb_ints`
-    and :attr:`arb_floats`, flat, each with its own slack), so that a period's contacts can be
-    read after each sub-step and folded in one kernel call at its end
-    (:func:`._kernels.contacts_period`); :meth:`get_arbiters` reads into buffer 0.
-    """
-
-    #: spare elements past the most a call writes: pymunk grows an array (``realloc``, fatal
-    #: on numpy's memory) as soon as fewer than three elements are free
-    SLACK = 16
-    #: the most shape pairs for which the arbiter buffers are sized to hold every pair
-    #: (about 40 MB at 2 sub-steps; about 270 robots and blocks)
-    MAX_PAIRS = 40_000
-
-    def __init__(self, space: pymunk.Space, n_bodies: int, substeps: int = 1) -> None:
-        self.space = space
-        self.bodies = self._array(n_bodies, 6, np.float64)
-        self.velocities = self._array(n_bodies, 3, np.float64)
-        #: every body's ``(vx, vy, w, fx, fy, torque)``, native order, for the force drive
-        #: (:mod:`ethogram_world2d.physics`): one write sets velocities and forces
-        self.drive = self._array(n_bodies, 6, np.float64)
-        dynamic = sum(1 for s in space.shapes if s.body.body_type != pymunk.Body.STATIC)
-        # one cached arbiter per pair of shapes, and never two static shapes
-        pairs = dynamic * (dynamic - 1) // 2 + dynamic * (len(space.shapes) - dynamic)
-        #: whether the arbiters fit in fixed buffers sized for every pair (else, past
-        #: MAX_PAIRS -- 10,000 robots would need gigabytes -- they are read into one
-        #: pymunk-allocated buffer that pymunk may grow, after each sub-step)
-        self.periodic = pairs <= self.MAX_PAIRS
-        if not self.periodic:
-            pairs = 0
-            substeps = 1
-        self.pairs = pairs
-        self.arb_ints = np.zeros((substeps, 4 * pairs + self.SLACK), dtype=np.int64)
-        self.arb_floats = np.zeros((substeps, 4 * pairs + self.SLACK))
-        #: elements pymunk wrote into each sub-step's buffers (4 per arbiter)
-        self.arb_counts = np.zeros(substeps, dtype=np.int64)
-        self._growable: Any = None
-        self.fast = False
-        try:
-            self._setup()
-            self.fast = True
-        except Exception:  # noqa: BLE001 -- any change in pymunk's private API: the public one
-            self.fast = False
-            self._get_buf = pymunk.batch.Buffer()
-            self._arb_buf = pymunk.batch.Buffer()
-            self._set_buf = pymunk.batch.Buffer()
-            self._set_buf.set_float_buf(self.velocities)
-            self._drive_buf = pymunk.batch.Buffer()
-            self._drive_buf.set_float_buf(self.drive)
-
-    @classmethod
-    def _array(cls, rows: int, width: int, dtype: Any) -> np.ndarray:
-        """A ``(rows, width)`` view at the start of a buffer with :attr:`SLACK` spare
-        elements (its ``base``, which pymunk is given)."""
-        return np.zeros(rows * width + cls.SLACK, dtype=dtype)[:rows * width].reshape(rows,
-                                                                                     width)
-
-    def _setup(self) -> None:
-        from pymunk._chipmunk import ffi, lib
-
-        keep = []
-
-        def batched(fields: Any, floats: np.ndarray, ints: np.ndarray | None) -> Any:
-            """A batched-data struct writing into the 1-D buffers ``floats`` and ``ints``."""
-            fa = ffi.new("pmFloatArray *")
-            fa.arr = ffi.from_buffer("cpFloat[]", floats)
-            fa.max = floats.size
-            ia = ffi.new("pmIntArray *")
-            if ints is not None:
-                ia.arr = ffi.from_buffer("uintptr_t[]", ints)
-                ia.max = ints.size
-            data = ffi.new("pmBatchedData *")
-            data.fields = fields.value
-            data.floatArray = fa
-            data.intArray = ia
-            keep.extend((fa, fa.arr, ia, ia.arr, data))
-            return data, fa, ia
-
-        if ffi.sizeof("uintptr_t") != 8 or ffi.sizeof("cpFloat") != 8:
-            raise TypeError("unexpected pymunk buffer types")
-        self._get, self._get_f, _ = batched(_BODY_FIELDS, self.bodies.base, None)
-        self._set, self._set_f, _ = batched(_VEL_FIELDS, self.velocities.base, None)
-        self._drv, self._drv_f, _ = batched(_DRIVE_FIELDS, self.drive.base, None)
-        if not self.periodic:  # pymunk's own arrays, which it may grow (realloc) at will
-            fa = ffi.gc(lib.pmFloatArrayNew(4 * 1024), lib.pmFloatArrayFree)
-            ia = ffi.gc(lib.pmIntArrayNew(4 * 1024), lib.pmIntArrayFree)
-            data = ffi.new("pmBatchedData *")
-            data.fields = _ARB_FIELDS.value
-            data.floatArray = fa
-            data.intArray = ia
-            keep.extend((fa, ia, data))
-            self._growable = (ffi, data, fa, ia)
-        #: per sub-step: (batched data, its float array, its int array)
-        self.arb_structs = [batched(_ARB_FIELDS, self.arb_floats[k], self.arb_ints[k])
-                            for k in range(self.arb_ints.shape[0])]
-        self._arb, self._arb_f, self._arb_i = self.arb_structs[0]
-        self._keep = keep
-        self.each_body = self._each_body = lib.cpSpaceEachBody
-        self.each_arbiter = self._each_arbiter = lib.cpSpaceEachCachedArbiter
-        self.get_fn = self._get_fn = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
-        self.set_fn = self._set_fn = ffi.addressof(lib, "pmSpaceBodySetIteratorFuncBatched")
-        self.get_data, self.get_f = self._get, self._get_f
-        self.set_data, self.set_f = self._set, self._set_f
-        self.arb_fn = self._arb_fn = ffi.addressof(lib, "pmSpaceArbiterIteratorFuncBatched")
-        self.ptr = self._ptr = self.space._space
-
-    def get_bodies(self) -> np.ndarray:
-        """Every body's ``(angle, x, y, vx, vy, w)``, pymunk's native order."""
-        if self.fast:
-            self._get_f.num = 0
-            self._each_body(self._ptr, self._get_fn, self._get)
-            return self.bodies
-        buf = self._get_buf
-        buf.clear()
-        pymunk.batch.get_space_bodies(self.space, _BODY_FIELDS, buf)
-        return np.frombuffer(buf.float_buf()).reshape(self.bodies.shape)
-
-    def set_velocities(self) -> None:
-        """Every body's velocity from :attr:`velocities` ``(vx, vy, w)``, native order."""
-        if self.fast:
-            self._set_f.num = 0
-            self._each_body(self._ptr, self._set_fn, self._set)
-        else:
-            pymunk.batch.set_space_bodies(self.space, _VEL_FIELDS, self._set_buf)
-
-    def set_drive(self) -> None:
-        """Every body's velocity and force from :attr:`drive`, native order."""
-        if self.fast:
-            self._drv_f.num = 0
-            self._each_body(self._ptr, self._set_fn, self._drv)
-        else:
-            self._drive_buf.set_float_buf(self.drive)
-            pymunk.batch.set_space_bodies(self.space, _DRIVE_FIELDS, self._drive_buf)
-
-    def get_arbiters(self) -> tuple[np.ndarray, np.ndarray, int]:
-        """The space's arbiters: int rows ``(body A id, body B id, first contact, contact
-        count)``, float rows ``(point A x, y, point B x, y)`` and how many rows are valid."""
-        if self._growable is not None:
-            ffi, data, fa, ia = self._growable
-            fa.num = 0
-            ia.num = 0
-            self._each_arbiter(self._ptr, self._arb_fn, data)
-            rows = ia.num >> 2
-            ints = np.frombuffer(ffi.buffer(ia.arr, 8 * 4 * rows), dtype=np.int64)
-            floats = np.frombuffer(ffi.buffer(fa.arr, 8 * 4 * rows), dtype=np.float64)
-            return ints.reshape(rows, 4), floats.reshape(rows, 4), rows
-        if self.fast:
-            self._arb_f.num = 0
-            self._arb_i.num = 0
-            self._each_arbiter(self._ptr, self._arb_fn, self._arb)
-            rows = self._arb_i.num >> 2
-            self._arb_f.num = 0  # every read of buffer 0 starts empty (see World.step)
-            self._arb_i.num = 0
-            pairs = self.pairs
-            return (self.arb_ints[0, :4 * pairs].reshape(pairs, 4),
-                    self.arb_floats[0, :4 * pairs].reshape(pairs, 4), rows)
-        buf = self._arb_buf
-        buf.clear()
-        pymunk.batch.get_space_arbiters(self.space, _ARB_FIELDS, buf)
-        ints = np.frombuffer(buf.int_buf(), dtype=np.int64).reshape(-1, 4)
-        return ints, np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, 4), len(ints)
-
-
-@attrs.frozen(eq=False)
-class RobotHandle:
-    """What a sensor's ``read`` receives: a robot of a world."""
-
-    world: World
-    index: int
-    name: str
-    body: Body
-
-    @property
-    def pose(self) -> Pose:
-        return self.world.pose(self.name)
-
-
-@attrs.define(eq=False)
-class _Robot:
-    name: str
-    body: Body
-    start: Pose
-    params: DriveParams
-    handle: RobotHandle | None = None
-    pm_body: Any = None
-    control: Any = None
-    shape: Any = None
-    keys: dict[int, int] = attrs.field(factory=dict)  # id(sensor) -> noise key
-    odometry: dict[int, list[float]] = attrs.field(factory=dict)
-
-
-class World:
-    """A pymunk world built from an :class:`Arena`.
+class World(Simulation):
+    """A simulation built from an :class:`Arena`, with its robots' sensors and a renderer.
 
     Args:
         arena: the layout.
@@ -329,93 +64,31 @@ class World:
 
     def __init__(self, arena: Arena, *, control_period: float = 0.1, substeps: int = 2,
                  render_width: int = 480, physics: str | Physics | None = None) -> None:
-        if not control_period > 0:
-            raise ValueError(f"control_period: must be positive, got {control_period!r}")
-        if not (isinstance(substeps, int) and 1 <= substeps <= MAX_SUBSTEPS):
-            raise ValueError(f"substeps: must be an integer from 1 to {MAX_SUBSTEPS}, got "
-                             f"{substeps!r}")
-        self.arena = arena
-        #: the physics profile (:mod:`ethogram_world2d.physics`)
-        self.physics = resolve_physics(physics, arena.physics)
-        self.control_period = float(control_period)
-        self.substeps = substeps
-        self.dt = self.control_period / substeps
+        super().__init__(arena, control_period=control_period, substeps=substeps,
+                         physics=physics)
+        self._view_init(render_width)
+
+    def _view_init(self, render_width: int) -> None:
         self.render_width = render_width
-        self._robots: list[_Robot] = []
-        self._index: dict[str, int] = {}
-        self._space: pymunk.Space | None = None
         self._renderer: Any = None
         self._window: Any = None
-        self.steps = 0
-        self.time = 0.0
-        self.seed: int = 0
         self._labels: dict[str, str] = {}
 
     # --- copies -------------------------------------------------------------------------------
 
     def __getstate__(self) -> dict[str, Any]:
-        """What ``pickle`` and ``copy.deepcopy`` keep: the world as built, before a reset.
-
-        The running simulation lives in pymunk's C structures and in buffers shared with them
-        (cffi), which neither pickle nor copy; what vector envs and Ray need is a world to
-        ``reset`` in another process. So a copy has the arena, the timing, the robots (their
-        bodies and start poses) and the labels, and must be reset before it steps (as a new
-        world must); the same seed then gives it the same episode as the original.
-        """
-        return {"arena": self.arena, "control_period": self.control_period,
-                "substeps": self.substeps, "render_width": self.render_width,
-                "physics": self.physics,
-                "robots": [(r.name, r.body, r.start) for r in self._robots],
-                "labels": dict(self._labels)}
+        """The simulation's copy (:meth:`Simulation.__getstate__`), the frame width and the
+        labels."""
+        state = super().__getstate__()
+        state.update(render_width=self.render_width, labels=dict(self._labels))
+        return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__init__(state["arena"], control_period=state["control_period"],
-                      substeps=state["substeps"], render_width=state["render_width"],
-                      physics=state["physics"])
-        for name, body, start in state["robots"]:
-            self.add_robot(name, body, start)
+        super().__setstate__(state)
+        self._view_init(state["render_width"])
         self._labels = state["labels"]
 
-    # --- building -----------------------------------------------------------------------------
-
-    def add_robot(self, name: str, body: Body, pose: Pose | str | tuple[float, ...]) -> RobotHandle:
-        """Add a robot; it appears in the world at the next :meth:`reset`.
-
-        Args:
-            name: the robot's (agent's) name, unique in the world.
-            body: a kernel :class:`~ethogram.Body`; its sensors are mounted as they are.
-            pose: a :class:`~ethogram.Pose`, an ``(x, y, theta)`` tuple or the name of one of
-                the arena's start poses.
-        """
-        if name in self._index:
-            raise ValueError(f"robot {name!r} is already in the world")
-        pose = self._start_pose(pose)
-        if not (0.0 <= pose.x <= self.arena.width and 0.0 <= pose.y <= self.arena.height):
-            raise ValueError(f"robot {name!r}: pose ({pose.x:g}, {pose.y:g}) is outside arena "
-                             f"{self.arena.name!r} (0..{self.arena.width:g} x "
-                             f"0..{self.arena.height:g} m)")
-        params = drive_params(body)
-        robot = _Robot(name, body, pose, params)
-        robot.handle = RobotHandle(self, len(self._robots), name, body)
-        self._index[name] = len(self._robots)
-        self._robots.append(robot)
-        self._space = None
-        return robot.handle
-
-    def _start_pose(self, pose: Pose | str | tuple[float, ...]) -> Pose:
-        if isinstance(pose, str):
-            s = self.arena.start(pose)
-            return Pose(s.x, s.y, s.theta)
-        return pose if isinstance(pose, Pose) else Pose(*pose)
-
-    @property
-    def robots(self) -> list[str]:
-        """Robot names, in the order they were added."""
-        return [r.name for r in self._robots]
-
-    def handle(self, name: str) -> RobotHandle:
-        """The handle of robot ``name``."""
-        return self._robots[self._index[name]].handle
+    # --- episodes -----------------------------------------------------------------------------
 
     def reset(self, seed: int | None = None, poses: Mapping[str, Pose] | None = None
               ) -> dict[str, dict[str, Any]]:
@@ -430,425 +103,11 @@ class World:
             The first observations, as :meth:`observe`.
         """
         _notice.first_use_started()  # says so on stderr if the kernels compile for long
-        self.seed = 0 if seed is None else int(seed)
-        self._rng = np.random.default_rng(self.seed)
-        poses = dict(poses or {})
-        unknown = [k for k in poses if k not in self._index]
-        if unknown:
-            raise KeyError(f"poses for unknown robots {sorted(unknown)}; "
-                           f"robots: {', '.join(self._index)}")
-        self._starts = [self._start_pose(poses.get(r.name, r.start)) for r in self._robots]
-        self.steps = 0
-        self.time = 0.0
-        self._build()
-        n = len(self._robots)
-        period = self.control_period
-        lat = [round(r.params.latency / period) for r in self._robots]
-        self._lat = np.array(lat, dtype=np.int64)
-        self._queue = np.zeros((n, 2 * (max(lat, default=0) or 1)))  # (left, right) per period
-        self._head = np.zeros(n, dtype=np.int64)
-        self._freeze_left = np.zeros(n, dtype=np.int64)
-        self._freeze_len = np.array([max(1, round(r.params.freeze_duration / period))
-                                     for r in self._robots], dtype=np.int64)
-        self._freeze_p = np.array([r.params.freeze_rate * period for r in self._robots])
-        self._any_freeze = bool(np.any(self._freeze_p > 0))
-        self._z = np.zeros((n, 2))
-        self._u = np.zeros(n)
-        self._applied = np.zeros((n, 2))
-        self._cmd = np.zeros((n, 2))
-        self._top = np.array([r.params.max_wheel_speed for r in self._robots])
-        self._noise = np.array([r.params.wheel_noise for r in self._robots])
-        self._base = np.array([r.params.wheel_base for r in self._robots])
-        from ethogram_world2d.raycast import pack
-
-        # the command kernel's per-reset arrays in two buffers (the attributes become views)
-        self._drive = pack((self,), self._k.CONTROL_PACKED)
-        for i, r in enumerate(self._robots):
-            r.keys = {id(s): noise.derive_key(self.seed, i, k)
-                      for k, s in r.body.sensors().items()}
-            for s in r.body.sensors().values():
-                s.reset(np.random.default_rng(noise.derive_key(self.seed, i, "reset")))
-            start = self._starts[i]
-            r.odometry = {id(s): [start.x, start.y, start.theta]
-                          for s in r.body.sensors().values()
-                          if getattr(s, "dead_reckoning", False)}
-        self._odometers = [(i, r) for i, r in enumerate(self._robots) if r.odometry]
-        self._plan()
+        self._reset(seed, poses)
+        self._plan_data = SensorPlan.build(self)  # the batched sensor arrays, once per reset
         observations = self.observe()
         _notice.first_use_paused()  # what the caller does before the first step is not ours
         return observations
-
-    def _build(self) -> None:
-        from ethogram_world2d import _kernels, raycast
-
-        self._k = _kernels  # imported here, at the first reset: importing numba takes a while
-
-        arena = self.arena
-        self._release_space()
-        space = pymunk.Space()
-        space.gravity = (0.0, 0.0)
-        space.collision_slop = 0.0005  # metres: pymunk's default (0.1) is meant for pixels
-        physics = self.physics
-        space.iterations = physics.iterations
-        joints = physics.drive == "joints"
-        if physics.index == "hash":
-            self._use_hash(space)
-        self._space = space
-        static = space.static_body
-        geom = raycast.GeometryBuilder()
-
-        def add_static(shape_def: Shape, kind: str, index: int) -> None:
-            if shape_def.kind == "circle":
-                shp = pymunk.Circle(static, shape_def.radius, (shape_def.x, shape_def.y))
-                geom.circle(-1, (shape_def.x, shape_def.y, shape_def.radius))
-            else:
-                verts = shape_def.vertices()
-                shp = pymunk.Poly(static, verts)
-                geom.polygon(-3 if kind == "wall" else -1, verts)
-            shp.friction = 0.5
-            shp.elasticity = 0.0
-            shp.collision_type = STATIC
-            space.add(shp)
-
-        t = arena.wall_thickness
-        if arena.walls:
-            w, h = arena.width, arena.height
-            for i, (x, y, bw, bh) in enumerate((
-                    (w / 2, -t / 2, w + 2 * t, t), (w / 2, h + t / 2, w + 2 * t, t),
-                    (-t / 2, h / 2, t, h), (w + t / 2, h / 2, t, h))):
-                add_static(Shape("box", x, y, w=bw, h=bh), "wall", i)
-        for i, ob in enumerate(arena.obstacles):
-            add_static(ob.shape, "obstacle", i)
-
-        # robots take body slots 0 .. R-1, blocks R .. R+B-1
-        #: per body slot: (mass, moment, force cap, torque cap) -- the force drive's
-        self._caps: list[tuple[float, float, float, float]] = []
-        for i, r in enumerate(self._robots):
-            p = r.params
-            if p.footprint:
-                verts = raycast.counter_clockwise(p.footprint)
-                moment = pymunk.moment_for_poly(p.mass, verts)
-            else:
-                verts = ()
-                moment = pymunk.moment_for_circle(p.mass, 0.0, p.radius)
-            start = self._starts[i]
-            b = pymunk.Body(p.mass, moment)
-            b.position = (start.x, start.y)
-            b.angle = start.theta
-            shp = pymunk.Poly(b, verts) if verts else pymunk.Circle(b, p.radius)
-            if verts:
-                geom.polygon(i, verts)
-            else:
-                geom.circle(i, (0.0, 0.0, p.radius))
-            shp.friction = 0.3
-            shp.elasticity = 0.0
-            shp.collision_type = ROBOT
-            shp.filter = pymunk.ShapeFilter(group=i + 1)
-            space.add(b, shp)
-            control = None
-            if joints:  # the reference drive (else the force drive: physics.py)
-                control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-                control.position = b.position
-                pivot = pymunk.PivotJoint(control, b, (0, 0), (0, 0))
-                pivot.max_bias = 0.0
-                pivot.max_force = p.motor_force
-                gear = pymunk.GearJoint(control, b, 0.0, 1.0)
-                gear.max_bias = 0.0
-                gear.max_force = p.motor_torque
-                space.add(control, pivot, gear)
-            self._caps.append((p.mass, b.moment, p.motor_force, p.motor_torque))
-            for part in p.low_parts:
-                low = pymunk.Poly(b, raycast.counter_clockwise(part))
-                low.friction = shp.friction
-                low.elasticity = 0.0
-                low.collision_type = ROBOT
-                low.filter = pymunk.ShapeFilter(group=i + 1, categories=LOW_PART_CATEGORY)
-                space.add(low)
-            r.pm_body, r.control, r.shape = b, control, shp
-        self._blocks = []
-        n_robots = len(self._robots)
-        for j, blk in enumerate(arena.blocks):
-            sd = blk.shape
-            if sd.kind == "circle":
-                moment = pymunk.moment_for_circle(blk.mass, 0.0, sd.radius)
-                b = pymunk.Body(blk.mass, moment)
-                shp = pymunk.Circle(b, sd.radius)
-                geom.circle(n_robots + j, (0.0, 0.0, sd.radius))
-                grip = sd.radius
-            else:
-                verts = raycast.counter_clockwise(sd.local_vertices())
-                b = pymunk.Body(blk.mass, pymunk.moment_for_poly(blk.mass, verts))
-                shp = pymunk.Poly(b, verts)
-                geom.polygon(n_robots + j, verts)
-                grip = math.sqrt(sd.area / math.pi)
-            b.position = (sd.x, sd.y)
-            b.angle = sd.theta
-            shp.friction = 0.5
-            shp.elasticity = 0.0
-            shp.collision_type = BLOCK
-            friction = blk.friction * blk.mass * GRAVITY
-            torque = friction * grip * 2.0 / 3.0  # a uniform disc's friction torque
-            space.add(b, shp)
-            if joints:
-                pivot = pymunk.PivotJoint(static, b, (0, 0), (0, 0))
-                pivot.max_bias = 0.0
-                pivot.max_force = friction
-                gear = pymunk.GearJoint(static, b, 0.0, 1.0)
-                gear.max_bias = 0.0
-                gear.max_force = torque
-                space.add(pivot, gear)
-            self._caps.append((blk.mass, b.moment, friction, torque))
-            self._blocks.append(b)
-        self._geometry = geom.build(n_robots + len(arena.blocks),
-                                    (arena.width, arena.height, arena.walls))
-
-        # contacts: polled from pymunk's arbiters after every sub-step (one batched call),
-        # not through Python collision callbacks, which cost more than the physics; the int
-        # arrays are views of one buffer, which the per-period kernel takes whole
-        self._contact_ints = np.zeros(n_robots * (3 + MAX_CONTACTS), dtype=np.int64)
-        self._touch_n = self._contact_ints[:n_robots]
-        self._bump = self._contact_ints[n_robots:2 * n_robots]
-        self._block_bump = self._contact_ints[2 * n_robots:3 * n_robots]
-        self._touch_other = self._contact_ints[3 * n_robots:].reshape(n_robots, MAX_CONTACTS)
-        self._touch_pt = np.zeros((n_robots, MAX_CONTACTS, 2))
-        #: whether some robot has a bump or a touch (else a period without arbiters is a
-        #: no-op for the contact state: :meth:`step` skips the kernel)
-        self._contact_set = True
-        self._advance = _Stepper(space)
-        self._loop: tuple[Any, ...] | None = None
-
-        # pymunk's native body order -> our slots
-        buf = pymunk.batch.Buffer()
-        pymunk.batch.get_space_bodies(space, pymunk.batch.BodyFields.BODY_ID, buf)
-        ids = list(np.frombuffer(buf.int_buf(), dtype=np.int64))
-        row = {int(v): k for k, v in enumerate(ids)}
-        slots = [r.pm_body for r in self._robots] + self._blocks
-        self._slot_row = np.array([row[b.id] for b in slots], dtype=np.int64)
-        order = sorted(range(len(slots)), key=lambda k: slots[k].id)
-        self._ids = np.array([slots[k].id for k in order], dtype=np.int64)
-        self._id_slots = np.array(order, dtype=np.int64)
-        self._idmap = np.stack([self._ids, self._id_slots])
-        self._robot_row = self._slot_row[:n_robots].copy()
-        self._n_rows = len(ids)
-        self._batch = _Batch(space, self._n_rows, self.substeps)
-        if joints:
-            self._ctrl_row = np.array([row[r.control.id] for r in self._robots], dtype=np.int64)
-            self._set_arr = self._batch.velocities
-        else:
-            # the command kernel writes each robot's target velocity where the reference
-            # drive has its control body's row: here rows past pymunk's, one per body slot
-            # (a block's stays zero), which the force kernel reads as its targets
-            self._ctrl_row = np.arange(self._n_rows, self._n_rows + n_robots, dtype=np.int64)
-            self._set_arr = np.zeros((self._n_rows + len(slots), 3))
-            self._targets = self._set_arr[self._n_rows:]
-            caps = np.array(self._caps, dtype=np.float64).reshape(len(slots), 4)
-            self._inertia = np.ascontiguousarray(caps[:, :2])
-            self._force_cap = np.ascontiguousarray(caps[:, 2:])
-        self.pose_array = np.zeros((len(slots), 3))
-        self._prev_pose = np.zeros((n_robots, 3))
-        self._sync()
-        self._poll_contacts(True, True)  # the touching state at the start, and
-        self._warm_control()  # every kernel of the step loaded now, not in the first step
-
-    def _use_hash(self, space: pymunk.Space) -> None:
-        """Index the shapes by a spatial hash sized for the robots (physics.py)."""
-        radii = [r.params.radius for r in self._robots]
-        cell = HASH_CELL_ROBOTS * 2.0 * (sum(radii) / len(radii) if radii else 0.2)
-        shapes = len(self._robots) + len(self.arena.blocks) + len(self.arena.obstacles) + 4
-        space.use_spatial_hash(cell, HASH_CELLS_PER_SHAPE * shapes)
-
-    def _warm_control(self) -> None:
-        """Call the command kernel once on no robots: numba loads (or, in a fresh environment,
-        compiles) it here, with the types of the real calls, instead of in the first step."""
-        layout = np.zeros((len(self._k.CONTROL_PACKED), 4), dtype=np.int64)
-        self._k.control_packed(np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=np.int64),
-                               layout, np.zeros((0, 3)), np.zeros(0, dtype=np.int64),
-                               self.control_period, np.zeros((0, 3)))
-
-    def _poll_contacts(self, first: bool, final: bool) -> int:
-        """Fold the space's arbiters into the contact state; how many there were."""
-        ints, floats, rows = self._batch.get_arbiters()
-        self._k.contacts(ints, floats, rows, self._ids, self._id_slots, len(self._robots),
-                          len(self._id_slots), first, final, self._touch_n, self._touch_pt,
-                          self._touch_other, self._bump, self._block_bump)
-        self._contact_set = True
-        return rows
-
-    def _sync(self) -> None:
-        """Read every body's pose from pymunk (one batched call)."""
-        self._k.gather(self._batch.get_bodies(), self._slot_row, self.pose_array, self._set_arr)
-
-    def _plan(self) -> None:
-        """Lay out the batched sensor arrays once per reset."""
-        from ethogram_world2d import raycast
-
-        self._plan_data = raycast.SensorPlan.build(self)
-
-    # --- stepping -----------------------------------------------------------------------------
-
-    def step(self, commands: Mapping[str, Any] | Sequence[Any]) -> None:
-        """Advance one control period.
-
-        Args:
-            commands: wheel speeds ``(left, right)`` in m/s per robot — a mapping by robot name
-                (robots left out stop), a sequence in :attr:`robots` order, or an array of
-                shape ``(robots, 2)`` (``(2,)`` for a single robot). Speeds beyond a body's
-                ``max_wheel_speed`` are clipped.
-        """
-        if self._space is None:
-            raise RuntimeError("call reset() before step()")
-        if self.steps == 0:
-            _notice.first_use_started()  # the clock goes on through the first step
-
-        robots = self._robots
-        n = len(robots)
-        if (type(commands) is tuple and len(commands) == 1 == n
-                and type(c := commands[0]) is Command
-                and type(left := c[0]) is float and type(right := c[1]) is float):
-            # the common single-robot case, as the general path below converts it
-            cmds = commands
-            array = self._cmd
-            array[0, 0] = left
-            array[0, 1] = right
-        elif isinstance(commands, np.ndarray):
-            if n == 1 and commands.shape == (2,):  # a single robot's action
-                commands = commands.reshape(1, 2)
-            if commands.shape != (n, 2):
-                raise ValueError(f"expected commands of shape ({n}, 2), one (left, right) row "
-                                 f"per robot, got shape {commands.shape}")
-            cmds = commands
-            array = np.ascontiguousarray(commands, dtype=np.float64)
-        else:
-            if isinstance(commands, Mapping):
-                unknown = [k for k in commands if k not in self._index]
-                if unknown:
-                    raise KeyError(f"commands for unknown robots {sorted(unknown)}; "
-                                   f"robots: {', '.join(self._index)}")
-                cmds = [commands.get(r.name, _STOP) for r in robots]
-            else:
-                cmds = list(commands)
-                if len(cmds) != n:
-                    raise ValueError(f"expected {n} commands (one per robot), got {len(cmds)}")
-            for c in cmds:
-                if len(c) != 2:
-                    raise ValueError(f"commands must be (left, right) pairs, got {c!r}")
-            try:
-                array = np.fromiter(chain.from_iterable(cmds), np.float64, 2 * n).reshape(n, 2)
-            except (TypeError, ValueError):
-                raise ValueError(f"commands must be (left, right) pairs of numbers, got "
-                                 f"{cmds!r}") from None
-        rng = self._rng
-        rng.standard_normal(out=self._z)  # the same draws as standard_normal((n, 2))
-        if self._any_freeze:  # else u is never read: no robot can freeze
-            rng.random(out=self._u)
-        if n:
-            if self._odometers:
-                self._prev_pose[:] = self.pose_array[:n]
-            fbuf, ibuf, layout = self._drive
-            bad = self._k.control_packed(array, fbuf, ibuf, layout, self.pose_array,
-                                          self._touch_n, self.control_period, self._set_arr)
-            if bad >= 0:
-                raise ValueError(f"robot {robots[bad].name!r}: non-finite command "
-                                 f"{cmds[bad]!r}")
-        loop = self._loop
-        if self.physics.drive == "forces":
-            self._step_forces()
-        elif loop is not None and self.period_contacts:
-            self._step_period(loop, n > 0)
-        else:
-            if n:
-                self._batch.set_velocities()
-            advance = self._advance
-            dt = self.dt
-            last = self.substeps - 1
-            for k in range(self.substeps):
-                advance(dt)
-                self._poll_contacts(k == 0, k == last)
-            if advance.fast is not None and self._batch.fast and self._batch.periodic:
-                b = self._batch
-                self._loop = (advance.fast, b.ptr, dt, b.each_arbiter, b.arb_fn,
-                              [(k, d, f, i) for k, (d, f, i) in enumerate(b.arb_structs)],
-                              b.arb_counts, b.arb_ints, b.arb_floats, b.each_body, b.set_fn,
-                              b.set_data, b.set_f, b.get_fn, b.get_data, b.get_f, b.bodies)
-            self._sync()
-        self.steps += 1
-        self.time = self.steps * self.control_period
-        for i, r in self._odometers:
-            self._integrate_odometry(i, r)
-        if self.steps == 1:  # a whole reset and step done: every kernel is built
-            _notice.first_use_finished()
-
-    #: fold a control period's contacts in one kernel call at its end (and none when there are
-    #: no arbiters and nothing to clear) instead of one call after each sub-step; the two give
-    #: the same state (False: the per-sub-step reference path, which the tests compare)
-    period_contacts = True
-
-    def _step_period(self, loop: tuple[Any, ...], drive: bool) -> None:
-        """The velocities set (``drive``), the sub-steps of :meth:`step` through Chipmunk
-        directly, reading each one's arbiters into its own buffer, the contacts in one call
-        (or none), then the poses read: :meth:`_Batch.set_velocities`, the sub-steps with
-        :meth:`_poll_contacts` and :meth:`_sync` with the calls made straight."""
-        (step, ptr, dt, each, fn, structs, counts, arb_ints, arb_floats, each_body, set_fn,
-         set_data, set_f, get_fn, get_data, get_f, bodies) = loop
-        if drive:
-            set_f.num = 0
-            each_body(ptr, set_fn, set_data)
-        found = False
-        for k, data, floats, ints in structs:
-            step(ptr, dt)
-            each(ptr, fn, data)
-            num = ints.num
-            if num:  # counts[k] is 0 otherwise: the kernel clears what it has read
-                counts[k] = num
-                ints.num = 0
-                floats.num = 0
-                found = True
-        if found or self._contact_set:
-            self._contact_set = self._k.contacts_period(
-                arb_ints, arb_floats, counts, self._idmap, self._contact_ints, self._touch_pt,
-                len(self._robots)) != 0
-        get_f.num = 0
-        each_body(ptr, get_fn, get_data)
-        self._k.gather(bodies, self._slot_row, self.pose_array, self._set_arr)
-
-    def _step_forces(self) -> None:
-        """A control period under the force drive (:mod:`ethogram_world2d.physics`): before
-        each sub-step every body's drive force is set from its velocity then -- read back
-        from pymunk after a sub-step that had contacts or forces, else unchanged -- and the
-        contacts are polled after each one, as in the reference drive's first period."""
-        batch, k = self._batch, self._k
-        advance, dt, last = self._advance, self.dt, self.substeps - 1
-        args = (self._slot_row, self._targets, self._inertia, self._force_cap, dt, batch.drive)
-        fresh = k.drive_forces(self._set_arr, 0, *args)
-        batch.set_drive()
-        for sub in range(self.substeps):
-            if sub and fresh:
-                fresh = k.drive_forces(batch.get_bodies(), 3, *args)
-                batch.set_drive()
-            advance(dt)
-            fresh |= self._poll_contacts(sub == 0, sub == last)
-        self._sync()
-
-    def _integrate_odometry(self, i: int, r: _Robot) -> None:
-        """Dead reckoning: this period's displacement in the body frame, measured with noise,
-        composed onto the estimate."""
-        x0, y0, t0 = self._prev_pose[i]
-        x1, y1, t1 = self.pose_array[i]
-        c, s = math.cos(t0), math.sin(t0)
-        fx = c * (x1 - x0) + s * (y1 - y0)
-        fy = -s * (x1 - x0) + c * (y1 - y0)
-        dth = (t1 - t0 + math.pi) % (2 * math.pi) - math.pi
-        for sensor in r.body.sensors().values():
-            state = r.odometry.get(id(sensor))
-            if state is None:
-                continue
-            key = r.keys[id(sensor)]
-            scale = 1.0 + sensor.distance_noise * noise.normal(key, self.steps, 0)
-            a = dth * (1.0 + sensor.rotation_noise * noise.normal(key, self.steps, 1))
-            ce, se = math.cos(state[2]), math.sin(state[2])
-            state[0] += scale * (ce * fx - se * fy)
-            state[1] += scale * (se * fx + ce * fy)
-            state[2] += a
 
     # --- sensing ------------------------------------------------------------------------------
 
@@ -879,238 +138,10 @@ class World:
             raise RuntimeError("call reset() before observe_arrays()")
         return self._plan_data.arrays(self)
 
-    def noise_key(self, index: int, sensor: Any) -> int | None:
-        """The noise key of ``sensor`` on robot ``index`` (``None``: not mounted there)."""
-        if self._space is None or not 0 <= index < len(self._robots):
-            return None
-        return self._robots[index].keys.get(id(sensor))
-
-    def events(self, name: str) -> tuple[str, ...]:
-        """What happened to robot ``name`` during the last step: ``"bump"`` (a contact began)
-        and ``"block_contact"`` (a contact with a block began)."""
-        return self._events_of(self._index[name])
-
-    def _events_of(self, i: int) -> tuple[str, ...]:
-        if self._block_bump[i]:
-            return ("block_contact", "bump")
-        return ("bump",) if self._bump[i] else ()
-
-    def events_list(self) -> list[list[str]]:
-        """:meth:`events` of every robot, in :attr:`robots` order, as new lists (for a scene
-        to append its own events to)."""
-        return [["block_contact", "bump"] if block else ["bump"] if bump else []
-                for bump, block in zip(self._bump.tolist(), self._block_bump.tolist())]
-
-    def all_events(self) -> dict[str, tuple[str, ...]]:
-        """:meth:`events` of every robot."""
-        return {r.name: self._events_of(i) for i, r in enumerate(self._robots)}
-
-    def touching(self, name: str) -> tuple[tuple[str, int], ...]:
-        """What robot ``name`` touches now: ``(kind, index)`` pairs — ``("block", i)`` and
-        ``("robot", j)`` with their indices (arena blocks, robots in :attr:`robots` order),
-        ``("wall", -1)`` for the enclosing walls and ``("obstacle", -1)`` for static obstacles.
-        """
-        i = self._index[name]
-        n = len(self._robots)
-        arena = self.arena
-        found = set()
-        for k in range(int(self._touch_n[i])):
-            other = int(self._touch_other[i, k])
-            if other >= n:
-                found.add(("block", other - n))
-            elif other >= 0:
-                found.add(("robot", other))
-            else:
-                x, y = self._touch_pt[i, k]
-                edge = 2 * self._space.collision_slop + 1e-3
-                on_wall = arena.walls and (x <= edge or y <= edge or x >= arena.width - edge
-                                           or y >= arena.height - edge)
-                found.add(("wall" if on_wall else "obstacle", -1))
-        return tuple(sorted(found))
-
-    def touched_blocks(self, index: int) -> list[int]:
-        """Indices of the blocks robot ``index`` touches now, ascending (the ``("block", i)``
-        entries of :meth:`touching`, without building the rest)."""
-        count = int(self._touch_n[index])
-        if not count:
-            return []
-        n = len(self._robots)
-        return sorted({other - n for other in self._touch_other[index, :count].tolist()
-                       if other >= n})
-
-    def contact_counts(self) -> list[int]:
-        """Contact points of each robot at the end of the last step, in :attr:`robots` order
-        (0: it touches nothing; :meth:`touching` says what)."""
-        return self._touch_n.tolist()
-
-    def touched(self, index: int, bearing: float = 0.0, arc: float = 2 * math.pi) -> bool:
-        """Whether robot ``index`` touches something within ``arc/2`` of ``bearing`` at the
-        end of the last step; all round (``arc >= 2 pi``), also whether a contact began during
-        it (a bump that did not last the whole period)."""
-        n = int(self._touch_n[index])
-        if arc >= 2 * math.pi:
-            return n > 0 or bool(self._bump[index])
-        if n == 0:
-            return False
-        x, y, th = self.pose_array[index]
-        half = arc / 2
-        pts = self._touch_pt[index]
-        for k in range(n):
-            px, py = pts[k]
-            rel = (math.atan2(py - y, px - x) - th - bearing + math.pi) % (2 * math.pi) - math.pi
-            if -half <= rel <= half:
-                return True
-        return False
-
-    def odometry(self, index: int, sensor: Any) -> tuple[float, float, float]:
-        """The dead-reckoned pose of ``sensor`` on robot ``index``."""
-        r = self._robots[index]
-        state = r.odometry.get(id(sensor))
-        if state is None:  # not mounted on this robot: exact odometry from the start pose
-            x, y, th = self.pose_array[index]
-            return float(x), float(y), float(th)
-        return state[0], state[1], state[2]
-
-    # --- geometry queries ---------------------------------------------------------------------
-
-    def pose(self, name: str) -> Pose:
-        """Where robot ``name`` is."""
-        x, y, th = self.pose_array[self._index[name]]
-        return Pose(x, y, th)
-
-    def pose_tuple(self, index: int) -> tuple[float, float, float]:
-        """``(x, y, theta)`` of robot ``index`` as plain floats."""
-        x, y, th = self.pose_array[index]
-        return float(x), float(y), float(th)
-
-    def set_pose(self, name: str, pose: Pose | tuple[float, ...]) -> None:
-        """Teleport robot ``name`` (velocity zeroed)."""
-        pose = pose if isinstance(pose, Pose) else Pose(*pose)
-        r = self._robots[self._index[name]]
-        for b in (r.pm_body, r.control):
-            if b is None:  # the force drive has no control body
-                continue
-            b.position = (pose.x, pose.y)
-            b.angle = pose.theta
-            b.velocity = (0.0, 0.0)
-            b.angular_velocity = 0.0
-        self._space.reindex_shapes_for_body(r.pm_body)
-        self._sync()
-
-    @property
-    def blocks(self) -> list[str]:
-        """Block names, in arena order."""
-        return [b.name for b in self.arena.blocks]
-
-    def block_pose(self, index: int) -> Pose:
-        """Where block ``index`` is."""
-        x, y, th = self.pose_array[len(self._robots) + index]
-        return Pose(x, y, th)
-
-    def move_block(self, index: int, pose: Pose | tuple[float, ...]) -> None:
-        """Teleport block ``index`` (e.g. a delivered block back to its start), at rest."""
-        pose = pose if isinstance(pose, Pose) else Pose(*pose)
-        b = self._blocks[index]
-        b.position = (pose.x, pose.y)
-        b.angle = pose.theta
-        b.velocity = (0.0, 0.0)
-        b.angular_velocity = 0.0
-        self._space.reindex_shapes_for_body(b)
-        self._sync()
-
-    def regions_at(self, x: float, y: float) -> tuple[str, ...]:
-        """Names of the floor regions containing the point."""
-        return tuple(r.name for r in self.arena.regions if r.shape.contains(x, y))
-
-    def region_kinds_at(self, x: float, y: float) -> tuple[str, ...]:
-        """Kinds (``home``, ``dark``...) of the floor regions containing the point."""
-        return tuple(r.kind for r in self.arena.regions if r.shape.contains(x, y))
-
-    def robot_regions(self, name: str) -> tuple[str, ...]:
-        """Floor regions under robot ``name``'s centre."""
-        x, y, _ = self.pose_array[self._index[name]]
-        return self.regions_at(x, y)
-
-    def block_regions(self, index: int) -> tuple[str, ...]:
-        """Floor regions under block ``index``'s centre (a block is delivered when ``home`` is
-        among them)."""
-        x, y, _ = self.pose_array[len(self._robots) + index]
-        return self.regions_at(x, y)
-
-    def darkness_at(self, x: float, y: float) -> float:
-        """Darkness of the floor at the point: the darkest region there, 0 on bare floor."""
-        v = 0.0
-        for r in self.arena.regions:
-            if r.darkness > v and r.shape.contains(x, y):
-                v = r.darkness
-        return v
-
-    def goal_point(self, goal: str) -> tuple[float, float] | None:
-        """Centre of region ``goal`` (by name, else the first region of kind ``goal``), or
-        ``None`` when the arena has neither."""
-        for r in self.arena.regions:
-            if r.name == goal:
-                return r.shape.x, r.shape.y
-        for r in self.arena.regions:
-            if r.kind == "goal":
-                return r.shape.x, r.shape.y
-        return None
-
-    def camera_targets(self) -> list[tuple[int, float, float, float, str]]:
-        """What cameras can see: ``(body slot or -1, x, y, radius, class)``, kernel order."""
-        return self._plan_data.targets(self)
-
-    # --- reference ray casting (pymunk, one query per ray) -------------------------------------
-
-    def reference_ray(self, index: int, x: float, y: float, angle: float, length: float
-                      ) -> float | None:
-        """Distance from robot ``index``'s mount ``(x, y, angle)`` to the first shape within
-        ``length``, through pymunk's ``segment_query_first`` (``None``: nothing)."""
-        px, py, th = self.pose_tuple(index)
-        c, s = math.cos(th), math.sin(th)
-        ox, oy = px + c * x - s * y, py + s * x + c * y
-        a = th + angle
-        end = (ox + length * math.cos(a), oy + length * math.sin(a))
-        hit = self._space.segment_query_first((ox, oy), end, 0.0,
-                                              pymunk.ShapeFilter(group=index + 1,
-                                                                 mask=_SENSED.mask))
-        return None if hit is None else hit.alpha * length
-
-    def reference_sight(self, ax: float, ay: float, bx: float, by: float, skip1: int,
-                        skip2: int) -> float | None:
-        """Fraction of the segment a->b at its first shape, ignoring body slots ``skip1`` and
-        ``skip2`` (pymunk ``segment_query``), or ``None``."""
-        bodies = set()
-        for slot in (skip1, skip2):
-            if 0 <= slot < len(self._robots):
-                bodies.add(self._robots[slot].pm_body)
-            elif slot >= len(self._robots):
-                bodies.add(self._blocks[slot - len(self._robots)])
-        best = None
-        for info in self._space.segment_query((ax, ay), (bx, by), 0.0, _SENSED):
-            if info.shape is None or info.shape.body in bodies:
-                continue
-            if best is None or info.alpha < best:
-                best = info.alpha
-        return best
-
-    # --- replay and rendering -----------------------------------------------------------------
-
-    def snapshot(self) -> dict[str, Any]:
-        """Plain data enough to draw this instant (the scene replay convention)."""
-        n = len(self._robots)
-        return {
-            "step": self.steps,
-            "time": self.time,
-            "robots": {r.name: [float(v) for v in self.pose_array[i]]
-                       for i, r in enumerate(self._robots)},
-            "blocks": [[float(v) for v in self.pose_array[n + j]]
-                       for j in range(len(self._blocks))],
-            "touching": {r.name: bool(self._touch_n[i]) for i, r in enumerate(self._robots)},
-        }
+    # --- rendering ----------------------------------------------------------------------------
 
     def drawing(self) -> dict[str, Any]:
-        """The world as vector shapes for ``ethogram view`` (see :mod:`ethogram_world2d.drawing`)."""
+        """The world as vector shapes for ``ethogram view`` (:mod:`ethogram_world2d.drawing`)."""
         from ethogram_world2d.drawing import drawing
 
         return drawing(self)
@@ -1144,42 +175,23 @@ class World:
         frame = self.render_snapshot(self.snapshot(), labels, rays=rays)
         if mode == "rgb_array":
             return frame
-        from ethogram_world2d import render
+        from ethogram_world2d import render  # pygame: imported when something is drawn
 
         self._window = render.show(frame, self._window)
         return None
 
-    def _release_space(self) -> None:
-        """Empty the last reset's space before it is dropped.
-
-        A pymunk space and its bodies refer to each other, so a dropped space is freed by the
-        garbage collector, in whichever order it picks; pymunk's finaliser of the space removes
-        its bodies, which may then be freed already, and the process aborts (seen in a test
-        run as ``spacefree`` crashing inside the next reset). Removed while alive, nothing is
-        left for the finaliser to touch.
-        """
-        old = getattr(self, "_space", None)
-        if old is not None:
-            old.remove(*old.constraints, *old.shapes, *old.bodies)
-            self._space = None
-
     def close(self) -> None:
         """Close the human window, if any, and empty the physics space."""
-        self._release_space()
+        super().close()
         if self._window is not None:
             from ethogram_world2d import render
 
             render.close(self._window)
             self._window = None
 
-    def _get_renderer(self):
+    def _get_renderer(self) -> Any:
         if self._renderer is None:
             from ethogram_world2d.render import Renderer
 
             self._renderer = Renderer(self)
         return self._renderer
-
-    # --- introspection for the sensor plan ----------------------------------------------------
-
-    def _robot_list(self) -> list[_Robot]:
-        return self._robots

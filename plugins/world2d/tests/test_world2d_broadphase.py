@@ -18,7 +18,7 @@ from ethogram_world2d import (
     World,
 )
 from ethogram_world2d import _broadphase as bp
-from ethogram_world2d.raycast import GeometryBuilder
+from ethogram_world2d.geometry import GeometryBuilder
 from ethogram_world2d.testing import ProbeBody, box_arena
 
 #: obstacles of every shape, blocks of both kinds, a camera landmark and a dark floor patch

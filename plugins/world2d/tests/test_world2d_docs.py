@@ -1,5 +1,5 @@
-"""The swarm sections of the docs run as written: the placement / arrays example of
-docs/world2d.md and the swarm-family command of docs/arenas.md."""
+"""The examples of docs/world2d.md (placing many robots / arrays, physics profiles, the floor
+plan) and the swarm-family command of docs/arenas.md run as written."""
 
 from __future__ import annotations
 
@@ -51,4 +51,10 @@ def test_swarm_family_rejects_bad_parameters(capsys):
 def test_physics_profiles_example_runs():
     block = re.search(r"```python\n(.*?)```", _section("world2d.md", "## Physics profiles"),
                       re.S).group(1)
+    exec(compile(block, "docs/world2d.md", "exec"), {})
+
+
+def test_floor_plan_example_runs():
+    block = re.search(r"```python\n(.*?)```",
+                      _section("world2d.md", "## Inside the world: the floor plan"), re.S).group(1)
     exec(compile(block, "docs/world2d.md", "exec"), {})

@@ -211,7 +211,7 @@ def test_batched_floor_and_contact_sensors_equal_the_reference_bit_for_bit(seed)
 
 def test_direct_batch_calls_equal_pymunk_batch_bit_for_bit(monkeypatch):
     """World steps through its own batched-data structs; ``pymunk.batch`` is the fallback."""
-    from ethogram_world2d import world as world_module
+    from ethogram_world2d._pymunk import Batch
 
     def run():
         world, rng = crowded_world(11)
@@ -233,7 +233,7 @@ def test_direct_batch_calls_equal_pymunk_batch_bit_for_bit(monkeypatch):
     fast_world, fast, fast_touch = run()
     assert fast_world._batch.fast
     assert touched_blocks  # robots did push blocks
-    monkeypatch.setattr(world_module._Batch, "_setup", lambda self: (_ for _ in ()).throw(
+    monkeypatch.setattr(Batch, "_setup", lambda self: (_ for _ in ()).throw(
         AttributeError("pymunk internals differ")))
     slow_world, slow, slow_touch = run()
     assert not slow_world._batch.fast

@@ -56,9 +56,10 @@ def test_labels_and_rays_are_drawn():
 
 
 def test_rendering_needs_no_display(tmp_path):
-    code = ("from ethogram_world2d.testing import probe_robot;"
-            "from ethogram_world2d import SonarSensor;"
-            "h = probe_robot(SonarSensor); f = h.world.render();"
+    code = ("from ethogram_world2d.testing import ProbeBody, box_arena;"
+            "from ethogram_world2d import SonarSensor, World;"
+            "w = World(box_arena()); w.add_robot('r', ProbeBody(mounted={'s': SonarSensor()}),"
+            " (1.0, 1.0, 0.0)); w.reset(0); f = w.render();"
             "import pygame; print(f.shape, pygame.display.get_init())")
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "SDL_VIDEODRIVER",
                                                             "WAYLAND_DISPLAY")}

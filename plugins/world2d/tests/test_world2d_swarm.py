@@ -12,7 +12,7 @@ from ethogram import Command
 from ethogram_world2d import ContactSensor, GoalBearingSensor, InfraredSensor, World
 from ethogram_world2d.placement import PlacementError, free_poses, shape_distance
 from ethogram_world2d.testing import ProbeBody, box_arena
-from ethogram_world2d.world import _Batch
+from ethogram_world2d._pymunk import Batch
 
 OBSTACLES = [{"shape": "box", "x": 4.0, "y": 4.0, "w": 2.0, "h": 0.5, "theta": 0.6},
              {"shape": "circle", "x": 1.5, "y": 6.0, "radius": 0.7},
@@ -91,7 +91,7 @@ def test_observe_arrays_are_observe_s_readings_in_rows():
 @pytest.mark.parametrize("substeps", [1, 3])
 def test_arbiters_past_the_fixed_buffers_give_the_same_run(substeps, monkeypatch):
     def run(max_pairs):
-        monkeypatch.setattr(_Batch, "MAX_PAIRS", max_pairs)
+        monkeypatch.setattr(Batch, "MAX_PAIRS", max_pairs)
         world = _world(20, substeps=substeps)
         assert world._batch.periodic == (max_pairs > 10**6)
         rng = np.random.default_rng(5)
