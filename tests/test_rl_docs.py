@@ -41,6 +41,8 @@ def _short(command: str, tmp_path: Path) -> list[str]:
         else:
             out.append(word)
     script = Path(words[1]).name
+    if "--replay" in words:  # replays the policy a quick run saved in tmp_path
+        return out + ["--gif-every", "100", "--out", str(tmp_path)]
     out += EXTRA.get(script, [])
     if script == "rl_benchmark.py":
         out += ["--out", str(tmp_path)]
@@ -63,16 +65,25 @@ def test_the_page_documents_every_example():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("command", COMMANDS, ids=[shlex.split(c)[1].split("/")[-1] + (
-    "-" + shlex.split(c)[-1] if "--action-type" in c else "") for c in COMMANDS])
+    "-" + shlex.split(c)[-1] if "--action-type" in c else "")
+    + ("-replay" if "--replay" in c else "") for c in COMMANDS])
 def test_documented_command_runs(command, tmp_path):
     _needs("stable_baselines3" if "rllib" not in command else "ray")
     if "rllib" in command:
         _needs("ray.rllib")
     env = dict(os.environ, PYTHONHASHSEED="0")
+    if "--replay" in command:  # the run whose saved policy it replays, a few hundred steps
+        run = shlex.split(command)[shlex.split(command).index("--replay") + 1]
+        subprocess.run([sys.executable, "docs/examples/rl_benchmark.py", "--quick", "--run",
+                        run, "--no-plot", "--out", str(tmp_path)], cwd=ROOT, check=True,
+                       capture_output=True, timeout=900, env=env)
     proc = subprocess.run(_short(command, tmp_path), cwd=ROOT, capture_output=True, text=True,
                           timeout=900, env=env)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    if "rl_benchmark" in command:
+    if "--replay" in command:
+        assert "deliveries in 300 s" in proc.stdout
+        assert (tmp_path / f"{run}.gif").stat().st_size > 0
+    elif "rl_benchmark" in command:
         lines = [x for x in proc.stdout.splitlines() if x.startswith("learning ")]
         assert len(lines) == 2 and "hand-written" in lines[0]
         assert (tmp_path / "learning.png").is_file()

@@ -15,10 +15,11 @@ Runs (each its own process with ``--run NAME``, or all of them one after the oth
 * ``navigation-wheels`` / ``navigation-behavior``: PPO on ``ethogram/Navigation-v0``
   (``khepera-goal``, ``observation="vector"``, ``reward="shaped"``, the registration's
   horizon); wheel actions in ``[-1, 1]`` or P1's basic behaviors B1..B5 as actions. Measured:
-  the share of episodes that reach the goal, against random actions and the hand-written
-  ``go_to_goal`` behavior (the goal seeker's context 1, P1 Fig. 6, alone: the shipped
-  goal seeker, ``khepera-goal-seeker``, is a learning hierarchy that needs P1's two-stage
-  training, ``python -m ethogram_perceptive_graph.reproduce``). Target: at least half.
+  the share of episodes that reach the goal, against random actions and the shipped goal
+  seeker, ``khepera-goal-seeker`` (P1 Fig. 6: a hierarchy of wall followers and avoiders over
+  "go to the goal"), as learned by P1's two-stage protocol in the committed reproduction
+  (``python -m ethogram_perceptive_graph.reproduce``; episode ``k`` starts from attempt ``k``
+  mod 10), with ``go_to_goal`` alone (its context 1) beside it. Target: at least half.
 
 PPO's discount and the scenes' ``shaping_gamma`` are both ``--gamma`` (0.999: see docs/rl.md,
 "Why the discount"). Training stops after ``--minutes`` of wall-clock time (or ``--steps``). Every run writes
@@ -232,6 +233,45 @@ def eval_navigation_policy(action_type: str, act, seeds: list[int]) -> float:
     return reached / len(seeds)
 
 
+#: the shipped goal seeker's learned states: P1's two-stage protocol at P1's criterion, ten
+#: attempts (``python -m ethogram_perceptive_graph.reproduce``, committed with its results)
+SEEKER_STATES = (Path(__file__).resolve().parents[1] / "reproductions" / "perceptive-graph"
+                 / "paper-criterion" / "states")
+
+
+def eval_navigation_goal_seeker(seeds: list[int]) -> float:
+    """Share of episodes the shipped goal seeker reaches the goal: ``khepera-goal-seeker``
+    (P1 Fig. 6, the hierarchy of wall followers and avoiders over "go to the goal"), episode
+    ``k`` starting from the hierarchy learned by attempt ``k`` (mod 10) of P1's reproduction,
+    and learning on from there as P1's agents do; FWL / FWR as in P1 (no BLK: a human sent it
+    during training)."""
+    import gymnasium
+    from ethogram import get_plugin_manager
+    from ethogram_perceptive_graph.reproduce import build_controller
+    from ethogram_perceptive_graph.signals import P1Signals
+
+    pm = get_plugin_manager()
+    states = sorted(SEEKER_STATES.glob("seed*-a0.json"),
+                    key=lambda p: int(p.name[4:].split("-")[0]))
+    if not states:
+        raise SystemExit(f"error: no learned goal seeker states in {SEEKER_STATES}")
+    env = gymnasium.make(NAV_ID)
+    reached = 0
+    for k, seed in enumerate(seeds):
+        controller = build_controller(pm, "a0")
+        controller.reset(np.random.default_rng(seed))
+        controller.load_state_dict(json.loads(states[k % len(states)].read_text()))
+        controller.begin_trial(0)
+        signals = P1Signals()
+        obs, _ = env.reset(seed=seed)
+        done = False
+        while not done:
+            obs, _r, terminated, truncated, info = env.step(controller.act(signals(obs)))
+            done = terminated or truncated
+        reached += "goal" in info["events"]
+    return reached / len(seeds)
+
+
 def eval_navigation_go_to_goal(seeds: list[int]) -> float:
     """Share of episodes the hand-written ``go_to_goal`` behavior reaches the goal."""
     import gymnasium
@@ -285,11 +325,87 @@ def evaluate(run: str, model: Any, quick: bool, seed: int, repeat: int = 1,
            "ppo": eval_navigation_policy(action_type, sampled, seeds),
            "ppo_greedy": eval_navigation_policy(action_type, greedy, seeds),
            "random": eval_navigation_policy(action_type, lambda _o: space.sample(), seeds),
-           "hand_written": eval_navigation_go_to_goal(seeds),
+           "hand_written": eval_navigation_goal_seeker(seeds),
+           "go_to_goal": eval_navigation_go_to_goal(seeds),
            "episodes": len(seeds)}
     out["target"] = f">= {NAVIGATION_TARGET:g}"
     out["met"] = bool(out["ppo"] >= NAVIGATION_TARGET)
     return out
+
+
+# --- the trained policy: saved as plain arrays, replayed -----------------------------------
+
+def save_policy(policy: Any, path: Path) -> None:
+    """The trained policy's parameters as an ``.npz`` of plain arrays (no pickle)."""
+    np.savez_compressed(path, **{k: v.detach().cpu().numpy()
+                                 for k, v in policy.state_dict().items()})
+
+
+def load_policy(run: str, path: Path) -> Any:
+    """The PPO policy of ``run`` (SB3's default MLP) with the parameters saved in ``path``."""
+    import torch
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    task, action_type = run.split("-")
+    if task == "foraging":
+        env = foraging_env(action_type)
+        spaces = env.observation_space("pioneer_0"), env.action_space("pioneer_0")
+    else:
+        import gymnasium
+
+        env = gymnasium.make(NAV_ID, **navigation_kwargs(action_type))
+        spaces = env.observation_space, env.action_space
+    policy = ActorCriticPolicy(*spaces, lr_schedule=lambda _progress: 0.0)
+    with np.load(path) as saved:
+        policy.load_state_dict({k: torch.from_numpy(saved[k]) for k in saved.files})
+    policy.set_training_mode(False)
+    return policy
+
+
+def replay(run: str, args: argparse.Namespace, out: Path) -> int:
+    """Play the first foraging evaluation episode of ``run``'s saved policy (sampled, as
+    measured), print where every delivered block came from, and write ``<out>/<run>.gif``."""
+    import imageio.v2 as imageio
+    import torch
+
+    task, action_type = run.split("-")
+    if task != "foraging":
+        raise SystemExit("error: --replay: only the foraging runs (their deliveries) are "
+                         "replayed; use foraging-wheels or foraging-behavior")
+    path = out / f"{run}-policy.npz"
+    if not path.is_file():
+        raise SystemExit(f"error: --replay: no saved policy {path}; run --run {run} first")
+    policy = load_policy(run, path)
+    torch.manual_seed(args.seed)
+    env = foraging_env(action_type, repeat=repeat_of(run, args), max_cycles=FORAGING_CYCLES)
+    env.render_mode = "rgb_array"
+    homes = [h.shape for h in env.arena.regions_of("home")]
+    obs, _ = env.reset(seed=10_000 + args.seed * 100)
+    n = len(env.possible_agents)
+    frames, left = [], {}
+    while env.agents:
+        blocks = env.world.pose_array[n:, :2].copy()
+        for j, (x, y) in enumerate(blocks.tolist()):
+            if not any(h.contains(x, y) for h in homes):
+                left.setdefault(j, (x, y))  # where the block left from, since it was put back
+        obs, _r, _t, _tr, infos = env.step(
+            {a: policy.predict(obs[a], deterministic=False)[0] for a in env.agents})
+        if env._cycles % args.gif_every == 0:
+            frames.append(env.render())
+        for a, info in infos.items():
+            if "delivered" in info.get("events", ()):
+                now = env.world.pose_array[n:, :2].tolist()
+                j = next(j for j, (x, y) in enumerate(now)
+                         if any(h.contains(x, y) for h in homes) and j in left)
+                x0, y0 = left.pop(j)
+                print(f"t = {env._cycles * CONTROL_PERIOD:6.1f} s: {a} delivered block {j}, "
+                      f"pushed {math.dist((x0, y0), now[j]):.2f} m from ({x0:.2f}, {y0:.2f}) "
+                      f"to ({now[j][0]:.2f}, {now[j][1]:.2f}) in home")
+    gif = out / f"{run}.gif"
+    imageio.mimsave(gif, frames, duration=args.gif_every * CONTROL_PERIOD / 4, loop=0)
+    print(f"{sum(env.deliveries)} deliveries in {env._cycles * CONTROL_PERIOD:.0f} s; "
+          f"{gif} (every {args.gif_every}th control period, 4 x real time)")
+    return 0
 
 
 # --- report ---------------------------------------------------------------------------------
@@ -313,7 +429,9 @@ def line(run: str, result: dict[str, Any]) -> str:
                 f"{'MET' if ev['met'] else 'NOT MET'}")
     return (head + f"{ev['ppo']:.0%} of {ev['episodes']} episodes reach the goal (greedy: "
             f"{ev['ppo_greedy']:.0%}); random "
-            f"{ev['random']:.0%}, hand-written go_to_goal {ev['hand_written']:.0%} "
+            f"{ev['random']:.0%}, hand-written: the shipped goal seeker "
+            f"khepera-goal-seeker {ev['hand_written']:.0%}, go_to_goal alone "
+            f"{ev.get('go_to_goal', math.nan):.0%} "
             f"(target >= {NAVIGATION_TARGET:.0%}) {'MET' if ev['met'] else 'NOT MET'}")
 
 
@@ -356,7 +474,8 @@ def plot(out: Path) -> Path | None:
     axes[1].set_ylabel("share of training episodes reaching the goal")
     for ax in axes:
         ax.set_xlabel("environment steps")
-        ax.plot([], [], ls="--", color="grey", label="hand-written (pioneer-forager / go_to_goal)")
+        ax.plot([], [], ls="--", color="grey",
+                label="hand-written (pioneer-forager / khepera-goal-seeker)")
         ax.plot([], [], ls=":", color="black", label="random actions")
         ax.legend(fontsize=7)
     fig.tight_layout()
@@ -377,6 +496,7 @@ def run_one(run: str, args: argparse.Namespace, out: Path) -> dict[str, Any]:
     ppo = {"gamma": args.gamma, "envs": args.envs, "n_steps": args.n_steps,
            "batch": args.batch, "gae_lambda": args.gae_lambda,
            "ent_coef": args.ent_coef if run.endswith("behavior") else 0.0}
+    save_policy(model.policy, out / f"{run}-policy.npz")
     result = {"run": run, "action": run.split("-")[1] + " actions", "reward": "shaped",
               "ppo": ppo, "action_repeat": repeat_of(run, args), "minutes": minutes,
               "cpu_minutes": cpu_minutes, "load_average": [load, os.getloadavg()[0]], "steps": steps,
@@ -412,6 +532,11 @@ def main(argv: list[str] | None = None) -> int:
                         help="entropy bonus of the behavior-action runs (default 0.01)")
     parser.add_argument("--out", default="runs/rl-benchmark", help="results directory")
     parser.add_argument("--plot", action="store_true", help="only draw learning.png")
+    parser.add_argument("--replay", choices=("foraging-wheels", "foraging-behavior"),
+                        help="play one evaluation episode of this run's saved policy "
+                             "(<out>/<run>-policy.npz): its deliveries, <out>/<run>.gif")
+    parser.add_argument("--gif-every", type=int, default=5,
+                        help="--replay: one GIF frame every this many control periods")
     parser.add_argument("--quick", action="store_true", help="smoke run (numbers mean nothing)")
     parser.add_argument("--no-plot", action="store_true",
                         help="do not draw learning.png (runs in parallel: draw it once after)")
@@ -420,6 +545,8 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     if args.quick:
         args.steps = min(args.steps, 256)
+    if args.replay:
+        return replay(args.replay, args, out)
     status = 0
     if not args.plot:
         for run in args.run:

@@ -27,10 +27,11 @@ __all__ = ["GYMNASIUM_ID", "HORIZON", "KHEPERA_BEHAVIORS", "KHEPERA_SIDES", "Nav
 #: the Gymnasium id of the scene
 GYMNASIUM_ID = "ethogram/Navigation-v0"
 #: ``spec.max_episode_steps``: four times the steps the shortest collision-free way from
-#: khepera-goal's start to its goal (1.32 m) takes at the Khepera's top speed (4 mm a step),
+#: khepera-goal's start to its goal (1.32 m) takes at P1's forward speed (B1: 1.2 mm a step, a
+#: third of the Khepera's top speed; P1's goal seeker and the behavior actions go no faster),
 #: rounded: time to go round the walls, not to wander for ever
 #: (``ethogram_navigation._rl.horizon`` computes it; a test holds the two together)
-HORIZON = 1300
+HORIZON = 4400
 
 
 def register() -> None:

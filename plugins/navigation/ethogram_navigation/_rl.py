@@ -93,9 +93,16 @@ class NavigationRL(RLOptions):
         return -self.shaping_scale * self.field(x, y)
 
 
+#: the share of the body's top speed at which the horizon is counted: P1's forward behavior B1
+#: (Table 1) drives both wheels at 3 of the Khepera's 10 speed units, and P1's goal seeker and
+#: the scene's behavior actions (B1..B5) go no faster
+FORWARD_SHARE = 0.3
+
+
 def horizon(env: Any) -> int:
-    """Four times the steps the shortest way from the default start to the goal takes at the
-    body's top speed (the straight line when there is no goal), at least 100."""
+    """Four times the steps the shortest way from the default start to the goal takes going
+    straight on at P1's forward speed (:data:`FORWARD_SHARE` of the body's top speed; the
+    straight line when there is no goal), at least 100."""
     from ethogram_world2d.geodesic import DistanceField
 
     pose = env._default_pose()
@@ -104,5 +111,5 @@ def horizon(env: Any) -> int:
         way = math.hypot(env.arena.width, env.arena.height)
     else:
         way = DistanceField(env.arena, goal, env.body.radius, FIELD_CELL)(pose.x, pose.y)
-    per_step = env.body.max_wheel_speed * env.world.control_period
+    per_step = FORWARD_SHARE * env.body.max_wheel_speed * env.world.control_period
     return max(100, int(math.ceil(4 * way / per_step)))

@@ -106,9 +106,10 @@ Stable-Baselines3, SuperSuit, RLlib and CleanRL take as they are (see ``docs/rl.
   both (see ``docs/rl.md``). Default ``reward="sparse"``: the rewards above.
 
 The horizon comes with the registration: ``gymnasium.make("ethogram/Navigation-v0")`` truncates
-after ``spec.max_episode_steps`` = 1300 steps (130 s; four times the shortest way from
-``khepera-goal``'s start at the Khepera's top speed); the env's own ``max_steps`` (10,000) applies
-when it is built directly. Gymnasium 1.x loads no plugins by entry point, so the id exists once
+after ``spec.max_episode_steps`` = 4400 steps (440 s; four times the shortest way from
+``khepera-goal``'s start, 1.32 m, at P1's forward speed, B1's 1.2 mm a step: the speed of P1's
+goal seeker and of the behavior actions, which take 1,500 to 3,500 steps to the goal); the env's
+own ``max_steps`` (10,000) applies when it is built directly. Gymnasium 1.x loads no plugins by entry point, so the id exists once
 ``ethogram_navigation`` is imported, or when ``gymnasium.make`` imports it itself:
 ``gymnasium.make("ethogram_navigation:ethogram/Navigation-v0")``.
 
