@@ -36,7 +36,7 @@ import math
 import numba
 import numpy as np
 
-from ethogram_world2d import models
+from ethogram_world2d import _jitcache, models
 
 _U = np.uint64
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
@@ -55,6 +55,10 @@ _CAM_DIST_BASE = 1 << 18
 _ir = numba.njit(cache=True, error_model="numpy")(models.ir_response)
 _sonar = numba.njit(cache=True, error_model="numpy")(models.sonar_response)
 _wrap = numba.njit(cache=True, error_model="numpy")(models.wrap_angle)
+
+# before any kernel of the package runs (and loads its cache entry): drop entries compiled from
+# other sources than these (numba checks only each function's own file; see _jitcache)
+_jitcache.refresh(_wrap)
 
 
 @numba.njit(cache=True, error_model="numpy")

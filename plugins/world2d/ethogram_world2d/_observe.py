@@ -5,8 +5,10 @@ calls, and it sits above both the narrow phase (:mod:`._kernels`) and the broad 
 (:mod:`._broadphase`), choosing the all-shapes path for a few shapes and the grid for many
 (the grid's ``on`` flag, set per reset by :class:`ethogram_world2d.geometry.GeometryBuilder`).
 
-numba's cache (``cache=True``) checks only this file: after editing :mod:`._kernels` or
-:mod:`._broadphase`, delete ``__pycache__/_observe*.nb*`` or the old code keeps running here.
+numba's cache (``cache=True``) checks only each function's own file, while these kernels embed
+those of :mod:`._kernels` and :mod:`._broadphase`: :mod:`._jitcache` drops every cached entry of
+the package when any of the kernel modules changes (a stale one crashed: a segfault, or
+``NRT_adapt_ndarray_to_python: 'descr' is NULL``).
 """
 
 from __future__ import annotations
