@@ -389,6 +389,18 @@ def test_confidence_intervals_and_permutation_test():
     assert permutation_p([1, 2, 3], [1, 2, 3]) == 1.0
     big = permutation_p(list(range(15)), [v + 20 for v in range(15)])   # sampled
     assert 0 < big < 0.001
+    # sampled (C(17, 8) = 24310 > EXACT_LIMIT): close to the exact value, and the same
+    # whichever group comes first or however each is ordered
+    a, b = [0.3, 0.5, 0.4, 0.6, 0.2, 0.5, 0.45, 0.35, 0.55], [0.1 * v for v in range(8)]
+    sampled = permutation_p(a, b)
+    assert sampled == permutation_p(b, a) == permutation_p(a[::-1], sorted(b, reverse=True))
+    import itertools
+
+    pooled, observed = a + b, abs(sum(a) / 9 - sum(b) / 8)
+    exact = sum(abs(sum(pooled[i] for i in c) / 9 - (sum(pooled) - sum(pooled[i] for i in c))
+                    / 8) >= observed - 1e-12
+                for c in itertools.combinations(range(17), 9)) / math.comb(17, 9)
+    assert sampled == pytest.approx(exact, abs=0.005)
 
 
 def test_holm_multiplies_the_kth_smallest_p_by_the_remaining_count_monotonically():

@@ -27,7 +27,9 @@ _T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
          2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042)
 #: relabellings beyond which the permutation test samples instead of enumerating
 EXACT_LIMIT = 20_000
-SAMPLES = 20_000
+SAMPLES = 100_000
+#: relabellings drawn at a time (a chunk x values array of uniforms)
+_CHUNK = 10_000
 
 
 def t_quantile(df: int) -> float:
@@ -55,12 +57,17 @@ def permutation_p(a: Sequence[float], b: Sequence[float]) -> float:
 
     The share of relabellings of the pooled values whose absolute difference of means is at
     least the observed one (the observed labelling counts). Exact up to
-    :data:`EXACT_LIMIT` relabellings, else :data:`SAMPLES` drawn with a fixed seed.
+    :data:`EXACT_LIMIT` relabellings, else :data:`SAMPLES` drawn with a fixed seed. The
+    value does not depend on the order of the arguments or of the values in them (the
+    sampled relabellings are drawn for the pooled values in one canonical order), so that
+    ``p vs none`` and the same pair in a table of every pair agree.
     """
-    a = [float(v) for v in a]
-    b = [float(v) for v in b]
+    a = sorted(float(v) for v in a)
+    b = sorted(float(v) for v in b)
     if not a or not b:
         return math.nan
+    if (len(b), b) < (len(a), a):  # one canonical order of the two groups
+        a, b = b, a
     pooled = np.array(a + b)
     n, total = len(a), pooled.sum()
     observed = abs(sum(a) / n - sum(b) / len(b))
@@ -74,9 +81,12 @@ def permutation_p(a: Sequence[float], b: Sequence[float]) -> float:
                          for c in itertools.combinations(range(len(pooled)), n)])
         return float(np.mean(diff(sums) >= observed - tol))
     rng = np.random.default_rng(0)
-    sums = np.array([pooled[rng.permutation(len(pooled))[:n]].sum() for _ in range(SAMPLES)])
-    return float((np.sum(diff(sums) >= observed - tol) + 1) / (SAMPLES + 1))
-
+    hits = 0
+    for start in range(0, SAMPLES, _CHUNK):  # each row: a random relabelling's first group
+        rows = min(_CHUNK, SAMPLES - start)
+        chosen = np.argsort(rng.random((rows, len(pooled))), axis=1)[:, :n]
+        hits += int(np.sum(diff(pooled[chosen].sum(axis=1)) >= observed - tol))
+    return float((hits + 1) / (SAMPLES + 1))
 
 def holm(pvalues: Sequence[float]) -> list[float]:
     """Holm's step-down adjustment of ``pvalues`` (Holm 1979), in their order.
