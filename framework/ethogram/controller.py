@@ -30,7 +30,8 @@ kinds; its complaint (``ValueError("<parameter>: ...")``) is reported at
 Nothing in a cycle allocates except the trace's tuple of active behaviors and the rare
 learner choice. A behavior that keeps the default activation condition (always true) is not
 asked for it: the controller knows the answer from the moment it is built. A controller never
-imports a scene: it can drive a real robot as well.
+imports a scene: it can drive a real robot as well. A swarm's controllers are stepped together,
+as arrays, by :class:`ethogram.batch.ControllerBatch`, each as this class would step it.
 """
 
 from __future__ import annotations

@@ -140,3 +140,13 @@ def test_the_swarm_bench_lines_run():
     assert "x real time by CPU time" in lines[0] and ("met" in lines[0])
     assert "controllers" in lines[1] and "sensing" in lines[1] and "scene" in lines[1]
     assert "baseline one controller at a time" in lines[2] and "ratio" in lines[2]
+
+
+def test_the_bench_command_parses_the_swarm_option(capsys):
+    """``python -m ethogram_foraging.bench --swarm-max 10000`` (docs/world2d.md), as a quick
+    run: the small-scale lines only (``--quick`` leaves the swarm lines out)."""
+    from ethogram_foraging.bench import main
+
+    assert main(["--quick", "--swarm-max", "10000"]) in (0, 1)
+    out = capsys.readouterr().out
+    assert "foraging env step" in out and "foraging closed loop" in out
