@@ -24,7 +24,7 @@ import gymnasium
 import numpy as np
 
 from ethogram.arbiter import Arbiter
-from ethogram.behavior import Behavior
+from ethogram.behavior import Behavior, always_applicable
 from ethogram.body import Body
 from ethogram.errors import ConformanceError
 from ethogram.learner import Learner
@@ -33,6 +33,7 @@ from ethogram.types import OBSERVE, BehaviorKind, Command, Decision, TraceEntry
 
 __all__ = [
     "check_behavior",
+    "check_behavior_batch",
     "check_sensor",
     "check_arbiter",
     "check_learner",
@@ -93,6 +94,60 @@ def check_behavior(cls: type[Behavior], seed: int = 0) -> None:
     duration = build_default(cls).duration
     if cls.kind is BehaviorKind.ALTERNATIVE and duration is not None and duration <= 0:
         raise _fail(cls, f"duration must be positive seconds or None, got {duration!r}")
+
+
+def check_behavior_batch(cls: type[Behavior], robots: int = 6, seed: int = 0) -> None:
+    """A behavior's batched implementation (:meth:`Behavior.batched`), if it has one, gives
+    each robot what its instance gives: over the example observations, robot ``r`` a step
+    ahead of robot ``r - 1``, the same activations, the same commands (or none) and, once
+    stored back, the same state, from the same seeds (see :mod:`ethogram.batch`)."""
+    if getattr(cls.batched, "__func__", None) is Behavior.batched.__func__:
+        return  # no batched implementation: each instance is asked on its own row
+    observations = cls.example_observations(np.random.default_rng(seed))
+    keys = set(observations[0])
+    if any(set(obs) != keys for obs in observations):
+        raise _fail(cls, "example_observations() must give the same keys in every observation "
+                         "for the batched implementation to be checked")
+
+    def twins() -> list[Behavior]:
+        made = [build_default(cls) for _ in range(robots)]
+        for r, behavior in enumerate(made):
+            behavior.reset(np.random.default_rng(seed + r))
+        return made
+
+    alone, together = twins(), twins()
+    batch = cls.batched(together)
+    if batch is None:
+        return
+    checked = not always_applicable(alone[0])
+    rows = np.arange(robots, dtype=np.intp)
+    for t in range(len(observations)):
+        mine = [observations[(t + r) % len(observations)] for r in range(robots)]
+        arrays = {k: np.stack([np.asarray(obs[k]) for obs in mine]) for k in keys}
+        expected = [b.applicable(obs) if checked else True for b, obs in zip(alone, mine)]
+        on = np.asarray(batch.applicable(arrays, rows), dtype=bool) if checked else rows >= 0
+        if on.tolist() != [bool(x) for x in expected]:
+            raise _fail(cls, f"batched applicable() gave {on.tolist()} at example step {t}, "
+                             f"the instances {expected}")
+        active = rows[on]
+        wheels, has = batch.command(arrays, active)
+        for k, r in enumerate(active.tolist()):
+            command = alone[r].command(mine[r])
+            got = Command(*map(float, wheels[k])) if has[k] else None
+            if got != command:
+                raise _fail(cls, f"batched command() gave {got} for robot {r} at example "
+                                 f"step {t}, the instance {command}")
+    batch.store()
+    for r, (a, b) in enumerate(zip(alone, together)):
+        found = _compare(_state(a), _state(b), "state", set())
+        if found:
+            raise _fail(cls, f"after the batched run robot {r}'s stored state differs from "
+                             f"its instance's: {found}")
+
+
+def _state(behavior: Behavior) -> dict[str, Any]:
+    """What a copy of ``behavior`` keeps, but its generator (compared by the draws made)."""
+    return {k: v for k, v in (behavior.__getstate__() or {}).items() if k != "_rng"}
 
 
 def check_sensor(cls: type[Sensor], robot: Any = None, seed: int = 0) -> None:
@@ -526,6 +581,7 @@ def check_registered(pm: Any, kind: str, name: str) -> None:
     if kind == "behavior":
         check_behavior(component)
         check_behavior_copyable(component)
+        check_behavior_batch(component)
     elif kind == "sensor":
         check_sensor(component)
         check_copyable(build_default(component), f"sensor {name}")

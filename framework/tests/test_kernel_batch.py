@@ -11,7 +11,9 @@ import pytest
 from ethogram import (OBSERVE, Behavior, BehaviorKind, Command, Controller, DecisionPoint,
                       Subsumption)
 from ethogram.batch import BehaviorBatch, ControllerBatch, row_view, same_parameters
+from ethogram.errors import ConformanceError
 from ethogram.learners import RandomChoice
+from ethogram.testing import check_behavior_batch
 
 from .conftest import Forward, Rest, Seek
 
@@ -47,6 +49,10 @@ class Dodge(Behavior):
     @classmethod
     def batched(cls, behaviors):
         return DodgeBatch(behaviors) if same_parameters(behaviors) else None
+
+    @classmethod
+    def example_observations(cls, rng):
+        return [{"near": np.float32(x)} for x in rng.uniform(0, 1, 40)]
 
 
 class DodgeBatch(BehaviorBatch):
@@ -170,3 +176,23 @@ def test_small_groups_are_stepped_alone():
     assert not batch.groups and [r for r, _ in batch.alone] == list(range(5))
     obs = {"near": np.full(5, 0.9, np.float32), "seen": np.zeros(5, np.int64)}
     assert np.array_equal(batch.act(obs), [[0.2, 0.2]] * 5)
+
+
+def test_the_conformance_check_holds_a_batch_to_its_instances():
+    check_behavior_batch(Dodge)  # the batch above: the same as the instances
+    check_behavior_batch(Forward)  # no batched implementation: nothing to hold
+
+    class Sloppy(DodgeBatch):  # forgets that the manoeuvre lasts four cycles
+        def applicable(self, observations, rows):
+            on = super().applicable(observations, rows)
+            self.left[rows] = 0
+            return on
+
+    @attrs.define
+    class SloppyDodge(Dodge):
+        @classmethod
+        def batched(cls, behaviors):
+            return Sloppy(behaviors)
+
+    with pytest.raises(ConformanceError, match="batched applicable"):
+        check_behavior_batch(SloppyDodge)
