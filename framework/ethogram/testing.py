@@ -101,7 +101,8 @@ def check_behavior_batch(cls: type[Behavior], robots: int = 6, seed: int = 0) ->
     each robot what its instance gives: over the example observations, robot ``r`` a step
     ahead of robot ``r - 1``, the same activations, the same commands (or none) and, once
     stored back, the same state, from the same seeds (see :mod:`ethogram.batch`)."""
-    if getattr(cls.batched, "__func__", None) is Behavior.batched.__func__:
+    batched = getattr(cls, "batched", None)
+    if batched is None or getattr(batched, "__func__", None) is Behavior.batched.__func__:
         return  # no batched implementation: each instance is asked on its own row
     observations = cls.example_observations(np.random.default_rng(seed))
     keys = set(observations[0])
