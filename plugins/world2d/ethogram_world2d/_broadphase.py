@@ -46,6 +46,7 @@ from ethogram_world2d._kernels import (
     camera_noise,
     camera_record,
     first_hit,
+    walls_exit,
 )
 
 #: cells of padding on either side of a walked band (conservative against rounding)
@@ -220,41 +221,65 @@ def _fresh(m, cells, start, items, stamp, token, found):
     return n
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
-def _cast_reading(i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone,
-                  poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc, box, grid,
-                  start, items, out_dist, out_hit, cand_p, near, cand_c, stamp, found, cells):
-    """Reading ``i`` of :func:`cast_beams`, with the caller's work arrays (``stamp`` tokens
-    are the reading's index, so readings may be cast in any order, or by several threads each
-    with its own arrays)."""
+@numba.njit(cache=True, error_model="numpy")
+def _cast_range(lo, hi, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count,
+                rd_cone, poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc, box,
+                grid, start, items, out_dist, out_hit):
+    """Readings ``lo .. hi - 1`` of :func:`cast_beams`, with work arrays of their own (the
+    ``stamp`` tokens are the readings' indices, so ranges may be cast in any order, or by
+    several threads at once).
+
+    Each reading's loop is written out here, not called through a helper taking the 20-odd
+    arrays: measured at 10,000 R1s (30,000 IR readings, CPU time), the per-reading helper cost
+    about 9 ms of 37. A beam with no candidate shape -- most of a swarm's short IR beams --
+    meets only the enclosing walls: its rays take :func:`._kernels.walls_exit` alone, the test
+    :func:`._kernels.first_hit` makes first, on the same floats (28 -> 14 ms at 10,000 R1s).
+    """
     n_poly = poly_body.shape[0]
-    k0 = rd_first[i]
-    if rd_count[i] == 0:
-        return
-    r, c, s, ox, oy, dx, dy, reach, tan_h, sec_h, cos_h, sin_h, inside = _beam_setup(
-        i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone, box)
-    n_p = 0
-    n_c = 0
-    for k in range(k0, k0 + rd_count[i]):
-        lc = ray_local[k, 3]
-        ls = ray_local[k, 4]
-        length = ray_range[k]
-        m = walk(ox, oy, ox + length * (c * lc - s * ls), oy + length * (s * lc + c * ls),
-                 grid, cells)
-        for q in range(_fresh(m, cells, start, items, stamp, i, found)):
-            it = found[q]
-            if it < n_poly:
-                n_p = _beam_polygon(it, r, inside, ox, oy, dx, dy, reach, tan_h, sec_h,
-                                    cos_h, sin_h, poly_body, pbound, cand_p, near, n_p)
-            else:
-                qc = it - n_poly
-                if circ_body[qc] != r and _in_cone(
-                        wcirc[qc, 0] - ox, wcirc[qc, 1] - oy, circ_local[qc, 2], dx, dy,
-                        reach, tan_h, sec_h, cos_h, sin_h):
-                    n_c = _insert_index(cand_c, n_c, qc)
-    _beam_cast(i, r, c, s, ox, oy, ray_local, ray_range, rd_first, rd_count, cand_p, n_p,
-               cand_c, n_c, poly_body, poly_start, edges, pbound, circ_body, circ_local,
-               wcirc, box, out_dist, out_hit)
+    cand_p, near, cand_c = _buffers(n_poly, circ_body.shape[0])
+    stamp, found, cells = _scratch(grid, n_poly + circ_body.shape[0])
+    for i in range(lo, hi):
+        k0 = rd_first[i]
+        k1 = k0 + rd_count[i]
+        if k1 == k0:
+            continue
+        r, c, s, ox, oy, dx, dy, reach, tan_h, sec_h, cos_h, sin_h, inside = _beam_setup(
+            i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, rd_cone, box)
+        n_p = 0
+        n_c = 0
+        for k in range(k0, k1):
+            lc = ray_local[k, 3]
+            ls = ray_local[k, 4]
+            length = ray_range[k]
+            m = walk(ox, oy, ox + length * (c * lc - s * ls), oy + length * (s * lc + c * ls),
+                     grid, cells)
+            for q in range(_fresh(m, cells, start, items, stamp, i, found)):
+                it = found[q]
+                if it < n_poly:
+                    n_p = _beam_polygon(it, r, inside, ox, oy, dx, dy, reach, tan_h, sec_h,
+                                        cos_h, sin_h, poly_body, pbound, cand_p, near, n_p)
+                else:
+                    qc = it - n_poly
+                    if circ_body[qc] != r and _in_cone(
+                            wcirc[qc, 0] - ox, wcirc[qc, 1] - oy, circ_local[qc, 2], dx, dy,
+                            reach, tan_h, sec_h, cos_h, sin_h):
+                        n_c = _insert_index(cand_c, n_c, qc)
+        if n_p or n_c:
+            _beam_cast(i, r, c, s, ox, oy, ray_local, ray_range, rd_first, rd_count, cand_p,
+                       n_p, cand_c, n_c, poly_body, poly_start, edges, pbound, circ_body,
+                       circ_local, wcirc, box, out_dist, out_hit)
+            continue
+        for k in range(k0, k1):  # nothing but the walls: first_hit's first test, alone
+            lc = ray_local[k, 3]
+            ls = ray_local[k, 4]
+            length = ray_range[k]
+            # the segment's end and direction computed as _beam_cast and first_hit do
+            ex = ox + length * (c * lc - s * ls)
+            ey = oy + length * (s * lc + c * ls)
+            alpha, hit = walls_exit(ox, oy, ex - ox, ey - oy, box[0], box[1]) if inside else (
+                1.0, -2)
+            out_dist[k] = alpha * length
+            out_hit[k] = hit
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -263,13 +288,9 @@ def cast_beams(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count, 
                grid, start, items, out_dist, out_hit):
     """:func:`._kernels.cast_beams` with its candidates drawn from the grid: the shapes in the
     cells that some ray of the beam crosses, filtered and ordered as there."""
-    cand_p, near, cand_c = _buffers(poly_body.shape[0], circ_body.shape[0])
-    stamp, found, cells = _scratch(grid, poly_body.shape[0] + circ_body.shape[0])
-    for i in range(rd_first.shape[0]):
-        _cast_reading(i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count,
-                      rd_cone, poly_body, poly_start, edges, pbound, circ_body, circ_local,
-                      wcirc, box, grid, start, items, out_dist, out_hit, cand_p, near, cand_c,
-                      stamp, found, cells)
+    _cast_range(0, rd_first.shape[0], pose, trig, ray_robot, ray_local, ray_range, rd_first,
+                rd_count, rd_cone, poly_body, poly_start, edges, pbound, circ_body, circ_local,
+                wcirc, box, grid, start, items, out_dist, out_hit)
 
 
 #: readings from which :func:`cast_beams_threads` splits the casts between numba's threads
@@ -287,13 +308,10 @@ def cast_beams_threads(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd
     n = rd_first.shape[0]
     size = (n + chunks - 1) // chunks
     for t in numba.prange(chunks):
-        cand_p, near, cand_c = _buffers(poly_body.shape[0], circ_body.shape[0])
-        stamp, found, cells = _scratch(grid, poly_body.shape[0] + circ_body.shape[0])
-        for i in range(t * size, min(n, (t + 1) * size)):
-            _cast_reading(i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count,
-                          rd_cone, poly_body, poly_start, edges, pbound, circ_body, circ_local,
-                          wcirc, box, grid, start, items, out_dist, out_hit, cand_p, near,
-                          cand_c, stamp, found, cells)
+        _cast_range(t * size, min(n, (t + 1) * size), pose, trig, ray_robot, ray_local,
+                    ray_range, rd_first, rd_count, rd_cone, poly_body, poly_start, edges,
+                    pbound, circ_body, circ_local, wcirc, box, grid, start, items, out_dist,
+                    out_hit)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -170,6 +170,37 @@ def prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound, circ
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
+def walls_exit(ax, ay, sx, sy, width, height):
+    """Where the segment from ``(ax, ay)`` along ``(sx, sy)``, starting inside the box
+    ``0..width x 0..height``, leaves it: ``(alpha, -1)`` at the first inner wall face it meets
+    within the segment, else ``(1.0, -2)`` (:func:`first_hit`'s test of the enclosing walls;
+    scalars only, so that a caller with no candidate shape can take it alone)."""
+    best = 1.0
+    hit = -2
+    if sx > 0.0:
+        t = (width - ax) / sx
+        if t < best:
+            best = t
+            hit = -1
+    elif sx < 0.0:
+        t = -ax / sx
+        if t < best:
+            best = t
+            hit = -1
+    if sy > 0.0:
+        t = (height - ay) / sy
+        if t < best:
+            best = t
+            hit = -1
+    elif sy < 0.0:
+        t = -ay / sy
+        if t < best:
+            best = t
+            hit = -1
+    return best, hit
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def first_hit(ax, ay, bx, by, skip1, skip2, cand_p, n_p, cand_c, n_c, poly_body,
               poly_start, edges, pbound, circ_body, circ_local, wcirc, box):
     """First shape the segment a->b meets, skipping body slots ``skip1`` and ``skip2``.
@@ -195,26 +226,7 @@ def first_hit(ax, ay, bx, by, skip1, skip2, cand_p, n_p, cand_c, n_c, poly_body,
     # leaves the box 0..box[0] x 0..box[1], the first inner wall face it meets
     inside = box[2] > 0.0 and 0.0 < ax < box[0] and 0.0 < ay < box[1]
     if inside:
-        if sx > 0.0:
-            t = (box[0] - ax) / sx
-            if t < best:
-                best = t
-                hit = -1
-        elif sx < 0.0:
-            t = -ax / sx
-            if t < best:
-                best = t
-                hit = -1
-        if sy > 0.0:
-            t = (box[1] - ay) / sy
-            if t < best:
-                best = t
-                hit = -1
-        elif sy < 0.0:
-            t = -ay / sy
-            if t < best:
-                best = t
-                hit = -1
+        best, hit = walls_exit(ax, ay, sx, sy, box[0], box[1])
     for q in range(n_p):
         p = cand_p[q]
         owner = poly_body[p]

@@ -6,7 +6,10 @@ calls, and it sits above both the narrow phase (:mod:`._kernels`) and the broad 
 (the grid's ``on`` flag, set per reset by :class:`ethogram_world2d.geometry.GeometryBuilder`).
 
 numba's cache (``cache=True``) checks only this file: after editing :mod:`._kernels` or
-:mod:`._broadphase`, delete ``__pycache__/_observe*.nb*`` or the old code keeps running here.
+:mod:`._broadphase`, delete ``__pycache__/_observe*.nb*`` or the old code keeps running here
+(and may crash where it meets the new: seen as a segfault, or ``NRT_adapt_ndarray_to_python:
+'descr' is NULL``). A change that edits those modules edits this one too, so that a checkout
+that pulls it recompiles all three.
 """
 
 from __future__ import annotations
