@@ -170,6 +170,17 @@ def prepare(pose, poly_body, poly_start, poly_local, wverts, edges, pbound, circ
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
+def _axis_exit(p, d, size):
+    """The fraction along ``d`` at which a coordinate ``p`` inside ``0..size`` leaves it
+    (infinite when ``d`` is 0)."""
+    if d > 0.0:
+        return (size - p) / d
+    if d < 0.0:
+        return -p / d
+    return np.inf
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def walls_exit(ax, ay, sx, sy, width, height):
     """Where the segment from ``(ax, ay)`` along ``(sx, sy)``, starting inside the box
     ``0..width x 0..height``, leaves it: ``(alpha, -1)`` at the first inner wall face it meets
@@ -177,26 +188,14 @@ def walls_exit(ax, ay, sx, sy, width, height):
     scalars only, so that a caller with no candidate shape can take it alone)."""
     best = 1.0
     hit = -2
-    if sx > 0.0:
-        t = (width - ax) / sx
-        if t < best:
-            best = t
-            hit = -1
-    elif sx < 0.0:
-        t = -ax / sx
-        if t < best:
-            best = t
-            hit = -1
-    if sy > 0.0:
-        t = (height - ay) / sy
-        if t < best:
-            best = t
-            hit = -1
-    elif sy < 0.0:
-        t = -ay / sy
-        if t < best:
-            best = t
-            hit = -1
+    t = _axis_exit(ax, sx, width)
+    if t < best:
+        best = t
+        hit = -1
+    t = _axis_exit(ay, sy, height)
+    if t < best:
+        best = t
+        hit = -1
     return best, hit
 
 

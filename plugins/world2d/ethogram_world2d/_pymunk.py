@@ -19,13 +19,15 @@ import numpy as np
 import pymunk
 import pymunk.batch
 
-__all__ = ["Stepper", "Batch", "BODY_FIELDS", "VEL_FIELDS", "DRIVE_FIELDS", "ARB_FIELDS"]
+__all__ = ["Stepper", "Batch", "BODY_FIELDS", "VEL_FIELDS", "FORCE_FIELDS", "DRIVE_FIELDS",
+           "ARB_FIELDS"]
 
 #: what a world reads of every body, sets of it, and reads of every arbiter
 BODY_FIELDS = (pymunk.batch.BodyFields.ANGLE | pymunk.batch.BodyFields.POSITION
                | pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY)
 VEL_FIELDS = pymunk.batch.BodyFields.VELOCITY | pymunk.batch.BodyFields.ANGULAR_VELOCITY
-DRIVE_FIELDS = VEL_FIELDS | pymunk.batch.BodyFields.FORCE | pymunk.batch.BodyFields.TORQUE
+FORCE_FIELDS = pymunk.batch.BodyFields.FORCE | pymunk.batch.BodyFields.TORQUE
+DRIVE_FIELDS = VEL_FIELDS | FORCE_FIELDS
 ARB_FIELDS = (pymunk.batch.ArbiterFields.BODY_A_ID | pymunk.batch.ArbiterFields.BODY_B_ID
               | pymunk.batch.ArbiterFields.IS_FIRST_CONTACT
               | pymunk.batch.ArbiterFields.CONTACT_COUNT
@@ -92,6 +94,12 @@ class Batch:
         #: every body's ``(vx, vy, w, fx, fy, torque)``, native order, for the force drive
         #: (:mod:`ethogram_world2d.physics`): one write sets velocities and forces
         self.drive = self._array(n_bodies, 6, np.float64)
+        #: every body's ``(fx, fy, torque)`` and ``(vx, vy, w)``, native order: a later
+        #: sub-step of the force drive reads only the velocities and sets only the forces
+        #: (the velocities it would write back are the ones it read), half the fields of
+        #: :meth:`get_bodies` and :meth:`set_drive` (at 10,000 bodies about 1.5 ms a period)
+        self.forces = self._array(n_bodies, 3, np.float64)
+        self.body_velocities = self._array(n_bodies, 3, np.float64)
         dynamic = sum(1 for s in space.shapes if s.body.body_type != pymunk.Body.STATIC)
         # one cached arbiter per pair of shapes, and never two static shapes
         pairs = dynamic * (dynamic - 1) // 2 + dynamic * (len(space.shapes) - dynamic)
@@ -120,6 +128,8 @@ class Batch:
             self._set_buf.set_float_buf(self.velocities)
             self._drive_buf = pymunk.batch.Buffer()
             self._drive_buf.set_float_buf(self.drive)
+            self._force_buf = pymunk.batch.Buffer()
+            self._vel_buf = pymunk.batch.Buffer()
 
     @classmethod
     def _array(cls, rows: int, width: int, dtype: Any) -> np.ndarray:
@@ -154,6 +164,8 @@ class Batch:
         self._get, self._get_f, _ = batched(BODY_FIELDS, self.bodies.base, None)
         self._set, self._set_f, _ = batched(VEL_FIELDS, self.velocities.base, None)
         self._drv, self._drv_f, _ = batched(DRIVE_FIELDS, self.drive.base, None)
+        self._frc, self._frc_f, _ = batched(FORCE_FIELDS, self.forces.base, None)
+        self._vel, self._vel_f, _ = batched(VEL_FIELDS, self.body_velocities.base, None)
         if not self.periodic:  # pymunk's own arrays, which it may grow (realloc) at will
             fa = ffi.gc(lib.pmFloatArrayNew(4 * 1024), lib.pmFloatArrayFree)
             ia = ffi.gc(lib.pmIntArrayNew(4 * 1024), lib.pmIntArrayFree)
@@ -204,6 +216,27 @@ class Batch:
         else:
             self._drive_buf.set_float_buf(self.drive)
             pymunk.batch.set_space_bodies(self.space, DRIVE_FIELDS, self._drive_buf)
+
+    def get_velocities(self) -> np.ndarray:
+        """Every body's ``(vx, vy, w)``, native order."""
+        if self.fast:
+            self._vel_f.num = 0
+            self._each_body(self._ptr, self._get_fn, self._vel)
+            return self.body_velocities
+        buf = self._vel_buf
+        buf.clear()
+        pymunk.batch.get_space_bodies(self.space, VEL_FIELDS, buf)
+        return np.frombuffer(buf.float_buf()).reshape(self.body_velocities.shape)
+
+    def set_forces(self) -> None:
+        """Every body's force and torque from :attr:`forces` ``(fx, fy, torque)``, native
+        order."""
+        if self.fast:
+            self._frc_f.num = 0
+            self._each_body(self._ptr, self._set_fn, self._frc)
+        else:
+            self._force_buf.set_float_buf(self.forces)
+            pymunk.batch.set_space_bodies(self.space, FORCE_FIELDS, self._force_buf)
 
     def get_arbiters(self) -> tuple[np.ndarray, np.ndarray, int]:
         """The space's arbiters: int rows ``(body A id, body B id, first contact, contact

@@ -504,9 +504,10 @@ class Simulation:
         fresh = k.drive_forces(self._set_arr, 0, *args)
         batch.set_drive()
         for sub in range(self.substeps):
-            if sub and fresh:
-                fresh = k.drive_forces(batch.get_bodies(), 3, *args)
-                batch.set_drive()
+            if sub and fresh:  # the velocities as they are: only the forces are set
+                fresh = k.drive_forces(batch.get_velocities(), 0, *args)
+                np.copyto(batch.forces, batch.drive[:, 3:])
+                batch.set_forces()
             advance(dt)
             fresh |= self._poll_contacts(sub == 0, sub == last)
         self._sync()
