@@ -191,14 +191,19 @@ class Batch:
 
     def get_bodies(self) -> np.ndarray:
         """Every body's ``(angle, x, y, vx, vy, w)``, pymunk's native order."""
+        return self._read("_get", BODY_FIELDS, self.bodies)
+
+    def _read(self, name: str, fields: Any, out: np.ndarray) -> np.ndarray:
+        """Every body's ``fields`` into ``out`` through the struct ``name`` (``_get``,
+        ``_vel``) and its float array (``name + "_f"``), or through ``pymunk.batch``."""
         if self.fast:
-            self._get_f.num = 0
-            self._each_body(self._ptr, self._get_fn, self._get)
-            return self.bodies
-        buf = self._get_buf
+            getattr(self, name + "_f").num = 0
+            self._each_body(self._ptr, self._get_fn, getattr(self, name))
+            return out
+        buf = getattr(self, name + "_buf")
         buf.clear()
-        pymunk.batch.get_space_bodies(self.space, BODY_FIELDS, buf)
-        return np.frombuffer(buf.float_buf()).reshape(self.bodies.shape)
+        pymunk.batch.get_space_bodies(self.space, fields, buf)
+        return np.frombuffer(buf.float_buf()).reshape(out.shape)
 
     def set_velocities(self) -> None:
         """Every body's velocity from :attr:`velocities` ``(vx, vy, w)``, native order."""
@@ -219,14 +224,7 @@ class Batch:
 
     def get_velocities(self) -> np.ndarray:
         """Every body's ``(vx, vy, w)``, native order."""
-        if self.fast:
-            self._vel_f.num = 0
-            self._each_body(self._ptr, self._get_fn, self._vel)
-            return self.body_velocities
-        buf = self._vel_buf
-        buf.clear()
-        pymunk.batch.get_space_bodies(self.space, VEL_FIELDS, buf)
-        return np.frombuffer(buf.float_buf()).reshape(self.body_velocities.shape)
+        return self._read("_vel", VEL_FIELDS, self.body_velocities)
 
     def set_forces(self) -> None:
         """Every body's force and torque from :attr:`forces` ``(fx, fy, torque)``, native
