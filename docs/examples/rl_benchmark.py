@@ -21,7 +21,8 @@ Runs (each its own process with ``--run NAME``, or all of them one after the oth
   (``python -m ethogram_perceptive_graph.reproduce``; episode ``k`` starts from attempt ``k``
   mod 10), with ``go_to_goal`` alone (its context 1) beside it. Target: at least half.
 
-PPO's discount and the scenes' ``shaping_gamma`` are both ``--gamma`` (0.999: see docs/rl.md,
+PPO's discount and the scenes' ``shaping_gamma`` are both ``--gamma`` (0.999; 0.9999 for
+navigation-behavior, whose shortest way to the goal is longer than 0.999's horizon: see docs/rl.md,
 "Why the discount"). Training stops after ``--minutes`` of wall-clock time (or ``--steps``). Every run writes
 ``<out>/<run>.json`` (the curve: training episodes' outcomes against environment steps and
 minutes; the evaluation); ``--plot`` draws ``<out>/learning.png`` from whatever runs are
@@ -63,8 +64,18 @@ CONTROL_PERIOD = 0.1
 #: term ``gamma * phi(s') - phi(s) = (phi(s') - phi(s)) - (1 - gamma) phi(s)`` pays for
 #: standing still far away (``phi < 0``) more than moving closer earns (see docs/rl.md)
 GAMMA = 0.999
-#: foraging-behavior's action_repeat: a chosen behavior runs 0.5 s, a decision at 2 Hz
-REPEAT = 5
+#: ... but 0.9999 for Navigation with B1..B5 as actions: they move the Khepera at most 1.2 mm a
+#: step, so the shortest way takes 1,100 steps, longer than 0.999's horizon (1 / (1 - gamma)
+#: = 1,000 steps): the goal would be worth 0.999^1100 = 0.33 from the start, and the term
+#: ``(1 - gamma) phi`` (0.0013 a step there) would outweigh going forward (at most 0.0012 a
+#: step), so that a bump, which ends that cost, would pay. Wheel actions go 4 mm a step.
+RUN_GAMMA = {"navigation-behavior": 0.9999}
+#: foraging-behavior's action_repeat: a chosen behavior runs 0.3 s, a decision at 3.3 Hz. The
+#: hand-written forager's own choices given as the actions deliver 16 per simulated hour held
+#: 0.1 s, 12 held 0.2 s or 0.3 s, and none held 0.5 s (3 episodes each): a behavior without an
+#: output stops the robot for the rest of its hold, and the drop and the avoidance need quick
+#: switches
+REPEAT = 3
 
 
 # --- scenes ---------------------------------------------------------------------------------
@@ -128,6 +139,11 @@ def _callback(minutes: float, curve: list[dict[str, Any]], task: str, period: fl
     return Clock()
 
 
+def gamma_of(run: str, args: argparse.Namespace) -> float:
+    """PPO's discount and the scene's ``shaping_gamma`` for ``run`` (``--gamma`` if given)."""
+    return args.gamma if args.gamma is not None else RUN_GAMMA.get(run, GAMMA)
+
+
 def repeat_of(run: str, args: argparse.Namespace) -> int:
     """Control periods per action of ``run`` (``action_repeat`` of foraging's behavior runs)."""
     return args.repeat if run == "foraging-behavior" else 1
@@ -144,7 +160,7 @@ def train(run: str, args: argparse.Namespace, curve: list[dict[str, Any]]) -> An
         import supersuit as ss
 
         venv = ss.pettingzoo_env_to_vec_env_v1(
-            foraging_env(action_type, max_cycles=TRAIN_CYCLES, gamma=args.gamma,
+            foraging_env(action_type, max_cycles=TRAIN_CYCLES, gamma=gamma_of(run, args),
                          repeat=repeat_of(run, args)))
         venv = ss.concat_vec_envs_v1(venv, args.envs, num_cpus=0,
                                      base_class="stable_baselines3")
@@ -155,7 +171,7 @@ def train(run: str, args: argparse.Namespace, curve: list[dict[str, Any]]) -> An
         from stable_baselines3.common.env_util import make_vec_env
 
         venv = make_vec_env(NAV_ID, n_envs=args.envs, seed=args.seed,
-                            env_kwargs=navigation_kwargs(action_type, args.gamma))
+                            env_kwargs=navigation_kwargs(action_type, gamma_of(run, args)))
     n_steps = args.n_steps if args.steps > 10_000 else 64
     # the seed goes to torch and numpy here, not through PPO(seed=): that seeds the vector env,
     # which SuperSuit's cannot do
@@ -163,7 +179,7 @@ def train(run: str, args: argparse.Namespace, curve: list[dict[str, Any]]) -> An
     torch.set_num_threads(1)  # small networks: threads only fight the simulation for cores
     ent_coef = args.ent_coef if action_type == "behavior" else 0.0
     model = PPO("MlpPolicy", venv, n_steps=n_steps,
-                batch_size=min(args.batch, n_steps * args.envs), gamma=args.gamma,
+                batch_size=min(args.batch, n_steps * args.envs), gamma=gamma_of(run, args),
                 gae_lambda=args.gae_lambda, ent_coef=ent_coef, verbose=0)
     model.learn(total_timesteps=args.steps,
                 callback=_callback(args.minutes, curve, task,
@@ -493,7 +509,7 @@ def run_one(run: str, args: argparse.Namespace, out: Path) -> dict[str, Any]:
     minutes = (time.perf_counter() - t0) / 60
     cpu_minutes = (time.process_time() - c0) / 60
     steps = int(model.num_timesteps)
-    ppo = {"gamma": args.gamma, "envs": args.envs, "n_steps": args.n_steps,
+    ppo = {"gamma": gamma_of(run, args), "envs": args.envs, "n_steps": args.n_steps,
            "batch": args.batch, "gae_lambda": args.gae_lambda,
            "ent_coef": args.ent_coef if run.endswith("behavior") else 0.0}
     save_policy(model.policy, out / f"{run}-policy.npz")
@@ -515,8 +531,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=10_000_000,
                         help="at most this many environment steps per run")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--gamma", type=float, default=GAMMA,
-                        help=f"PPO's discount and the scenes' shaping_gamma (default {GAMMA})")
+    parser.add_argument("--gamma", type=float, default=None,
+                        help=f"PPO's discount and the scenes' shaping_gamma (default {GAMMA}; "
+                             f"navigation-behavior {RUN_GAMMA['navigation-behavior']})")
     parser.add_argument("--envs", type=int, default=4, help="vector envs (default 4)")
     parser.add_argument("--n-steps", type=int, default=512,
                         help="PPO steps per env per update (default 512)")
