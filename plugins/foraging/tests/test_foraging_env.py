@@ -132,6 +132,39 @@ def test_a_block_pushed_home_is_delivered_rewarded_and_put_back():
     assert env.deliveries == [1]
 
 
+def test_a_block_is_delivered_once_per_trip_home():
+    """Taking a delivered block out of home and in again before it is put back counts nothing
+    (a policy crossing the boundary back and forth cannot farm deliveries); the next trip
+    home, after the block is back at its start, counts again."""
+    env = _push_home_env(respawn_delay=3.0)
+    push = Command(0.25, 0.25)
+    for _ in range(80):
+        env.step({"pioneer_0": push})
+        if env.deliveries == [1]:
+            break
+    assert env.deliveries == [1]
+    inside = env.world.block_pose(0)
+    for _ in range(5):  # out of home and back in, pushed by the robot each time
+        env.world.move_block(0, Pose(1.15, 1.15, 0.0))
+        env.step({"pioneer_0": push})
+        env.world.move_block(0, inside)
+        _, rewards, _, _, infos = env.step({"pioneer_0": push})
+        assert "delivered" not in infos["pioneer_0"]["events"] and rewards["pioneer_0"] == 0
+    assert env.deliveries == [1]
+    env.world.set_pose("pioneer_0", Pose(3.0, 3.0, 0.0))
+    for _ in range(40):  # respawn_delay: back at its start
+        env.step({"pioneer_0": Command(0.0, 0.0)})
+    assert env.world.block_pose(0).distance_to(Pose(1.15, 1.15)) < 1e-6
+    heading = math.atan2(0.15 - 1.15, 0.15 - 1.15)
+    env.world.set_pose("pioneer_0", Pose(1.15 - 0.31 * math.cos(heading),
+                                         1.15 - 0.31 * math.sin(heading), heading))
+    for _ in range(80):
+        env.step({"pioneer_0": push})
+        if env.deliveries == [2]:
+            break
+    assert env.deliveries == [2]
+
+
 def test_end_on_delivery_ends_the_episode():
     env = _push_home_env(end_on_delivery="pioneer_0")
     for _ in range(80):
