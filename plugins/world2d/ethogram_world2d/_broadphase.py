@@ -34,6 +34,7 @@ import math
 import numba
 import numpy as np
 
+from ethogram_world2d import _jitcache
 from ethogram_world2d._kernels import (
     _beam_cast,
     _buffers,
@@ -400,3 +401,7 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
             camera_record(k, j, row, dist, bearing, alpha, cam_key, cam_miss, cam_off, tgt_r,
                           tgt_cls, step, out)
         camera_noise(k, cam_noise, cam_dnoise, cam_key, cam_off, step, out)
+
+
+# one process at a time compiles or loads these kernels' cache entries (see _jitcache)
+_jitcache.guard(globals())

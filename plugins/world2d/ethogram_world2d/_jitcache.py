@@ -12,6 +12,13 @@ So the kernels' sources are hashed together when :mod:`._kernels` is imported, b
 kernel runs; when the hash differs from the one recorded beside the cache, the package's cache
 entries are deleted and numba compiles them afresh (the one-line notice of :mod:`._notice`
 says so). Hashing the few files takes well under a millisecond.
+
+And numba's cache is not safe while several processes fill it at once (numba issue #4807): the
+entries two processes write side by side can mix, and every later process that loads them
+segfaults (seen here with ``make test``'s two workers and with ``ethogram run --jobs``, all
+starting on a cold cache). :func:`guard` makes each kernel's compile-or-load hold a lock file
+beside the cache (``fcntl.flock``; on systems without it, nothing is locked): the first process
+compiles and writes, the others wait and then load what it wrote.
 """
 
 from __future__ import annotations
@@ -19,9 +26,17 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import os
+import threading
+from collections.abc import Iterator, MutableMapping
 from pathlib import Path
+from typing import Any
 
-__all__ = ["KERNEL_MODULES", "sources_digest", "refresh"]
+try:
+    import fcntl
+except ImportError:  # Windows: no flock; numba's cache is then as safe as numba makes it
+    fcntl = None  # type: ignore[assignment]
+
+__all__ = ["KERNEL_MODULES", "sources_digest", "refresh", "guard", "locked"]
 
 HERE = Path(__file__).resolve().parent
 #: every module whose code the cached kernels contain: the ones defining numba functions and
@@ -29,8 +44,60 @@ HERE = Path(__file__).resolve().parent
 KERNEL_MODULES = ("_kernels", "_broadphase", "_observe", "models")
 #: the file beside the cache entries that records the sources they were compiled from
 STAMP = "ethogram-world2d-kernels.sha256"
+#: the lock file beside the cache entries that one process at a time holds to fill them
+LOCK = "ethogram-world2d-kernels.lock"
 
 _done: set[str] = set()
+_thread_lock = threading.RLock()
+_held = {"depth": 0, "fd": -1}
+
+
+@contextlib.contextmanager
+def locked(where: Path) -> Iterator[None]:
+    """Hold the package's cache lock in ``where`` (re-entrant: compiling a kernel compiles
+    the kernels it calls inside the same hold). A folder where the lock file cannot be made
+    is not locked (numba cannot cache there either)."""
+    with _thread_lock:
+        if _held["depth"] == 0 and fcntl is not None:
+            with contextlib.suppress(OSError):
+                where.mkdir(parents=True, exist_ok=True)
+                fd = os.open(where / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX)
+                except OSError:
+                    os.close(fd)
+                    raise
+                _held["fd"] = fd
+        _held["depth"] += 1
+        try:
+            yield
+        finally:
+            _held["depth"] -= 1
+            if _held["depth"] == 0 and _held["fd"] >= 0:
+                fcntl.flock(_held["fd"], fcntl.LOCK_UN)
+                os.close(_held["fd"])
+                _held["fd"] = -1
+
+
+def guard(namespace: MutableMapping[str, Any]) -> None:
+    """Make every cached numba kernel in a module's ``namespace`` (its ``globals()``) compile
+    or load its cache entries holding :func:`locked`. Called at the end of each kernel module,
+    before any of its kernels runs."""
+    for value in list(namespace.values()):
+        cache = getattr(value, "_cache", None)
+        compile_ = getattr(value, "compile", None)
+        if getattr(cache, "_cache_path", None) is None or not callable(compile_):
+            continue
+        if getattr(compile_, "_ethogram_locked", False):
+            continue
+        where = Path(cache._cache_path)
+
+        def compile_locked(sig, _compile=compile_, _where=where):
+            with locked(_where):
+                return _compile(sig)
+
+        compile_locked._ethogram_locked = True  # type: ignore[attr-defined]
+        value.compile = compile_locked
 
 
 def sources_digest() -> str:
@@ -59,6 +126,11 @@ def refresh(dispatcher: object) -> bool:
     if str(where) in _done:
         return False
     _done.add(str(where))
+    with locked(where):  # not while another process fills the cache
+        return _refresh(where)
+
+
+def _refresh(where: Path) -> bool:
     digest = sources_digest()
     stamp = where / STAMP
     with contextlib.suppress(OSError):

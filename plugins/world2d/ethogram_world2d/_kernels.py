@@ -1013,3 +1013,7 @@ def touches(pose, ct_robot, ct_arc, touch_n, touch_pt, bump, out):
             if -half <= rel <= half:
                 out[k] = 1
                 break
+
+
+# one process at a time compiles or loads these kernels' cache entries (see _jitcache)
+_jitcache.guard(globals())

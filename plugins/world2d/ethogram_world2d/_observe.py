@@ -16,7 +16,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ethogram_world2d import _broadphase
+from ethogram_world2d import _broadphase, _jitcache
 from ethogram_world2d._kernels import camera, cast_beams, floor, prepare, respond, touches
 
 __all__ = ["PACKED", "observe_packed", "threads_for"]
@@ -162,3 +162,7 @@ def observe_packed(pose, contact_ints, touch_pt, fbuf, ibuf, layout, step, threa
     ct_arc = fbuf[layout[48, 0]:layout[48, 1]].reshape(layout[48, 2], layout[48, 3])
     contact = ibuf[layout[51, 0]:layout[51, 1]]
     touches(pose, ct_robot, ct_arc, touch_n, touch_pt, bump, contact)
+
+
+# one process at a time compiles or loads these kernels' cache entries (see _jitcache)
+_jitcache.guard(globals())

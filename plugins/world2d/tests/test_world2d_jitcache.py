@@ -98,3 +98,44 @@ def test_the_package_kernels_use_the_folder_numba_caches_in():
 
     where = _jitcache.cache_dir(_kernels._wrap)
     assert (where / _jitcache.STAMP).read_text().strip() == _jitcache.sources_digest()
+
+
+def test_every_cached_kernel_compiles_holding_the_lock():
+    from ethogram_world2d import _broadphase, _kernels, _observe
+
+    for module in (_kernels, _broadphase, _observe):
+        kernels = [v for v in vars(module).values() if getattr(v, "_cache", None) is not None
+                   and hasattr(v, "compile")]
+        assert kernels, module.__name__
+        assert all(getattr(k.compile, "_ethogram_locked", False) for k in kernels)
+
+
+_HOLDER = """
+import sys, time
+from pathlib import Path
+from ethogram_world2d import _jitcache
+log = Path(sys.argv[2])
+with _jitcache.locked(Path(sys.argv[1])):
+    with _jitcache.locked(Path(sys.argv[1])):  # re-entrant: a kernel compiling its callees
+        with log.open("a") as f:
+            f.write(f"in {sys.argv[3]}\\n")
+        time.sleep(0.3)
+        with log.open("a") as f:
+            f.write(f"out {sys.argv[3]}\\n")
+"""
+
+
+@pytest.mark.skipif(_jitcache.fcntl is None, reason="no fcntl.flock on this system")
+def test_processes_fill_the_cache_one_at_a_time(tmp_path):
+    """numba issue #4807: entries written by processes side by side can mix and segfault every
+    later load; the lock makes the second process wait for the first."""
+    import subprocess
+    import sys
+
+    log = tmp_path / "log"
+    procs = [subprocess.Popen([sys.executable, "-c", _HOLDER, str(tmp_path / "cache"),
+                               str(log), str(i)]) for i in range(3)]
+    assert [p.wait(timeout=120) for p in procs] == [0, 0, 0]
+    lines = log.read_text().split()
+    pairs = list(zip(lines[0::4], lines[1::4], lines[2::4], lines[3::4]))
+    assert len(pairs) == 3 and all(a == "in" and c == "out" and b == d for a, b, c, d in pairs)
