@@ -398,25 +398,33 @@ def replay(run: str, args: argparse.Namespace, out: Path) -> int:
     homes = [h.shape for h in env.arena.regions_of("home")]
     obs, _ = env.reset(seed=10_000 + args.seed * 100)
     n = len(env.possible_agents)
-    frames, left = [], {}
+    frames = []
+    before = env.world.pose_array[n:, :2].tolist()
+    # per block: where it was put (the start, or where it was put back) and the way since
+    placed = {j: (p, 0.0) for j, p in enumerate(before)}
     while env.agents:
-        blocks = env.world.pose_array[n:, :2].copy()
-        for j, (x, y) in enumerate(blocks.tolist()):
-            if not any(h.contains(x, y) for h in homes):
-                left.setdefault(j, (x, y))  # where the block left from, since it was put back
         obs, _r, _t, _tr, infos = env.step(
             {a: policy.predict(obs[a], deterministic=False)[0] for a in env.agents})
         if env._cycles % args.gif_every == 0:
             frames.append(env.render())
+        now = env.world.pose_array[n:, :2].tolist()
+        for j, (p, q) in enumerate(zip(before, now, strict=True)):
+            step = math.dist(p, q)
+            if step > 0.3:  # a jump: the scene put the block back
+                placed[j] = (q, 0.0)
+            else:
+                placed[j] = (placed[j][0], placed[j][1] + step)
+        before = now
         for a, info in infos.items():
             if "delivered" in info.get("events", ()):
-                now = env.world.pose_array[n:, :2].tolist()
-                j = next(j for j, (x, y) in enumerate(now)
-                         if any(h.contains(x, y) for h in homes) and j in left)
-                x0, y0 = left.pop(j)
+                j = max((j for j, (x, y) in enumerate(now)
+                         if any(h.contains(x, y) for h in homes)),
+                        key=lambda j: placed[j][1])
+                (x0, y0), way = placed[j]
+                placed[j] = (now[j], 0.0)
                 print(f"t = {env._cycles * CONTROL_PERIOD:6.1f} s: {a} delivered block {j}, "
-                      f"pushed {math.dist((x0, y0), now[j]):.2f} m from ({x0:.2f}, {y0:.2f}) "
-                      f"to ({now[j][0]:.2f}, {now[j][1]:.2f}) in home")
+                      f"pushed {way:.2f} m from ({x0:.2f}, {y0:.2f}) to "
+                      f"({now[j][0]:.2f}, {now[j][1]:.2f}) in home")
     gif = out / f"{run}.gif"
     imageio.mimsave(gif, frames, duration=args.gif_every * CONTROL_PERIOD / 4, loop=0)
     print(f"{sum(env.deliveries)} deliveries in {env._cycles * CONTROL_PERIOD:.0f} s; "
