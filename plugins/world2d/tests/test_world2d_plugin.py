@@ -53,6 +53,8 @@ def test_bad_sensor_parameters_are_refused():
 def test_bench_baseline_too_new_or_missing_is_a_clear_exit(monkeypatch, capsys):
     # mpe2 1.2 has simple_spread_v4 only; a module without v3 stands for it
     monkeypatch.setitem(sys.modules, "mpe2", types.ModuleType("mpe2"))
+    for name in [m for m in sys.modules if m.startswith("mpe2.")]:  # imported by another test
+        monkeypatch.delitem(sys.modules, name)
     with pytest.raises(SystemExit) as exit_:
         bench.mpe_simple_spread(N=3)
     assert exit_.value.code == 2
