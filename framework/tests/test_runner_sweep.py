@@ -174,6 +174,15 @@ def test_a_learner_that_cannot_serve_is_skipped_with_the_reason(tmp_path, pm):
         candidates(spec, pm, "walker", "pick", ["toy_taly"])
 
 
+def test_compare_on_one_seed_says_it_has_no_interval(tmp_path, cli, capsys):
+    """A t interval needs two seeds: one seed prints why there is none, not ``nan .. nan``."""
+    spec_file = toy.write_specs(tmp_path, trials=2)
+    assert cli("compare", spec_file, "--seeds", "0", "--metric", "events.bump", "--jobs", "1",
+               "--quiet", "--out", tmp_path / "cmp") == 0
+    out = capsys.readouterr().out
+    assert "n/a: 1 seed" in out and "nan" not in out
+
+
 def test_compare_ranks_every_learner_and_the_baseline(tmp_path, cli, capsys):
     spec_file = toy.write_specs(tmp_path, trials=4)
     assert cli("compare", spec_file, "--seeds", "0:2", "--metric", "events.bump", "--minimize",

@@ -255,6 +255,8 @@ def significance(summary: Sequence[dict[str, Any]], rows: Sequence[Mapping[str, 
                  metric: str, last_fraction: float) -> None:
     """Add to each summary row ``<metric> 95% CI`` (t interval over seeds) and ``p vs none``
     (permutation test against the baseline's seeds, when the baseline ran)."""
+    import math
+
     from ethogram.runner.stats import permutation_p, t_interval
 
     scores = seed_scores(rows, metric, last_fraction)
@@ -262,7 +264,8 @@ def significance(summary: Sequence[dict[str, Any]], rows: Sequence[Mapping[str, 
     for s in summary:
         mine = scores.get(str(s["learner"]), [])
         _m, low, high = t_interval(mine)
-        s[f"{metric} 95% CI"] = f"{low:.4g} .. {high:.4g}"
+        s[f"{metric} 95% CI"] = (f"{low:.4g} .. {high:.4g}" if not math.isnan(low) else
+                                 "n/a: 1 seed" if len(mine) == 1 else "n/a")
         if base is not None and s["learner"] != BASELINE:
             s["p vs none"] = permutation_p(mine, base)
 
