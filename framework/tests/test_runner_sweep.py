@@ -12,7 +12,8 @@ import pytest
 from ethogram.cli import main
 from ethogram.errors import UserError
 from ethogram.runner import commands, rundir
-from ethogram.runner.compare import BASELINE, candidates, find_point, swap_learner
+from ethogram.runner.compare import (BASELINE, candidates, find_point, learner_folders,
+                                     swap_learner)
 from ethogram.runner.sweep import PluginFile, grid, summarise
 from ethogram.spec import ExperimentSpec
 
@@ -228,6 +229,9 @@ def test_compare_ranks_every_learner_and_the_baseline(tmp_path, cli, capsys):
     assert "2 learners x 3 seeds" in capsys.readouterr().out
     assert sorted(p.name for p in (tmp_path / "cmp").iterdir() if p.is_dir()
                   and p.name != "figures") == folders
+    # a learner new to the stored comparison takes an index no folder has
+    assert learner_folders(tmp_path / "cmp", ["toy_tally", "newcomer"])["newcomer"].name == (
+        f"{max(int(f[:3]) for f in folders) + 1:03d}-newcomer")
     after = {p: p.read_text() for p in (tmp_path / "cmp").rglob("timing.jsonl")}
     assert all(after[p] == text for p, text in timing.items())  # seeds 0-1 were not run again
     assert sorted(p.parent.parent.name for p in set(after) - {*timing}) == [

@@ -39,7 +39,7 @@ if TYPE_CHECKING:
     from ethogram.plugins import PluginManager
 
 __all__ = ["BASELINE", "decision_points", "find_point", "swap_learner", "settings",
-           "candidates", "compare_jobs", "learner_folder", "seed_scores", "significance",
+           "candidates", "compare_jobs", "learner_folders", "seed_scores", "significance",
            "pairwise", "describe_pairs", "describe_settings"]
 
 #: the label of the no-learning baseline
@@ -212,11 +212,12 @@ def compare_jobs(spec_file: str | Path, spec: ExperimentSpec, learners: Sequence
     from ethogram.runner.sweep import Job
 
     params = params or {}
+    labels = [BASELINE if learner is None else learner for learner in learners]
+    folders = learner_folders(out, labels)
     jobs = []
-    for index, learner in enumerate(learners):
-        label = BASELINE if learner is None else learner
+    for learner, label in zip(learners, labels, strict=True):
         given = dict(params.get(label, {}))
-        folder = learner_folder(out, index, label)
+        folder = folders[label]
         for seed in seeds:
             jobs.append(Job(str(spec_file), dict(overrides), int(seed),
                             str(folder / f"seed-{seed}"), trials,
@@ -224,12 +225,26 @@ def compare_jobs(spec_file: str | Path, spec: ExperimentSpec, learners: Sequence
     return jobs
 
 
-def learner_folder(out: Path, index: int, label: str) -> Path:
-    """``OUT/<index>-<label>``: the folder of a learner's runs — the one ``out`` already holds
-    for ``label`` when there is one, so that a comparison extended with more ``--seeds`` or
-    another ``--learners`` set (whose positions differ) resumes the runs it has."""
-    held = sorted(p for p in out.glob(f"[0-9][0-9][0-9]-{label}") if p.is_dir())
-    return held[0] if held else out / f"{index:03d}-{label}"
+def learner_folders(out: Path, labels: Sequence[str]) -> dict[str, Path]:
+    """``OUT/<index>-<label>`` for each learner: the folder of its runs — the one ``out``
+    already holds for ``label`` when there is one, so that a comparison extended with more
+    ``--seeds`` or another ``--learners`` set (whose positions differ) resumes the runs it has;
+    a learner new to ``out`` takes the next index no folder there has (in a new comparison,
+    its position)."""
+    held: dict[str, Path] = {}
+    for p in sorted(out.glob("[0-9][0-9][0-9]-*")) if out.is_dir() else []:
+        if p.is_dir():
+            held.setdefault(p.name[4:], p)
+    taken = {int(p.name[:3]) for p in held.values()}
+    folders = {}
+    for position, label in enumerate(labels):
+        if label in held:
+            folders[label] = held[label]
+            continue
+        index = position if not taken else max(taken) + 1
+        taken.add(index)
+        folders[label] = out / f"{index:03d}-{label}"
+    return folders
 
 
 def seed_scores(rows: Sequence[Mapping[str, Any]], metric: str, last_fraction: float
