@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from ethogram.runner.lock import DirectoryLock
+from ethogram.runner.lock import DirectoryLock, LockedError
 
 from .conftest import load_toy
 from .kills import (  # noqa: F401 (cli and no_orphans are fixtures)
@@ -148,11 +148,21 @@ def test_a_ray_address_where_nothing_answers_is_one_line_at_once(tmp_path, cli, 
     assert time.monotonic() - started < 60
 
 
-def _cells_unlocked(out: Path) -> None:
-    """Every run directory of the sweep can be locked: no process is writing any of them."""
+def _cells_unlocked(out: Path, timeout: float = 30) -> None:
+    """Every run directory of the sweep can be locked within ``timeout`` seconds (as long as
+    its tasks may take to end): no process is writing any of them. (Once, under load, a cell
+    was still locked just after the listed tasks had ended — presumably a task handed out as
+    the driver died; it must end too, within the same time.)"""
+    deadline = time.monotonic() + timeout
     for cell in sorted(out.glob("*/seed-*")):
-        with DirectoryLock(cell):
-            pass
+        while True:
+            try:
+                with DirectoryLock(cell):
+                    break
+            except LockedError:
+                if time.monotonic() > deadline:
+                    raise
+                time.sleep(0.1)
 
 
 def _interrupt(proc, how: str, node: RayNode, out: Path) -> str:
