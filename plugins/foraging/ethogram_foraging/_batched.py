@@ -59,6 +59,27 @@ def _draw(behaviors: list, rows: np.ndarray) -> np.ndarray:
     return np.array([1.0 if behaviors[r]._rng.random() < 0.5 else -1.0 for r in rows.tolist()])
 
 
+class _FieldsBatch(BehaviorBatch):
+    """A batch whose state is the instances' attributes :attr:`_FIELDS`, one array each (of
+    :attr:`_DTYPES`, float64 where not named), read by :meth:`load` and written back by
+    :meth:`store`."""
+
+    _FIELDS: tuple[str, ...] = ()
+    _DTYPES: Mapping[str, type] = {}
+
+    def load(self) -> None:
+        self._p = self.behaviors[0]
+        for name in self._FIELDS:
+            setattr(self, name, np.array([getattr(b, name) for b in self.behaviors],
+                                         dtype=self._DTYPES.get(name, np.float64)))
+
+    def store(self) -> None:
+        columns = [getattr(self, name).tolist() for name in self._FIELDS]
+        for b, *values in zip(self.behaviors, *columns, strict=True):
+            for name, value in zip(self._FIELDS, values, strict=True):
+                setattr(b, name, value)
+
+
 class SearchingBatch(BehaviorBatch):
     """:class:`~ethogram_foraging.behaviors.SearchingBlock` (no state)."""
 
@@ -137,24 +158,13 @@ class DropBatch(BehaviorBatch):
         return wheels, np.ones(len(rows), dtype=bool)
 
 
-class HomingBatch(BehaviorBatch):
+class HomingBatch(_FieldsBatch):
     """:class:`~ethogram_foraging.behaviors.Homing`: the side home was last seen on, the
     block's last bearing, the cycles without home in view, the backing-off cycles left and the
     turn's direction as arrays."""
 
     _FIELDS = ("_side", "_block", "_blind", "_back", "_direction")
-
-    def load(self) -> None:
-        self._p = self.behaviors[0]
-        for name in self._FIELDS:
-            dtype = np.int64 if name in ("_blind", "_back") else np.float64
-            setattr(self, name, np.array([getattr(b, name) for b in self.behaviors], dtype=dtype))
-
-    def store(self) -> None:
-        columns = [getattr(self, name).tolist() for name in self._FIELDS]
-        for b, *values in zip(self.behaviors, *columns, strict=True):
-            for name, value in zip(self._FIELDS, values, strict=True):
-                setattr(b, name, value)
+    _DTYPES = {"_blind": np.int64, "_back": np.int64}
 
     def applicable(self, observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
         back = self._back[rows]
@@ -207,25 +217,18 @@ class HomingBatch(BehaviorBatch):
         return wheels, np.ones(k, dtype=bool)
 
 
-class AvoidanceBatch(BehaviorBatch):
+class AvoidanceBatch(_FieldsBatch):
     """:class:`~ethogram_foraging.behaviors.Avoidance`: the turning direction and the home and
     block sightings' memories as arrays."""
 
     _FIELDS = ("_direction", "_home_left", "_block_left")
+    _DTYPES = {"_home_left": np.int64, "_block_left": np.int64}
 
     def load(self) -> None:
-        p = self._p = self.behaviors[0]
-        for name in self._FIELDS:
-            dtype = np.float64 if name == "_direction" else np.int64
-            setattr(self, name, np.array([getattr(b, name) for b in self.behaviors], dtype=dtype))
+        super().load()
+        p = self._p
         # (front, diagonal, side, masked diagonal) of the instance's two clearances
         self._thresholds = {False: _thresholds(p._clearance), True: _thresholds(p._clearing)}
-
-    def store(self) -> None:
-        columns = [getattr(self, name).tolist() for name in self._FIELDS]
-        for b, *values in zip(self.behaviors, *columns, strict=True):
-            for name, value in zip(self._FIELDS, values, strict=True):
-                setattr(b, name, value)
 
     def applicable(self, observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
         p = self._p
