@@ -18,8 +18,8 @@ index order for cameras), only fewer of them, so that the distances are the same
 
 Rejected: Chipmunk's own spatial index through pymunk's queries (a Python -> C crossing per
 query, the cost the compiled kernels exist to avoid); a per-ray DDA stopping at the first hit
-(fewer cells for long sonar rays, but it tests shapes in another order than the reference
-path, so ties could round differently); a k-d tree (no gain over a grid for shapes of similar
+(it tests shapes in another order than the reference path, so ties could round differently;
+the staged walks of :func:`_cast_range` stop early too, keeping the order); a k-d tree (no gain over a grid for shapes of similar
 size, and harder to rebuild each period).
 
 Grid parameters (``grid``, packed with the geometry): ``(x0, y0, cell, nx, ny, on)``; cells
@@ -36,7 +36,6 @@ import numpy as np
 
 from ethogram_world2d import _jitcache
 from ethogram_world2d._kernels import (
-    _beam_cast,
     _buffers,
     _beam_polygon,
     _beam_setup,
@@ -222,6 +221,14 @@ def _fresh(m, cells, start, items, stamp, token, found):
     return n
 
 
+#: a long beam's walk goes out in stages: the first covers this many grid cells of each ray,
+#: every later one as far again as all before it (see :func:`_cast_range`)
+STAGE_CELLS = 2.0
+#: metres: a ray's reading is final once it is nearer than its walked length by this much
+#: (far above the rounding of a hit, far below any shape)
+_STAGE_MARGIN = 1e-9
+
+
 @numba.njit(cache=True, error_model="numpy")
 def _cast_range(lo, hi, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_count,
                 rd_cone, poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc, box,
@@ -229,6 +236,19 @@ def _cast_range(lo, hi, pose, trig, ray_robot, ray_local, ray_range, rd_first, r
     """Readings ``lo .. hi - 1`` of :func:`cast_beams`, with work arrays of their own (the
     ``stamp`` tokens are the readings' indices, so ranges may be cast in any order, or by
     several threads at once).
+
+    **Staged walks.** A beam's rays are walked out in stages (:data:`STAGE_CELLS` grid cells,
+    then twice, four times as far...), each stage adding the shapes of the cells it crosses to
+    the beam's candidates and casting the rays not yet final against all of them; a ray is
+    final once its reading is nearer than the length walked (by :data:`_STAGE_MARGIN`), or
+    walked to its end. Why: a swarm's 5 m sonar rays meet a neighbour within a metre or two,
+    and walking and sorting the shapes of the cells beyond cost most of a Pioneer's sensing.
+    The readings are the same floats as with the whole rays walked: a shape left out shares no
+    cell with a ray's walked part, so it meets the ray only beyond it, farther than the final
+    reading; :func:`._kernels.first_hit` tests every candidate (it skips, never stops), so
+    shapes that cannot win or tie change nothing, and the candidates keep their order
+    (nearest bounding circle first, ties by index). A shape holding a ray's start lies in the
+    first cell walked.
 
     Each reading's loop is written out here, not called through a helper taking the 20-odd
     arrays: measured at 10,000 R1s (30,000 IR readings, CPU time), the per-reading helper cost
@@ -239,6 +259,11 @@ def _cast_range(lo, hi, pose, trig, ray_robot, ray_local, ray_range, rd_first, r
     n_poly = poly_body.shape[0]
     cand_p, near, cand_c = _buffers(n_poly, circ_body.shape[0])
     stamp, found, cells = _scratch(grid, n_poly + circ_body.shape[0])
+    most = 1
+    for i in range(lo, hi):
+        most = max(most, rd_count[i])
+    walked = np.empty(most)  # per ray of the beam: the fraction walked (1.0 at its end)
+    stage0 = STAGE_CELLS * grid[2]
     for i in range(lo, hi):
         k0 = rd_first[i]
         k1 = k0 + rd_count[i]
@@ -249,38 +274,60 @@ def _cast_range(lo, hi, pose, trig, ray_robot, ray_local, ray_range, rd_first, r
         n_p = 0
         n_c = 0
         for k in range(k0, k1):
-            lc = ray_local[k, 3]
-            ls = ray_local[k, 4]
-            length = ray_range[k]
-            m = walk(ox, oy, ox + length * (c * lc - s * ls), oy + length * (s * lc + c * ls),
-                     grid, cells)
-            for q in range(_fresh(m, cells, start, items, stamp, i, found)):
-                it = found[q]
-                if it < n_poly:
-                    n_p = _beam_polygon(it, r, inside, ox, oy, dx, dy, reach, tan_h, sec_h,
-                                        cos_h, sin_h, poly_body, pbound, cand_p, near, n_p)
-                else:
-                    qc = it - n_poly
-                    if circ_body[qc] != r and _in_cone(
-                            wcirc[qc, 0] - ox, wcirc[qc, 1] - oy, circ_local[qc, 2], dx, dy,
-                            reach, tan_h, sec_h, cos_h, sin_h):
-                        n_c = _insert_index(cand_c, n_c, qc)
-        if n_p or n_c:
-            _beam_cast(i, r, c, s, ox, oy, ray_local, ray_range, rd_first, rd_count, cand_p,
-                       n_p, cand_c, n_c, poly_body, poly_start, edges, pbound, circ_body,
-                       circ_local, wcirc, box, out_dist, out_hit)
-            continue
-        for k in range(k0, k1):  # nothing but the walls: first_hit's first test, alone
-            lc = ray_local[k, 3]
-            ls = ray_local[k, 4]
-            length = ray_range[k]
-            # the segment's end and direction computed as _beam_cast and first_hit do
-            ex = ox + length * (c * lc - s * ls)
-            ey = oy + length * (s * lc + c * ls)
-            alpha, hit = walls_exit(ox, oy, ex - ox, ey - oy, box[0], box[1]) if inside else (
-                1.0, -2)
-            out_dist[k] = alpha * length
-            out_hit[k] = hit
+            walked[k - k0] = 0.0
+        reach_s = stage0
+        left = k1 - k0  # rays not yet final
+        while left:
+            for k in range(k0, k1):
+                t0 = walked[k - k0]
+                if t0 < 0.0:
+                    continue  # final
+                lc = ray_local[k, 3]
+                ls = ray_local[k, 4]
+                length = ray_range[k]
+                # the segment's end computed as _kernels.cast_beams and first_hit do
+                ex = ox + length * (c * lc - s * ls)
+                ey = oy + length * (s * lc + c * ls)
+                t1 = 1.0 if length <= reach_s else reach_s / length
+                ax = ox if t0 == 0.0 else ox + (ex - ox) * t0
+                ay = oy if t0 == 0.0 else oy + (ey - oy) * t0
+                bx = ex if t1 == 1.0 else ox + (ex - ox) * t1
+                by = ey if t1 == 1.0 else oy + (ey - oy) * t1
+                walked[k - k0] = t1
+                m = walk(ax, ay, bx, by, grid, cells)
+                for q in range(_fresh(m, cells, start, items, stamp, i, found)):
+                    it = found[q]
+                    if it < n_poly:
+                        n_p = _beam_polygon(it, r, inside, ox, oy, dx, dy, reach, tan_h, sec_h,
+                                            cos_h, sin_h, poly_body, pbound, cand_p, near, n_p)
+                    else:
+                        qc = it - n_poly
+                        if circ_body[qc] != r and _in_cone(
+                                wcirc[qc, 0] - ox, wcirc[qc, 1] - oy, circ_local[qc, 2], dx, dy,
+                                reach, tan_h, sec_h, cos_h, sin_h):
+                            n_c = _insert_index(cand_c, n_c, qc)
+            for k in range(k0, k1):
+                t1 = walked[k - k0]
+                if t1 < 0.0:
+                    continue
+                lc = ray_local[k, 3]
+                ls = ray_local[k, 4]
+                length = ray_range[k]
+                ex = ox + length * (c * lc - s * ls)
+                ey = oy + length * (s * lc + c * ls)
+                if n_p or n_c:
+                    alpha, hit = first_hit(ox, oy, ex, ey, r, r, cand_p, n_p, cand_c, n_c,
+                                           poly_body, poly_start, edges, pbound, circ_body,
+                                           circ_local, wcirc, box)
+                else:  # nothing but the walls: first_hit's first test, alone
+                    alpha, hit = walls_exit(ox, oy, ex - ox, ey - oy, box[0], box[1]) if (
+                        inside) else (1.0, -2)
+                out_dist[k] = alpha * length
+                out_hit[k] = hit
+                if t1 == 1.0 or alpha * length < t1 * length - _STAGE_MARGIN:
+                    walked[k - k0] = -1.0
+                    left -= 1
+            reach_s *= 2.0
 
 
 @numba.njit(cache=True, error_model="numpy")

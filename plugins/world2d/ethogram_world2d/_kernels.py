@@ -454,24 +454,6 @@ def _beam_setup(i, pose, trig, ray_robot, ray_local, ray_range, rd_first, rd_cou
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def _beam_cast(i, r, c, s, ox, oy, ray_local, ray_range, rd_first, rd_count, cand_p, n_p,
-               cand_c, n_c, poly_body, poly_start, edges, pbound, circ_body, circ_local, wcirc,
-               box, out_dist, out_hit):
-    """Cast reading ``i``'s rays against its candidates (:func:`cast_beams`)."""
-    k0 = rd_first[i]
-    for k in range(k0, k0 + rd_count[i]):
-        lc = ray_local[k, 3]
-        ls = ray_local[k, 4]
-        length = ray_range[k]
-        ex = ox + length * (c * lc - s * ls)
-        ey = oy + length * (s * lc + c * ls)
-        alpha, hit = first_hit(ox, oy, ex, ey, r, r, cand_p, n_p, cand_c, n_c, poly_body,
-                               poly_start, edges, pbound, circ_body, circ_local, wcirc, box)
-        out_dist[k] = alpha * length
-        out_hit[k] = hit
-
-
-@numba.njit(cache=True, error_model="numpy", inline="always")
 def _beam_polygon(p, r, inside, ox, oy, dx, dy, reach, tan_h, sec_h, cos_h, sin_h, poly_body,
                   pbound, cand_p, near, n_p):
     """Add polygon ``p`` to a beam's candidates ``cand_p[:n_p]`` if it may meet the beam

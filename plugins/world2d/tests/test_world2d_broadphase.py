@@ -101,6 +101,21 @@ def test_grid_readings_equal_the_all_shapes_path_bit_for_bit(seed, monkeypatch):
     assert any(seen)  # the cameras did see something through the grid
 
 
+def test_staged_walks_read_as_whole_walks_in_a_crowd(monkeypatch):
+    # 80 robots in 8 m x 8 m: the 2.5 m sonars walk out in several stages (the grid's cell is
+    # about 0.4 m) and most stop early; every reading must still be the all-shapes one
+    from ethogram_world2d._broadphase import STAGE_CELLS
+
+    worlds = [crowd(4, 80, grid, monkeypatch, side=8.0) for grid in (False, True)]
+    assert 2.5 > 2 * STAGE_CELLS * worlds[1]._geometry.grid[2]  # three stages or more
+    rng = np.random.default_rng(14)
+    for _ in range(6):
+        commands = [Command(*rng.uniform(-0.2, 0.4, 2)) for _ in range(80)]
+        for w in worlds:
+            w.step(commands)
+        observations_equal_bit_for_bit(worlds[0].observe(), worlds[1].observe())
+
+
 def test_grid_readings_equal_the_pymunk_reference(monkeypatch):
     world = crowd(4, 10, True, monkeypatch)
     rng = np.random.default_rng(3)
