@@ -363,13 +363,24 @@ def cast_beams_threads(pose, trig, ray_robot, ray_local, ray_range, rd_first, rd
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _bin_targets(grid, pose, tgt_body, tgt_xy):
-    """Targets binned by the cell of their centre: ``(start, items)`` as :func:`build`."""
+def _bin_targets(grid, pose, tgt_body, tgt_xy, tgt_cls, cam_row):
+    """The targets of a class some camera looks for, binned by the cell of their centre:
+    ``(start, items)`` as :func:`build`, ascending within each cell. Why the class filter: a
+    swarm's robots are targets too (a camera may look for them), and binning ten thousand
+    of them every step for cameras that only look for blocks and homes cost most of the
+    cameras' time (:func:`._kernels.camera_aim` drops them anyway)."""
     x0, y0, inv, nx, ny, _pad = _params(grid)
+    wanted = np.zeros(cam_row.shape[1], dtype=np.bool_)
+    for k in range(cam_row.shape[0]):
+        for cls in range(cam_row.shape[1]):
+            if cam_row[k, cls] >= 0:
+                wanted[cls] = True
     n = tgt_body.shape[0]
-    where = np.empty(n, dtype=np.int64)
+    where = np.full(n, -1, dtype=np.int64)
     start = np.zeros(nx * ny + 1, dtype=np.int64)
     for j in range(n):
+        if not wanted[tgt_cls[j]]:
+            continue
         b = tgt_body[j]
         tx = pose[b, 0] if b >= 0 else tgt_xy[j, 0]
         ty = pose[b, 1] if b >= 0 else tgt_xy[j, 1]
@@ -379,10 +390,12 @@ def _bin_targets(grid, pose, tgt_body, tgt_xy):
     for g in range(nx * ny):
         start[g + 1] += start[g]
     fill = start[:-1].copy()
-    items = np.empty(n, dtype=np.int64)
+    items = np.empty(start[nx * ny], dtype=np.int64)
     for j in range(n):  # ascending j within each cell
-        items[fill[where[j]]] = j
-        fill[where[j]] += 1
+        g = where[j]
+        if g >= 0:
+            items[fill[g]] = j
+            fill[g] += 1
     return start, items
 
 
@@ -420,7 +433,7 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
     cand_p, _near, cand_c = _buffers(n_poly, circ_body.shape[0])
     cand_t = np.empty(tgt_body.shape[0], dtype=np.int64)
     stamp, found, cells = _scratch(grid, n_poly + circ_body.shape[0])
-    tstart, titems = _bin_targets(grid, pose, tgt_body, tgt_xy)
+    tstart, titems = _bin_targets(grid, pose, tgt_body, tgt_xy, tgt_cls, cam_row)
     x0g, y0g, inv, nx, ny, pad = _params(grid)
     token = 0
     for k in range(cam_robot.shape[0]):

@@ -37,13 +37,13 @@ ARENA = dict(
 )
 
 
-def body(polygon):
-    """Long IR rings, sonars, a camera that sees robots, a bumper and a floor sensor."""
+def body(polygon, classes=("block", "home", "robot")):
+    """Long IR rings, sonars, a camera (that sees robots), a bumper and a floor sensor."""
     rays = [(0.1 * math.cos(a), 0.1 * math.sin(a), a)
             for a in np.linspace(-math.pi, math.pi, 6, endpoint=False)]
     sensors = {"ir": InfraredSensor(mounts=rays, d_max=0.7),
                "sonar": SonarSensor(mounts=rays[::2], r_max=2.5),
-               "cam": BlobCamera(classes=("block", "home", "robot"), fov=1.5, range=2.0),
+               "cam": BlobCamera(classes=classes, fov=1.5, range=2.0),
                "bump": ContactSensor(arc=math.pi), "floor": FloorSensor(mount=(0.1, 0.0))}
     if polygon:
         return ProbeBody(mounted=sensors, radius=0.13,
@@ -60,7 +60,7 @@ def assert_same_observations(fast, slow):
             assert a.shape == b.shape and np.allclose(a, b, rtol=0, atol=1e-6), (name, key)
 
 
-def crowd(seed, n, grid, monkeypatch, walls=True, side=3.0):
+def crowd(seed, n, grid, monkeypatch, walls=True, side=3.0, classes=("block", "home", "robot")):
     """``n`` robots of both footprints at random in ``ARENA``, the grid forced on or off."""
     monkeypatch.setattr(GeometryBuilder, "GRID_MIN", 0 if grid else 10**9)
     rng = np.random.default_rng(seed)
@@ -71,7 +71,7 @@ def crowd(seed, n, grid, monkeypatch, walls=True, side=3.0):
             "walls": False})
     world = World(arena)
     for i in range(n):
-        world.add_robot(f"r{i}", body(i % 2 == 1),
+        world.add_robot(f"r{i}", body(i % 2 == 1, classes),
                         (rng.uniform(0.2, side - 0.2), rng.uniform(0.2, side - 0.2),
                          rng.uniform(-3, 3)))
     world.reset(seed)
@@ -114,6 +114,19 @@ def test_staged_walks_read_as_whole_walks_in_a_crowd(monkeypatch):
         for w in worlds:
             w.step(commands)
         observations_equal_bit_for_bit(worlds[0].observe(), worlds[1].observe())
+
+
+def test_cameras_through_the_grid_skip_the_classes_none_looks_for(monkeypatch):
+    # the robots are targets, but no camera looks for them: the grid leaves them unbinned
+    worlds = [crowd(5, 40, grid, monkeypatch, side=5.0, classes=("block", "home"))
+              for grid in (False, True)]
+    rng = np.random.default_rng(15)
+    for _ in range(8):
+        commands = [Command(*rng.uniform(-0.2, 0.4, 2)) for _ in range(40)]
+        for w in worlds:
+            w.step(commands)
+        observations_equal_bit_for_bit(worlds[0].observe(), worlds[1].observe())
+    assert any(obs["cam"][:, 0].any() for obs in worlds[1].observe().values())
 
 
 def test_grid_readings_equal_the_pymunk_reference(monkeypatch):
