@@ -101,6 +101,16 @@ def test_grid_readings_equal_the_all_shapes_path_bit_for_bit(seed, monkeypatch):
     assert any(seen)  # the cameras did see something through the grid
 
 
+def step_alike(worlds, n, seed, steps):
+    """Step the worlds with the same random commands, their observations equal each step."""
+    rng = np.random.default_rng(seed)
+    for _ in range(steps):
+        commands = [Command(*rng.uniform(-0.2, 0.4, 2)) for _ in range(n)]
+        for w in worlds:
+            w.step(commands)
+        observations_equal_bit_for_bit(worlds[0].observe(), worlds[1].observe())
+
+
 def test_staged_walks_read_as_whole_walks_in_a_crowd(monkeypatch):
     # 80 robots in 8 m x 8 m: the 2.5 m sonars walk out in several stages (the grid's cell is
     # about 0.4 m) and most stop early; every reading must still be the all-shapes one
@@ -108,24 +118,14 @@ def test_staged_walks_read_as_whole_walks_in_a_crowd(monkeypatch):
 
     worlds = [crowd(4, 80, grid, monkeypatch, side=8.0) for grid in (False, True)]
     assert 2.5 > 2 * STAGE_CELLS * worlds[1]._geometry.grid[2]  # three stages or more
-    rng = np.random.default_rng(14)
-    for _ in range(6):
-        commands = [Command(*rng.uniform(-0.2, 0.4, 2)) for _ in range(80)]
-        for w in worlds:
-            w.step(commands)
-        observations_equal_bit_for_bit(worlds[0].observe(), worlds[1].observe())
+    step_alike(worlds, 80, seed=14, steps=6)
 
 
 def test_cameras_through_the_grid_skip_the_classes_none_looks_for(monkeypatch):
     # the robots are targets, but no camera looks for them: the grid leaves them unbinned
     worlds = [crowd(5, 40, grid, monkeypatch, side=5.0, classes=("block", "home"))
               for grid in (False, True)]
-    rng = np.random.default_rng(15)
-    for _ in range(8):
-        commands = [Command(*rng.uniform(-0.2, 0.4, 2)) for _ in range(40)]
-        for w in worlds:
-            w.step(commands)
-        observations_equal_bit_for_bit(worlds[0].observe(), worlds[1].observe())
+    step_alike(worlds, 40, seed=15, steps=8)
     assert any(obs["cam"][:, 0].any() for obs in worlds[1].observe().values())
 
 
