@@ -240,15 +240,20 @@ def _cast_range(lo, hi, pose, trig, ray_robot, ray_local, ray_range, rd_first, r
     **Staged walks.** A beam's rays are walked out in stages (:data:`STAGE_CELLS` grid cells,
     then twice, four times as far...), each stage adding the shapes of the cells it crosses to
     the beam's candidates and casting the rays not yet final against all of them; a ray is
-    final once its reading is nearer than the length walked (by :data:`_STAGE_MARGIN`), or
-    walked to its end. Why: a swarm's 5 m sonar rays meet a neighbour within a metre or two,
-    and walking and sorting the shapes of the cells beyond cost most of a Pioneer's sensing.
-    The readings are the same floats as with the whole rays walked: a shape left out shares no
-    cell with a ray's walked part, so it meets the ray only beyond it, farther than the final
-    reading; :func:`._kernels.first_hit` tests every candidate (it skips, never stops), so
-    shapes that cannot win or tie change nothing, and the candidates keep their order
-    (nearest bounding circle first, ties by index). A shape holding a ray's start lies in the
-    first cell walked.
+    final once its distance is nearer than the length walked (by :data:`_STAGE_MARGIN`), or
+    walked to its end, and the beam is done once every ray is final or walked farther than
+    the nearest final distance -- the reading is its rays' nearest hit
+    (:func:`._kernels.respond`), which such a ray cannot undercut. Why: a swarm's 5 m sonar
+    rays meet a neighbour within a metre or two (the nearest of a Pioneer sonar's three, at
+    one robot per square metre, 1.1 m on average; the farthest 3.1 m), and walking and
+    sorting the shapes of the cells beyond cost most of a Pioneer's sensing. The readings are
+    the same floats as with the whole rays walked: a shape left out shares no cell with a
+    ray's walked part, so it meets the ray only beyond it, farther than the reading;
+    :func:`._kernels.first_hit` tests every candidate (it skips, never stops), so shapes that
+    cannot win or tie change nothing, and the candidates keep their order (nearest bounding
+    circle first, ties by index). A shape holding a ray's start lies in the first cell
+    walked. So ``out_dist`` / ``out_hit`` are exact for each reading's nearest ray; a ray
+    left unfinished holds a distance no nearer than the reading (or no hit).
 
     Each reading's loop is written out here, not called through a helper taking the 20-odd
     arrays: measured at 10,000 R1s (30,000 IR readings, CPU time), the per-reading helper cost
@@ -276,7 +281,7 @@ def _cast_range(lo, hi, pose, trig, ray_robot, ray_local, ray_range, rd_first, r
         for k in range(k0, k1):
             walked[k - k0] = 0.0
         reach_s = stage0
-        left = k1 - k0  # rays not yet final
+        left = k1 - k0
         while left:
             for k in range(k0, k1):
                 t0 = walked[k - k0]
@@ -326,7 +331,15 @@ def _cast_range(lo, hi, pose, trig, ray_robot, ray_local, ray_range, rd_first, r
                 out_hit[k] = hit
                 if t1 == 1.0 or alpha * length < t1 * length - _STAGE_MARGIN:
                     walked[k - k0] = -1.0
-                    left -= 1
+            nearest = np.inf  # the reading (:func:`._kernels.respond`): its rays' nearest hit
+            for k in range(k0, k1):
+                if out_hit[k] != -2 and out_dist[k] < nearest:
+                    nearest = out_dist[k]
+            left = 0  # rays that may still hold a nearer hit beyond their walked part
+            for k in range(k0, k1):
+                t1 = walked[k - k0]
+                if t1 >= 0.0 and not nearest < t1 * ray_range[k] - _STAGE_MARGIN:
+                    left += 1
             reach_s *= 2.0
 
 
