@@ -470,7 +470,7 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
                                           token, cells, found, cand_p, cand_c)
             alpha, _hit = first_hit(cx, cy, tx, ty, r, tgt_body[j], cand_p, n_p, cand_c, n_c,
                                     poly_body, poly_start, edges, pbound, circ_body, circ_local,
-                                    wcirc, box)
+                                    wcirc, box, dist, dist - tgt_r[j] - 1e-9)
             camera_record(k, j, row, dist, bearing, alpha, cam_key, cam_miss, cam_off, tgt_r,
                           tgt_cls, step, out)
         camera_noise(k, cam_noise, cam_dnoise, cam_key, cam_off, step, out)

@@ -205,7 +205,8 @@ def walls_exit(ax, ay, sx, sy, width, height):
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def first_hit(ax, ay, bx, by, skip1, skip2, cand_p, n_p, cand_c, n_c, poly_body,
-              poly_start, edges, pbound, circ_body, circ_local, wcirc, box):
+              poly_start, edges, pbound, circ_body, circ_local, wcirc, box, scale=0.0,
+              stop=-1.0):
     """First shape the segment a->b meets, skipping body slots ``skip1`` and ``skip2``.
 
     Returns ``(alpha, slot)``: the fraction of the segment at the hit (1.0 and -2 when nothing
@@ -217,6 +218,10 @@ def first_hit(ax, ay, bx, by, skip1, skip2, cand_p, n_p, cand_c, n_c, poly_body,
     bounding circle misses the segment, or lies wholly beyond the nearest hit so far, are
     skipped, and divisions and square roots are only taken for candidates that can still be
     nearer (they dominate the cost of a test).
+
+    ``scale`` and ``stop`` (a camera's line of sight, :func:`camera_record`): return as soon
+    as ``best * scale < stop`` -- the target is hidden, and the nearest hit could only be
+    nearer still. The defaults never stop.
     """
     best = 1.0
     hit = -2
@@ -277,6 +282,8 @@ def first_hit(ax, ay, bx, by, skip1, skip2, cand_p, n_p, cand_c, n_c, poly_body,
         if deepest <= 0.0:  # the segment starts inside (or on) the polygon: Chipmunk's alpha 0
             best = 0.0
             hit = owner
+        if best * scale < stop:
+            return best, hit
     for q in range(n_c):
         c = cand_c[q]
         owner = circ_body[c]
@@ -291,6 +298,8 @@ def first_hit(ax, ay, bx, by, skip1, skip2, cand_p, n_p, cand_c, n_c, poly_body,
         if daa <= r * r:  # starts inside (or on) the circle
             best = 0.0
             hit = owner
+            if best * scale < stop:
+                return best, hit
             continue
         proj = -(dax * sx + day * sy)
         if proj <= 0.0 or proj - r * length > best * ss:
@@ -314,6 +323,8 @@ def first_hit(ax, ay, bx, by, skip1, skip2, cand_p, n_p, cand_c, n_c, poly_body,
             if 0.0 <= t <= 1.0 and t < best:
                 best = t
                 hit = owner
+                if best * scale < stop:
+                    return best, hit
     return best, hit
 
 
@@ -572,7 +583,7 @@ def camera_record(k, j, row, dist, bearing, alpha, cam_key, cam_miss, cam_off, t
                   step, out):
     """Keep target ``j`` in camera ``k``'s row ``row`` if it is in sight (``alpha``: the line
     of sight's first hit), not missed and the nearest of its class so far."""
-    if alpha * dist < dist - tgt_r[j] - 1e-9:
+    if alpha * dist < dist - tgt_r[j] - 1e-9:  # hidden (the stop of its first_hit)
         return
     if uniform(cam_key[k], step, j) < cam_miss[k, tgt_cls[j]]:
         return
@@ -639,10 +650,11 @@ def camera(pose, cam_robot, cam_mount, cam_fov, cam_range, cam_noise, cam_dnoise
             bearing = _wrap(math.atan2(dy, dx) - ch)
             if bearing < -half or bearing > half:
                 continue
+            hidden = dist - tgt_r[j] - 1e-9  # a first hit nearer than this hides the target
             alpha, _hit = first_hit(cx, cy, tx, ty, r, b, all_p, all_p.shape[0], all_c,
                                     all_c.shape[0], poly_body, poly_start, edges, pbound,
-                                    circ_body, circ_local, wcirc, box)
-            if alpha * dist < dist - tgt_r[j] - 1e-9:
+                                    circ_body, circ_local, wcirc, box, dist, hidden)
+            if alpha * dist < hidden:
                 continue
             if uniform(cam_key[k], step, j) < cam_miss[k, tgt_cls[j]]:
                 continue
