@@ -300,6 +300,7 @@ class ForagingEnv(ParallelEnv, SwarmPath):
         obs = world.reset(seed=int(seed), poses=poses)
         self.agents = list(self.possible_agents)
         self._cycles = 0
+        self._memories_in_arrays = False  # the instances hold the state (see _swarm)
         for m in self._memories:
             if m is not None:
                 m.reset()
@@ -310,7 +311,9 @@ class ForagingEnv(ParallelEnv, SwarmPath):
                     b.reset(child)
             self._behavior_time = [[0] * len(b) for b in self._behaviors]
         nb = len(self.arena.blocks)
-        self._block_state = [0] * nb  # 0 in play, > 0: cycle at which it comes back
+        many = self._many_blocks  # then as arrays (see _swarm)
+        # 0 in play, > 0: cycle at which it comes back
+        self._block_state = np.zeros(nb, dtype=np.int64) if many else [0] * nb
         self._any_due = False  # whether a block is out of play (waiting to come back)
         self._last_push = [(-1, -(1 << 30))] * nb
         if self._moved_starts:
@@ -321,10 +324,10 @@ class ForagingEnv(ParallelEnv, SwarmPath):
         if self._many_blocks:  # the same rows as one array (see _still_blocks)
             self._anchor = np.array(self._anchor, dtype=np.float64).reshape(nb, 3)
         self.rescues = 0
-        self._pushing = [-1] * self._n   # block index each robot pushes (ground truth)
-        self._push_gap = [0] * self._n
+        # block index each robot pushes (ground truth), cycles since it last touched it
+        self._pushing = np.full(self._n, -1, dtype=np.int64) if many else [-1] * self._n
+        self._push_gap = np.zeros(self._n, dtype=np.int64) if many else [0] * self._n
         self.deliveries = [0] * self._n
-        self._forward = [0.0] * self._n
         for _i, agent, m in self._forager_items:
             o = obs[agent]
             o["block_in_front"] = 0
@@ -390,18 +393,19 @@ class ForagingEnv(ParallelEnv, SwarmPath):
         terminations = dict.fromkeys(self.agents, end)
         truncations = dict.fromkeys(self.agents, truncated and not end)
         memories = self._memories
+        happened = [tuple(events.get(i, ())) for i in range(self._n)]
         if behavior_mode:
             chosen = self._chosen or [""] * self._n
             infos = {}
             for i, agent in enumerate(names):
-                info: dict[str, Any] = {"events": tuple(events[i])}
+                info: dict[str, Any] = {"events": happened[i]}
                 if memories[i] is not None:
                     info["task"] = "home" if memories[i].block_in_front else "search"
                 info["behavior"] = chosen[i]
                 infos[agent] = info
         else:
-            infos = {agent: {"events": tuple(events[i])} if memories[i] is None else
-                     {"events": tuple(events[i]),
+            infos = {agent: {"events": happened[i]} if memories[i] is None else
+                     {"events": happened[i],
                       "task": "home" if memories[i].block_in_front else "search"}
                      for i, agent in enumerate(names)}
         if truncated and not end:
@@ -423,22 +427,24 @@ class ForagingEnv(ParallelEnv, SwarmPath):
 
     def _period(self, array: np.ndarray, obs: dict[str, dict[str, Any]] | None,
                 arrays: dict[str, np.ndarray] | None
-                ) -> tuple[int, list[list[str]], list[float], bool]:
+                ) -> tuple[int, dict[int, list[str]], Any, bool]:
         """The scene's share of a control period the world has just stepped with ``array``:
         the foragers' block memories (into ``obs``, the dict per robot, or ``arrays``, the
         observation arrays), pushing, deliveries, respawns and rescues. Returns the cycle,
-        each robot's events, each robot's reward and whether the episode ends."""
+        the events of the robots that had some (by row), each robot's reward (a list with
+        ``obs``, an array with ``arrays``) and whether the episode ends."""
         world = self.world
-        self._forward = forward = ((array[:, 0] + array[:, 1]) * 0.5).tolist()
+        forward = (array[:, 0] + array[:, 1]) * 0.5  # each robot's mean wheel speed
         self._cycles += 1
         cycle = self._cycles
-        events = world.events_list()
+        events = world.events_by_robot()
         if obs is not None:
-            for i, agent, memory in self._forager_items:
+            forward = forward.tolist()
+            for i, agent, memory in self._memory_items():
                 o = obs[agent]
                 what = memory.update(o["camera"], forward[i])
                 if what:
-                    _memory_events(events[i], what)
+                    _memory_events(events, i, what)
                 o["block_in_front"] = int(memory.block_in_front)
                 o["since_drop"] = np.array([memory.since_drop], np.float32)
         else:
@@ -447,7 +453,7 @@ class ForagingEnv(ParallelEnv, SwarmPath):
         # one array for many (a list per row would cost more than the bookkeeping)
         self._pose = world.pose_array.copy() if self._many_blocks else world.pose_array.tolist()
         self._track_pushing(events, cycle)
-        rewards = [0.0] * self._n
+        rewards: Any = [0.0] * self._n if obs is not None else np.zeros(self._n)
         end = self._deliver(events, rewards, cycle)
         if self._any_due:
             self._respawn_due(cycle)
@@ -478,7 +484,7 @@ class ForagingEnv(ParallelEnv, SwarmPath):
     def snapshot(self) -> dict[str, Any]:
         """Plain data to draw this instant (``ethogram replay``)."""
         snap = self.world.snapshot()
-        snap["block_in_front"] = {a: bool(m.block_in_front) for _i, a, m in self._forager_items}
+        snap["block_in_front"] = {a: bool(m.block_in_front) for _i, a, m in self._memory_items()}
         snap["deliveries"] = {a: self.deliveries[i] for i, a in enumerate(self.possible_agents)}
         return snap
 
@@ -514,41 +520,42 @@ class ForagingEnv(ParallelEnv, SwarmPath):
 
     _chosen: list[str] = []
 
-    def _track_pushing(self, events: list[list[str]], cycle: int) -> None:
+    def _track_pushing(self, events: dict[int, list[str]], cycle: int) -> None:
         """Ground truth: which robot pushes which block (for events and delivery credit).
 
-        With many blocks (:attr:`MANY_BLOCKS`) only the robots that touch something or push a
-        block are visited, and a robot counts as near a block when a block it touches is
-        within reach (with few, when any block is: a loop over the blocks that saves the
-        contact query; both say the same for any contact a robot can have)."""
+        With many blocks (:attr:`MANY_BLOCKS`) only the robots that push a block or touch one
+        within reach are visited (:meth:`_blocks_touched`); with few, every robot that
+        touches something or pushes, and a robot counts as near a block when any block is
+        within reach (a loop over the blocks that saves the contact query). Both say the same
+        for any contact a robot can have."""
         world = self.world
         pose = self._pose
         n = self._n
         reach = self._reach
         pushing = self._pushing
-        counts = world.contact_counts()
-        many = self._many_blocks
+        near: dict[int, list[int]] | None = None
         robots: Any = range(n)
-        if many:
-            robots = np.flatnonzero(np.asarray(counts) | (np.asarray(pushing) >= 0)).tolist()
+        if self._many_blocks:
+            near = self._blocks_touched()
+            robots = sorted(near.keys() | set(np.flatnonzero(pushing >= 0).tolist()))
+        else:
+            counts = world.contact_counts()
         for i in robots:
-            count = counts[i]
-            if not count and pushing[i] < 0:
-                continue  # touches nothing, pushes nothing
-            block = -1
             x, y, th = pose[i]
-            # only a robot with a block within reach can touch one: skip the contact query
-            touched: list[int] = []
-            if count and many:
-                touched = world.touched_blocks(i)
-                if not any((pose[n + j][0] - x) ** 2 + (pose[n + j][1] - y) ** 2 < reach[i]
-                           for j in touched):
-                    touched = []
-            elif count:
-                for bx, by, _ in pose[n:]:
-                    if (bx - x) ** 2 + (by - y) ** 2 < reach[i]:
-                        touched = world.touched_blocks(i)
-                        break
+            if near is not None:
+                touched = near.get(i, ())
+            else:
+                count = counts[i]
+                if not count and pushing[i] < 0:
+                    continue  # touches nothing, pushes nothing
+                # only a robot with a block within reach can touch one: skip the query
+                touched = []
+                if count:
+                    for bx, by, _ in pose[n:]:
+                        if (bx - x) ** 2 + (by - y) ** 2 < reach[i]:
+                            touched = world.touched_blocks(i)
+                            break
+            block = -1
             for j in touched:
                 if self._block_state[j]:
                     continue
@@ -559,17 +566,17 @@ class ForagingEnv(ParallelEnv, SwarmPath):
                     break
             if block >= 0:
                 self._last_push[block] = (i, cycle)
-                if self._pushing[i] < 0:
-                    events[i].append("block_acquired")
-                self._pushing[i] = block
+                if pushing[i] < 0:
+                    events.setdefault(i, []).append("block_acquired")
+                pushing[i] = block
                 self._push_gap[i] = 0
-            elif self._pushing[i] >= 0:
+            elif pushing[i] >= 0:
                 self._push_gap[i] += 1
                 if self._push_gap[i] > self._credit_cycles // 3:
-                    j = self._pushing[i]
-                    self._pushing[i] = -1
+                    j = pushing[i]
+                    pushing[i] = -1
                     if not self._block_state[j]:
-                        events[i].append("block_lost")
+                        events.setdefault(i, []).append("block_lost")
 
     #: blocks from which :meth:`_blocks_home` prefilters with numpy (fewer: a plain loop, as
     #: a few numpy calls cost more than testing the papers' one to three blocks)
@@ -577,20 +584,14 @@ class ForagingEnv(ParallelEnv, SwarmPath):
 
     def _blocks_home(self) -> list[int]:
         """Indices (ascending) of the blocks whose centre lies in some home region. With many
-        blocks (a swarm arena has hundreds, and several homes), a bounding-box test over all
-        blocks per home and the exact test only inside it."""
+        blocks (a swarm arena has thousands, and several homes), only the blocks in a cell of
+        the homes' raster are tested (:meth:`_blocks_in_homes`)."""
+        if self._many_blocks:
+            return self._blocks_in_homes()
         n = self._n
         homes = self._homes
-        if len(self._block_state) < self.MANY_BLOCKS:
-            return [j for j, (x, y, _) in enumerate(self._pose[n:])
-                    if any(home.contains(x, y) for home in homes)]
-        blocks = self.world.pose_array[n:]
-        found: set[int] = set()
-        xs, ys = blocks[:, 0], blocks[:, 1]
-        for home, (x0, y0, x1, y1) in zip(homes, self._home_boxes, strict=True):
-            near = np.flatnonzero((xs >= x0) & (xs <= x1) & (ys >= y0) & (ys <= y1))
-            found.update(j for j in near.tolist() if home.contains(xs[j], ys[j]))
-        return sorted(found)
+        return [j for j, (x, y, _) in enumerate(self._pose[n:])
+                if any(home.contains(x, y) for home in homes)]
 
     def _deliver(self, events: list[list[str]], rewards: list[float], cycle: int) -> bool:
         """Blocks whose centre is in a home region (any of them) are delivered; returns
@@ -605,7 +606,7 @@ class ForagingEnv(ParallelEnv, SwarmPath):
             if pusher < 0 or cycle - when > self._credit_cycles:
                 continue
             self.deliveries[pusher] += 1
-            events[pusher].append("delivered")
+            events.setdefault(pusher, []).append("delivered")
             rewards[pusher] += self.reward_delivery
             if self._pushing[pusher] == j:
                 self._pushing[pusher] = -1
@@ -614,9 +615,11 @@ class ForagingEnv(ParallelEnv, SwarmPath):
         return end
 
     def _respawn_due(self, cycle: int) -> None:
-        for j, state in enumerate(self._block_state):
-            if not state or cycle < state:
-                continue
+        """Blocks out of play whose time has come are put back (if their place is free)."""
+        states = self._block_state
+        due = (self._blocks_due(cycle) if self._many_blocks else
+               [j for j, state in enumerate(states) if state and cycle >= state])
+        for j in due:
             if self.respawn == "start":
                 pose = self._block_starts[j]
                 if not self._place_free(pose.x, pose.y, skip_block=j):
@@ -626,7 +629,7 @@ class ForagingEnv(ParallelEnv, SwarmPath):
             self.world.move_block(j, pose)
             self._block_state[j] = 0
             self._last_push[j] = (-1, -(1 << 30))
-        self._any_due = any(self._block_state)
+        self._any_due = bool(np.any(states)) if self._many_blocks else any(states)
 
     def _rescue(self, cycle: int) -> None:
         """A block wedged against a wall or an obstacle, away from its place, that has not
@@ -726,8 +729,10 @@ class ForagingEnv(ParallelEnv, SwarmPath):
                          f"add start poses or use fewer robots")
 
 
-def _memory_events(happened: list[str], what: str) -> None:
-    """A forager's events when its block memory changed (``what``: acquired, lost, dropped)."""
+def _memory_events(events: dict[int, list[str]], i: int, what: str) -> None:
+    """Forager ``i``'s events when its block memory changed (``what``: acquired, lost,
+    dropped), added to ``events`` (the period's, by row)."""
+    happened = events.setdefault(i, [])
     if what == "dropped":
         happened.append("dropped")
     happened.append("task_home" if what == "acquired" else "task_search")

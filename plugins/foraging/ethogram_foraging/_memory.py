@@ -25,10 +25,14 @@ Rules (the thresholds are ours; P2 gives none):
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import attrs
 import numpy as np
 
-__all__ = ["BlockMemory", "SINCE_DROP_MAX"]
+from ethogram.batch import same_parameters
+
+__all__ = ["BlockMemory", "BlockMemories", "SINCE_DROP_MAX", "CHANGES"]
 
 #: ``since_drop`` before any drop, seconds (the observation is finite)
 SINCE_DROP_MAX = 1.0e4
@@ -106,3 +110,68 @@ class BlockMemory:
             self.since_drop = 0.0
             return "dropped"
         return "lost"
+
+
+#: what :meth:`BlockMemories.update` returns per row, by code (0: nothing changed)
+CHANGES = ("", "acquired", "lost", "dropped")
+
+
+class BlockMemories:
+    """The block memories of many foragers (of equal parameters) as arrays, updated at once.
+
+    The swarm path's :meth:`BlockMemory.update`: at thousands of foragers a call per forager
+    costs more than the rest of the scene's period. The state lives in arrays while the scene
+    steps on arrays: :meth:`load` reads it from the instances, :meth:`store` writes it back
+    (the scene does when it switches between its two paths). The rules are the instance's,
+    row-wise, with the same comparisons: a ``float32`` camera reading against the limits
+    rounded to ``float32`` (see :attr:`BlockMemory._limits`), ``since_drop`` in ``float64``.
+    """
+
+    def __init__(self, memories: Sequence[BlockMemory]) -> None:
+        self.memories = list(memories)
+        if not same_parameters(self.memories):
+            raise ValueError("BlockMemories: the memories' parameters (period, distances, "
+                             "bearings, times) must be equal")
+        self._p = self.memories[0]
+        self.load()
+
+    def load(self) -> None:
+        """Read the instances' state into the arrays."""
+        ms = self.memories
+        self.block_in_front = np.array([m.block_in_front for m in ms], dtype=bool)
+        self.since_drop = np.array([m.since_drop for m in ms], dtype=np.float64)
+        self._unseen = np.array([m._unseen for m in ms], dtype=np.int64)
+        self._home_ago = np.array([m._home_ago for m in ms], dtype=np.int64)
+
+    def store(self) -> None:
+        """Write the arrays back into the instances."""
+        for m, carrying, since, unseen, ago in zip(
+                self.memories, self.block_in_front.tolist(), self.since_drop.tolist(),
+                self._unseen.tolist(), self._home_ago.tolist(), strict=True):
+            m.block_in_front, m.since_drop, m._unseen, m._home_ago = carrying, since, unseen, ago
+
+    def update(self, cameras: np.ndarray, forward: np.ndarray) -> np.ndarray:
+        """:meth:`BlockMemory.update` of every memory: ``cameras`` ``(k, 2, 4)`` (rows block,
+        home), ``forward`` ``(k,)``; returns each row's change as an index into
+        :data:`CHANGES` (``int8``; 0: none)."""
+        p = self._p
+        drop, acquire, acquire_bearing, lose, lose_bearing = p._limits
+        since = self.since_drop
+        np.minimum(since + p.period, SINCE_DROP_MAX, out=since, where=since < SINCE_DROP_MAX)
+        home, block = cameras[:, 1], cameras[:, 0]
+        home_ago = np.where((home[:, 0] > 0.5) & (home[:, 2] < drop), 0, self._home_ago + 1)
+        seen = block[:, 0] > 0.5
+        distance, bearing = block[:, 2], block[:, 1]
+        carrying = self.block_in_front
+        acquired = (~carrying & seen & (forward > 0.02) & (distance < acquire)
+                    & (-acquire_bearing < bearing) & (bearing < acquire_bearing))
+        kept = seen & (distance <= lose) & (-lose_bearing < bearing) & (bearing < lose_bearing)
+        unseen = self._unseen
+        unseen = np.where(carrying & ~seen, unseen + 1,
+                          np.where(carrying | acquired, 0, unseen))
+        lost = carrying & ~kept & (seen | (unseen >= p._lose_cycles))
+        dropped = lost & (home_ago < p._drop_cycles)
+        since[dropped] = 0.0
+        self.block_in_front = (carrying & ~lost) | acquired
+        self._unseen, self._home_ago = unseen, home_ago
+        return (acquired.view(np.int8) + 2 * lost.view(np.int8) + dropped.view(np.int8))

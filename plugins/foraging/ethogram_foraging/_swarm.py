@@ -21,7 +21,12 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-__all__ = ["SwarmPath"]
+from ethogram_foraging._memory import CHANGES, BlockMemories
+
+__all__ = ["SwarmPath", "HOME_CELL"]
+
+#: metres: the side of a cell of the raster that finds the blocks near a home
+HOME_CELL = 0.5
 
 
 class SwarmPath:
@@ -64,15 +69,15 @@ class SwarmPath:
             raise ValueError(f"step_arrays: expected commands of shape ({self._n}, 2), one "
                              f"(left, right) row per robot, got shape {array.shape}")
         total = np.zeros(self._n)
-        events: list[list[str]] = []
+        events: dict[int, list[str]] = {}
         for repeat in range(self.action_repeat):
             self.world.step(array)
             arrays = self._world_arrays()
             cycle, happened, rewards, end = self._period(array, None, arrays)
             total += rewards
             if repeat:
-                for mine, new in zip(events, happened, strict=True):
-                    mine += new
+                for i, new in happened.items():
+                    events.setdefault(i, []).extend(new)
             else:
                 events = happened
             self._arrays = arrays
@@ -82,7 +87,10 @@ class SwarmPath:
                 break
         if self.render_mode == "human":
             self.render()
-        return arrays, total, end, truncated and not end, events
+        listed: list[list[str]] = [[] for _ in range(self._n)]
+        for i, happened in events.items():
+            listed[i] = happened
+        return arrays, total, end, truncated and not end, listed
 
     # --- the arrays ---------------------------------------------------------------------------
 
@@ -116,9 +124,10 @@ class SwarmPath:
             return
         block = np.full(self._n, np.nan, dtype=np.float32)
         since = np.full((self._n, 1), np.nan, dtype=np.float32)
-        rows, memories = self._forager_rows()
-        block[rows] = [m.block_in_front for m in memories]
-        since[rows, 0] = [m.since_drop for m in memories]
+        rows = self._forager_rows()
+        memories = self._memory_arrays()
+        block[rows] = memories.block_in_front
+        since[rows, 0] = memories.since_drop
         arrays["block_in_front"] = block
         arrays["since_drop"] = since
 
@@ -138,28 +147,116 @@ class SwarmPath:
         due = live & ~moved & (cycle - anchor[:, 2] >= self._rescue_cycles)
         return np.flatnonzero(due).tolist()
 
-    def _update_memories(self, arrays: dict[str, np.ndarray], forward: list[float],
-                         events: list[list[str]]) -> None:
-        """:meth:`ForagingEnv._period`'s forager step on the arrays: each memory updated from
-        its robot's camera row (the same ``float32`` values as its observation dict's)."""
+    def _update_memories(self, arrays: dict[str, np.ndarray], forward: np.ndarray,
+                         events: dict[int, list[str]]) -> None:
+        """:meth:`ForagingEnv._period`'s forager step on the arrays: every memory updated at
+        once from its robot's camera row (:class:`~ethogram_foraging._memory.BlockMemories`)."""
         from ethogram_foraging._env import _memory_events
 
         if self._forager_items:
-            rows, memories = self._forager_rows()
-            # Python floats of the float32 readings: BlockMemory compares them as it compares
-            # float32, and reads lists three times faster than numpy rows
-            cameras = arrays["camera"][rows].tolist()
-            for i, memory, camera in zip(rows.tolist(), memories, cameras, strict=True):
-                what = memory.update(camera, forward[i])
-                if what:
-                    _memory_events(events[i], what)
+            rows = self._forager_rows()
+            changes = self._memory_arrays().update(arrays["camera"][rows], forward[rows])
+            changed = np.flatnonzero(changes)
+            for i, code in zip(rows[changed].tolist(), changes[changed].tolist(), strict=True):
+                _memory_events(events, i, CHANGES[code])
         self._memory_columns(arrays)
 
-    def _forager_rows(self) -> tuple[np.ndarray, list[Any]]:
-        """The foragers' rows and their block memories."""
+    def _forager_rows(self) -> np.ndarray:
+        """The foragers' rows."""
         found = getattr(self, "_foragers_found", None)
         if found is None:
-            found = self._foragers_found = (
-                np.array([i for i, _a, _m in self._forager_items], dtype=np.intp),
-                [m for _i, _a, m in self._forager_items])
+            found = self._foragers_found = np.array([i for i, _a, _m in self._forager_items],
+                                                    dtype=np.intp)
         return found
+
+    # --- the foragers' block memories: instances or arrays -------------------------------------
+
+    _memories_batch: BlockMemories | None = None
+    #: whether the memories' state is in :attr:`_memories_batch` (the swarm path ran last),
+    #: else in the instances (``reset``, the dict path)
+    _memories_in_arrays = False
+
+    def _memory_arrays(self) -> BlockMemories:
+        """The foragers' block memories as arrays, read from the instances if they ran last."""
+        batch = self._memories_batch
+        if batch is None:
+            batch = self._memories_batch = BlockMemories([m for _i, _a, m in
+                                                          self._forager_items])
+        elif not self._memories_in_arrays:
+            batch.load()
+        self._memories_in_arrays = True
+        return batch
+
+    def _memory_items(self) -> list[tuple[int, str, Any]]:
+        """The foragers' ``(row, agent, memory)``, the instances written from the arrays if
+        the swarm path ran last."""
+        if self._memories_in_arrays:
+            self._memories_batch.store()
+            self._memories_in_arrays = False
+        return self._forager_items
+
+    # --- the bookkeeping of many blocks (ForagingEnv.MANY_BLOCKS) ------------------------------
+
+    def _blocks_touched(self) -> dict[int, list[int]]:
+        """The robots that touch a block within reach, each with the blocks it touches
+        (ascending): :meth:`ForagingEnv._track_pushing`'s robots, from one
+        :meth:`~ethogram_world2d.Simulation.block_contacts` call instead of a contact query
+        per robot that touches something."""
+        robots, blocks = self.world.block_contacts()
+        touched: dict[int, list[int]] = {}
+        for i, j in zip(robots.tolist(), blocks.tolist(), strict=True):
+            touched.setdefault(i, []).append(j)
+        pose, n, reach = self._pose, self._n, self._reach
+        near = {}
+        for i, mine in touched.items():
+            x, y, _ = pose[i]
+            if any((pose[n + j][0] - x) ** 2 + (pose[n + j][1] - y) ** 2 < reach[i]
+                   for j in mine):
+                near[i] = mine
+        return near
+
+    def _blocks_due(self, cycle: int) -> list[int]:
+        """The blocks out of play whose respawn cycle has come, ascending."""
+        states = self._block_state
+        return np.flatnonzero((states != 0) & (states <= cycle)).tolist()
+
+    def _blocks_in_homes(self) -> list[int]:
+        """:meth:`ForagingEnv._blocks_home` for many blocks: the blocks in a raster cell that
+        some home's bounding box overlaps (one lookup for all blocks), then the bounding-box
+        and exact tests of each home on those only. The cell of a point is a monotone function
+        of each coordinate (clipped to the raster), so a box's points all fall in the cells
+        between its corners' and no block in a box is missed."""
+        raster = self._home_raster()
+        cells, scale = raster
+        blocks = self.world.pose_array[self._n:]
+        xs, ys = blocks[:, 0], blocks[:, 1]
+        ny, nx = cells.shape
+        cx = np.clip((xs * scale).astype(np.intp), 0, nx - 1)
+        cy = np.clip((ys * scale).astype(np.intp), 0, ny - 1)
+        found = []
+        for j in np.flatnonzero(cells[cy, cx]).tolist():
+            x, y = xs[j], ys[j]
+            if any(x0 <= x <= x1 and y0 <= y <= y1 and home.contains(x, y)
+                   for home, (x0, y0, x1, y1) in zip(self._homes, self._home_boxes,
+                                                     strict=True)):
+                found.append(j)
+        return found
+
+    def _home_raster(self) -> tuple[np.ndarray, float]:
+        """The cells (about :data:`HOME_CELL` metres, at most 1,024 a side) that the homes'
+        bounding boxes overlap, and the cells per metre."""
+        raster = getattr(self, "_home_cells", None)
+        if raster is None:
+            size = max(self.arena.width, self.arena.height)
+            scale = 1.0 / max(HOME_CELL, size / 1024)
+            nx = int(self.arena.width * scale) + 1
+            ny = int(self.arena.height * scale) + 1
+            cells = np.zeros((ny, nx), dtype=bool)
+
+            def cell(v: float, top: int) -> int:
+                return min(max(int(np.intp(v * scale)), 0), top - 1)
+
+            for x0, y0, x1, y1 in self._home_boxes:
+                cells[cell(y0, ny):cell(y1, ny) + 1, cell(x0, nx):cell(x1, nx) + 1] = True
+            raster = self._home_cells = (cells, scale)
+        return raster

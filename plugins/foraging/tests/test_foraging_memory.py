@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ethogram_foraging import SINCE_DROP_MAX, BlockMemory
+from ethogram_foraging._memory import CHANGES, BlockMemories
 
 
 def camera(block=None, home=None):
@@ -72,3 +73,42 @@ def test_a_reading_as_float32_or_as_its_python_float_gives_the_same_answers():
         assert as_float32.update(camera, forward) == as_list.update(camera.tolist(), forward)
         assert (as_float32.block_in_front, as_float32.since_drop) == (as_list.block_in_front,
                                                                       as_list.since_drop)
+
+
+def test_the_memories_as_arrays_change_as_each_memory_does():
+    """BlockMemories (the swarm path) against a BlockMemory per row: the same change and the
+    same state after every update, through acquisitions, misses, losses and drops, with
+    readings on the limits (float32) and state written back and read again midway."""
+    rng = np.random.default_rng(3)
+    k = 64
+    alone = [BlockMemory() for _ in range(k)]
+    together = BlockMemories([BlockMemory() for _ in range(k)])
+    limits = np.array(alone[0]._limits, np.float32)
+    seen = set()
+    for step in range(400):
+        cameras = np.zeros((k, 2, 4), np.float32)
+        for row in (0, 1):
+            shown = rng.random(k) < (0.7 if row == 0 else 0.05)
+            cameras[shown, row, 0] = 1.0
+            cameras[:, row, 1] = rng.choice(np.r_[limits[[2, 4]], -limits[[2, 4]],
+                                                  rng.uniform(-0.8, 0.8, 6)], k)
+            cameras[:, row, 2] = rng.choice(np.r_[limits, rng.uniform(0.1, 1.5, 6)], k)
+        forward = rng.choice([-0.1, 0.0, 0.02, 0.2], k)
+        changes = together.update(cameras, forward)
+        assert changes.dtype == np.int8
+        want = [m.update(cameras[r], float(forward[r])) for r, m in enumerate(alone)]
+        assert [CHANGES[c] for c in changes.tolist()] == want, step
+        seen.update(want)
+        if step % 50 == 49:  # the instances get the state and give it back
+            together.store()
+            for a, b in zip(alone, together.memories, strict=True):
+                assert repr(a) == repr(b)
+            together.load()
+    assert seen == set(CHANGES)
+
+
+def test_memories_as_arrays_need_equal_parameters():
+    import pytest
+
+    with pytest.raises(ValueError, match="parameters"):
+        BlockMemories([BlockMemory(), BlockMemory(lose_time=1.0)])

@@ -150,3 +150,32 @@ def test_the_bench_command_parses_the_swarm_option(capsys):
     assert main(["--quick", "--swarm-max", "10000"]) in (0, 1)
     out = capsys.readouterr().out
     assert "foraging env step" in out and "foraging closed loop" in out
+
+
+def test_the_homes_raster_finds_every_block_in_a_home():
+    """The many-block delivery test looks only at blocks in a raster cell near a home: it
+    finds what testing every block against every home finds, blocks on a home's edge, on
+    its bounding box's corners and outside the walls included."""
+    env = foraging_v0.parallel_env(arena="swarm-32", robots={"r1": ("r1", 4)})
+    env.reset(seed=0)
+    n, blocks = env._n, env.world.pose_array[env._n:]
+    rng = np.random.default_rng(0)
+    edges = []
+    for home, (x0, y0, x1, y1) in zip(env._homes, env._home_boxes, strict=True):
+        a = rng.uniform(-np.pi, np.pi, 20)
+        edges += [(home.x + home.radius * np.cos(a), home.y + home.radius * np.sin(a)),
+                  (np.array([x0, x1, x0, x1]), np.array([y0, y1, y1, y0]))]
+    xs, ys = (np.concatenate([e[k] for e in edges]) for k in (0, 1))
+    found = 0
+    for _ in range(4):
+        places = rng.uniform(-2.0, env.arena.width + 2.0, (len(blocks), 2))
+        k = min(len(xs), len(blocks) // 2)
+        places[:k] = np.stack((xs, ys), axis=1)[rng.permutation(len(xs))[:k]]
+        blocks[:, :2] = places
+        want = [j for j, (x, y, _) in enumerate(env.world.pose_array[n:])
+                if any(x0 <= x <= x1 and y0 <= y <= y1 and home.contains(x, y)
+                       for home, (x0, y0, x1, y1) in zip(env._homes, env._home_boxes,
+                                                         strict=True))]
+        assert env._blocks_in_homes() == want
+        found += len(want)
+    assert found > 40

@@ -83,6 +83,8 @@ MAX_CONTACTS = 8
 #: 1,000 steps of a 0.1 s period is 0.1 ms each, far finer than pymunk needs
 MAX_SUBSTEPS = 1000
 _STOP = Command(0.0, 0.0)
+#: the contact slots of a robot, to mask the ones in use (:meth:`Simulation.block_contacts`)
+_CONTACT_SLOTS = np.arange(MAX_CONTACTS)
 
 
 @attrs.frozen(eq=False)
@@ -555,6 +557,15 @@ class Simulation:
         return [["block_contact", "bump"] if block else ["bump"] if bump else []
                 for bump, block in zip(self._bump.tolist(), self._block_bump.tolist())]
 
+    def events_by_robot(self) -> dict[int, list[str]]:
+        """:meth:`events` of the robots that had some during the last step, by index in
+        :attr:`robots` order, as new lists (for a scene to append its own events to); the
+        others are left out: at thousands of robots most have none, and a list for each would
+        cost more than the scene's bookkeeping of the period."""
+        block = self._block_bump
+        return {i: ["block_contact", "bump"] if block[i] else ["bump"]
+                for i in np.flatnonzero(self._bump | block).tolist()}
+
     def all_events(self) -> dict[str, tuple[str, ...]]:
         """:meth:`events` of every robot."""
         return {r.name: self._events_of(i) for i, r in enumerate(self._robots)}
@@ -591,6 +602,19 @@ class Simulation:
         n = len(self._robots)
         return sorted({other - n for other in self._touch_other[index, :count].tolist()
                        if other >= n})
+
+    def block_contacts(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every robot-block contact now, as two ``intp`` arrays ``(robots, blocks)``: a pair
+        for each block a robot touches, sorted by robot then block (:meth:`touched_blocks` of
+        every robot at once, for a scene with thousands of robots)."""
+        n = len(self._robots)
+        others = self._touch_other
+        robots, k = np.nonzero((others >= n) & (_CONTACT_SLOTS < self._touch_n[:, None]))
+        if len(robots) == 0:
+            return robots, robots
+        blocks = max(len(self._blocks), 1)
+        pairs = np.unique(robots * blocks + (others[robots, k] - n))
+        return pairs // blocks, pairs % blocks
 
     def contact_counts(self) -> list[int]:
         """Contact points of each robot at the end of the last step, in :attr:`robots` order

@@ -192,6 +192,9 @@ def test_batched_floor_and_contact_sensors_equal_the_reference_bit_for_bit(seed)
         world.step([Command(*rng.uniform(-0.1, 0.5, 2)) for _ in world.robots])
         fast, slow = world.observe(), world.observe(reference=True)
         assert world.events_list() == [list(world.events(name)) for name in world.robots]
+        assert world.events_by_robot() == {i: list(world.events(name))
+                                           for i, name in enumerate(world.robots)
+                                           if world.events(name)}
         assert [bool(c) for c in world.contact_counts()] == [
             bool(world.touching(name)) for name in world.robots]
         assert [world.touched_blocks(i) for i in range(len(world.robots))] == [
@@ -226,6 +229,10 @@ def test_direct_batch_calls_equal_pymunk_batch_bit_for_bit(monkeypatch):
             blocks = [world.touched_blocks(i) for i in range(len(world.robots))]
             assert blocks == [[j for kind, j in world.touching(name) if kind == "block"]
                               for name in world.robots]
+            robots, touched = world.block_contacts()  # the same, as (robot, block) pairs
+            assert robots.dtype == touched.dtype == np.intp
+            assert list(zip(robots.tolist(), touched.tolist(), strict=True)) == [
+                (i, j) for i, mine in enumerate(blocks) for j in mine]
             touched_blocks.update(j for b in blocks for j in b)
         return world, np.array(poses), touching
 
