@@ -45,7 +45,8 @@ from ethogram.behavior import Behavior, always_applicable, overrides
 from ethogram.controller import Controller
 from ethogram.types import BehaviorKind, Command, TraceEntry
 
-__all__ = ["BehaviorBatch", "ControllerBatch", "MIN_GROUP", "same_parameters", "row_view"]
+__all__ = ["BehaviorBatch", "ControllerBatch", "MIN_GROUP", "same_parameters", "row_view",
+           "take"]
 
 #: lifecycle methods whose calls a group cannot place: a controller whose behaviors override
 #: one is stepped alone
@@ -67,6 +68,20 @@ def row_view(observations: Mapping[str, np.ndarray], row: int) -> dict[str, Any]
     What a behavior without a batched implementation, or a controller stepped alone, is given.
     """
     return {key: value[row] for key, value in observations.items()}
+
+
+def take(array: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """``array[rows]`` for a batch's ``rows`` (ascending, each once), fast: ``array`` itself
+    when ``rows`` are all its rows, else :meth:`numpy.ndarray.take` along the first axis.
+
+    For reading observations (do not write into the result): a batch is mostly asked about
+    all its robots, and copying an observation array costs more than the rule that reads it
+    (indexing the rows of a ``(900, 3)`` array with an index array took 27 us, ``take`` 4-9,
+    the array itself nothing).
+    """
+    if len(rows) == len(array):
+        return array
+    return array.take(rows, axis=0)
 
 
 class BehaviorBatch(abc.ABC):
@@ -163,8 +178,21 @@ def _structure(controller: Controller) -> tuple[Any, ...] | None:
                   for n, b in controller.behaviors.items()))
 
 
+#: pattern keys up to this many bits are looked up in a table (``2 ** bits`` entries), more
+#: in a dict through :func:`numpy.unique`
+TABLE_BITS = 20
+
+
 class _Group:
-    """Controllers of one structure, stepped together (see the module docstring)."""
+    """Controllers of one structure, stepped together (see the module docstring).
+
+    Each cycle the group's behaviors are asked in layer order on the robots concerned; every
+    robot's pattern (active behaviors and proposals, two bit masks in one key) is looked up in
+    a table of winners filled by the arbiter one new pattern at a time; the commands are then
+    gathered in one ``take`` from the proposals, with a last slot of zeros for robots without a
+    winner. The robots' rows are a slice wherever all of them are concerned (indexing with an
+    index array copies, and costs more than the rule it feeds).
+    """
 
     def __init__(self, controllers: Sequence[Controller], rows: np.ndarray) -> None:
         self.controllers = list(controllers)
@@ -181,9 +209,17 @@ class _Group:
         behaviors = [first.behaviors[n] for n in self.names]
         self.checked = [not always_applicable(b) for b in behaviors]
         self.alternative = [b.kind is BehaviorKind.ALTERNATIVE for b in behaviors]
+        self._any_alternative = any(self.alternative)
         self.kinds = [b.kind for b in behaviors]
+        n, nb = len(controllers), len(self.names)
+        #: pattern key -> (winner index or -1, decision)
         self._decisions: dict[int, tuple[int, Any]] = {}
-        self._all = np.arange(len(controllers), dtype=np.intp)
+        #: pattern key -> winner's slot in the proposals (``nb``: none), ``_UNKNOWN`` until
+        #: the arbiter decided it (``None``: too many behaviors for a table)
+        self._table = (np.full(1 << (2 * nb), _UNKNOWN, dtype=np.intp)
+                       if 2 * nb <= TABLE_BITS else None)
+        self._all = np.arange(n, dtype=np.intp)
+        self._bits = [np.int64(1 << i) for i in range(nb)]
         self.load()
 
     def load(self) -> None:
@@ -195,8 +231,7 @@ class _Group:
         self.winners = np.array([-1 if c._previous is None else index[c._previous] for c in cs],
                                 dtype=np.intp)
         self.cycles = 0
-        self.masks = np.zeros(len(cs), dtype=np.int64)
-        self.decisions: list[Any] = [None] * len(cs)
+        self.keys = np.zeros(len(cs), dtype=np.int64)
         for batch in self.batches:
             batch.load()
 
@@ -205,43 +240,64 @@ class _Group:
         n = len(self.controllers)
         nb = len(self.names)
         self._views.start(observations)
-        mask = np.zeros(n, dtype=np.int64)
-        pmask = np.zeros(n, dtype=np.int64)
-        wheels = np.zeros((nb, n, 2))
+        keys = np.zeros(n, dtype=np.int64)
+        # the proposals, one slot per behavior and a last one of zeros (no winner)
+        wheels = np.zeros((nb + 1, n, 2))
         timers = self.timers
-        for i, batch in enumerate(self.batches):
-            rows = self._all if not self.alternative[i] else np.flatnonzero(timers[:, i] > 0)
-            if self.checked[i] and len(rows):
-                rows = rows[batch.applicable(observations, rows)]
-            if not len(rows):
-                continue
-            bit = np.int64(1 << i)
-            mask[rows] |= bit
-            proposed, has = batch.command(observations, rows)
-            wheels[i, rows] = proposed
-            pmask[rows[has]] |= bit
-        keys = mask | (pmask << nb)
-        unique, inverse = np.unique(keys, return_inverse=True)
-        winners = np.empty(len(unique), dtype=np.intp)
-        decisions = []
-        for k, key in enumerate(unique.tolist()):
-            found = self._decisions.get(key)
-            if found is None:
-                found = self._decisions[key] = self._decide(key, nb)
-            winners[k], decision = found
-            decisions.append(decision)
-        winner = winners[inverse]
-        chosen = np.flatnonzero(winner >= 0)
-        result = np.zeros((n, 2))
-        result[chosen] = wheels[winner[chosen], chosen]
-        out[self.rows] = result
-        if any(self.alternative):
+        running: Any = None
+        if self._any_alternative:
             running = timers > 0
-            timers[running] -= 1
-        self.winners = winner
-        self.masks = mask
-        self._inverse, self._unique_decisions = inverse, decisions
+            alive = running.any(axis=0).tolist()
+        everyone = self._all
+        for i, batch in enumerate(self.batches):
+            if not self.alternative[i]:
+                rows = everyone
+            elif alive[i]:
+                rows = np.flatnonzero(running[:, i])
+            else:
+                continue
+            if self.checked[i]:
+                rows = rows[batch.applicable(observations, rows)]
+                if not len(rows):
+                    continue
+            bit = self._bits[i]
+            proposed, has = batch.command(observations, rows)
+            if len(rows) == n:  # all of them: slices, not index arrays
+                keys |= bit
+                wheels[i] = proposed
+                keys[has] |= bit << nb
+            else:
+                keys[rows] |= bit
+                wheels[i, rows] = proposed
+                keys[rows[has]] |= bit << nb
+        slots = self._winners_of(keys, nb)
+        out[self.rows] = wheels.reshape(-1, 2).take(slots * n + everyone, axis=0)
+        if running is not None and any(alive):
+            timers -= running
+        self.winners = np.where(slots == nb, -1, slots)
+        self.keys = keys
         self.cycles += 1
+
+    def _winners_of(self, keys: np.ndarray, nb: int) -> np.ndarray:
+        """Each robot's winner slot (``nb``: none) for its pattern key; the arbiter decides
+        each pattern not seen before, once."""
+        table = self._table
+        if table is None:
+            unique, inverse = np.unique(keys, return_inverse=True)
+            slots = np.array([self._slot(key, nb) for key in unique.tolist()], dtype=np.intp)
+            return slots[inverse]
+        slots = table[keys]
+        if slots.max() == _UNKNOWN:
+            for key in np.unique(keys[slots == _UNKNOWN]).tolist():
+                table[key] = self._slot(key, nb)
+            slots = table[keys]
+        return slots
+
+    def _slot(self, key: int, nb: int) -> int:
+        found = self._decisions.get(key)
+        if found is None:
+            found = self._decisions[key] = self._decide(key, nb)
+        return nb if found[0] < 0 else found[0]
 
     def _decide(self, key: int, nb: int) -> tuple[int, Any]:
         """The winner's index (-1: none) and the decision for a pattern ``key``."""
@@ -262,12 +318,12 @@ class _Group:
         if not self.cycles:
             return
         names = self.names
+        nb = len(names)
         active_names: dict[int, tuple[str, ...]] = {}
-        decisions = self._unique_decisions
+        decisions = self._decisions
         timers = self.timers.tolist()
-        for r, (c, w, m, u) in enumerate(zip(self.controllers, self.winners.tolist(),
-                                             self.masks.tolist(), self._inverse.tolist(),
-                                             strict=True)):
+        for r, (c, w, key) in enumerate(zip(self.controllers, self.winners.tolist(),
+                                            self.keys.tolist(), strict=True)):
             c._timers = timers[r]
             c.cycle += self.cycles
             winner = None if w < 0 else names[w]
@@ -275,7 +331,7 @@ class _Group:
             trace = TraceEntry()
             trace.cycle = c.cycle - 1
             trace.behavior = winner
-            trace.decision = decisions[u]
+            trace.decision = decisions[key][1]
             if winner is None:
                 trace.symbol, trace.kind = "", None
             else:
@@ -284,6 +340,7 @@ class _Group:
                 trace.symbol = (behavior.symbol if type(behavior).trace_symbol is
                                 Behavior.trace_symbol
                                 else behavior.trace_symbol(self._views.get(r)))
+            m = key & ((1 << nb) - 1)
             got = active_names.get(m)
             if got is None:
                 got = active_names[m] = tuple(n for i, n in enumerate(names) if m >> i & 1)
@@ -292,6 +349,8 @@ class _Group:
         self.cycles = 0
 
 
+#: a table entry not decided yet
+_UNKNOWN = np.iinfo(np.intp).max
 #: a stand-in proposal: a subsumption decision asks only whether a behavior proposed
 _PROPOSED = Command(0.0, 0.0)
 #: :class:`ControllerBatch`'s default ``min_group``

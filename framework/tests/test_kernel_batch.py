@@ -10,7 +10,7 @@ import pytest
 
 from ethogram import (OBSERVE, Behavior, BehaviorKind, Command, Controller, DecisionPoint,
                       Subsumption)
-from ethogram.batch import BehaviorBatch, ControllerBatch, row_view, same_parameters
+from ethogram.batch import BehaviorBatch, ControllerBatch, row_view, same_parameters, take
 from ethogram.errors import ConformanceError
 from ethogram.learners import RandomChoice
 from ethogram.testing import check_behavior_batch
@@ -98,8 +98,14 @@ def observations(rng, n, cycles):
         yield {"near": near, "seen": seen}
 
 
-@pytest.mark.parametrize("mixed", [False, True])
-def test_a_batch_commands_what_each_controller_commands_alone(mixed):
+@pytest.mark.parametrize(("mixed", "table"), [(False, True), (True, True), (False, False)])
+def test_a_batch_commands_what_each_controller_commands_alone(mixed, table, monkeypatch):
+    """(table: a group's winners looked up in a table by pattern; else, for many behaviors,
+    in a dict through numpy.unique)"""
+    import ethogram.batch
+
+    if not table:
+        monkeypatch.setattr(ethogram.batch, "TABLE_BITS", 0)
     n = 12
     def make(s):
         return robot(s, learner=mixed and s % 4 == 0,
@@ -110,6 +116,7 @@ def test_a_batch_commands_what_each_controller_commands_alone(mixed):
     alone[3].activate("rest")  # a running activation is carried into the batch
     batched[3].activate("rest")
     batch = ControllerBatch(batched, min_group=2)
+    assert all((g._table is not None) is table for g in batch.groups)
     # mixed: learners at 0, 4, 8 (stepped alone), thresholds that differ (dodge one by one)
     assert sum(len(g.controllers) for g in batch.groups) + len(batch.alone) == n
     assert len(batch.alone) == (3 if mixed else 0)
@@ -196,3 +203,12 @@ def test_the_conformance_check_holds_a_batch_to_its_instances():
 
     with pytest.raises(ConformanceError, match="batched applicable"):
         check_behavior_batch(SloppyDodge)
+
+
+def test_take_is_indexing_without_the_copy_of_every_row():
+    array = np.arange(24, dtype=np.float32).reshape(6, 2, 2)
+    assert take(array, np.arange(6)) is array
+    for rows in ([0, 2, 5], [], [4]):
+        rows = np.array(rows, dtype=np.intp)
+        got = take(array, rows)
+        assert got.shape == array[rows].shape and np.array_equal(got, array[rows])

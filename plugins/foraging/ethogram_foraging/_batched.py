@@ -19,7 +19,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ethogram.batch import BehaviorBatch
+from ethogram.batch import BehaviorBatch, take
 
 from ethogram_foraging import behaviors as fb
 
@@ -29,29 +29,33 @@ _ROW = fb.BLOCK, fb.HOME
 
 
 def _clip(x: np.ndarray, limit: float) -> np.ndarray:
-    """:func:`ethogram_foraging.behaviors._clip` element-wise."""
-    return np.where(x > limit, limit, np.where(x < -limit, -limit, x))
+    """:func:`ethogram_foraging.behaviors._clip` element-wise (NaN stays NaN, as there)."""
+    return np.minimum(np.maximum(x, -limit), limit)
 
 
 def _drive(v: np.ndarray | float, w: np.ndarray) -> np.ndarray:
     """:func:`ethogram_foraging.behaviors._drive` element-wise: ``(k, 2)`` wheel speeds."""
     half = w * fb.WHEEL_BASE / 2.0
-    return np.stack((v - half, v + half), axis=1)
+    wheels = np.empty((len(half), 2))
+    np.subtract(v, half, out=wheels[:, 0])
+    np.add(v, half, out=wheels[:, 1])
+    return wheels
 
 
-def _pair(command: tuple[float, float], k: int) -> np.ndarray:
-    return np.broadcast_to(np.array(command, dtype=np.float64), (k, 2))
+def _directions(turns: Mapping[float, tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
+    """``turns[+1.0]`` and ``turns[-1.0]`` as arrays, for :func:`_by_direction`."""
+    return np.array(turns[1.0], dtype=np.float64), np.array(turns[-1.0], dtype=np.float64)
 
 
-def _by_direction(turns: Mapping[float, tuple[float, float]], direction: np.ndarray
-                  ) -> np.ndarray:
-    """The command of ``turns[+1.0]`` where ``direction > 0``, else ``turns[-1.0]``."""
-    return np.where((direction > 0)[:, None], np.array(turns[1.0]), np.array(turns[-1.0]))
+def _by_direction(turns: tuple[np.ndarray, np.ndarray], direction: np.ndarray) -> np.ndarray:
+    """The command of ``turns[+1.0]`` where ``direction > 0``, else ``turns[-1.0]`` (both
+    from :func:`_directions`)."""
+    return np.where((direction > 0)[:, None], turns[0], turns[1])
 
 
 def _carrying(observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
     """``bool(observation["block_in_front"])`` per row (NaN reads true, as ``bool`` says)."""
-    return observations["block_in_front"][rows] != 0
+    return take(observations["block_in_front"], rows) != 0
 
 
 def _draw(behaviors: list, rows: np.ndarray) -> np.ndarray:
@@ -87,13 +91,13 @@ class SearchingBatch(BehaviorBatch):
         self._p = self.behaviors[0]
 
     def applicable(self, observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
-        since = observations["since_drop"][rows, 0].astype(np.float64)
+        since = take(observations["since_drop"], rows)[:, 0].astype(np.float64)
         return ~_carrying(observations, rows) & (since >= self._p.delay)
 
     def command(self, observations: Mapping[str, np.ndarray], rows: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
         p = self._p
-        row = observations["camera"][rows, fb.BLOCK]
+        row = take(observations["camera"], rows)[:, fb.BLOCK]
         has = ~(row[:, 0] < 0.5)
         bearing = row[:, 1].astype(np.float64)
         v = np.where(row[:, 2] > p.near, p.speed, p.approach_speed)
@@ -106,16 +110,16 @@ class VelocityBatch(BehaviorBatch):
 
     def load(self) -> None:
         self._p = self.behaviors[0]
+        self._carry = np.array(self._p._carry, dtype=np.float64)
 
     def command(self, observations: Mapping[str, np.ndarray], rows: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
         p = self._p
-        s = observations["sonar"][rows].astype(np.float64)
+        s = take(observations["sonar"], rows).astype(np.float64)
         front = np.minimum(np.minimum(s[:, fb.LEFT_FRONT], s[:, fb.FRONT]), s[:, fb.RIGHT_FRONT])
         v = np.where(front >= p.slow_distance, p.cruise,
                      p.slow + (p.cruise - p.slow) * front / p.slow_distance)
-        wheels = np.where(_carrying(observations, rows)[:, None], np.array(p._carry),
-                          np.stack((v, v), axis=1))
+        wheels = np.where(_carrying(observations, rows)[:, None], self._carry, v[:, None])
         return wheels, np.ones(len(rows), dtype=bool)
 
 
@@ -124,9 +128,12 @@ class DropBatch(BehaviorBatch):
     direction as arrays."""
 
     def load(self) -> None:
-        self._p = self.behaviors[0]
+        p = self._p = self.behaviors[0]
         self._left = np.array([b._left for b in self.behaviors], dtype=np.int64)
         self._direction = np.array([b._direction for b in self.behaviors], dtype=np.float64)
+        self._turns = _directions(p._turns)
+        self._backing, self._pushing = (np.array(c, dtype=np.float64)
+                                        for c in (p._back, p._push))
 
     def store(self) -> None:
         for b, left, direction in zip(self.behaviors, self._left.tolist(),
@@ -138,7 +145,7 @@ class DropBatch(BehaviorBatch):
         running = left[rows] > 0
         left[rows[running]] -= 1
         rest = rows[~running]
-        home = observations["camera"][rest, fb.HOME]
+        home = take(observations["camera"], rest)[:, fb.HOME]
         start = _carrying(observations, rest) & (home[:, 0] > 0.5) & (home[:, 2] < p.distance)
         starting = rest[start]
         if len(starting):
@@ -152,9 +159,9 @@ class DropBatch(BehaviorBatch):
                 ) -> tuple[np.ndarray, np.ndarray]:
         p = self._p
         left = self._left[rows][:, None]
-        wheels = np.where(left < p._turn_cycles, _by_direction(p._turns, self._direction[rows]),
-                          np.where(left < p._turn_cycles + p._back_cycles, np.array(p._back),
-                                   np.array(p._push)))
+        wheels = np.where(left < p._turn_cycles, _by_direction(self._turns, self._direction[rows]),
+                          np.where(left < p._turn_cycles + p._back_cycles, self._backing,
+                                   self._pushing))
         return wheels, np.ones(len(rows), dtype=bool)
 
 
@@ -165,6 +172,11 @@ class HomingBatch(_FieldsBatch):
 
     _FIELDS = ("_side", "_block", "_blind", "_back", "_direction")
     _DTYPES = {"_blind": np.int64, "_back": np.int64}
+
+    def load(self) -> None:
+        super().load()
+        self._turns = _directions(self._p._turns)
+        self._reverse = np.array(self._p._reverse, dtype=np.float64)
 
     def applicable(self, observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
         back = self._back[rows]
@@ -180,18 +192,18 @@ class HomingBatch(_FieldsBatch):
         p = self._p
         k = len(rows)
         wheels = np.empty((k, 2))
-        reverse = np.array(p._reverse)
+        reverse = self._reverse
         backing = self._back[rows] > 0
         # backing off (and the turn after it)
         b_rows = rows[backing]
         self._back[b_rows] -= 1
         turn_now = self._back[b_rows] < p._turn_cycles
         wheels[backing] = np.where(turn_now[:, None],
-                                   _by_direction(p._turns, self._direction[b_rows]), reverse)
+                                   _by_direction(self._turns, self._direction[b_rows]), reverse)
         # pushing
         pushing = ~backing
         r = rows[pushing]
-        camera = observations["camera"][r]
+        camera = take(observations["camera"], r)
         block, home = camera[:, fb.BLOCK], camera[:, fb.HOME]
         seen = block[:, 0] > 0.5
         self._block[r[seen]] = block[seen, 1].astype(np.float64)
@@ -229,23 +241,25 @@ class AvoidanceBatch(_FieldsBatch):
         p = self._p
         # (front, diagonal, side, masked diagonal) of the instance's two clearances
         self._thresholds = {False: _thresholds(p._clearance), True: _thresholds(p._clearing)}
+        self._turns = {name: _directions(getattr(p, name)) for name in
+                       ("_carries", "_turns", "_veers")}
 
     def applicable(self, observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
         p = self._p
-        camera = observations["camera"][rows]
+        camera = take(observations["camera"], rows)
         home, block = camera[:, fb.HOME], camera[:, fb.BLOCK]
         near = (home[:, 0] > 0.5) & (home[:, 2] < p.home_distance)
         ahead = ((block[:, 0] > 0.5) & (block[:, 2] < p.block_distance)
                  & (-p.block_bearing < block[:, 1]) & (block[:, 1] < p.block_bearing))
         for memory, seen in ((self._home_left, near), (self._block_left, ahead)):
             mine = memory[rows]
-            memory[rows] = np.where(seen, p._memory, np.where(mine > 0, mine - 1, mine))
+            memory[rows] = np.where(seen, p._memory, mine - (mine > 0))
         return ~(_carrying(observations, rows) & (self._home_left[rows] > 0))
 
     def command(self, observations: Mapping[str, np.ndarray], rows: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
         p = self._p
-        s = observations["sonar"][rows].astype(np.float64)
+        s = take(observations["sonar"], rows).astype(np.float64)
         carrying = _carrying(observations, rows)
         mask = carrying | (self._block_left[rows] > 0)
         direction = self._direction[rows]
@@ -264,10 +278,11 @@ class AvoidanceBatch(_FieldsBatch):
                 away[tied] = _draw(self.behaviors, rows[undecided][tied])
             direction[undecided] = away
         self._direction[rows] = direction
-        wheels = np.where(carrying[:, None], _by_direction(p._carries, direction),
+        turns = self._turns
+        wheels = np.where(carrying[:, None], _by_direction(turns["_carries"], direction),
                           np.where((front | (left & right))[:, None],
-                                   _by_direction(p._turns, direction),
-                                   _by_direction(p._veers, direction)))
+                                   _by_direction(turns["_turns"], direction),
+                                   _by_direction(turns["_veers"], direction)))
         return wheels, has
 
 

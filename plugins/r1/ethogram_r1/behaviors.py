@@ -26,7 +26,7 @@ import attrs
 import numpy as np
 
 from ethogram import Behavior, BehaviorKind, Command
-from ethogram.batch import BehaviorBatch, same_parameters
+from ethogram.batch import BehaviorBatch, same_parameters, take
 from ethogram.params import quantity
 
 __all__ = ["R1Forward", "R1Escape", "example_r1_observations"]
@@ -156,12 +156,12 @@ class _ForwardBatch(BehaviorBatch):
     """:class:`R1Forward` on many robots: each its own speed."""
 
     def load(self) -> None:
-        self._speeds = np.array([b.speed for b in self.behaviors], dtype=np.float64)
+        speeds = np.array([b.speed for b in self.behaviors], dtype=np.float64)
+        self._wheels = np.stack((speeds, speeds), axis=1)
 
     def command(self, observations: Mapping[str, np.ndarray], rows: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
-        speed = self._speeds[rows]
-        return np.stack((speed, speed), axis=1), np.ones(len(rows), dtype=bool)
+        return take(self._wheels, rows), np.ones(len(rows), dtype=bool)
 
 
 class _EscapeBatch(BehaviorBatch):
@@ -189,15 +189,15 @@ class _EscapeBatch(BehaviorBatch):
         on = running.copy()
         left[rows[running]] -= 1
         rest = rows[~running]
-        ir = observations["ir"][rest].astype(np.float64)
+        ir = take(observations["ir"], rest).astype(np.float64)
         lt, ct, rt = ir[:, 0], ir[:, 1], ir[:, 2]
         threshold = p.ir_threshold
         obstacle = (lt > threshold) | (ct > threshold) | (rt > threshold)
-        trigger = obstacle | (observations["floor"][rest, 0].astype(np.float64)
+        trigger = obstacle | (take(observations["floor"], rest)[:, 0].astype(np.float64)
                               > p.dark_threshold)
         contact = observations.get("contact")
         if contact is not None:
-            touched = np.asarray(contact[rest], dtype=np.float64).reshape(len(rest))
+            touched = np.asarray(take(contact, rest), dtype=np.float64).reshape(len(rest))
             trigger |= (touched != 0) & ~np.isnan(touched)
         hits = rest[trigger]
         lt, rt, obstacle = lt[trigger], rt[trigger], obstacle[trigger]
