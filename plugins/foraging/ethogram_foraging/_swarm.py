@@ -49,7 +49,7 @@ class SwarmPath:
         return self._arrays
 
     def step_arrays(self, commands: Any) -> tuple[dict[str, np.ndarray], np.ndarray, bool, bool,
-                                                  list[list[str]]]:
+                                                  list[tuple[str, ...]]]:
         """One step with wheel commands as one array: ``(robots, 2)`` ``(left, right)`` rows in
         ``possible_agents`` order (``action_type = "wheels"``, native observations).
 
@@ -57,7 +57,7 @@ class SwarmPath:
             ``(observations, rewards, terminated, truncated, events)``: the arrays of
             :meth:`observe_arrays`, each robot's reward (``float64`` ``(robots,)``), whether
             the episode ended (every robot at once in this scene) or hit ``max_cycles``, and
-            each robot's events of the step (the infos' ``"events"``, as lists).
+            each robot's events of the step (the infos' ``"events"`` tuples).
         """
         if not self.agents:
             raise RuntimeError("step_arrays() called on a finished episode; call reset() first")
@@ -87,10 +87,12 @@ class SwarmPath:
                 break
         if self.render_mode == "human":
             self.render()
-        listed: list[list[str]] = [[] for _ in range(self._n)]
+        # the infos' tuples (a robot without events shares the empty one: a new list for each
+        # of 10,000 robots, and the collections they set off, cost 4 ms a period)
+        by_robot: list[tuple[str, ...]] = [()] * self._n
         for i, happened in events.items():
-            listed[i] = happened
-        return arrays, total, end, truncated and not end, listed
+            by_robot[i] = tuple(happened)
+        return arrays, total, end, truncated and not end, by_robot
 
     # --- the arrays ---------------------------------------------------------------------------
 

@@ -215,7 +215,7 @@ all robots with the key agree, its shape (a camera row `(2, 4)`, a 0/1 reading a
 robot without the key reads NaN there. `step_arrays(commands)` takes the wheel commands as one
 `(robots, 2)` array and returns `(observations, rewards, terminated, truncated, events)`: those
 arrays, each robot's reward as a `(robots,)` array, whether the episode ended (every robot at
-once) or was truncated, and each robot's events (the infos' `"events"`, as lists). It is the
+once) or was truncated, and each robot's events (the infos' `"events"` tuples). It is the
 same control period as `step` (the same world step, block memories, pushing, deliveries,
 respawns and rescues): the two may be mixed in one episode and give the same trajectory. It
 needs `action_type="wheels"` and the native observation, action scale and reward. With

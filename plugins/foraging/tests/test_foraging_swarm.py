@@ -30,12 +30,13 @@ def test_step_arrays_is_step_with_arrays():
         if t % 7 == 3:  # mixing the two APIs in one episode is allowed
             got = envs[1].step(dict(zip(agents, commands, strict=True)))
             rewards2 = np.array([got[1][a] for a in agents])
-            events = [list(got[4][a]["events"]) for a in agents]
+            events = [got[4][a]["events"] for a in agents]
             end, truncated = got[2][agents[0]], got[3][agents[0]]
         else:
             _arrays, rewards2, end, truncated, events = envs[1].step_arrays(commands)
         assert np.array_equal(rewards2, [rewards[a] for a in agents])
-        assert events == [list(infos[a]["events"]) for a in agents]
+        assert events == [infos[a]["events"] for a in agents]
+        assert all(type(e) is tuple for e in events)
         assert (end, truncated) == (term[agents[0]], trunc[agents[0]])
         assert np.array_equal(envs[0].world.pose_array, envs[1].world.pose_array)
     assert not envs[1].agents  # truncated at max_cycles, as step() ends it
