@@ -141,11 +141,12 @@ class SwarmPath:
 
         xy = self._pose[self._n:, :2]
         anchor = self._anchor
-        live = np.asarray(self._block_state) == 0
-        moved = live & ((np.abs(xy[:, 0] - anchor[:, 0]) > RESCUE_MOVE)
-                        | (np.abs(xy[:, 1] - anchor[:, 1]) > RESCUE_MOVE))
-        anchor[moved, :2] = xy[moved]
-        anchor[moved, 2] = cycle
+        live = self._block_state == 0
+        moved = live & (np.abs(xy - anchor[:, :2]) > RESCUE_MOVE).any(axis=1)
+        now = np.flatnonzero(moved)
+        if len(now):
+            anchor[now, :2] = xy[now]
+            anchor[now, 2] = cycle
         due = live & ~moved & (cycle - anchor[:, 2] >= self._rescue_cycles)
         return np.flatnonzero(due).tolist()
 
@@ -157,7 +158,8 @@ class SwarmPath:
 
         if self._forager_items:
             rows = self._forager_rows()
-            changes = self._memory_arrays().update(arrays["camera"][rows], forward[rows])
+            changes = self._memory_arrays().update(arrays["camera"].take(rows, axis=0),
+                                                   forward[rows])
             changed = np.flatnonzero(changes)
             for i, code in zip(rows[changed].tolist(), changes[changed].tolist(), strict=True):
                 _memory_events(events, i, CHANGES[code])
@@ -233,8 +235,9 @@ class SwarmPath:
         blocks = self.world.pose_array[self._n:]
         xs, ys = blocks[:, 0], blocks[:, 1]
         ny, nx = cells.shape
-        cx = np.clip((xs * scale).astype(np.intp), 0, nx - 1)
-        cy = np.clip((ys * scale).astype(np.intp), 0, ny - 1)
+        # np.clip costs several times minimum(maximum()) on a few thousand rows
+        cx = np.minimum(np.maximum((xs * scale).astype(np.intp), 0), nx - 1)
+        cy = np.minimum(np.maximum((ys * scale).astype(np.intp), 0), ny - 1)
         found = []
         for j in np.flatnonzero(cells[cy, cx]).tolist():
             x, y = xs[j], ys[j]
