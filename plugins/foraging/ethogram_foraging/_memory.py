@@ -159,16 +159,18 @@ class BlockMemories:
         since = self.since_drop
         np.minimum(since + p.period, SINCE_DROP_MAX, out=since, where=since < SINCE_DROP_MAX)
         home, block = cameras[:, 1], cameras[:, 0]
-        home_ago = np.where((home[:, 0] > 0.5) & (home[:, 2] < drop), 0, self._home_ago + 1)
+        home_ago = self._home_ago + 1
+        home_ago[(home[:, 0] > 0.5) & (home[:, 2] < drop)] = 0
         seen = block[:, 0] > 0.5
-        distance, bearing = block[:, 2], block[:, 1]
+        # -b < x < b is |x| < b, in any precision (and false for NaN either way)
+        distance, off_axis = block[:, 2], np.abs(block[:, 1])
         carrying = self.block_in_front
-        acquired = (~carrying & seen & (forward > 0.02) & (distance < acquire)
-                    & (-acquire_bearing < bearing) & (bearing < acquire_bearing))
-        kept = seen & (distance <= lose) & (-lose_bearing < bearing) & (bearing < lose_bearing)
-        unseen = self._unseen
-        unseen = np.where(carrying & ~seen, unseen + 1,
-                          np.where(carrying | acquired, 0, unseen))
+        acquired = (seen & (distance < acquire) & (off_axis < acquire_bearing)
+                    & (forward > 0.02) & ~carrying)
+        kept = seen & (distance <= lose) & (off_axis < lose_bearing)
+        missed = carrying & ~seen
+        unseen = self._unseen + missed
+        unseen[(carrying & seen) | acquired] = 0
         lost = carrying & ~kept & (seen | (unseen >= p._lose_cycles))
         dropped = lost & (home_ago < p._drop_cycles)
         since[dropped] = 0.0

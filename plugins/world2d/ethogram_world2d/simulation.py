@@ -608,12 +608,13 @@ class Simulation:
         for each block a robot touches, sorted by robot then block (:meth:`touched_blocks` of
         every robot at once, for a scene with thousands of robots)."""
         n = len(self._robots)
-        others = self._touch_other
-        robots, k = np.nonzero((others >= n) & (_CONTACT_SLOTS < self._touch_n[:, None]))
-        if len(robots) == 0:
-            return robots, robots
+        touching = np.flatnonzero(self._touch_n)  # a few robots of a swarm, most periods
+        others = self._touch_other.take(touching, axis=0)
+        mine, k = np.nonzero((others >= n) & (_CONTACT_SLOTS < self._touch_n[touching, None]))
+        if len(mine) == 0:
+            return mine, mine
         blocks = max(len(self._blocks), 1)
-        pairs = np.unique(robots * blocks + (others[robots, k] - n))
+        pairs = np.unique(touching[mine] * blocks + (others[mine, k] - n))
         return pairs // blocks, pairs % blocks
 
     def contact_counts(self) -> list[int]:
