@@ -219,7 +219,7 @@ class _Group:
         self._table = (np.full(1 << (2 * nb), _UNKNOWN, dtype=np.intp)
                        if 2 * nb <= TABLE_BITS else None)
         self._all = np.arange(n, dtype=np.intp)
-        self._bits = [np.int64(1 << i) for i in range(nb)]
+        self._bits = [np.int64(1 << i) for i in range(2 * nb)]
         self.load()
 
     def load(self) -> None:
@@ -260,16 +260,15 @@ class _Group:
                 rows = rows[batch.applicable(observations, rows)]
                 if not len(rows):
                     continue
-            bit = self._bits[i]
             proposed, has = batch.command(observations, rows)
+            # bit i: active; bit nb + i: proposed (has is bool: True * bit is bit)
+            key = (has * self._bits[nb + i]) | self._bits[i]
             if len(rows) == n:  # all of them: slices, not index arrays
-                keys |= bit
+                keys |= key
                 wheels[i] = proposed
-                keys[has] |= bit << nb
             else:
-                keys[rows] |= bit
+                keys[rows] |= key
                 wheels[i, rows] = proposed
-                keys[rows[has]] |= bit << nb
         slots = self._winners_of(keys, nb)
         out[self.rows] = wheels.reshape(-1, 2).take(slots * n + everyone, axis=0)
         if running is not None and any(alive):

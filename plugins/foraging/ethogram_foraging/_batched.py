@@ -49,8 +49,11 @@ def _directions(turns: Mapping[float, tuple[float, float]]) -> tuple[np.ndarray,
 
 def _by_direction(turns: tuple[np.ndarray, np.ndarray], direction: np.ndarray) -> np.ndarray:
     """The command of ``turns[+1.0]`` where ``direction > 0``, else ``turns[-1.0]`` (both
-    from :func:`_directions`)."""
-    return np.where((direction > 0)[:, None], turns[0], turns[1])
+    from :func:`_directions`; ``direction`` may be given as ``(direction > 0)[:, None]``,
+    a boolean column, when several commands are chosen by one direction)."""
+    if direction.dtype != np.bool_:
+        direction = (direction > 0)[:, None]
+    return np.where(direction, turns[0], turns[1])
 
 
 def _carrying(observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
@@ -240,7 +243,8 @@ class AvoidanceBatch(_FieldsBatch):
         super().load()
         p = self._p
         # (front, diagonal, side, masked diagonal) of the instance's two clearances
-        self._thresholds = {False: _thresholds(p._clearance), True: _thresholds(p._clearing)}
+        # rows: not clearing, clearing
+        self._thresholds = np.array([_thresholds(p._clearance), _thresholds(p._clearing)])
         self._turns = {name: _directions(getattr(p, name)) for name in
                        ("_carries", "_turns", "_veers")}
 
@@ -279,10 +283,11 @@ class AvoidanceBatch(_FieldsBatch):
             direction[undecided] = away
         self._direction[rows] = direction
         turns = self._turns
-        wheels = np.where(carrying[:, None], _by_direction(turns["_carries"], direction),
+        positive = (direction > 0)[:, None]
+        wheels = np.where(carrying[:, None], _by_direction(turns["_carries"], positive),
                           np.where((front | (left & right))[:, None],
-                                   _by_direction(turns["_turns"], direction),
-                                   _by_direction(turns["_veers"], direction)))
+                                   _by_direction(turns["_turns"], positive),
+                                   _by_direction(turns["_veers"], positive)))
         return wheels, has
 
 
@@ -290,12 +295,11 @@ def _thresholds(clearance: fb._Clearance) -> tuple[float, float, float, float]:
     return clearance.front, clearance.diagonal, clearance.side, clearance.masked_diagonal
 
 
-def _sides(s: np.ndarray, mask: np.ndarray, clearing: np.ndarray,
-           thresholds: Mapping[bool, tuple[float, float, float, float]]
+def _sides(s: np.ndarray, mask: np.ndarray, clearing: np.ndarray, thresholds: np.ndarray
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``_Clearance.sides`` per row: the hysteresis thresholds where ``clearing``."""
-    front_t, diag_t, side_t, masked_t = (np.where(clearing, a, b) for a, b in
-                                         zip(thresholds[True], thresholds[False], strict=True))
+    """``_Clearance.sides`` per row: the hysteresis thresholds (``thresholds`` row 1) where
+    ``clearing``, else the others (row 0)."""
+    front_t, diag_t, side_t, masked_t = thresholds.take(clearing.view(np.int8), axis=0).T
     near = fb.NOSE_ECHO
     ld, rd = s[:, fb.LEFT_DIAG], s[:, fb.RIGHT_DIAG]
     ls, rs = s[:, fb.LEFT] < side_t, s[:, fb.RIGHT] < side_t
