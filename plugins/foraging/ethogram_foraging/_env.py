@@ -535,16 +535,18 @@ class ForagingEnv(ParallelEnv, SwarmPath):
         pushing = self._pushing
         near: dict[int, list[int]] | None = None
         robots: Any = range(n)
-        if self._many_blocks:
-            near = self._blocks_touched()
+        if self._many_blocks:  # the visited robots' and blocks' poses as Python floats
+            near, places = self._blocks_touched()
             robots = sorted(near.keys() | set(np.flatnonzero(pushing >= 0).tolist()))
+            at = dict(zip(robots, pose.take(robots, axis=0).tolist(), strict=True))
         else:
             counts = world.contact_counts()
         for i in robots:
-            x, y, th = pose[i]
             if near is not None:
+                x, y, th = at[i]
                 touched = near.get(i, ())
             else:
+                x, y, th = pose[i]
                 count = counts[i]
                 if not count and pushing[i] < 0:
                     continue  # touches nothing, pushes nothing
@@ -559,7 +561,7 @@ class ForagingEnv(ParallelEnv, SwarmPath):
             for j in touched:
                 if self._block_state[j]:
                     continue
-                bx, by, _ = pose[n + j]
+                bx, by, _ = pose[n + j] if near is None else places[j]
                 rel = (math.atan2(by - y, bx - x) - th + math.pi) % (2 * math.pi) - math.pi
                 if -PUSH_ARC <= rel <= PUSH_ARC:
                     block = j

@@ -201,23 +201,28 @@ class SwarmPath:
 
     # --- the bookkeeping of many blocks (ForagingEnv.MANY_BLOCKS) ------------------------------
 
-    def _blocks_touched(self) -> dict[int, list[int]]:
+    def _blocks_touched(self) -> tuple[dict[int, list[int]], dict[int, list[float]]]:
         """The robots that touch a block within reach, each with the blocks it touches
-        (ascending): :meth:`ForagingEnv._track_pushing`'s robots, from one
+        (ascending), and those blocks' ``[x, y, theta]`` as Python floats:
+        :meth:`ForagingEnv._track_pushing`'s robots, from one
         :meth:`~ethogram_world2d.Simulation.block_contacts` call instead of a contact query
-        per robot that touches something."""
+        per robot that touches something. (Python floats give the arithmetic of the numpy
+        scalars bit for bit, at a fraction of the cost per operation.)"""
         robots, blocks = self.world.block_contacts()
-        touched: dict[int, list[int]] = {}
-        for i, j in zip(robots.tolist(), blocks.tolist(), strict=True):
-            touched.setdefault(i, []).append(j)
+        if not len(robots):
+            return {}, {}
         pose, n, reach = self._pose, self._n, self._reach
-        near = {}
-        for i, mine in touched.items():
-            x, y, _ = pose[i]
-            if any((pose[n + j][0] - x) ** 2 + (pose[n + j][1] - y) ** 2 < reach[i]
-                   for j in mine):
-                near[i] = mine
-        return near
+        touched: dict[int, list[int]] = {}
+        places: dict[int, list[float]] = {}
+        close = set()
+        for i, j, (x, y, _), place in zip(robots.tolist(), blocks.tolist(),
+                                          pose.take(robots, axis=0).tolist(),
+                                          pose.take(blocks + n, axis=0).tolist(), strict=True):
+            touched.setdefault(i, []).append(j)
+            places[j] = place
+            if (place[0] - x) ** 2 + (place[1] - y) ** 2 < reach[i]:
+                close.add(i)
+        return {i: mine for i, mine in touched.items() if i in close}, places
 
     def _blocks_due(self, cycle: int) -> list[int]:
         """The blocks out of play whose respawn cycle has come, ascending."""
