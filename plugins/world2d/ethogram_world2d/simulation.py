@@ -83,8 +83,7 @@ MAX_CONTACTS = 8
 #: 1,000 steps of a 0.1 s period is 0.1 ms each, far finer than pymunk needs
 MAX_SUBSTEPS = 1000
 _STOP = Command(0.0, 0.0)
-#: the contact slots of a robot, to mask the ones in use (:meth:`Simulation.block_contacts`)
-_CONTACT_SLOTS = np.arange(MAX_CONTACTS)
+_SLOTS = np.arange(MAX_CONTACTS)  # a robot's contact slots (Simulation.block_contacts)
 
 
 @attrs.frozen(eq=False)
@@ -113,8 +112,6 @@ class _Robot:
     shape: Any = None
     keys: dict[int, int] = attrs.field(factory=dict)  # id(sensor) -> noise key
     odometry: dict[int, list[float]] = attrs.field(factory=dict)
-
-
 
 
 class Simulation:
@@ -558,13 +555,9 @@ class Simulation:
                 for bump, block in zip(self._bump.tolist(), self._block_bump.tolist())]
 
     def events_by_robot(self) -> dict[int, list[str]]:
-        """:meth:`events` of the robots that had some during the last step, by index in
-        :attr:`robots` order, as new lists (for a scene to append its own events to); the
-        others are left out: at thousands of robots most have none, and a list for each would
-        cost more than the scene's bookkeeping of the period."""
-        block = self._block_bump
-        return {i: ["block_contact", "bump"] if block[i] else ["bump"]
-                for i in np.flatnonzero(self._bump | block).tolist()}
+        """:meth:`events` as new lists by robot index, for the robots that had some only."""
+        return {i: ["block_contact", "bump"] if self._block_bump[i] else ["bump"]
+                for i in np.flatnonzero(self._bump | self._block_bump).tolist()}
 
     def all_events(self) -> dict[str, tuple[str, ...]]:
         """:meth:`events` of every robot."""
@@ -604,18 +597,12 @@ class Simulation:
                        if other >= n})
 
     def block_contacts(self) -> tuple[np.ndarray, np.ndarray]:
-        """Every robot-block contact now, as two ``intp`` arrays ``(robots, blocks)``: a pair
-        for each block a robot touches, sorted by robot then block (:meth:`touched_blocks` of
-        every robot at once, for a scene with thousands of robots)."""
-        n = len(self._robots)
-        touching = np.flatnonzero(self._touch_n)  # a few robots of a swarm, most periods
+        """:meth:`touched_blocks` of all robots: ``(robots, blocks)`` index arrays, sorted."""
+        n, touching = len(self._robots), np.flatnonzero(self._touch_n)
         others = self._touch_other.take(touching, axis=0)
-        mine, k = np.nonzero((others >= n) & (_CONTACT_SLOTS < self._touch_n[touching, None]))
-        if len(mine) == 0:
-            return mine, mine
-        blocks = max(len(self._blocks), 1)
-        pairs = np.unique(touching[mine] * blocks + (others[mine, k] - n))
-        return pairs // blocks, pairs % blocks
+        mine, k = np.nonzero((others >= n) & (_SLOTS < self._touch_n[touching, None]))
+        pairs = np.unique(touching[mine] * (nb := max(len(self._blocks), 1)) + others[mine, k] - n)
+        return pairs // nb, pairs % nb
 
     def contact_counts(self) -> list[int]:
         """Contact points of each robot at the end of the last step, in :attr:`robots` order
@@ -741,7 +728,6 @@ class Simulation:
         pose = self.pose_array
         return [(b, float(pose[b, 0]), float(pose[b, 1]), r, cls) if b >= 0
                 else (b, x, y, r, cls) for b, x, y, r, cls in self._camera_table]
-
 
     # --- reference ray casting (pymunk, one query per ray) -------------------------------------
 
