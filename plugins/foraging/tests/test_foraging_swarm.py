@@ -39,6 +39,8 @@ def test_step_arrays_is_step_with_arrays():
         assert all(type(e) is tuple for e in events)
         assert (end, truncated) == (term[agents[0]], trunc[agents[0]])
         assert np.array_equal(envs[0].world.pose_array, envs[1].world.pose_array)
+        if t % 5 == 1:  # the memories written back from the swarm path's arrays
+            assert envs[1].snapshot()["block_in_front"] == envs[0].snapshot()["block_in_front"]
     assert not envs[1].agents  # truncated at max_cycles, as step() ends it
     with pytest.raises(RuntimeError, match="finished episode"):
         envs[1].step_arrays(commands)
