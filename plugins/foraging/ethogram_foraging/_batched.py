@@ -295,26 +295,29 @@ def _thresholds(clearance: fb._Clearance) -> tuple[float, float, float, float]:
     return clearance.front, clearance.diagonal, clearance.side, clearance.masked_diagonal
 
 
+#: the sonar columns as pairs (left, right) and the three front ones: slices, so views
+_SIDES = slice(fb.LEFT, fb.RIGHT + 1, fb.RIGHT - fb.LEFT)
+_DIAGONALS = slice(fb.LEFT_DIAG, fb.RIGHT_DIAG + 1, fb.RIGHT_DIAG - fb.LEFT_DIAG)
+_FRONT_PAIR = slice(fb.LEFT_FRONT, fb.RIGHT_FRONT + 1, fb.RIGHT_FRONT - fb.LEFT_FRONT)
+_FRONTS = slice(fb.LEFT_FRONT, fb.RIGHT_FRONT + 1)
+
+
 def _sides(s: np.ndarray, mask: np.ndarray, clearing: np.ndarray, thresholds: np.ndarray
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``_Clearance.sides`` per row: the hysteresis thresholds (``thresholds`` row 1) where
-    ``clearing``, else the others (row 0)."""
-    front_t, diag_t, side_t, masked_t = thresholds.take(clearing.view(np.int8), axis=0).T
-    near = fb.NOSE_ECHO
-    ld, rd = s[:, fb.LEFT_DIAG], s[:, fb.RIGHT_DIAG]
-    ls, rs = s[:, fb.LEFT] < side_t, s[:, fb.RIGHT] < side_t
-    masked_left = ls | ((near < ld) & (ld < masked_t))
-    masked_right = rs | ((near < rd) & (rd < masked_t))
-    front = ((s[:, fb.LEFT_FRONT] < front_t) | (s[:, fb.FRONT] < front_t)
-             | (s[:, fb.RIGHT_FRONT] < front_t))
-    left = np.where(mask, masked_left, ls | (ld < diag_t))
-    right = np.where(mask, masked_right, rs | (rd < diag_t))
-    return front & ~mask, left, right
+    ``clearing``, else the others (row 0); left and right side by side as column pairs."""
+    t = thresholds.take(clearing.view(np.int8), axis=0)  # front, diagonal, side, masked diag.
+    sides, diagonals = s[:, _SIDES], s[:, _DIAGONALS]
+    near_side = sides < t[:, 2:3]
+    masked = near_side | ((fb.NOSE_ECHO < diagonals) & (diagonals < t[:, 3:4]))
+    plain = near_side | (diagonals < t[:, 1:2])
+    left_right = np.where(mask[:, None], masked, plain)
+    front = (s[:, _FRONTS] < t[:, 0:1]).any(axis=1)
+    return front & ~mask, left_right[:, 0], left_right[:, 1]
 
 
 def _open_sides(s: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``_away``'s nearest echo on the left and on the right, per row."""
-    left = np.minimum(s[:, fb.LEFT], s[:, fb.LEFT_DIAG])
-    right = np.minimum(s[:, fb.RIGHT], s[:, fb.RIGHT_DIAG])
-    return (np.where(mask, left, np.minimum(left, s[:, fb.LEFT_FRONT])),
-            np.where(mask, right, np.minimum(right, s[:, fb.RIGHT_FRONT])))
+    nearest = np.minimum(s[:, _SIDES], s[:, _DIAGONALS])
+    nearest = np.where(mask[:, None], nearest, np.minimum(nearest, s[:, _FRONT_PAIR]))
+    return nearest[:, 0], nearest[:, 1]
