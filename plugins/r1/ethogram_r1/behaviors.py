@@ -164,10 +164,14 @@ class _ForwardBatch(BehaviorBatch):
         return take(self._wheels, rows), np.ones(len(rows), dtype=bool)
 
 
+#: what the escape kernel reads as ``contact`` when the robots have none
+_NO_CONTACT = np.zeros(0)
+
+
 class _EscapeBatch(BehaviorBatch):
     """:class:`R1Escape` on many robots of equal parameters: the manoeuvre's cycles left and
-    its direction as arrays, the rules of :meth:`R1Escape.applicable` row-wise (in float64,
-    as the instance compares)."""
+    its direction as arrays, the rules of :meth:`R1Escape.applicable` row by row in one
+    compiled call (:mod:`ethogram_r1._kernels`; in float64, as the instance compares)."""
 
     def load(self) -> None:
         first = self.behaviors[0]
@@ -183,33 +187,21 @@ class _EscapeBatch(BehaviorBatch):
             b._left, b._direction = left, direction
 
     def applicable(self, observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
+        from ethogram_r1._kernels import escape_applicable
+
         p = self._p
-        left = self._left
-        running = left[rows] > 0
-        on = running.copy()
-        left[rows[running]] -= 1
-        rest = rows[~running]
-        ir = take(observations["ir"], rest).astype(np.float64)
-        lt, ct, rt = ir[:, 0], ir[:, 1], ir[:, 2]
-        threshold = p.ir_threshold
-        obstacle = (lt > threshold) | (ct > threshold) | (rt > threshold)
-        trigger = obstacle | (take(observations["floor"], rest)[:, 0].astype(np.float64)
-                              > p.dark_threshold)
+        on = np.empty(len(rows), dtype=bool)
+        draws = np.empty(len(rows), dtype=np.intp)
         contact = observations.get("contact")
         if contact is not None:
-            touched = np.asarray(take(contact, rest), dtype=np.float64).reshape(len(rest))
-            trigger |= (touched != 0) & ~np.isnan(touched)
-        hits = rest[trigger]
-        lt, rt, obstacle = lt[trigger], rt[trigger], obstacle[trigger]
-        to_right = obstacle & (lt > rt) & (lt > threshold)
-        to_left = obstacle & ~to_right & (rt > lt) & (rt > threshold)
-        direction = np.where(to_right, -1.0, 1.0)
-        for k in np.flatnonzero(~(to_right | to_left)).tolist():
-            rng = self.behaviors[int(hits[k])]._rng
-            direction[k] = 1.0 if rng.random() < 0.5 else -1.0
-        self._direction[hits] = direction
-        left[hits] = max(p._total - 1, 0)
-        on[~running] = trigger
+            contact = np.asarray(contact, dtype=np.float64).reshape(len(contact))
+        count = escape_applicable(rows, self._left, self._direction, observations["ir"],
+                                  observations["floor"],
+                                  _NO_CONTACT if contact is None else contact,
+                                  contact is not None, float(p.ir_threshold),
+                                  float(p.dark_threshold), max(p._total - 1, 0), on, draws)
+        for r in draws[:count].tolist():  # each from its own robot's generator, as alone
+            self._direction[r] = 1.0 if self.behaviors[r]._rng.random() < 0.5 else -1.0
         return on
 
     def command(self, observations: Mapping[str, np.ndarray], rows: np.ndarray

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from ethogram import Command
 from ethogram.spec import RobotSpec
@@ -147,3 +148,46 @@ def test_a_swarm_of_wanderers_steps_as_arrays_exactly_as_one_by_one(ethogram_ins
         ea, eb = a.behaviors["r1_escape"], b.behaviors["r1_escape"]
         assert (ea._left, ea._direction, a.trace.behavior) == (eb._left, eb._direction,
                                                                b.trace.behavior)
+
+
+@pytest.mark.parametrize("contact", [True, False])
+def test_the_compiled_escape_rule_is_the_instances_rule(contact):
+    """The escape batch's compiled loop against R1Escape instances on hard readings: ties
+    (a random side), NaN IR readings, thresholds that float32 cannot hold (the instance
+    compares in float64), manoeuvres running and starting, with and without the contact key;
+    the same applicability, commands and draws every cycle. (A NaN contact is a robot without
+    the key in the arrays, which the instance reads as no contact.)"""
+    from ethogram.batch import row_view
+
+    n = 40
+    params = {"ir_threshold": 200.3, "dark_threshold": 0.3, "back_time": 0.3, "turn_time": 0.2}
+    alone = [R1Escape(**params) for _ in range(n)]
+    together = [R1Escape(**params) for _ in range(n)]
+    for i, (a, b) in enumerate(zip(alone, together, strict=True)):
+        a.reset(np.random.default_rng(i))
+        b.reset(np.random.default_rng(i))
+    batch = R1Escape.batched(together)
+    rng = np.random.default_rng(5)
+    levels = np.array([0.0, 200.0, np.float32(200.3), 200.3, 200.31, 700.0, np.nan], np.float32)
+    started = 0
+    for _ in range(80):
+        ir = rng.choice(levels, (n, 3))
+        ir[::7, 2] = ir[::7, 0]  # left and right equal: a tie
+        obs = {"ir": ir, "floor": rng.choice(np.array([0.0, 0.3, np.float32(0.3), 0.31, 1.0],
+                                                      np.float32), (n, 1))}
+        if contact:
+            obs["contact"] = rng.choice(np.array([0.0, 1.0], np.float32), n)
+        rows = np.flatnonzero(rng.random(n) < 0.8)
+        want = [alone[r].applicable(row_view(obs, r)) for r in rows.tolist()]
+        got = batch.applicable(obs, rows)
+        assert got.tolist() == want
+        on = rows[got]
+        wheels, has = batch.command(obs, on)
+        assert has.all() and np.array_equal(wheels, [alone[r].command(row_view(obs, r))
+                                                     for r in on.tolist()])
+        started += sum(alone[r]._left == alone[r]._total - 1 for r in rows.tolist())
+    batch.store()
+    for a, b in zip(alone, together, strict=True):
+        assert (a._left, a._direction, a._rng.random()) == (b._left, b._direction,
+                                                            b._rng.random())
+    assert started > 50
