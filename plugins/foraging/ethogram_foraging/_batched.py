@@ -19,7 +19,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ethogram.batch import BehaviorBatch
+from ethogram.batch import BehaviorBatch, take
 
 from ethogram_foraging import behaviors as fb
 
@@ -29,29 +29,36 @@ _ROW = fb.BLOCK, fb.HOME
 
 
 def _clip(x: np.ndarray, limit: float) -> np.ndarray:
-    """:func:`ethogram_foraging.behaviors._clip` element-wise."""
-    return np.where(x > limit, limit, np.where(x < -limit, -limit, x))
+    """:func:`ethogram_foraging.behaviors._clip` element-wise (NaN stays NaN, as there)."""
+    return np.minimum(np.maximum(x, -limit), limit)
 
 
 def _drive(v: np.ndarray | float, w: np.ndarray) -> np.ndarray:
     """:func:`ethogram_foraging.behaviors._drive` element-wise: ``(k, 2)`` wheel speeds."""
     half = w * fb.WHEEL_BASE / 2.0
-    return np.stack((v - half, v + half), axis=1)
+    wheels = np.empty((len(half), 2))
+    np.subtract(v, half, out=wheels[:, 0])
+    np.add(v, half, out=wheels[:, 1])
+    return wheels
 
 
-def _pair(command: tuple[float, float], k: int) -> np.ndarray:
-    return np.broadcast_to(np.array(command, dtype=np.float64), (k, 2))
+def _directions(turns: Mapping[float, tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
+    """``turns[+1.0]`` and ``turns[-1.0]`` as arrays, for :func:`_by_direction`."""
+    return np.array(turns[1.0], dtype=np.float64), np.array(turns[-1.0], dtype=np.float64)
 
 
-def _by_direction(turns: Mapping[float, tuple[float, float]], direction: np.ndarray
-                  ) -> np.ndarray:
-    """The command of ``turns[+1.0]`` where ``direction > 0``, else ``turns[-1.0]``."""
-    return np.where((direction > 0)[:, None], np.array(turns[1.0]), np.array(turns[-1.0]))
+def _by_direction(turns: tuple[np.ndarray, np.ndarray], direction: np.ndarray) -> np.ndarray:
+    """The command of ``turns[+1.0]`` where ``direction > 0``, else ``turns[-1.0]`` (both
+    from :func:`_directions`; ``direction`` may be given as ``(direction > 0)[:, None]``,
+    a boolean column, when several commands are chosen by one direction)."""
+    if direction.dtype != np.bool_:
+        direction = (direction > 0)[:, None]
+    return np.where(direction, turns[0], turns[1])
 
 
 def _carrying(observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
     """``bool(observation["block_in_front"])`` per row (NaN reads true, as ``bool`` says)."""
-    return observations["block_in_front"][rows] != 0
+    return take(observations["block_in_front"], rows) != 0
 
 
 def _draw(behaviors: list, rows: np.ndarray) -> np.ndarray:
@@ -87,13 +94,13 @@ class SearchingBatch(BehaviorBatch):
         self._p = self.behaviors[0]
 
     def applicable(self, observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
-        since = observations["since_drop"][rows, 0].astype(np.float64)
+        since = take(observations["since_drop"], rows)[:, 0].astype(np.float64)
         return ~_carrying(observations, rows) & (since >= self._p.delay)
 
     def command(self, observations: Mapping[str, np.ndarray], rows: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
         p = self._p
-        row = observations["camera"][rows, fb.BLOCK]
+        row = take(observations["camera"], rows)[:, fb.BLOCK]
         has = ~(row[:, 0] < 0.5)
         bearing = row[:, 1].astype(np.float64)
         v = np.where(row[:, 2] > p.near, p.speed, p.approach_speed)
@@ -106,16 +113,16 @@ class VelocityBatch(BehaviorBatch):
 
     def load(self) -> None:
         self._p = self.behaviors[0]
+        self._carry = np.array(self._p._carry, dtype=np.float64)
 
     def command(self, observations: Mapping[str, np.ndarray], rows: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
         p = self._p
-        s = observations["sonar"][rows].astype(np.float64)
+        s = take(observations["sonar"], rows).astype(np.float64)
         front = np.minimum(np.minimum(s[:, fb.LEFT_FRONT], s[:, fb.FRONT]), s[:, fb.RIGHT_FRONT])
         v = np.where(front >= p.slow_distance, p.cruise,
                      p.slow + (p.cruise - p.slow) * front / p.slow_distance)
-        wheels = np.where(_carrying(observations, rows)[:, None], np.array(p._carry),
-                          np.stack((v, v), axis=1))
+        wheels = np.where(_carrying(observations, rows)[:, None], self._carry, v[:, None])
         return wheels, np.ones(len(rows), dtype=bool)
 
 
@@ -124,9 +131,12 @@ class DropBatch(BehaviorBatch):
     direction as arrays."""
 
     def load(self) -> None:
-        self._p = self.behaviors[0]
+        p = self._p = self.behaviors[0]
         self._left = np.array([b._left for b in self.behaviors], dtype=np.int64)
         self._direction = np.array([b._direction for b in self.behaviors], dtype=np.float64)
+        self._turns = _directions(p._turns)
+        self._backing, self._pushing = (np.array(c, dtype=np.float64)
+                                        for c in (p._back, p._push))
 
     def store(self) -> None:
         for b, left, direction in zip(self.behaviors, self._left.tolist(),
@@ -138,7 +148,7 @@ class DropBatch(BehaviorBatch):
         running = left[rows] > 0
         left[rows[running]] -= 1
         rest = rows[~running]
-        home = observations["camera"][rest, fb.HOME]
+        home = take(observations["camera"], rest)[:, fb.HOME]
         start = _carrying(observations, rest) & (home[:, 0] > 0.5) & (home[:, 2] < p.distance)
         starting = rest[start]
         if len(starting):
@@ -152,9 +162,9 @@ class DropBatch(BehaviorBatch):
                 ) -> tuple[np.ndarray, np.ndarray]:
         p = self._p
         left = self._left[rows][:, None]
-        wheels = np.where(left < p._turn_cycles, _by_direction(p._turns, self._direction[rows]),
-                          np.where(left < p._turn_cycles + p._back_cycles, np.array(p._back),
-                                   np.array(p._push)))
+        wheels = np.where(left < p._turn_cycles, _by_direction(self._turns, self._direction[rows]),
+                          np.where(left < p._turn_cycles + p._back_cycles, self._backing,
+                                   self._pushing))
         return wheels, np.ones(len(rows), dtype=bool)
 
 
@@ -165,6 +175,11 @@ class HomingBatch(_FieldsBatch):
 
     _FIELDS = ("_side", "_block", "_blind", "_back", "_direction")
     _DTYPES = {"_blind": np.int64, "_back": np.int64}
+
+    def load(self) -> None:
+        super().load()
+        self._turns = _directions(self._p._turns)
+        self._reverse = np.array(self._p._reverse, dtype=np.float64)
 
     def applicable(self, observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
         back = self._back[rows]
@@ -180,18 +195,18 @@ class HomingBatch(_FieldsBatch):
         p = self._p
         k = len(rows)
         wheels = np.empty((k, 2))
-        reverse = np.array(p._reverse)
+        reverse = self._reverse
         backing = self._back[rows] > 0
         # backing off (and the turn after it)
         b_rows = rows[backing]
         self._back[b_rows] -= 1
         turn_now = self._back[b_rows] < p._turn_cycles
         wheels[backing] = np.where(turn_now[:, None],
-                                   _by_direction(p._turns, self._direction[b_rows]), reverse)
+                                   _by_direction(self._turns, self._direction[b_rows]), reverse)
         # pushing
         pushing = ~backing
         r = rows[pushing]
-        camera = observations["camera"][r]
+        camera = take(observations["camera"], r)
         block, home = camera[:, fb.BLOCK], camera[:, fb.HOME]
         seen = block[:, 0] > 0.5
         self._block[r[seen]] = block[seen, 1].astype(np.float64)
@@ -228,24 +243,27 @@ class AvoidanceBatch(_FieldsBatch):
         super().load()
         p = self._p
         # (front, diagonal, side, masked diagonal) of the instance's two clearances
-        self._thresholds = {False: _thresholds(p._clearance), True: _thresholds(p._clearing)}
+        # rows: not clearing, clearing
+        self._thresholds = np.array([_thresholds(p._clearance), _thresholds(p._clearing)])
+        self._turns = {name: _directions(getattr(p, name)) for name in
+                       ("_carries", "_turns", "_veers")}
 
     def applicable(self, observations: Mapping[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
         p = self._p
-        camera = observations["camera"][rows]
+        camera = take(observations["camera"], rows)
         home, block = camera[:, fb.HOME], camera[:, fb.BLOCK]
         near = (home[:, 0] > 0.5) & (home[:, 2] < p.home_distance)
         ahead = ((block[:, 0] > 0.5) & (block[:, 2] < p.block_distance)
                  & (-p.block_bearing < block[:, 1]) & (block[:, 1] < p.block_bearing))
         for memory, seen in ((self._home_left, near), (self._block_left, ahead)):
             mine = memory[rows]
-            memory[rows] = np.where(seen, p._memory, np.where(mine > 0, mine - 1, mine))
+            memory[rows] = np.where(seen, p._memory, mine - (mine > 0))
         return ~(_carrying(observations, rows) & (self._home_left[rows] > 0))
 
     def command(self, observations: Mapping[str, np.ndarray], rows: np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
         p = self._p
-        s = observations["sonar"][rows].astype(np.float64)
+        s = take(observations["sonar"], rows).astype(np.float64)
         carrying = _carrying(observations, rows)
         mask = carrying | (self._block_left[rows] > 0)
         direction = self._direction[rows]
@@ -264,10 +282,12 @@ class AvoidanceBatch(_FieldsBatch):
                 away[tied] = _draw(self.behaviors, rows[undecided][tied])
             direction[undecided] = away
         self._direction[rows] = direction
-        wheels = np.where(carrying[:, None], _by_direction(p._carries, direction),
+        turns = self._turns
+        positive = (direction > 0)[:, None]
+        wheels = np.where(carrying[:, None], _by_direction(turns["_carries"], positive),
                           np.where((front | (left & right))[:, None],
-                                   _by_direction(p._turns, direction),
-                                   _by_direction(p._veers, direction)))
+                                   _by_direction(turns["_turns"], positive),
+                                   _by_direction(turns["_veers"], positive)))
         return wheels, has
 
 
@@ -275,27 +295,29 @@ def _thresholds(clearance: fb._Clearance) -> tuple[float, float, float, float]:
     return clearance.front, clearance.diagonal, clearance.side, clearance.masked_diagonal
 
 
-def _sides(s: np.ndarray, mask: np.ndarray, clearing: np.ndarray,
-           thresholds: Mapping[bool, tuple[float, float, float, float]]
+#: the sonar columns as pairs (left, right) and the three front ones: slices, so views
+_SIDES = slice(fb.LEFT, fb.RIGHT + 1, fb.RIGHT - fb.LEFT)
+_DIAGONALS = slice(fb.LEFT_DIAG, fb.RIGHT_DIAG + 1, fb.RIGHT_DIAG - fb.LEFT_DIAG)
+_FRONT_PAIR = slice(fb.LEFT_FRONT, fb.RIGHT_FRONT + 1, fb.RIGHT_FRONT - fb.LEFT_FRONT)
+_FRONTS = slice(fb.LEFT_FRONT, fb.RIGHT_FRONT + 1)
+
+
+def _sides(s: np.ndarray, mask: np.ndarray, clearing: np.ndarray, thresholds: np.ndarray
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``_Clearance.sides`` per row: the hysteresis thresholds where ``clearing``."""
-    front_t, diag_t, side_t, masked_t = (np.where(clearing, a, b) for a, b in
-                                         zip(thresholds[True], thresholds[False], strict=True))
-    near = fb.NOSE_ECHO
-    ld, rd = s[:, fb.LEFT_DIAG], s[:, fb.RIGHT_DIAG]
-    ls, rs = s[:, fb.LEFT] < side_t, s[:, fb.RIGHT] < side_t
-    masked_left = ls | ((near < ld) & (ld < masked_t))
-    masked_right = rs | ((near < rd) & (rd < masked_t))
-    front = ((s[:, fb.LEFT_FRONT] < front_t) | (s[:, fb.FRONT] < front_t)
-             | (s[:, fb.RIGHT_FRONT] < front_t))
-    left = np.where(mask, masked_left, ls | (ld < diag_t))
-    right = np.where(mask, masked_right, rs | (rd < diag_t))
-    return front & ~mask, left, right
+    """``_Clearance.sides`` per row: the hysteresis thresholds (``thresholds`` row 1) where
+    ``clearing``, else the others (row 0); left and right side by side as column pairs."""
+    t = thresholds.take(clearing.view(np.int8), axis=0)  # front, diagonal, side, masked diag.
+    sides, diagonals = s[:, _SIDES], s[:, _DIAGONALS]
+    near_side = sides < t[:, 2:3]
+    masked = near_side | ((fb.NOSE_ECHO < diagonals) & (diagonals < t[:, 3:4]))
+    plain = near_side | (diagonals < t[:, 1:2])
+    left_right = np.where(mask[:, None], masked, plain)
+    front = (s[:, _FRONTS] < t[:, 0:1]).any(axis=1)
+    return front & ~mask, left_right[:, 0], left_right[:, 1]
 
 
 def _open_sides(s: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``_away``'s nearest echo on the left and on the right, per row."""
-    left = np.minimum(s[:, fb.LEFT], s[:, fb.LEFT_DIAG])
-    right = np.minimum(s[:, fb.RIGHT], s[:, fb.RIGHT_DIAG])
-    return (np.where(mask, left, np.minimum(left, s[:, fb.LEFT_FRONT])),
-            np.where(mask, right, np.minimum(right, s[:, fb.RIGHT_FRONT])))
+    nearest = np.minimum(s[:, _SIDES], s[:, _DIAGONALS])
+    nearest = np.where(mask[:, None], nearest, np.minimum(nearest, s[:, _FRONT_PAIR]))
+    return nearest[:, 0], nearest[:, 1]

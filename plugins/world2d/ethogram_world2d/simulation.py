@@ -83,6 +83,7 @@ MAX_CONTACTS = 8
 #: 1,000 steps of a 0.1 s period is 0.1 ms each, far finer than pymunk needs
 MAX_SUBSTEPS = 1000
 _STOP = Command(0.0, 0.0)
+_SLOTS = np.arange(MAX_CONTACTS)  # a robot's contact slots (Simulation.block_contacts)
 
 
 @attrs.frozen(eq=False)
@@ -111,8 +112,6 @@ class _Robot:
     shape: Any = None
     keys: dict[int, int] = attrs.field(factory=dict)  # id(sensor) -> noise key
     odometry: dict[int, list[float]] = attrs.field(factory=dict)
-
-
 
 
 class Simulation:
@@ -555,6 +554,11 @@ class Simulation:
         return [["block_contact", "bump"] if block else ["bump"] if bump else []
                 for bump, block in zip(self._bump.tolist(), self._block_bump.tolist())]
 
+    def events_by_robot(self) -> dict[int, list[str]]:
+        """:meth:`events` as new lists by robot index, for the robots that had some only."""
+        return {i: ["block_contact", "bump"] if self._block_bump[i] else ["bump"]
+                for i in np.flatnonzero(self._bump | self._block_bump).tolist()}
+
     def all_events(self) -> dict[str, tuple[str, ...]]:
         """:meth:`events` of every robot."""
         return {r.name: self._events_of(i) for i, r in enumerate(self._robots)}
@@ -591,6 +595,14 @@ class Simulation:
         n = len(self._robots)
         return sorted({other - n for other in self._touch_other[index, :count].tolist()
                        if other >= n})
+
+    def block_contacts(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`touched_blocks` of all robots: ``(robots, blocks)`` index arrays, sorted."""
+        n, touching = len(self._robots), np.flatnonzero(self._touch_n)
+        others = self._touch_other.take(touching, axis=0)
+        mine, k = np.nonzero((others >= n) & (_SLOTS < self._touch_n[touching, None]))
+        pairs = np.unique(touching[mine] * (nb := max(len(self._blocks), 1)) + others[mine, k] - n)
+        return pairs // nb, pairs % nb
 
     def contact_counts(self) -> list[int]:
         """Contact points of each robot at the end of the last step, in :attr:`robots` order
@@ -716,7 +728,6 @@ class Simulation:
         pose = self.pose_array
         return [(b, float(pose[b, 0]), float(pose[b, 1]), r, cls) if b >= 0
                 else (b, x, y, r, cls) for b, x, y, r, cls in self._camera_table]
-
 
     # --- reference ray casting (pymunk, one query per ray) -------------------------------------
 
