@@ -15,8 +15,9 @@ Run ``python -m ethogram_foraging.bench`` (``--quick`` for a smoke run). Three l
   arrays — times real time by this process's CPU time and by the wall clock, the CPU time
   per cycle split between the controllers, the world's step, its sensing and the scene's
   bookkeeping, and the batched controllers against the same controllers one at a time —
-  target >= 20x real time on one core; 10,000 robots in ``swarm-100`` (target >= 1x) with
-  ``--swarm-max 10000`` (the world's reset of 10,000 robots takes a minute or more).
+  target >= 20x real time on one core; then 10,000 robots in ``swarm-100`` (target >= 1x;
+  building and resetting them takes about half a minute; ``--swarm-max 1000`` stops at
+  1,000 robots, ``--swarm-max 0`` skips the swarm).
 
 The three are timed in interleaved rounds (a chunk of MPE, a chunk of the env, a chunk of
 the closed loop, then again), so that a change in the machine's load hits every side alike;
@@ -279,9 +280,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--budget", type=float, default=3.0,
                         help="seconds of timing per measured side (default 3)")
     parser.add_argument("--quick", action="store_true", help="a short smoke run (0.3 s each)")
-    parser.add_argument("--swarm-max", type=int, default=1000, choices=(0, 1000, 10000),
-                        help="largest swarm closed loop: 0 skips it, 10000 adds the 10,000-robot "
-                             "line (default 1000)")
+    parser.add_argument("--swarm-max", type=int, default=10000, choices=(0, 1000, 10000),
+                        help="largest swarm closed loop: 0 skips it, 1000 stops before the "
+                             "10,000-robot line (default 10000)")
     args = parser.parse_args(argv)
     budget = 0.3 if args.quick else args.budget
     control_period = 0.1
