@@ -186,6 +186,12 @@ class SensorPlan:
                     s_params.append(sensor.params())
                     s_key.append(nkey)
                     rays = sensor.rays()
+                    bad = [length for *_, length, _ in rays
+                           if not (math.isfinite(length) and length >= 0.0)]
+                    if bad:
+                        raise ValueError(f"{key}: a ray's length must be a finite distance "
+                                         f"of 0 or more metres, got {bad[0]} (sensor "
+                                         f"{type(sensor).__name__}: give it a finite range)")
                     first = len(rd_first)
                     for reading in range(len(sensor.mounts)):
                         mine_rays = [ray for ray in rays if ray[4] == reading]

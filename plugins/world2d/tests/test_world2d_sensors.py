@@ -90,6 +90,13 @@ def test_sonar_without_echo_reads_its_range():
     assert world.observe()["r"]["s"][0] == pytest.approx(0.5)
 
 
+def test_a_range_sensor_without_a_finite_range_is_refused():
+    # a beam is walked out until its nearest hit: an endless ray could never be done
+    with pytest.raises(ValueError, match="s: a ray's length must be a finite distance"):
+        one_robot({"s": SonarSensor(mounts=[(0.0, 0.0, 0.0)], r_max=math.inf)},
+                  (1.0, 1.0, 0.0)).observe()
+
+
 def test_sonar_beam_width_catches_off_axis_obstacles():
     arena = box_arena(4.0, 4.0, obstacles=[
         {"shape": "circle", "x": 1.0 + 0.8 * math.cos(0.2618), "y": 2.0 + 0.8 * math.sin(0.2618),
