@@ -32,6 +32,7 @@ import attrs
 from ethogram.controller import Controller
 from ethogram.errors import SpecError, UserError
 from ethogram.params import parameters
+from ethogram.runner import arrays as swarm_path
 from ethogram.runner import rundir
 from ethogram.runner.logs import parse_log
 from ethogram.runner.lock import LOCK_FILE, DirectoryLock
@@ -572,6 +573,11 @@ class Runner:
         cycle = 0
         live = list(env.agents) if parallel else [single]
         controllers = {a: r.controller for a, r in by_agent.items()}
+        batch = swarm_path.batch_for(env, controllers) if parallel and tracer is None else None
+        if batch is not None:  # a swarm: arrays both ways, the controllers as one batch
+            cycle = swarm_path.run_cycles(env, batch, limit, rewards, events, ended,
+                                          log if log_events else None, seed, trial)
+            live = []  # every controller was told conclude()
         while live and (limit is None or cycle < limit):
             actions = {}
             for agent in live:

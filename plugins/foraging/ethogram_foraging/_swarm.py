@@ -43,6 +43,13 @@ class SwarmPath:
             self._memory_columns(self._arrays)
         return self._arrays
 
+    @property
+    def arrays_ready(self) -> bool:
+        """Whether :meth:`step_arrays` can step the scene now: wheel commands and the native
+        observation, action scale and reward (``action_type = "wheels"``, no RL option).
+        ``ethogram run`` steps such a swarm through it (:mod:`ethogram.runner.arrays`)."""
+        return self.action_type == "wheels" and not self._rl.active
+
     def step_arrays(self, commands: Any) -> tuple[dict[str, np.ndarray], np.ndarray, bool, bool,
                                                   list[list[str]]]:
         """One step with wheel commands as one array: ``(robots, 2)`` ``(left, right)`` rows in
@@ -56,7 +63,7 @@ class SwarmPath:
         """
         if not self.agents:
             raise RuntimeError("step_arrays() called on a finished episode; call reset() first")
-        if self.action_type != "wheels" or self._rl.active:
+        if not self.arrays_ready:
             raise ValueError("step_arrays: needs action_type = 'wheels' and the native "
                              "observation, action scale and reward; use step() otherwise")
         array = np.asarray(commands, dtype=np.float64)

@@ -242,7 +242,16 @@ assert controllers["r1_0"].cycle == 20 and arrays["ir"].shape == (100, 3)
 The 90 R1 wanderers are stepped as one group; the 10 Pioneers, fewer than
 `ethogram.batch.MIN_GROUP` (32), one by one on their rows. Swarm-scale timings:
 `python -m ethogram_foraging.bench` (see [swarm scale](../world2d.md#swarm-scale) on the
-world's page).
+world's page). `arrays_ready` says whether `step_arrays` can step the scene as configured.
+
+**`ethogram run` takes this path by itself** for a trial that records no snapshots, when the
+scene is ready for it, there are 32 robots or more and every controller falls in a group of
+32 or more (a controller stepped alone would read its row of every array, NaN under keys its
+robot lacks, where its dict has none): the same metrics, events, learner states and
+checkpoints, byte for byte (tested), in less time: 300 cycles of 1,000 robots (100 Pioneer
+foragers, 900 R1 wanderers) in `swarm-32` took 11.8 s of CPU time one robot at a time and
+5.9 s on the arrays (39 and 20 ms a cycle; the difference of a 320- and a 20-cycle run, load
+average 2). A swarm with a learner, or a recorded trial, runs as before.
 
 ## Version history
 

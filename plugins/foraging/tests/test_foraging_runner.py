@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import pytest
 
@@ -84,3 +85,48 @@ def test_closed_loop_is_deterministic_per_seed(ethogram_installed_pm):
 
     assert once(5) == once(5)
     assert once(5) != once(6)
+
+
+SWARM_SPEC = Path(__file__).resolve().parents[3] / "docs" / "examples" / "swarm.toml"
+
+
+def _swarm_run(tmp_path, name, *extra):
+    out = tmp_path / name
+    args = ["run", str(SWARM_SPEC), "--out", str(out), "--quiet",
+            "--set", "experiment.max_cycles=40", "--set", 'record.snapshots="none"',
+            "--set", "robots.pioneer.count=32", "--set", "robots.r1.count=40", *extra]
+    assert main(args) == 0
+    return {f: (out / f).read_text() for f in ("metrics.jsonl", "events.jsonl",
+                                               "learners.jsonl", "resume.json")}
+
+
+def test_a_swarm_trial_runs_on_the_arrays_and_gives_what_the_dicts_give(tmp_path, monkeypatch):
+    # 72 hand-written controllers, two groups of 32 or more: ethogram run steps them as one
+    # batch on the scene's swarm path; forced onto the per-robot dicts, the same run writes
+    # the same files byte for byte
+    import ethogram.runner.arrays as swarm_path
+
+    taken = []
+    real = swarm_path.run_cycles
+    monkeypatch.setattr(swarm_path, "run_cycles", lambda *a, **k: taken.append(1) or real(*a, **k))
+    fast = _swarm_run(tmp_path, "arrays", "--trials", "2")
+    assert len(taken) == 2  # both trials
+    monkeypatch.setattr(swarm_path, "batch_for", lambda env, controllers: None)
+    slow = _swarm_run(tmp_path, "dicts", "--trials", "2")
+    assert len(taken) == 2
+    assert fast == slow
+    metrics = [json.loads(x) for x in fast["metrics.jsonl"].splitlines()]
+    assert [m["cycles"] for m in metrics] == [40, 40] and all(m["robots"] == 72 for m in metrics)
+    assert fast["events.jsonl"].count('"event"') > 0  # events were logged on both paths
+
+
+def test_a_swarm_with_a_controller_stepped_alone_keeps_the_dicts(tmp_path, monkeypatch):
+    # four Pioneers are too few for a group: their controllers would read array rows with
+    # NaN under the R1s' keys, so the trial keeps the per-robot dicts
+    import ethogram.runner.arrays as swarm_path
+
+    taken = []
+    real = swarm_path.run_cycles
+    monkeypatch.setattr(swarm_path, "run_cycles", lambda *a, **k: taken.append(1) or real(*a, **k))
+    _swarm_run(tmp_path, "few", "--trials", "1", "--set", "robots.pioneer.count=4")
+    assert not taken
