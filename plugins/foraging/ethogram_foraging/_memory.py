@@ -123,8 +123,9 @@ class BlockMemories:
     costs more than the rest of the scene's period. The state lives in arrays while the scene
     steps on arrays: :meth:`load` reads it from the instances, :meth:`store` writes it back
     (the scene does when it switches between its two paths). The rules are the instance's,
-    row-wise, with the same comparisons: a ``float32`` camera reading against the limits
-    rounded to ``float32`` (see :attr:`BlockMemory._limits`), ``since_drop`` in ``float64``.
+    row by row in one compiled loop (:mod:`ethogram_foraging._kernels`), with the same
+    comparisons: a ``float32`` camera reading against the limits rounded to ``float32`` (see
+    :attr:`BlockMemory._limits`), ``since_drop`` in ``float64``.
     """
 
     def __init__(self, memories: Sequence[BlockMemory]) -> None:
@@ -133,6 +134,7 @@ class BlockMemories:
             raise ValueError("BlockMemories: the memories' parameters (period, distances, "
                              "bearings, times) must be equal")
         self._p = self.memories[0]
+        self._limits = np.array(self._p._limits, dtype=np.float64)
         self.load()
 
     def load(self) -> None:
@@ -154,26 +156,11 @@ class BlockMemories:
         """:meth:`BlockMemory.update` of every memory: ``cameras`` ``(k, 2, 4)`` (rows block,
         home), ``forward`` ``(k,)``; returns each row's change as an index into
         :data:`CHANGES` (``int8``; 0: none)."""
+        from ethogram_foraging._kernels import update_memories
+
         p = self._p
-        drop, acquire, acquire_bearing, lose, lose_bearing = p._limits
-        since = self.since_drop
-        np.minimum(since + p.period, SINCE_DROP_MAX, out=since, where=since < SINCE_DROP_MAX)
-        home, block = cameras[:, 1], cameras[:, 0]
-        home_ago = self._home_ago + 1
-        home_ago[(home[:, 0] > 0.5) & (home[:, 2] < drop)] = 0
-        seen = block[:, 0] > 0.5
-        # -b < x < b is |x| < b, in any precision (and false for NaN either way)
-        distance, off_axis = block[:, 2], np.abs(block[:, 1])
-        carrying = self.block_in_front
-        acquired = (seen & (distance < acquire) & (off_axis < acquire_bearing)
-                    & (forward > 0.02) & ~carrying)
-        kept = seen & (distance <= lose) & (off_axis < lose_bearing)
-        missed = carrying & ~seen
-        unseen = self._unseen + missed
-        unseen[(carrying & seen) | acquired] = 0
-        lost = carrying & ~kept & (seen | (unseen >= p._lose_cycles))
-        dropped = lost & (home_ago < p._drop_cycles)
-        since[dropped] = 0.0
-        self.block_in_front = (carrying & ~lost) | acquired
-        self._unseen, self._home_ago = unseen, home_ago
-        return (acquired.view(np.int8) + 2 * lost.view(np.int8) + dropped.view(np.int8))
+        changes = np.empty(len(cameras), dtype=np.int8)
+        update_memories(cameras, np.asarray(forward, dtype=np.float64), self.block_in_front,
+                        self.since_drop, self._unseen, self._home_ago, self._limits,
+                        p.period, SINCE_DROP_MAX, p._lose_cycles, p._drop_cycles, changes)
+        return changes

@@ -134,21 +134,17 @@ class SwarmPath:
         arrays["since_drop"] = since
 
     def _still_blocks(self, cycle: int) -> list[int]:
-        """:meth:`ForagingEnv._rescue`'s first pass over many blocks, as arrays: a block in
-        play that moved more than ``RESCUE_MOVE`` since its anchor is anchored where it is now;
-        the others still for ``rescue_after`` are returned (ascending), to be looked at."""
+        """:meth:`ForagingEnv._rescue`'s first pass over many blocks, in one compiled loop
+        (:func:`ethogram_foraging._kernels.still_blocks`): a block in play that moved more
+        than ``RESCUE_MOVE`` since its anchor is anchored where it is now; the others still
+        for ``rescue_after`` are returned (ascending), to be looked at."""
         from ethogram_foraging._env import RESCUE_MOVE
+        from ethogram_foraging._kernels import still_blocks
 
-        xy = self._pose[self._n:, :2]
-        anchor = self._anchor
-        live = self._block_state == 0
-        moved = live & (np.abs(xy - anchor[:, :2]) > RESCUE_MOVE).any(axis=1)
-        now = np.flatnonzero(moved)
-        if len(now):
-            anchor[now, :2] = xy[now]
-            anchor[now, 2] = cycle
-        due = live & ~moved & (cycle - anchor[:, 2] >= self._rescue_cycles)
-        return np.flatnonzero(due).tolist()
+        due = np.empty(len(self._anchor), dtype=np.intp)
+        count = still_blocks(self._pose[self._n:, :2], self._anchor, self._block_state, cycle,
+                             RESCUE_MOVE, self._rescue_cycles, due)
+        return due[:count].tolist()
 
     def _update_memories(self, arrays: dict[str, np.ndarray], forward: np.ndarray,
                          events: dict[int, list[str]]) -> None:
