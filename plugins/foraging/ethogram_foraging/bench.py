@@ -12,7 +12,8 @@ Run ``python -m ethogram_foraging.bench`` (``--quick`` for a smoke run). Three l
 * **swarm closed loop**: the same loop at swarm scale on the swarm path — 1,000 robots in
   ``swarm-32`` (one ``pioneer-forager`` per ten robots, the rest ``r1-wanderer``), all
   controllers in one :class:`ethogram.batch.ControllerBatch`, observations and commands as
-  arrays — times real time by this process's CPU time and by the wall clock, the CPU time
+  arrays, one numba thread, timed after 20 cycles (the steady state) — times real time by
+  this process's CPU time and by the wall clock, the CPU time
   per cycle split between the controllers, the world's step, its sensing and the scene's
   bookkeeping, and the batched controllers against the same controllers one at a time —
   target >= 20x real time on one core; then 10,000 robots in ``swarm-100`` (target >= 1x;
@@ -139,14 +140,21 @@ class _Clock:
         setattr(owner, method, timed)  # on the instance: the class is untouched
 
 
-def swarm_loop(n: int, steps: int = 5, control_period: float = 0.1, arena: str | None = None
-               ) -> dict[str, float]:
+#: cycles run before a swarm closed loop is timed: the robots start still and scattered, and
+#: the first ten or so cycles, while they set off and meet, cost up to half as much again
+#: as the cycles after (10,000 robots: 96-135 ms a cycle in cycles 0-15, 88-97 ms after)
+SWARM_WARMUP = 20
+
+
+def swarm_loop(n: int, steps: int = 20, control_period: float = 0.1, arena: str | None = None,
+               warmup: int = SWARM_WARMUP) -> dict[str, float]:
     """The closed loop at ``n`` robots (a tenth Pioneer foragers) in its swarm arena, on the
     swarm path: every controller in one :class:`ethogram.batch.ControllerBatch`, observations
     and commands as arrays (``observe_arrays`` / ``step_arrays``).
 
-    Returns seconds and shares per cycle (the mean over ``steps`` cycles after three warm-up
-    cycles): ``real_time`` by the wall clock, ``cpu_real_time`` by this process's CPU time,
+    Returns seconds and shares per cycle (the mean over ``steps`` cycles after ``warmup``
+    cycles, :data:`SWARM_WARMUP`: the steady state a long trial spends its time in):
+    ``real_time`` by the wall clock, ``cpu_real_time`` by this process's CPU time,
     the CPU milliseconds of the controllers, the world's step, its sensing and the scene's
     bookkeeping, ``build`` (seconds to build the controllers) and ``one_by_one`` (CPU
     milliseconds of the controllers stepped one at a time on their dicts, three cycles of the
@@ -175,7 +183,7 @@ def swarm_loop(n: int, steps: int = 5, control_period: float = 0.1, arena: str |
     gc.freeze()
     try:
         arrays = env.observe_arrays()
-        for _ in range(3):
+        for _ in range(warmup):
             arrays = env.step_arrays(batch.act(arrays))[0]
         world, sensing = _Clock(env.world, "step"), _Clock(env.world, "observe_arrays")
         wall = control = total = 0.0
@@ -215,11 +223,21 @@ def _rows(arrays: dict, n: int) -> list[dict]:
 
 
 def swarm_lines(n: int, target: float, load: float, arena: str | None = None,
-                steps: int = 5) -> tuple[list[str], bool]:
+                steps: int = 20) -> tuple[list[str], bool]:
     """The benchmark's lines for the closed loop at ``n`` robots; whether the target is met
-    (by CPU time: what one idle core gives; the wall clock on a shared machine says less)."""
+    (by CPU time: what one idle core gives; the wall clock on a shared machine says less).
+
+    One core: numba runs one thread meanwhile (from 2,000 range readings the sensing call
+    would split its casts between threads, and the CPU time would count both)."""
+    import numba
+
     arena = arena or SWARM_ARENAS[n]
-    got = swarm_loop(n, steps=steps, arena=arena)
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        got = swarm_loop(n, steps=steps, arena=arena)
+    finally:
+        numba.set_num_threads(threads)
     met = got["cpu_real_time"] >= target
     parts = {k: got[k] for k in ("controllers", "world", "sensing", "scene")}
     cycle = sum(parts.values())
