@@ -249,9 +249,9 @@ scene is ready for it, there are 32 robots or more and every controller falls in
 32 or more (a controller stepped alone would read its row of every array, NaN under keys its
 robot lacks, where its dict has none): the same metrics, events, learner states and
 checkpoints, byte for byte (tested), in less time: 300 cycles of 1,000 robots (100 Pioneer
-foragers, 900 R1 wanderers) in `swarm-32` took 11.8 s of CPU time one robot at a time and
-5.9 s on the arrays (39 and 20 ms a cycle; the difference of a 320- and a 20-cycle run, load
-average 2). A swarm with a learner, or a recorded trial, runs as before.
+foragers, 900 R1 wanderers) in `swarm-32` took 11.0 s of CPU time one robot at a time and
+3.7 s on the arrays (37 and 12 ms a cycle; the difference of a 320- and a 20-cycle run, load
+average 1). A swarm with a learner, or a recorded trial, runs as before.
 
 ## Version history
 
