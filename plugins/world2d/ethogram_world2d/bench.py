@@ -206,7 +206,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         from ethogram_world2d import scaling
 
         counts = [n for n in scaling.COUNTS if n <= args.scale_max]
-        ok &= scaling.run(counts, min(1000, args.scale_max), min(args.budget, 1.0), args.png)
+        ok &= scaling.run(counts, args.scale_max, min(args.budget, 1.0), args.png)
     return 0 if ok else 1
 
 

@@ -186,7 +186,7 @@ def pioneer_class_body():
                                                 (0.225, 0.1), (0.17, 0.18), (-0.2, 0.18)))
 
 
-def scaling_table(counts: Sequence[int] = COUNTS, pioneer_max: int = 1000, budget: float = 1.0
+def scaling_table(counts: Sequence[int] = COUNTS, pioneer_max: int = 10000, budget: float = 1.0
                   ) -> dict[str, list[dict[str, float]]]:
     """The curve's rows for R1- and Pioneer-class bodies."""
     rows = {"R1": [scale_row(r1_class_body, n, budget) for n in counts]}
@@ -272,7 +272,7 @@ def report(rows: dict[str, list[dict[str, float]]], grid_s: float, all_s: float,
     return ok
 
 
-def run(counts: Sequence[int] = COUNTS, pioneer_max: int = 1000, budget: float = 1.0,
+def run(counts: Sequence[int] = COUNTS, pioneer_max: int = 10000, budget: float = 1.0,
         png: Path | None = None) -> bool:
     """The table, the ratio lines and (with ``png``) the curve; whether the targets are met."""
     import numba
@@ -310,8 +310,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         allow_abbrev=False, prog="python -m ethogram_world2d.scaling",
         description=__doc__.split("\n\n")[0])
     parser.add_argument("--max", type=int, default=10000, help="largest robot count")
-    parser.add_argument("--pioneer-max", type=int, default=1000,
-                        help="largest Pioneer count (default 1000)")
+    parser.add_argument("--pioneer-max", type=int, default=10000,
+                        help="largest Pioneer count (default 10000)")
     parser.add_argument("--budget", type=float, default=1.0, help="seconds of timing per row")
     parser.add_argument("--png", type=Path, default=Path("runs/bench/world2d-scaling.png"),
                         help="where to draw the curve (default runs/bench/world2d-scaling.png)")
