@@ -57,14 +57,8 @@ import pymunk.batch
 
 from ethogram import Body, Command, Pose
 from ethogram_world2d import _notice, noise
-from ethogram_world2d._assembly import (
-    BLOCK,
-    GRAVITY,
-    LOW_PART_CATEGORY,
-    ROBOT,
-    STATIC,
-    SpaceBuilder,
-)
+from ethogram_world2d._assembly import (BLOCK, GRAVITY, LOW_PART_CATEGORY, ROBOT, STATIC,
+                                       SpaceBuilder)
 from ethogram_world2d._pymunk import Batch, Stepper
 from ethogram_world2d.arena import Arena
 from ethogram_world2d.body import DriveParams, drive_params
