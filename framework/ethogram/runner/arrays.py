@@ -53,11 +53,9 @@ def batch_for(env: Any, controllers: Mapping[str, Controller]) -> ControllerBatc
 
 
 def _needs_feedback(controller: Controller) -> bool:
-    """Whether :meth:`Controller.feedback` does anything for ``controller``: decision points,
-    or an arbiter with learners or its own ``feedback``."""
-    arbiter = controller.arbiter
-    return bool(controller.decision_points or arbiter.learners()
-                or type(arbiter).feedback is not Arbiter.feedback)
+    """Whether :meth:`Controller.feedback` does anything for a grouped ``controller`` (a batch
+    group has no decision point and no learning arbiter): its arbiter's own ``feedback``."""
+    return type(controller.arbiter).feedback is not Arbiter.feedback
 
 
 def run_cycles(env: Any, batch: ControllerBatch, limit: int | None, rewards: dict[str, float],

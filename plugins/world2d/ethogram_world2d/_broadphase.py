@@ -19,8 +19,8 @@ index order for cameras), only fewer of them, so that the distances are the same
 Rejected: Chipmunk's own spatial index through pymunk's queries (a Python -> C crossing per
 query, the cost the compiled kernels exist to avoid); a per-ray DDA stopping at the first hit
 (it tests shapes in another order than the reference path, so ties could round differently;
-the staged walks of :func:`_cast_range` stop early too, keeping the order); a k-d tree (no gain over a grid for shapes of similar
-size, and harder to rebuild each period).
+the staged walks of :func:`_cast_range` stop early too, keeping the order); a k-d tree (no
+gain over a grid for shapes of similar size, and harder to rebuild each period).
 
 Grid parameters (``grid``, packed with the geometry): ``(x0, y0, cell, nx, ny, on)``; cells
 ``(ix, iy)`` cover ``x0 + ix * cell ..`` and the border cells extend to infinity (indices are
